@@ -1,0 +1,242 @@
+//! Plain-data components of the ECS world: what an entity *is*. Systems
+//! (see [`crate::systems`]) read these and write the renderer's per-entity caches.
+//!
+//! A drawable entity carries [`MeshRef`], [`Transform`], [`Material`] and [`ShadingMode`];
+//! a [`Spin`] makes it rotate. The camera is an entity with a [`Camera`]; each light an
+//! entity with a [`Light`]; an optional [`Ambient`] sets the ambient light (white, 1, if
+//! absent).
+
+use crate::mesh::Mesh;
+use glam::{DMat4, DQuat, DVec3, Quat, Vec3};
+use std::fmt;
+use std::str::FromStr;
+use std::sync::Arc;
+
+pub use crate::optics::Material;
+
+/// A shared handle to an immutable mesh: cloning it copies a pointer, so many entities
+/// can draw one mesh.
+#[derive(Debug, Clone)]
+pub struct MeshRef(pub Arc<Mesh>);
+
+impl MeshRef {
+    /// Wraps a mesh in a new shared handle.
+    pub fn new(mesh: Mesh) -> Self {
+        MeshRef(Arc::new(mesh))
+    }
+}
+
+/// Where an entity is: `world_from_model = T(translation) · R(rotation) · S(scale)`.
+///
+/// The translation is f64 so that a scene far from the origin keeps its precision; the
+/// renderer composes `view_from_model` in f64 and only then rounds to f32
+/// (camera-relative rendering).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transform {
+    /// Position of the model origin in the world.
+    pub translation: DVec3,
+    /// Orientation (unit quaternion).
+    pub rotation: Quat,
+    /// Per-axis scale; a non-uniform scale is allowed (normals use the inverse
+    /// transpose).
+    pub scale: Vec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Transform {
+            translation: DVec3::ZERO,
+            rotation: Quat::IDENTITY,
+            scale: Vec3::ONE,
+        }
+    }
+}
+
+impl Transform {
+    /// The `world_from_model` matrix in f64.
+    pub fn world_from_model(&self) -> DMat4 {
+        DMat4::from_scale_rotation_translation(
+            self.scale.as_dvec3(),
+            self.rotation.as_dquat(),
+            self.translation,
+        )
+    }
+}
+
+/// Rotation over time: the entity turns about `axis` (in its own model space) at `rate`
+/// radians per second, `rotation ← rotation · R(axis, rate·dt)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spin {
+    /// Rotation axis in model space (normalized when applied; a zero axis does nothing).
+    pub axis: Vec3,
+    /// Angular speed in radians per second.
+    pub rate: f32,
+}
+
+/// How a drawable entity is shaded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum ShadingMode {
+    /// One colour per triangle, from its geometric normal.
+    Flat,
+    /// The model evaluated at each vertex, colours interpolated across the triangle.
+    #[default]
+    Gouraud,
+    /// Normals interpolated across the triangle, renormalized, the model evaluated per
+    /// pixel.
+    Phong,
+}
+
+impl ShadingMode {
+    /// All modes, in order of cost.
+    pub const ALL: [ShadingMode; 3] = [ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong];
+
+    /// The lower-case name (`flat`, `gouraud`, `phong`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ShadingMode::Flat => "flat",
+            ShadingMode::Gouraud => "gouraud",
+            ShadingMode::Phong => "phong",
+        }
+    }
+}
+
+impl fmt::Display for ShadingMode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for ShadingMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.to_ascii_lowercase().as_str() {
+            "flat" => Ok(ShadingMode::Flat),
+            "gouraud" => Ok(ShadingMode::Gouraud),
+            "phong" => Ok(ShadingMode::Phong),
+            _ => Err(format!(
+                "unknown shading mode '{s}' (expected flat, gouraud or phong)"
+            )),
+        }
+    }
+}
+
+/// How the camera projects.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Projection {
+    /// Parallel projection; `half_extent` world units span half the *smaller* image
+    /// dimension (the seed scene uses 1.25, so radius 1 covers 80 % of it).
+    Orthographic {
+        /// Half the smaller image dimension, in world units.
+        half_extent: f32,
+    },
+    /// Pinhole projection; `fov` (radians) is the full angle across the *smaller* image
+    /// dimension.
+    Perspective {
+        /// Field of view across the smaller image dimension, radians.
+        fov: f32,
+    },
+}
+
+/// The camera: an eye at `position` looking along its local −Z with +Y up, rotated by
+/// `rotation`. Depth runs from `near` to `far` (both > 0, world units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    /// Eye position in the world (f64, see [`Transform`]).
+    pub position: DVec3,
+    /// Orientation: the identity looks down −Z.
+    pub rotation: DQuat,
+    /// The projection.
+    pub projection: Projection,
+    /// Near clipping distance.
+    pub near: f32,
+    /// Far clipping distance.
+    pub far: f32,
+}
+
+impl Camera {
+    /// A camera at `eye` looking at `target`, `up` giving the roll (right-handed).
+    /// Degenerate input (target at the eye, up along the view) falls back to looking
+    /// down −Z / a perpendicular up, never NaN.
+    pub fn look_at(
+        eye: DVec3,
+        target: DVec3,
+        up: DVec3,
+        projection: Projection,
+        near: f32,
+        far: f32,
+    ) -> Self {
+        let forward = (target - eye).try_normalize().unwrap_or(DVec3::NEG_Z);
+        let up = up.try_normalize().unwrap_or(DVec3::Y);
+        let up = if forward.cross(up).length_squared() < 1e-12 {
+            forward.any_orthonormal_vector()
+        } else {
+            up
+        };
+        let right = forward.cross(up).normalize();
+        let true_up = right.cross(forward);
+        let basis = glam::DMat3::from_cols(right, true_up, -forward);
+        Camera {
+            position: eye,
+            rotation: DQuat::from_mat3(&basis).normalize(),
+            projection,
+            near,
+            far,
+        }
+    }
+
+    /// `view_from_world` in f64: the inverse of the camera's placement.
+    pub fn view_from_world(&self) -> DMat4 {
+        DMat4::from_rotation_translation(self.rotation, self.position).inverse()
+    }
+}
+
+/// What kind of light, and where.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LightKind {
+    /// A light at infinity; `towards` is the world direction *towards* the light
+    /// (normalized when used).
+    Directional {
+        /// World direction towards the light.
+        towards: Vec3,
+    },
+    /// A light at a world position, shining in all directions, with no fall-off.
+    Point {
+        /// World position.
+        position: DVec3,
+    },
+}
+
+/// A light source: its kind, colour and intensity (radiance = colour × intensity).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Light {
+    /// Directional or point.
+    pub kind: LightKind,
+    /// Colour, linear RGB.
+    pub color: Vec3,
+    /// Intensity multiplier.
+    pub intensity: f32,
+}
+
+impl Light {
+    /// A white directional light of intensity 1 coming from `towards`.
+    pub fn directional(towards: Vec3) -> Self {
+        Light {
+            kind: LightKind::Directional { towards },
+            color: Vec3::ONE,
+            intensity: 1.0,
+        }
+    }
+
+    /// A white point light of intensity 1 at `position`.
+    pub fn point(position: DVec3) -> Self {
+        Light {
+            kind: LightKind::Point { position },
+            color: Vec3::ONE,
+            intensity: 1.0,
+        }
+    }
+}
+
+/// The ambient light `A` of the scene (multiplies `C_s·k_a`). Absent means white, 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ambient(pub Vec3);

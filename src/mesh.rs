@@ -1,0 +1,442 @@
+//! Mesh data: positions, unit vertex normals and triangles, plus the generators and
+//! normal computation that fill them.
+//!
+//! A [`Mesh`] is immutable once built and shared between entities through an
+//! `Arc` (see [`crate::components::MeshRef`]), so a thousand spheres cost one vertex array.
+//! Every constructor validates its input: indices in range, finite coordinates, so the
+//! raster stages downstream never see a NaN that came from the mesh itself.
+
+use glam::{DVec3, Vec3};
+use std::f64::consts::PI;
+
+/// Why a mesh could not be built. Indices name the offending vertex or triangle.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    /// A UV sphere needs at least 3 slices and 2 stacks.
+    #[error("a UV sphere needs at least 3 slices and 2 stacks, got {slices} slices and {stacks} stacks")]
+    SphereTooCoarse {
+        /// Requested slices.
+        slices: u32,
+        /// Requested stacks.
+        stacks: u32,
+    },
+    /// The sphere would have more vertices than a `u32` index can address.
+    #[error("a {slices}x{stacks} sphere has too many vertices for 32-bit indices")]
+    SphereTooFine {
+        /// Requested slices.
+        slices: u32,
+        /// Requested stacks.
+        stacks: u32,
+    },
+    /// `positions` and `normals` differ in length.
+    #[error("{positions} positions but {normals} normals")]
+    NormalCountMismatch {
+        /// Number of positions.
+        positions: usize,
+        /// Number of normals.
+        normals: usize,
+    },
+    /// A triangle names a vertex that does not exist.
+    #[error("triangle {triangle} uses vertex {index}, but there are only {vertices} vertices")]
+    IndexOutOfRange {
+        /// Triangle index.
+        triangle: usize,
+        /// The bad vertex index.
+        index: u32,
+        /// Number of vertices.
+        vertices: usize,
+    },
+    /// A position is NaN or infinite.
+    #[error("vertex {index} has a non-finite position {value:?}")]
+    NonFinitePosition {
+        /// Vertex index.
+        index: usize,
+        /// The offending value.
+        value: [f32; 3],
+    },
+    /// The mesh has no triangles.
+    #[error("the mesh has no triangles")]
+    Empty,
+}
+
+/// A sphere enclosing a mesh, in the mesh's own (model) space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoundingSphere {
+    /// Centre of the sphere.
+    pub center: Vec3,
+    /// Radius of the sphere (0 for a single point).
+    pub radius: f32,
+}
+
+/// An indexed triangle mesh with one unit normal per vertex.
+///
+/// Triangles are counter-clockwise when seen from outside (right-handed, front faces
+/// CCW), the same convention as OBJ files.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mesh {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    triangles: Vec<[u32; 3]>,
+    face_normals: Vec<Vec3>,
+    bounds: BoundingSphere,
+    /// Set when the normals were given by the source (file, generator) rather than computed.
+    normals_given: bool,
+}
+
+impl Mesh {
+    /// A mesh from positions, per-vertex normals and triangles.
+    ///
+    /// Normals are renormalized; a zero or non-finite normal is replaced by the
+    /// area-weighted normal of the faces around its vertex (or +Z if it has none), so the
+    /// stored normals are always unit length.
+    pub fn new(
+        positions: Vec<Vec3>,
+        normals: Vec<Vec3>,
+        triangles: Vec<[u32; 3]>,
+    ) -> Result<Mesh, MeshError> {
+        if positions.len() != normals.len() {
+            return Err(MeshError::NormalCountMismatch {
+                positions: positions.len(),
+                normals: normals.len(),
+            });
+        }
+        validate(&positions, &triangles)?;
+        let mut normals = normals;
+        let bad: Vec<usize> = normals
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| crate::math::try_unit(**n).is_none())
+            .map(|(i, _)| i)
+            .collect();
+        if !bad.is_empty() {
+            let computed = smooth_normals(&positions, &triangles);
+            for i in bad {
+                normals[i] = computed[i];
+            }
+        }
+        for n in &mut normals {
+            *n = crate::math::unit_or(*n, Vec3::Z);
+        }
+        let bounds = bounding_sphere(&positions);
+        let face_normals = face_normals(&positions, &triangles);
+        Ok(Mesh {
+            positions,
+            normals,
+            triangles,
+            face_normals,
+            bounds,
+            normals_given: true,
+        })
+    }
+
+    /// A mesh from positions and triangles, with smooth vertex normals computed as the
+    /// area-weighted average of the adjacent face normals (the sum of the unnormalized
+    /// cross products `(b − a) × (c − a)`, then normalized).
+    pub fn with_computed_normals(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> Result<Mesh, MeshError> {
+        validate(&positions, &triangles)?;
+        let normals = smooth_normals(&positions, &triangles);
+        let bounds = bounding_sphere(&positions);
+        let face_normals = face_normals(&positions, &triangles);
+        Ok(Mesh {
+            positions,
+            normals,
+            triangles,
+            face_normals,
+            bounds,
+            normals_given: false,
+        })
+    }
+
+    /// The UV sphere of the seed scene: radius 1 at the origin, `slices` segments around
+    /// Y and `stacks` bands from pole to pole.
+    ///
+    /// Vertices: one per pole plus `slices` on each of the `stacks − 1` rings, so
+    /// `slices·(stacks − 1) + 2`. Triangles: `2·slices·(stacks − 1)` (each quad two
+    /// triangles, the pole bands one triangle per slice). Vertex normals are the
+    /// normalized positions. Ring `k` sits at polar angle `θ = π·k/stacks` from +Y and
+    /// vertex `s` on it at azimuth `φ = 2π·s/slices`, computed in f64 and rounded once.
+    ///
+    /// ```
+    /// let m = phong_raster::mesh::Mesh::uv_sphere(128, 64).unwrap();
+    /// assert_eq!(m.triangles().len(), 2 * 128 * 63);
+    /// assert_eq!(m.positions().len(), 128 * 63 + 2);
+    /// ```
+    pub fn uv_sphere(slices: u32, stacks: u32) -> Result<Mesh, MeshError> {
+        if slices < 3 || stacks < 2 {
+            return Err(MeshError::SphereTooCoarse { slices, stacks });
+        }
+        let vertices = u64::from(slices) * u64::from(stacks - 1) + 2;
+        if vertices > u64::from(u32::MAX) || vertices > (1 << 28) {
+            return Err(MeshError::SphereTooFine { slices, stacks });
+        }
+        let mut positions = Vec::with_capacity(vertices as usize);
+        positions.push(Vec3::Y);
+        for k in 1..stacks {
+            let theta = PI * f64::from(k) / f64::from(stacks);
+            let (st, ct) = theta.sin_cos();
+            for s in 0..slices {
+                let phi = 2.0 * PI * f64::from(s) / f64::from(slices);
+                let (sp, cp) = phi.sin_cos();
+                // Azimuth runs from +X towards −Z, so that with the index order below the
+                // triangles are counter-clockwise seen from outside.
+                positions.push(DVec3::new(st * cp, ct, -st * sp).as_vec3());
+            }
+        }
+        positions.push(Vec3::NEG_Y);
+        let south = (positions.len() - 1) as u32;
+        let ring = |k: u32, s: u32| 1 + (k - 1) * slices + (s % slices);
+        let mut triangles = Vec::with_capacity(2 * slices as usize * (stacks as usize - 1));
+        for s in 0..slices {
+            triangles.push([0, ring(1, s), ring(1, s + 1)]);
+        }
+        for k in 1..stacks - 1 {
+            for s in 0..slices {
+                let (a, b) = (ring(k, s), ring(k, s + 1));
+                let (c, d) = (ring(k + 1, s), ring(k + 1, s + 1));
+                triangles.push([a, c, d]);
+                triangles.push([a, d, b]);
+            }
+        }
+        for s in 0..slices {
+            triangles.push([ring(stacks - 1, s), south, ring(stacks - 1, s + 1)]);
+        }
+        let normals = positions
+            .iter()
+            .map(|p| {
+                let d = p.as_dvec3();
+                (d / d.length()).as_vec3()
+            })
+            .collect();
+        let face_normals = face_normals(&positions, &triangles);
+        Ok(Mesh {
+            positions,
+            normals,
+            triangles,
+            face_normals,
+            bounds: BoundingSphere {
+                center: Vec3::ZERO,
+                radius: 1.0,
+            },
+            normals_given: true,
+        })
+    }
+
+    /// Vertex positions in model space.
+    #[inline]
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// Unit vertex normals in model space, one per position.
+    #[inline]
+    pub fn normals(&self) -> &[Vec3] {
+        &self.normals
+    }
+
+    /// Triangles as triples of vertex indices, counter-clockwise from outside.
+    #[inline]
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// Unit geometric normals of the triangles, `unit((b − a) × (c − a))` computed in
+    /// f64, in model space; the zero vector for a degenerate (zero-area) triangle.
+    #[inline]
+    pub fn face_normals(&self) -> &[Vec3] {
+        &self.face_normals
+    }
+
+    /// The same mesh moved and uniformly scaled so that its bounding sphere is the unit
+    /// sphere at the origin (how a loaded model is framed). Normals are unchanged.
+    pub fn normalized(&self) -> Mesh {
+        let BoundingSphere { center, radius } = self.bounds;
+        let scale = if radius > 0.0 {
+            1.0 / f64::from(radius)
+        } else {
+            1.0
+        };
+        let c = center.as_dvec3();
+        let positions = self
+            .positions
+            .iter()
+            .map(|p| ((p.as_dvec3() - c) * scale).as_vec3())
+            .collect::<Vec<_>>();
+        let bounds = bounding_sphere(&positions);
+        Mesh {
+            positions,
+            bounds,
+            ..self.clone()
+        }
+    }
+
+    /// A sphere enclosing every vertex, in model space.
+    #[inline]
+    pub fn bounds(&self) -> BoundingSphere {
+        self.bounds
+    }
+
+    /// Whether the vertex normals came from the source (an OBJ file's `vn`, the sphere
+    /// generator) rather than being computed from the faces.
+    #[inline]
+    pub fn normals_given(&self) -> bool {
+        self.normals_given
+    }
+}
+
+fn validate(positions: &[Vec3], triangles: &[[u32; 3]]) -> Result<(), MeshError> {
+    if triangles.is_empty() {
+        return Err(MeshError::Empty);
+    }
+    if let Some((index, p)) = positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+        return Err(MeshError::NonFinitePosition {
+            index,
+            value: p.to_array(),
+        });
+    }
+    for (t, tri) in triangles.iter().enumerate() {
+        if let Some(&index) = tri.iter().find(|&&i| i as usize >= positions.len()) {
+            return Err(MeshError::IndexOutOfRange {
+                triangle: t,
+                index,
+                vertices: positions.len(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Area-weighted vertex normals: each vertex gets the normalized sum of the unnormalized
+/// face normals `(b − a) × (c − a)` of its faces; a vertex on no face (or only on
+/// degenerate ones) gets +Z. Indices must be in range.
+///
+/// ```
+/// use glam::Vec3;
+/// let p = [Vec3::ZERO, Vec3::X, Vec3::Y];
+/// let n = phong_raster::mesh::smooth_normals(&p, &[[0, 1, 2]]);
+/// assert_eq!(n, vec![Vec3::Z; 3]);
+/// ```
+pub fn smooth_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut sum = vec![DVec3::ZERO; positions.len()];
+    for &[a, b, c] in triangles {
+        let (pa, pb, pc) = (
+            positions[a as usize].as_dvec3(),
+            positions[b as usize].as_dvec3(),
+            positions[c as usize].as_dvec3(),
+        );
+        let n = (pb - pa).cross(pc - pa);
+        if n.is_finite() {
+            for i in [a, b, c] {
+                sum[i as usize] += n;
+            }
+        }
+    }
+    sum.into_iter()
+        .map(|n| {
+            let len = n.length();
+            if len > 0.0 && len.is_finite() {
+                (n / len).as_vec3()
+            } else {
+                Vec3::Z
+            }
+        })
+        .collect()
+}
+
+fn face_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
+    triangles
+        .iter()
+        .map(|&[a, b, c]| {
+            let (pa, pb, pc) = (
+                positions[a as usize].as_dvec3(),
+                positions[b as usize].as_dvec3(),
+                positions[c as usize].as_dvec3(),
+            );
+            (pb - pa).cross(pc - pa).normalize_or_zero().as_vec3()
+        })
+        .collect()
+}
+
+/// The smallest axis-aligned box's centre and the farthest vertex from it: not the
+/// minimal sphere, but within a factor √3 of it and exact for symmetric meshes.
+fn bounding_sphere(positions: &[Vec3]) -> BoundingSphere {
+    if positions.is_empty() {
+        return BoundingSphere {
+            center: Vec3::ZERO,
+            radius: 0.0,
+        };
+    }
+    let (mut lo, mut hi) = (positions[0].as_dvec3(), positions[0].as_dvec3());
+    for p in positions {
+        lo = lo.min(p.as_dvec3());
+        hi = hi.max(p.as_dvec3());
+    }
+    let center = (lo + hi) * 0.5;
+    let radius = positions
+        .iter()
+        .map(|p| p.as_dvec3().distance(center))
+        .fold(0.0f64, f64::max);
+    BoundingSphere {
+        center: center.as_vec3(),
+        radius: radius as f32,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sphere_counts_match_the_seed_scene() {
+        for (s, t) in [(3, 2), (16, 8), (128, 64), (7, 3)] {
+            let m = Mesh::uv_sphere(s, t).unwrap();
+            assert_eq!(m.triangles().len() as u32, 2 * s * (t - 1));
+            assert_eq!(m.positions().len() as u32, s * (t - 1) + 2);
+        }
+        assert!(Mesh::uv_sphere(2, 8).is_err());
+        assert!(Mesh::uv_sphere(8, 1).is_err());
+    }
+
+    #[test]
+    fn sphere_is_wound_counter_clockwise_from_outside() {
+        let m = Mesh::uv_sphere(16, 8).unwrap();
+        for &[a, b, c] in m.triangles() {
+            let p = m.positions();
+            let (pa, pb, pc) = (p[a as usize], p[b as usize], p[c as usize]);
+            let n = (pb - pa).cross(pc - pa);
+            let centroid = (pa + pb + pc) / 3.0;
+            assert!(n.dot(centroid) > 0.0, "triangle {a} {b} {c} faces inwards");
+        }
+    }
+
+    #[test]
+    fn sphere_normals_are_unit_positions() {
+        let m = Mesh::uv_sphere(32, 16).unwrap();
+        for (p, n) in m.positions().iter().zip(m.normals()) {
+            assert!((n.length() - 1.0).abs() < 1e-6);
+            assert!((*p - *n).length() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn bad_indices_and_nan_are_errors() {
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
+        assert!(matches!(
+            Mesh::with_computed_normals(p.clone(), vec![[0, 1, 3]]),
+            Err(MeshError::IndexOutOfRange { index: 3, .. })
+        ));
+        let mut q = p.clone();
+        q[1].x = f32::NAN;
+        assert!(matches!(
+            Mesh::with_computed_normals(q, vec![[0, 1, 2]]),
+            Err(MeshError::NonFinitePosition { index: 1, .. })
+        ));
+        assert_eq!(Mesh::with_computed_normals(p, vec![]), Err(MeshError::Empty));
+    }
+
+    #[test]
+    fn zero_normals_are_replaced_by_computed_ones() {
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
+        let m = Mesh::new(p, vec![Vec3::ZERO, Vec3::NAN, Vec3::Z * 3.0], vec![[0, 1, 2]]).unwrap();
+        assert_eq!(m.normals(), &[Vec3::Z; 3]);
+    }
+}

@@ -1,0 +1,57 @@
+//! Scan conversion over plain slices: clipping, triangle set-up, the scanline walk and
+//! the span writers. Nothing here knows of the ECS or of lighting; shading arrives as a
+//! [`PixelShader`] chosen once per triangle and monomorphized, so the per-pixel loop has
+//! no dynamic dispatch and allocates nothing.
+//!
+//! Conventions (screen space): x grows to the right, y downwards, row 0 is the top; the
+//! centre of pixel `(i, j)` is `(i + 0.5, j + 0.5)`; depth `z` is in `[0, 1]`, smaller
+//! is nearer.
+//!
+//! Design: a scanline walk with edges evaluated directly per row from their *upper*
+//! endpoint (`x = x_top + (y − y_top)·dx/dy`) rather than stepped incrementally, so two
+//! triangles sharing an edge compute bit-identical crossings and the fill rule below is
+//! exact in floating point, with no fixed-point snapping. Attributes are evaluated from
+//! plane equations (`a = a₀ + ∂a/∂x·Δx + ∂a/∂y·Δy`) at each span's first pixel and then
+//! `a + ∂a/∂x·k` at its k-th pixel: one multiply-add per attribute, no accumulated
+//! drift over long spans.
+//!
+//! Fill rule (top-left): a pixel is covered when its centre is inside the triangle, or on
+//! a left edge, or on a horizontal top edge; centres on right or bottom edges belong to
+//! the neighbour. So rows with `y_top ≤ y_c < y_bottom` and columns with
+//! `x_left ≤ x_c < x_right` are filled.
+
+pub mod clip;
+pub mod scan;
+pub mod span;
+
+pub use clip::{clip_triangle, to_screen, ClipPolygon, ClipVertex, Clipped, GUARD_BAND};
+pub use scan::{scan_triangle, Setup};
+pub use span::{shade_span, ConstantShader, GouraudShader, PixelShader};
+
+/// A vertex after projection: screen position, depth, `1/w` and `N` attributes (already
+/// multiplied by `1/w` under perspective, so they interpolate linearly on screen).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScreenVertex<const N: usize> {
+    /// Screen x in pixels.
+    pub x: f32,
+    /// Screen y in pixels (downwards).
+    pub y: f32,
+    /// Depth in `[0, 1]`.
+    pub z: f32,
+    /// `1/w` of the clip-space position (1 for an orthographic camera).
+    pub inv_w: f32,
+    /// Attributes (colour, normal, position…), premultiplied by `inv_w`.
+    pub attrs: [f32; N],
+}
+
+/// The rows and columns a fill may touch: columns `0..width`, rows `row0..row1`.
+/// A thread that owns a band of rows passes its band here.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Scissor {
+    /// Image width in pixels.
+    pub width: usize,
+    /// First row (inclusive).
+    pub row0: usize,
+    /// Last row (exclusive).
+    pub row1: usize,
+}

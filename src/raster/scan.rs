@@ -1,0 +1,272 @@
+//! Triangle set-up and the scanline walk (see the module doc of [`crate::raster`] for the
+//! fill rule and why edges are evaluated per row).
+
+use super::{Scissor, ScreenVertex};
+
+/// Plane equations of a triangle's interpolants, relative to its top vertex `(x0, y0)`:
+/// `q(x, y) = q0 + dq/dx·(x − x0) + dq/dy·(y − y0)`.
+#[derive(Debug, Clone, Copy)]
+pub struct Setup<const N: usize> {
+    /// Reference point x (the top vertex).
+    pub x0: f32,
+    /// Reference point y.
+    pub y0: f32,
+    /// Depth at the reference point and its gradient.
+    pub z: [f32; 3],
+    /// `1/w` at the reference point and its gradient.
+    pub inv_w: [f32; 3],
+    /// Attributes at the reference point.
+    pub a0: [f32; N],
+    /// ∂a/∂x.
+    pub dadx: [f32; N],
+    /// ∂a/∂y.
+    pub dady: [f32; N],
+}
+
+impl<const N: usize> Setup<N> {
+    /// The value of a plane `[q0, dq/dx, dq/dy]` at `(x, y)`.
+    #[inline(always)]
+    pub fn eval(&self, q: [f32; 3], x: f32, y: f32) -> f32 {
+        q[0] + q[1] * (x - self.x0) + q[2] * (y - self.y0)
+    }
+
+    /// All attributes at `(x, y)`.
+    #[inline(always)]
+    pub fn attrs_at(&self, x: f32, y: f32) -> [f32; N] {
+        let (dx, dy) = (x - self.x0, y - self.y0);
+        let mut a = self.a0;
+        for k in 0..N {
+            a[k] += self.dadx[k] * dx + self.dady[k] * dy;
+        }
+        a
+    }
+}
+
+/// The first integer `i` whose centre `i + 0.5` is at or right of `x`: `ceil(x − 0.5)`,
+/// saturated to the i64 range (NaN gives 0).
+#[inline(always)]
+fn first_centre(x: f32) -> i64 {
+    (x - 0.5).ceil() as i64
+}
+
+/// Walks the pixel centres covered by triangle `v` inside `scissor`, calling
+/// `span(setup, row, first_column, end_column)` once per non-empty row span (columns
+/// `first..end`, end exclusive). Returns `false` (and calls nothing) for a degenerate
+/// triangle: zero or non-finite area. The winding does not matter.
+#[inline]
+pub fn scan_triangle<const N: usize, F>(v: &[ScreenVertex<N>; 3], scissor: Scissor, mut span: F) -> bool
+where
+    F: FnMut(&Setup<N>, usize, usize, usize),
+{
+    // Sort by y (three compare-and-swaps).
+    let (mut a, mut b, mut c) = (&v[0], &v[1], &v[2]);
+    if b.y < a.y {
+        std::mem::swap(&mut a, &mut b);
+    }
+    if c.y < b.y {
+        std::mem::swap(&mut b, &mut c);
+    }
+    if b.y < a.y {
+        std::mem::swap(&mut a, &mut b);
+    }
+    let (x0, y0, x1, y1, x2, y2) = (a.x, a.y, b.x, b.y, c.x, c.y);
+    let (e1x, e1y, e2x, e2y) = (x1 - x0, y1 - y0, x2 - x0, y2 - y0);
+    // Twice the signed area; > 0 when b lies right of the long edge a→c.
+    let area = e1x * e2y - e2x * e1y;
+    if !(area.abs() > 0.0 && area.is_finite()) {
+        return false;
+    }
+    let inv_area = 1.0 / area;
+    let plane = |q0: f32, q1: f32, q2: f32| -> [f32; 3] {
+        let (d1, d2) = (q1 - q0, q2 - q0);
+        [
+            q0,
+            (d1 * e2y - d2 * e1y) * inv_area,
+            (d2 * e1x - d1 * e2x) * inv_area,
+        ]
+    };
+    let mut setup = Setup {
+        x0,
+        y0,
+        z: plane(a.z, b.z, c.z),
+        inv_w: plane(a.inv_w, b.inv_w, c.inv_w),
+        a0: a.attrs,
+        dadx: [0.0; N],
+        dady: [0.0; N],
+    };
+    for k in 0..N {
+        let p = plane(a.attrs[k], b.attrs[k], c.attrs[k]);
+        setup.dadx[k] = p[1];
+        setup.dady[k] = p[2];
+    }
+
+    let row0 = first_centre(y0).max(scissor.row0 as i64);
+    let row1 = first_centre(y2).min(scissor.row1 as i64);
+    if row0 >= row1 {
+        return true;
+    }
+    let split = first_centre(y1);
+    // Edge slopes dx/dy, each from its upper endpoint.
+    let slope = |dx: f32, dy: f32| if dy > 0.0 { dx / dy } else { 0.0 };
+    let s02 = slope(e2x, e2y);
+    let s01 = slope(e1x, e1y);
+    let s12 = slope(x2 - x1, y2 - y1);
+    let long_is_left = area > 0.0;
+    let width = scissor.width as i64;
+    for j in row0..row1 {
+        let yc = j as f32 + 0.5;
+        let long = x0 + (yc - y0) * s02;
+        let short = if j < split {
+            x0 + (yc - y0) * s01
+        } else {
+            x1 + (yc - y1) * s12
+        };
+        let (xl, xr) = if long_is_left {
+            (long, short)
+        } else {
+            (short, long)
+        };
+        let i0 = first_centre(xl).max(0);
+        let i1 = first_centre(xr).min(width);
+        if i0 < i1 {
+            span(&setup, j as usize, i0 as usize, i1 as usize);
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: f32, y: f32) -> ScreenVertex<0> {
+        ScreenVertex {
+            x,
+            y,
+            z: 0.5,
+            inv_w: 1.0,
+            attrs: [],
+        }
+    }
+
+    fn covered(t: [ScreenVertex<0>; 3], w: usize, h: usize) -> Vec<u8> {
+        let mut count = vec![0u8; w * h];
+        scan_triangle(
+            &t,
+            Scissor {
+                width: w,
+                row0: 0,
+                row1: h,
+            },
+            |_, j, i0, i1| {
+                for c in &mut count[j * w + i0..j * w + i1] {
+                    *c += 1;
+                }
+            },
+        );
+        count
+    }
+
+    #[test]
+    fn square_of_two_triangles_is_covered_once() {
+        // Square with corners on pixel edges: 4x4 pixels exactly.
+        let (a, b, c, d) = (v(1.0, 1.0), v(5.0, 1.0), v(5.0, 5.0), v(1.0, 5.0));
+        let t1 = covered([a, b, c], 8, 8);
+        let t2 = covered([a, c, d], 8, 8);
+        let sum: Vec<u8> = t1.iter().zip(&t2).map(|(x, y)| x + y).collect();
+        for j in 0..8 {
+            for i in 0..8 {
+                let inside = (1..5).contains(&i) && (1..5).contains(&j);
+                assert_eq!(sum[j * 8 + i], inside as u8, "pixel {i},{j}");
+            }
+        }
+    }
+
+    #[test]
+    fn centres_on_edges_follow_top_left() {
+        // Triangle with vertices on pixel centres: (0.5,0.5) (4.5,0.5) (0.5,4.5).
+        let t = covered([v(0.5, 0.5), v(4.5, 0.5), v(0.5, 4.5)], 6, 6);
+        // Top edge (y = 0.5) included, left edge (x = 0.5) included, hypotenuse excluded.
+        let row = |j: usize| t[j * 6..j * 6 + 6].to_vec();
+        assert_eq!(row(0), vec![1, 1, 1, 1, 0, 0]);
+        assert_eq!(row(1), vec![1, 1, 1, 0, 0, 0]);
+        assert_eq!(row(3), vec![1, 0, 0, 0, 0, 0]);
+        assert_eq!(row(4), vec![0; 6]);
+    }
+
+    #[test]
+    fn degenerate_triangles_cover_nothing() {
+        for t in [
+            [v(1.0, 1.0), v(1.0, 1.0), v(3.0, 3.0)],
+            [v(0.0, 0.0), v(2.0, 2.0), v(4.0, 4.0)],
+            [v(0.0, 0.0), v(f32::NAN, 2.0), v(4.0, 4.0)],
+            [v(0.0, 0.0), v(f32::INFINITY, 2.0), v(4.0, 4.0)],
+        ] {
+            let mut called = false;
+            let ok = scan_triangle(
+                &t,
+                Scissor {
+                    width: 8,
+                    row0: 0,
+                    row1: 8,
+                },
+                |_, _, _, _| called = true,
+            );
+            assert!(!ok && !called);
+        }
+    }
+
+    #[test]
+    fn winding_does_not_matter() {
+        let (a, b, c) = (v(0.3, 0.2), v(7.1, 2.9), v(2.2, 6.6));
+        assert_eq!(covered([a, b, c], 8, 8), covered([a, c, b], 8, 8));
+        assert_eq!(covered([a, b, c], 8, 8), covered([c, b, a], 8, 8));
+    }
+
+    #[test]
+    fn plane_equations_reproduce_vertex_values() {
+        let mk = |x: f32, y: f32, q: f32| ScreenVertex {
+            x,
+            y,
+            z: q,
+            inv_w: 1.0,
+            attrs: [q, -q],
+        };
+        let t = [mk(1.0, 1.0, 0.25), mk(9.0, 3.0, 0.5), mk(4.0, 8.0, 1.0)];
+        let mut s = None;
+        scan_triangle(
+            &t,
+            Scissor {
+                width: 16,
+                row0: 0,
+                row1: 16,
+            },
+            |setup, _, _, _| s = Some(*setup),
+        );
+        let s = s.unwrap();
+        for p in &t {
+            assert!((s.eval(s.z, p.x, p.y) - p.z).abs() < 1e-6);
+            let a = s.attrs_at(p.x, p.y);
+            assert!((a[0] - p.attrs[0]).abs() < 1e-6 && (a[1] - p.attrs[1]).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn scissor_limits_rows_and_columns() {
+        let t = [v(-100.0, -100.0), v(100.0, -100.0), v(0.0, 100.0)];
+        let mut rows = vec![];
+        scan_triangle(
+            &t,
+            Scissor {
+                width: 4,
+                row0: 2,
+                row1: 5,
+            },
+            |_, j, i0, i1| {
+                assert!(i1 <= 4 && i0 < i1);
+                rows.push(j);
+            },
+        );
+        assert_eq!(rows, vec![2, 3, 4]);
+    }
+}

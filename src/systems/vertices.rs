@@ -1,0 +1,51 @@
+//! The vertex system: the normal transformation, for the vertices of front faces only.
+
+use super::{FrameContext, Prepared};
+use crate::components::{MeshRef, ShadingMode};
+use crate::math::unit;
+use hecs::World;
+
+/// For every visible entity: clip-space positions of the marked vertices; for Gouraud
+/// and Phong also their view-space normals `unit(M⁻ᵀ n)` (so a non-uniform scale keeps
+/// them perpendicular to the surface), and view-space positions when the lights or the
+/// camera make shading depend on position. Flat shading needs no vertex normals.
+pub fn run(world: &mut World, ctx: &FrameContext) {
+    let needs_position = ctx.needs_position();
+    for (mesh, mode, prep) in world.query_mut::<(&MeshRef, &ShadingMode, &mut Prepared)>() {
+        if !prep.visible {
+            continue;
+        }
+        let mesh = &mesh.0;
+        let n = mesh.positions().len();
+        resize(&mut prep.clip, n);
+        let smooth = *mode != ShadingMode::Flat;
+        if smooth {
+            resize(&mut prep.normal_view, n);
+        }
+        if needs_position {
+            resize(&mut prep.pos_view, n);
+        }
+        let stamp = prep.stamp;
+        let (clip_from_model, view_from_model, normal_from_model) =
+            (prep.clip_from_model, prep.view_from_model, prep.normal_from_model);
+        for (v, (p, nrm)) in mesh.positions().iter().zip(mesh.normals()).enumerate() {
+            if prep.marks[v] != stamp {
+                continue;
+            }
+            prep.clip[v] = clip_from_model * p.extend(1.0);
+            if smooth {
+                prep.normal_view[v] = unit(normal_from_model * *nrm);
+            }
+            if needs_position {
+                prep.pos_view[v] = view_from_model.transform_point3(*p);
+            }
+        }
+    }
+}
+
+fn resize<T: Default + Clone>(v: &mut Vec<T>, n: usize) {
+    if v.len() != n {
+        v.clear();
+        v.resize(n, T::default());
+    }
+}
