@@ -1,7 +1,21 @@
-//! Frame-time measurement (placeholder until the benchmark issue lands).
+//! Frame-time measurement: `phong-raster bench` renders one configuration frame after
+//! frame (the spin advanced by 1/60 s each time, so no two frames are the same) and
+//! prints the median and 95th-percentile frame times with the work counts of the frame.
+//!
+//! The statistics helpers ([`median`], [`percentile`], [`FrameTimes`]) and the timed
+//! loop ([`time_frames`]) are shared with the trade study ([`crate::trade`]).
 
 use crate::cli::SceneArgs;
+use crate::components::ShadingMode;
+use crate::framebuffer::Framebuffer;
+use crate::render::Renderer;
+use crate::systems::FrameStats;
 use clap::Args;
+use std::io::IsTerminal;
+use std::time::Instant;
+
+/// The time step of the spin between timed frames, in seconds (60 frames a second).
+pub const FRAME_DT: f32 = 1.0 / 60.0;
 
 /// Options of `bench`.
 #[derive(Debug, Clone, Args)]
@@ -9,9 +23,399 @@ pub struct BenchArgs {
     /// The scene.
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Frames to time (after the warm-up), at least 1.
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u32).range(1..))]
+    pub frames: u32,
+    /// Frames rendered before timing starts (not timed).
+    #[arg(long, default_value_t = 20)]
+    pub warmup: u32,
+    /// Time every shading mode (flat, gouraud, phong) instead of only `--mode`.
+    #[arg(long)]
+    pub all_modes: bool,
+    /// Print one JSON object per configuration on stdout (one per line) instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
-/// Runs `bench`.
-pub fn run(_args: &BenchArgs) -> Result<(), String> {
-    Err("`bench` is not built yet".into())
+/// The median of `values` (the mean of the two middle values for an even count);
+/// `NaN` when empty. The order of `values` does not matter; NaNs sort last.
+pub fn median(values: &[f64]) -> f64 {
+    let v = sorted(values);
+    let n = v.len();
+    match n {
+        0 => f64::NAN,
+        _ if n % 2 == 1 => v[n / 2],
+        _ => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+    }
+}
+
+/// The `p`-th percentile (`0 < p ≤ 100`) of `values` by the nearest-rank method: the
+/// smallest value with at least `p`% of the values at or below it, i.e. the
+/// `⌈p/100 · n⌉`-th smallest. `NaN` when empty or `p` is out of range.
+pub fn percentile(values: &[f64], p: f64) -> f64 {
+    let v = sorted(values);
+    if v.is_empty() || !(p > 0.0 && p <= 100.0) {
+        return f64::NAN;
+    }
+    let rank = (p / 100.0 * v.len() as f64).ceil() as usize;
+    v[rank.clamp(1, v.len()) - 1]
+}
+
+fn sorted(values: &[f64]) -> Vec<f64> {
+    let mut v = values.to_vec();
+    v.sort_by(|a, b| a.total_cmp(b));
+    v
+}
+
+/// Frame times of one timed run, in milliseconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameTimes {
+    /// Timed frames.
+    pub frames: u32,
+    /// Median frame time.
+    pub median: f64,
+    /// 95th percentile (nearest rank).
+    pub p95: f64,
+    /// Fastest frame.
+    pub min: f64,
+    /// Mean frame time.
+    pub mean: f64,
+}
+
+impl FrameTimes {
+    /// The summary of `ms`, frame times in milliseconds (at least one).
+    pub fn from_ms(ms: &[f64]) -> FrameTimes {
+        FrameTimes {
+            frames: ms.len() as u32,
+            median: median(ms),
+            p95: percentile(ms, 95.0),
+            min: ms.iter().copied().fold(f64::INFINITY, f64::min),
+            mean: ms.iter().sum::<f64>() / ms.len() as f64,
+        }
+    }
+}
+
+/// Renders `warmup` untimed frames, then times `frames` frames of `world` into `fb`, the
+/// spin advanced by [`FRAME_DT`] before each (`Renderer::frame`). `tick` is called after
+/// every frame, warm-up included (for a progress bar). Returns the times and the work
+/// counts of the last frame.
+pub fn time_frames(
+    world: &mut hecs::World,
+    fb: &mut Framebuffer,
+    warmup: u32,
+    frames: u32,
+    mut tick: impl FnMut(),
+) -> Result<(FrameTimes, FrameStats), String> {
+    if frames == 0 {
+        return Err("the number of timed frames must be at least 1".into());
+    }
+    let mut renderer = Renderer::new();
+    for _ in 0..warmup {
+        renderer.frame(world, FRAME_DT, fb).map_err(|e| e.to_string())?;
+        tick();
+    }
+    let mut ms = Vec::with_capacity(frames as usize);
+    let mut stats = FrameStats::default();
+    for _ in 0..frames {
+        let t0 = Instant::now();
+        stats = renderer.frame(world, FRAME_DT, fb).map_err(|e| e.to_string())?;
+        ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        tick();
+    }
+    Ok((FrameTimes::from_ms(&ms), stats))
+}
+
+/// Pixels of `color` that are not `background`: the covered pixels of a final image.
+pub fn covered_pixels(color: &[u32], background: u32) -> u64 {
+    color.iter().filter(|&&c| c & 0x00ff_ffff != background).count() as u64
+}
+
+/// One measured configuration of `bench`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchResult {
+    /// Shading mode.
+    pub mode: ShadingMode,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// What was drawn: `sphere 128x64` or the OBJ path.
+    pub model: String,
+    /// Warm-up frames.
+    pub warmup: u32,
+    /// Frame times.
+    pub times: FrameTimes,
+    /// Work counts of the last timed frame.
+    pub stats: FrameStats,
+    /// Non-background pixels of the last timed frame.
+    pub covered: u64,
+}
+
+impl BenchResult {
+    /// Pixels written per covered pixel (`NaN` when nothing is covered).
+    pub fn overdraw(&self) -> f64 {
+        if self.covered == 0 {
+            f64::NAN
+        } else {
+            self.stats.pixels_written as f64 / self.covered as f64
+        }
+    }
+
+    /// The result as one line of JSON.
+    pub fn to_json(&self) -> String {
+        format!(
+            concat!(
+                "{{\"mode\":\"{}\",\"width\":{},\"height\":{},\"model\":{},\"triangles\":{},",
+                "\"triangles_front\":{},\"pixels_written\":{},\"pixels_covered\":{},\"overdraw\":{},",
+                "\"threads\":1,\"frames\":{},\"warmup\":{},\"ms_median\":{},\"ms_p95\":{},",
+                "\"ms_min\":{},\"ms_mean\":{}}}"
+            ),
+            self.mode,
+            self.width,
+            self.height,
+            json_string(&self.model),
+            self.stats.triangles_in,
+            self.stats.triangles_front(),
+            self.stats.pixels_written,
+            self.covered,
+            json_number(self.overdraw()),
+            self.times.frames,
+            self.warmup,
+            json_number(self.times.median),
+            json_number(self.times.p95),
+            json_number(self.times.min),
+            json_number(self.times.mean),
+        )
+    }
+
+    /// The result as text for a person.
+    pub fn to_text(&self) -> String {
+        let t = &self.times;
+        format!(
+            "{} {}x{}, {}, 1 thread\n  \
+             frame time over {} frames after {} warm-up: median {:.3} ms, p95 {:.3} ms \
+             (min {:.3}, mean {:.3}; {:.0} fps at the median)\n  \
+             work: {} triangles in, {} after culling, {} pixels written, {} covered, overdraw {:.3}",
+            self.mode,
+            self.width,
+            self.height,
+            self.model,
+            t.frames,
+            self.warmup,
+            t.median,
+            t.p95,
+            t.min,
+            t.mean,
+            1e3 / t.median,
+            self.stats.triangles_in,
+            self.stats.triangles_front(),
+            self.stats.pixels_written,
+            self.covered,
+            self.overdraw(),
+        )
+    }
+}
+
+/// A JSON string literal.
+pub fn json_string(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// A JSON number, rounded to 6 decimals; `null` for NaN and infinities (JSON has none).
+pub fn json_number(x: f64) -> String {
+    if x.is_finite() {
+        let s = format!("{x:.6}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s.is_empty() || s == "-" {
+            "0".into()
+        } else {
+            s.into()
+        }
+    } else {
+        "null".into()
+    }
+}
+
+fn model_name(scene: &SceneArgs) -> String {
+    match &scene.obj {
+        Some(p) => p.display().to_string(),
+        None => format!("sphere {}x{}", scene.slices, scene.stacks),
+    }
+}
+
+/// Runs `bench`; returns a message for the user on failure.
+pub fn run(args: &BenchArgs) -> Result<(), String> {
+    if args.frames == 0 {
+        return Err("--frames must be at least 1 (it is the number of timed frames)".into());
+    }
+    let modes: Vec<ShadingMode> = if args.all_modes {
+        ShadingMode::ALL.to_vec()
+    } else {
+        vec![args.scene.mode]
+    };
+    let size = args.scene.size;
+    let per_config = u64::from(args.warmup) + u64::from(args.frames);
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(per_config * modes.len() as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames, eta {eta}")
+                .map_err(|e| e.to_string())?
+                .progress_chars("=> "),
+        );
+        Some(bar)
+    } else {
+        None
+    };
+    let mut fb = Framebuffer::new(size.width, size.height).map_err(|e| e.to_string())?;
+    for mode in modes {
+        let scene = SceneArgs {
+            mode,
+            ..args.scene.clone()
+        };
+        let (mut world, _) = scene.world(0.0)?;
+        if let Some(bar) = &bar {
+            bar.set_message(format!("{mode} {}x{}", size.width, size.height));
+        }
+        let (times, stats) = time_frames(&mut world, &mut fb, args.warmup, args.frames, || {
+            if let Some(bar) = &bar {
+                bar.inc(1);
+            }
+        })?;
+        let result = BenchResult {
+            mode,
+            width: size.width,
+            height: size.height,
+            model: model_name(&scene),
+            warmup: args.warmup,
+            times,
+            stats,
+            covered: covered_pixels(fb.color(), Renderer::new().clear_color),
+        };
+        let text = if args.json {
+            result.to_json()
+        } else {
+            result.to_text()
+        };
+        match &bar {
+            Some(bar) => bar.suspend(|| println!("{text}")),
+            None => println!("{text}"),
+        }
+    }
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert_eq!(median(&[7.0]), 7.0);
+        assert!(median(&[]).is_nan());
+    }
+
+    #[test]
+    fn p95_is_the_nearest_rank() {
+        let v: Vec<f64> = (1..=100).rev().map(f64::from).collect();
+        assert_eq!(percentile(&v, 95.0), 95.0);
+        assert_eq!(percentile(&v, 100.0), 100.0);
+        assert_eq!(percentile(&v, 50.0), 50.0);
+        // 20 values: rank ceil(19) = 19.
+        let w: Vec<f64> = (1..=20).map(f64::from).collect();
+        assert_eq!(percentile(&w, 95.0), 19.0);
+        // Few values: the largest.
+        assert_eq!(percentile(&[1.0, 2.0, 3.0], 95.0), 3.0);
+        assert_eq!(percentile(&[5.0], 95.0), 5.0);
+        assert!(percentile(&[], 95.0).is_nan());
+        assert!(percentile(&[1.0], 0.0).is_nan());
+        assert!(percentile(&[1.0], 101.0).is_nan());
+    }
+
+    #[test]
+    fn frame_times_summary() {
+        let t = FrameTimes::from_ms(&[2.0, 1.0, 4.0, 3.0]);
+        assert_eq!(t.frames, 4);
+        assert_eq!(t.median, 2.5);
+        assert_eq!(t.p95, 4.0);
+        assert_eq!(t.min, 1.0);
+        assert_eq!(t.mean, 2.5);
+    }
+
+    #[test]
+    fn json_helpers() {
+        assert_eq!(json_string("a\"b\\c\n"), "\"a\\\"b\\\\c\\n\"");
+        assert_eq!(json_number(1.5), "1.5");
+        assert_eq!(json_number(2.0), "2");
+        assert_eq!(json_number(0.0), "0");
+        assert_eq!(json_number(-0.0000001), "0");
+        assert_eq!(json_number(f64::NAN), "null");
+        assert_eq!(json_number(f64::INFINITY), "null");
+    }
+
+    #[test]
+    fn zero_frames_is_an_error_not_a_panic() {
+        let (mut world, _) = crate::scene::seed(8, 4, &Default::default()).unwrap();
+        let mut fb = Framebuffer::new(16, 12).unwrap();
+        let err = time_frames(&mut world, &mut fb, 0, 0, || {}).unwrap_err();
+        assert!(err.contains("at least 1"), "{err}");
+    }
+
+    #[test]
+    fn a_short_run_counts_the_work() {
+        let (mut world, _) = crate::scene::seed(16, 8, &Default::default()).unwrap();
+        let mut fb = Framebuffer::new(64, 48).unwrap();
+        let mut ticks = 0;
+        let (times, stats) = time_frames(&mut world, &mut fb, 2, 3, || ticks += 1).unwrap();
+        assert_eq!(ticks, 5);
+        assert_eq!(times.frames, 3);
+        assert!(times.median >= 0.0 && times.p95 >= times.median);
+        assert_eq!(stats.triangles_in, 2 * 16 * 7);
+        assert!(stats.triangles_front() > 0 && stats.triangles_front() < stats.triangles_in);
+        let covered = covered_pixels(fb.color(), 0);
+        assert!(covered > 0 && stats.pixels_written >= covered);
+        let r = BenchResult {
+            mode: ShadingMode::Gouraud,
+            width: 64,
+            height: 48,
+            model: "sphere 16x8".into(),
+            warmup: 2,
+            times,
+            stats,
+            covered,
+        };
+        let json = r.to_json();
+        for key in [
+            "\"mode\":\"gouraud\"",
+            "\"width\":64",
+            "\"height\":48",
+            "\"triangles\":224",
+            "\"threads\":1",
+            "\"ms_median\":",
+            "\"ms_p95\":",
+        ] {
+            assert!(json.contains(key), "{key} missing in {json}");
+        }
+        assert!(json.starts_with('{') && json.ends_with('}') && !json.contains('\n'));
+        assert!(r.overdraw() >= 1.0);
+        assert!(r.to_text().contains("overdraw"));
+    }
 }

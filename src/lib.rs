@@ -51,3 +51,8 @@ pub mod render;
 pub mod scene;
 pub mod systems;
 pub mod trade;
+
+/// The README's examples, compiled and run as doc-tests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

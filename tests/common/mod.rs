@@ -1,0 +1,20 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use phong_raster::framebuffer::Framebuffer;
+use std::path::PathBuf;
+
+/// Where a failing image test writes the actual image (printed in the failure message).
+pub fn save_actual(fb: &Framebuffer, name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("actual");
+    let _ = std::fs::create_dir_all(&dir);
+    let path = dir.join(format!("{name}.png"));
+    let _ = fb.save_png(&path);
+    path
+}
+
+/// `../shared/models`, if present.
+pub fn models_dir() -> Option<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models");
+    dir.is_dir().then_some(dir)
+}

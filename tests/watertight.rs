@@ -1,0 +1,426 @@
+//! Watertightness of the fill rule as a property test, in the style of dEQP's fill-rule
+//! tests: random meshes whose triangles share edges (fans, jittered grids, random depths
+//! in perspective, random windings, vertices snapped to pixel centres and pixel edges)
+//! are scan-converted with the renderer's own [`scan_triangle`] into an additive count
+//! buffer. Every pixel whose centre lies inside the mesh's outline must be counted
+//! exactly once, every pixel outside it never, and no pixel ever twice.
+//!
+//! The outline is computed in f64 from the boundary edges (edges used by one triangle);
+//! pixels whose centre is within [`MARGIN`] pixels of the outline may go either way but
+//! are still counted at most once. Centres on *internal* edges and at internal vertices
+//! have no such slack: they must be counted exactly once.
+//!
+//! A second property sends planar grids through the whole clipping path (near plane,
+//! guard band, perspective divide, fan triangulation of the cut polygons) as the fill
+//! system does, and checks coverage against the exact ray/plane intersection in f64.
+
+use glam::Vec4;
+use phong_raster::raster::{
+    clip_triangle, scan_triangle, to_screen, ClipVertex, Clipped, Scissor, ScreenVertex,
+};
+use proptest::prelude::*;
+
+/// Pixels whose centre is closer than this to the outline are not classified.
+const MARGIN: f64 = 1e-3;
+
+fn sv(x: f32, y: f32) -> ScreenVertex<0> {
+    ScreenVertex {
+        x,
+        y,
+        z: 0.5,
+        inv_w: 1.0,
+        attrs: [],
+    }
+}
+
+/// Additive count buffer of `tris` over `verts`, via the renderer's scan conversion.
+fn count_buffer(verts: &[ScreenVertex<0>], tris: &[[u32; 3]], w: usize, h: usize) -> Vec<u8> {
+    let mut count = vec![0u8; w * h];
+    let scissor = Scissor {
+        width: w,
+        row0: 0,
+        row1: h,
+    };
+    for t in tris {
+        let tv = t.map(|i| verts[i as usize]);
+        scan_triangle(&tv, scissor, |_, j, i0, i1| {
+            for c in &mut count[j * w + i0..j * w + i1] {
+                *c = c.saturating_add(1);
+            }
+        });
+    }
+    count
+}
+
+/// Edges used by exactly one triangle, as vertex-index pairs (oriented as in the triangle).
+fn boundary_edges(tris: &[[u32; 3]]) -> Vec<(u32, u32)> {
+    let mut uses = std::collections::HashMap::<(u32, u32), u32>::new();
+    for t in tris {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *uses.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    let mut out = vec![];
+    for t in tris {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if uses[&(a.min(b), a.max(b))] == 1 {
+                out.push((a, b));
+            }
+        }
+    }
+    out
+}
+
+fn seg_dist(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let l2 = dx * dx + dy * dy;
+    let t = if l2 > 0.0 {
+        (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    ((p.0 - a.0 - t * dx).powi(2) + (p.1 - a.1 - t * dy).powi(2)).sqrt()
+}
+
+/// Checks the count buffer against the outline; returns the number of pixels classified
+/// as inside (for the failure message and the figures).
+fn check_watertight(
+    verts: &[ScreenVertex<0>],
+    tris: &[[u32; 3]],
+    w: usize,
+    h: usize,
+) -> Result<usize, String> {
+    let count = count_buffer(verts, tris, w, h);
+    let edges: Vec<((f64, f64), (f64, f64))> = boundary_edges(tris)
+        .into_iter()
+        .map(|(a, b)| {
+            let (a, b) = (verts[a as usize], verts[b as usize]);
+            ((f64::from(a.x), f64::from(a.y)), (f64::from(b.x), f64::from(b.y)))
+        })
+        .collect();
+    let mut inside_pixels = 0;
+    for j in 0..h {
+        for i in 0..w {
+            let p = (i as f64 + 0.5, j as f64 + 0.5);
+            let c = count[j * w + i];
+            if c > 1 {
+                return Err(format!("pixel ({i}, {j}) covered {c} times"));
+            }
+            let near = edges.iter().any(|&(a, b)| seg_dist(p, a, b) < MARGIN);
+            if near {
+                continue;
+            }
+            // Crossing number of a ray towards +x with the outline.
+            let mut crossings = 0;
+            for &(a, b) in &edges {
+                if (a.1 > p.1) != (b.1 > p.1) {
+                    let x = a.0 + (p.1 - a.1) * (b.0 - a.0) / (b.1 - a.1);
+                    if x > p.0 {
+                        crossings += 1;
+                    }
+                }
+            }
+            let inside = crossings % 2 == 1;
+            if inside {
+                inside_pixels += 1;
+            }
+            if c != inside as u8 {
+                return Err(format!(
+                    "pixel ({i}, {j}) centre {:?} is {} the mesh but covered {c} times",
+                    p,
+                    if inside { "inside" } else { "outside" }
+                ));
+            }
+        }
+    }
+    Ok(inside_pixels)
+}
+
+/// Snaps a coordinate to a pixel centre (`k + 0.5`), a pixel edge (`k`), or leaves it.
+fn snap(x: f32, mode: u8) -> f32 {
+    match mode {
+        0 => (x - 0.5).round() + 0.5,
+        1 => x.round(),
+        _ => x,
+    }
+}
+
+/// A jittered `nx × ny` grid of quads covering `[x0, x0 + cw·nx] × [y0, y0 + ch·ny]`:
+/// boundary vertices only slide along the boundary, so the outline stays a rectangle.
+/// Each quad's diagonal and each triangle's winding are chosen by `bits`.
+#[allow(clippy::too_many_arguments)]
+fn grid(
+    nx: usize,
+    ny: usize,
+    origin: (f32, f32),
+    cell: (f32, f32),
+    jitter: &[(f32, f32)],
+    bits: &[u8],
+    snap_mode: u8,
+) -> (Vec<(f32, f32)>, Vec<[u32; 3]>) {
+    let mut pts = vec![];
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let (jx, jy) = jitter[(j * (nx + 1) + i) % jitter.len()];
+            let jx = if i == 0 || i == nx { 0.0 } else { jx * 0.35 };
+            let jy = if j == 0 || j == ny { 0.0 } else { jy * 0.35 };
+            let x = origin.0 + cell.0 * (i as f32 + jx);
+            let y = origin.1 + cell.1 * (j as f32 + jy);
+            pts.push((snap(x, snap_mode), snap(y, snap_mode)));
+        }
+    }
+    let id = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
+    let mut tris = vec![];
+    for j in 0..ny {
+        for i in 0..nx {
+            let b = bits[(j * nx + i) % bits.len()];
+            let (a, bb, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            if b & 1 == 0 {
+                tris.extend([[a, bb, c], [a, c, d]]);
+            } else {
+                tris.extend([[a, bb, d], [bb, c, d]]);
+            }
+        }
+    }
+    (pts, tris)
+}
+
+/// Whether every triangle, in its canonical (unflipped) order, has a non-zero area of
+/// one and the same sign: the mesh is a proper tiling with no fold. Snapping vertices
+/// can break this; such cases are discarded.
+fn is_tiling(verts: &[ScreenVertex<0>], tris: &[[u32; 3]]) -> bool {
+    let areas: Vec<f64> = tris
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| verts[i as usize]);
+            f64::from(b.x - a.x) * f64::from(c.y - a.y) - f64::from(c.x - a.x) * f64::from(b.y - a.y)
+        })
+        .collect();
+    areas.iter().all(|&a| a > 0.0) || areas.iter().all(|&a| a < 0.0)
+}
+
+/// Reverses the winding of triangle `k` where `flips[k % len]` is set.
+fn apply_flips(tris: &mut [[u32; 3]], flips: &[bool]) {
+    for (k, t) in tris.iter_mut().enumerate() {
+        if flips[k % flips.len()] {
+            t.swap(1, 2);
+        }
+    }
+}
+
+const W: usize = 48;
+const H: usize = 40;
+
+fn config() -> ProptestConfig {
+    ProptestConfig {
+        cases: 400,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// Jittered screen-space grids, partly off screen, with both windings and vertices
+    /// snapped to pixel centres or edges in a third of the cases each.
+    #[test]
+    fn jittered_grids_cover_every_pixel_once(
+        nx in 1usize..7, ny in 1usize..7,
+        ox in -10.0f32..20.0, oy in -10.0f32..20.0,
+        cw in 0.3f32..12.0, ch in 0.3f32..12.0,
+        jitter in prop::collection::vec((-1.0f32..1.0, -1.0f32..1.0), 64),
+        bits in prop::collection::vec(0u8..2, 49),
+        flips in prop::collection::vec(any::<bool>(), 72),
+        snap_mode in 0u8..3,
+    ) {
+        // Snapping needs cells of a few pixels, or it folds the grid.
+        let (cw, ch) = if snap_mode < 2 { (cw.max(3.0), ch.max(3.0)) } else { (cw, ch) };
+        let (pts, mut tris) = grid(nx, ny, (ox, oy), (cw, ch), &jitter, &bits, snap_mode);
+        let verts: Vec<_> = pts.iter().map(|&(x, y)| sv(x, y)).collect();
+        prop_assume!(is_tiling(&verts, &tris));
+        apply_flips(&mut tris, &flips);
+        let r = check_watertight(&verts, &tris, W, H);
+        prop_assert!(r.is_ok(), "{}", r.unwrap_err());
+    }
+
+    /// Fans around a centre: a star-shaped polygon of 3–40 spokes, random radii, random
+    /// windings, sometimes snapped.
+    #[test]
+    fn fans_cover_every_pixel_once(
+        cx in 5.0f32..43.0, cy in 5.0f32..35.0,
+        radii in prop::collection::vec(0.2f32..40.0, 3..40),
+        phase in 0.0f32..6.3,
+        flips in prop::collection::vec(any::<bool>(), 40),
+        snap_mode in 0u8..3,
+    ) {
+        let n = radii.len();
+        let mut verts = vec![sv(snap(cx, snap_mode), snap(cy, snap_mode))];
+        for (k, r) in radii.iter().enumerate() {
+            let a = phase + std::f32::consts::TAU * k as f32 / n as f32;
+            verts.push(sv(snap(cx + r * a.cos(), snap_mode), snap(cy + r * a.sin(), snap_mode)));
+        }
+        let mut tris: Vec<[u32; 3]> = (0..n).map(|k| [0, 1 + k as u32, 1 + ((k + 1) % n) as u32]).collect();
+        // Snapping can fold a narrow spoke onto its neighbour; then it is not a fan.
+        prop_assume!(is_tiling(&verts, &tris));
+        apply_flips(&mut tris, &flips);
+        let r = check_watertight(&verts, &tris, W, H);
+        prop_assert!(r.is_ok(), "{}", r.unwrap_err());
+    }
+
+    /// Grids in perspective with a random depth (w) per vertex: the screen positions of
+    /// shared vertices go through the same divide, so shared edges stay shared.
+    #[test]
+    fn perspective_grids_with_random_depths_cover_every_pixel_once(
+        nx in 1usize..7, ny in 1usize..7,
+        ox in -1.3f32..0.5, oy in -1.3f32..0.5,
+        cw in 0.02f32..0.5, ch in 0.02f32..0.5,
+        jitter in prop::collection::vec((-1.0f32..1.0, -1.0f32..1.0), 64),
+        ws in prop::collection::vec(0.05f32..50.0, 64),
+        bits in prop::collection::vec(0u8..2, 49),
+        flips in prop::collection::vec(any::<bool>(), 72),
+    ) {
+        let (pts, mut tris) = grid(nx, ny, (ox, oy), (cw, ch), &jitter, &bits, 2);
+        apply_flips(&mut tris, &flips);
+        let (hw, hh) = (W as f32 * 0.5, H as f32 * 0.5);
+        let verts: Vec<_> = pts
+            .iter()
+            .enumerate()
+            .map(|(k, &(x, y))| {
+                let w = ws[k % ws.len()];
+                let v = ClipVertex { pos: Vec4::new(x * w, y * w, 0.5 * w, w), attrs: [] };
+                to_screen::<0, true>(&v, hw, hh)
+            })
+            .collect();
+        let r = check_watertight(&verts, &tris, W, H);
+        prop_assert!(r.is_ok(), "{}", r.unwrap_err());
+    }
+}
+
+/// What the fill system does with one clip-space triangle: clip, divide, fan.
+fn fill_clipped(t: &[ClipVertex<0>; 3], w: usize, h: usize, count: &mut [u8]) {
+    let (hw, hh) = (w as f32 * 0.5, h as f32 * 0.5);
+    let scissor = Scissor {
+        width: w,
+        row0: 0,
+        row1: h,
+    };
+    let mut scan = |s: &[ScreenVertex<0>; 3]| {
+        scan_triangle(s, scissor, |_, j, i0, i1| {
+            for c in &mut count[j * w + i0..j * w + i1] {
+                *c = c.saturating_add(1);
+            }
+        });
+    };
+    match clip_triangle(t) {
+        Clipped::Inside => scan(&t.map(|v| to_screen::<0, true>(&v, hw, hh))),
+        Clipped::Outside => {}
+        Clipped::Cut(poly) => {
+            let v = poly.vertices();
+            let s0 = to_screen::<0, true>(&v[0], hw, hh);
+            for k in 1..v.len() - 1 {
+                scan(&[
+                    s0,
+                    to_screen::<0, true>(&v[k], hw, hh),
+                    to_screen::<0, true>(&v[k + 1], hw, hh),
+                ]);
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// A planar parallelogram, cut into a jittered grid, placed anywhere in view space —
+    /// crossing the near plane, reaching far outside the guard band, seen edge-on or from
+    /// behind — through clipping and the perspective divide. Each pixel must be covered
+    /// once where its ray meets the parallelogram inside the depth range, and never where
+    /// it misses, with a small margin for the f32 arithmetic.
+    #[test]
+    fn clipped_planes_in_perspective_cover_every_pixel_once(
+        o in (-30.0f64..30.0, -30.0f64..30.0, -40.0f64..2.0),
+        u in (-60.0f64..60.0, -60.0f64..60.0, -60.0f64..60.0),
+        v in (-60.0f64..60.0, -60.0f64..60.0, -60.0f64..60.0),
+        n in (1usize..6, 1usize..6),
+        jitter in prop::collection::vec((-1.0f64..1.0, -1.0f64..1.0), 49),
+        bits in prop::collection::vec(0u8..8, 36),
+    ) {
+        let (w, h) = (40usize, 32usize);
+        let (near, far) = (0.5f64, 60.0f64);
+        let proj = glam::DMat4::perspective_rh(1.0, w as f64 / h as f64, near, far);
+        let (o, u, v) = (glam::DVec3::from(o), glam::DVec3::from(u), glam::DVec3::from(v));
+        let normal = u.cross(v);
+        prop_assume!(normal.length() > 1.0);
+        let (nx, ny) = n;
+        // Grid in (s, t) parameters of the parallelogram; boundary stays on the boundary.
+        let mut params = vec![];
+        for j in 0..=ny {
+            for i in 0..=nx {
+                let (jx, jy) = jitter[(j * (nx + 1) + i) % jitter.len()];
+                let s = (i as f64 + if i == 0 || i == nx { 0.0 } else { 0.35 * jx }) / nx as f64;
+                let t = (j as f64 + if j == 0 || j == ny { 0.0 } else { 0.35 * jy }) / ny as f64;
+                params.push((s, t));
+            }
+        }
+        let clip: Vec<Vec4> = params
+            .iter()
+            .map(|&(s, t)| (proj * (o + u * s + v * t).extend(1.0)).as_vec4())
+            .collect();
+        let mut count = vec![0u8; w * h];
+        let id = |i: usize, j: usize| j * (nx + 1) + i;
+        for j in 0..ny {
+            for i in 0..nx {
+                let b = bits[(j * nx + i) % bits.len()];
+                let (a, bb, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                let (t1, t2) = if b & 1 == 0 { ([a, bb, c], [a, c, d]) } else { ([a, bb, d], [bb, c, d]) };
+                for (t, flip) in [(t1, b & 2 != 0), (t2, b & 4 != 0)] {
+                    let t = if flip { [t[0], t[2], t[1]] } else { t };
+                    let cv = t.map(|k| ClipVertex { pos: clip[k], attrs: [] });
+                    fill_clipped(&cv, w, h, &mut count);
+                }
+            }
+        }
+        // Expected coverage from the ray through each pixel centre, in f64.
+        let inv = proj.inverse();
+        let mut mismatches = vec![];
+        for j in 0..h {
+            for i in 0..w {
+                let c = count[j * w + i];
+                prop_assert!(c <= 1, "pixel ({i}, {j}) covered {c} times");
+                let ndc_x = (i as f64 + 0.5) / (w as f64 * 0.5) - 1.0;
+                let ndc_y = 1.0 - (j as f64 + 0.5) / (h as f64 * 0.5);
+                let p = inv.project_point3(glam::DVec3::new(ndc_x, ndc_y, 0.5));
+                let dir = p.normalize();
+                // Ray from the eye: o + s·u + t·v = r·dir.
+                let m = glam::DMat3::from_cols(u, v, -dir);
+                if m.determinant().abs() < 1e-9 * normal.length() {
+                    continue;
+                }
+                let x = m.inverse() * (-o);
+                let (s, t, r) = (x.x, x.y, x.z);
+                let hit = dir * r;
+                let depth = -hit.z; // view depth
+                // Margins: in parameter space (relative to a pixel's footprint) and depth.
+                let pix = depth.abs() * 2.0 * (0.5f64).tan() / h as f64;
+                let es = 2e-3 * pix / u.length().max(1e-9) + 1e-6;
+                let et = 2e-3 * pix / v.length().max(1e-9) + 1e-6;
+                let ed = 1e-4 * depth.abs() + 1e-5;
+                let grazing = (dir.dot(normal.normalize())).abs() < 1e-3;
+                if grazing || r <= 0.0 && r > -1e-6 {
+                    continue;
+                }
+                let inside = r > 0.0 && s > es && s < 1.0 - es && t > et && t < 1.0 - et
+                    && depth > near + ed && depth < far - ed;
+                let outside = r < 0.0 || s < -es || s > 1.0 + es || t < -et || t > 1.0 + et
+                    || depth < near - ed || depth > far + ed;
+                if inside && c != 1 || outside && c != 0 {
+                    mismatches.push((i, j, c, s, t, depth));
+                }
+            }
+        }
+        prop_assert!(mismatches.is_empty(), "pixels wrongly covered (i, j, count, s, t, depth): {:?}", &mismatches[..mismatches.len().min(8)]);
+    }
+}
