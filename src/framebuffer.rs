@@ -41,13 +41,74 @@ pub enum FramebufferError {
     },
 }
 
+/// A rectangle of pixels, columns `x0..x1` and rows `y0..y1` (empty when either range
+/// is).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rect {
+    /// First column.
+    pub x0: usize,
+    /// First row.
+    pub y0: usize,
+    /// End column (exclusive).
+    pub x1: usize,
+    /// End row (exclusive).
+    pub y1: usize,
+}
+
+impl Rect {
+    /// The empty rectangle.
+    pub const EMPTY: Rect = Rect {
+        x0: usize::MAX,
+        y0: usize::MAX,
+        x1: 0,
+        y1: 0,
+    };
+
+    /// Whether it holds no pixel.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.x0 >= self.x1 || self.y0 >= self.y1
+    }
+
+    /// The smallest rectangle holding both.
+    #[inline]
+    pub fn union(self, o: Rect) -> Rect {
+        Rect {
+            x0: self.x0.min(o.x0),
+            y0: self.y0.min(o.y0),
+            x1: self.x1.max(o.x1),
+            y1: self.y1.max(o.y1),
+        }
+    }
+
+    /// Grows to hold the span of row `y`, columns `x0..x1`.
+    #[inline(always)]
+    pub fn add_span(&mut self, y: usize, x0: usize, x1: usize) {
+        self.x0 = self.x0.min(x0);
+        self.x1 = self.x1.max(x1);
+        self.y0 = self.y0.min(y);
+        self.y1 = self.y1.max(y + 1);
+    }
+}
+
 /// Colour and depth buffers of one size.
+///
+/// The framebuffer remembers which pixels the renderer wrote since its last clear, so
+/// the next frame clears only those rows and columns ([`Framebuffer::begin_frame`]);
+/// handing out the buffers mutably ([`Framebuffer::buffers_mut`]) forgets that, and the
+/// next clear is a full one.
 #[derive(Debug, Clone)]
 pub struct Framebuffer {
     width: usize,
     height: usize,
     color: Vec<u32>,
     depth: Vec<f32>,
+    /// The colour every pixel outside `color_dirty` holds, if known.
+    color_known: Option<u32>,
+    /// Pixels that may differ from `color_known`.
+    color_dirty: Rect,
+    /// Pixels whose depth may differ from +∞ (all others are +∞).
+    depth_dirty: Rect,
 }
 
 /// Checks a size against the limits.
@@ -71,6 +132,9 @@ impl Framebuffer {
             height: height as usize,
             color: vec![0; n],
             depth: vec![f32::INFINITY; n],
+            color_known: Some(0),
+            color_dirty: Rect::EMPTY,
+            depth_dirty: Rect::EMPTY,
         })
     }
 
@@ -85,7 +149,60 @@ impl Framebuffer {
         self.color.resize(n, 0);
         self.depth.clear();
         self.depth.resize(n, f32::INFINITY);
+        self.color_known = Some(0);
+        self.color_dirty = Rect::EMPTY;
+        self.depth_dirty = Rect::EMPTY;
         Ok(())
+    }
+
+    fn full(&self) -> Rect {
+        Rect {
+            x0: 0,
+            y0: 0,
+            x1: self.width,
+            y1: self.height,
+        }
+    }
+
+    /// Prepares the buffers for a frame: the colour buffer becomes `color` everywhere
+    /// and, with `depth`, the depth buffer +∞ everywhere, writing only the pixels that
+    /// the last frames changed. Returns the colour and depth buffers (the depth slice
+    /// is empty when `depth` is false: a frame without depth test must not touch it).
+    pub fn begin_frame(&mut self, color: u32, depth: bool) -> (&mut [u32], &mut [f32]) {
+        let w = self.width;
+        if self.color_known == Some(color) {
+            let r = self.color_dirty;
+            if !r.is_empty() {
+                for row in self.color[r.y0 * w..r.y1 * w].chunks_exact_mut(w) {
+                    row[r.x0..r.x1].fill(color);
+                }
+            }
+        } else {
+            self.color.fill(color);
+        }
+        self.color_known = Some(color);
+        self.color_dirty = Rect::EMPTY;
+        if depth {
+            let r = self.depth_dirty;
+            if !r.is_empty() {
+                for row in self.depth[r.y0 * w..r.y1 * w].chunks_exact_mut(w) {
+                    row[r.x0..r.x1].fill(f32::INFINITY);
+                }
+            }
+            self.depth_dirty = Rect::EMPTY;
+            (&mut self.color, &mut self.depth)
+        } else {
+            (&mut self.color, &mut [])
+        }
+    }
+
+    /// Records what a frame begun with [`Framebuffer::begin_frame`] wrote: the pixels
+    /// in `written` (and, with `depth`, their depths).
+    pub fn end_frame(&mut self, written: Rect, depth: bool) {
+        self.color_dirty = self.color_dirty.union(written);
+        if depth {
+            self.depth_dirty = self.depth_dirty.union(written);
+        }
     }
 
     /// Width in pixels.
@@ -100,10 +217,13 @@ impl Framebuffer {
         self.height
     }
 
-    /// Sets every pixel to `color` and every depth to +∞.
+    /// Sets every pixel to `color` and every depth to +∞ (all of them).
     pub fn clear(&mut self, color: u32) {
         self.color.fill(color);
         self.depth.fill(f32::INFINITY);
+        self.color_known = Some(color);
+        self.color_dirty = Rect::EMPTY;
+        self.depth_dirty = Rect::EMPTY;
     }
 
     /// The colour buffer, row-major, `0x00RRGGBB`.
@@ -118,9 +238,12 @@ impl Framebuffer {
         &self.depth
     }
 
-    /// Both buffers, mutably, for the rasterizer.
+    /// Both buffers, mutably. Whatever is written through them, the next frame clears
+    /// everything.
     #[inline]
     pub fn buffers_mut(&mut self) -> (&mut [u32], &mut [f32]) {
+        self.color_known = None;
+        self.depth_dirty = self.full();
         (&mut self.color, &mut self.depth)
     }
 
@@ -207,6 +330,32 @@ mod tests {
         assert!(fb.color().iter().all(|&c| c == 0));
         assert!(fb.depth().iter().all(|&d| d == f32::INFINITY));
         assert_eq!(fb.pixel(32, 0), None);
+    }
+
+    #[test]
+    fn frames_clear_only_what_they_wrote() {
+        let mut fb = Framebuffer::new(8, 8).unwrap();
+        {
+            let (c, d) = fb.begin_frame(0, true);
+            c[2 * 8 + 3] = 7;
+            d[2 * 8 + 3] = 0.5;
+        }
+        let mut r = Rect::EMPTY;
+        r.add_span(2, 3, 4);
+        fb.end_frame(r, true);
+        let (c, d) = fb.begin_frame(0, true);
+        assert!(c.iter().all(|&v| v == 0) && d.iter().all(|&v| v == f32::INFINITY));
+        // A foreign write through buffers_mut forces a full clear.
+        fb.end_frame(Rect::EMPTY, true);
+        fb.buffers_mut().0[63] = 9;
+        fb.buffers_mut().1[0] = 1.0;
+        let (c, d) = fb.begin_frame(0, true);
+        assert_eq!((c[63], d[0]), (0, f32::INFINITY));
+        // Without depth, the depth slice is empty and the depth buffer untouched.
+        fb.end_frame(Rect::EMPTY, false);
+        let (_, d) = fb.begin_frame(5, false);
+        assert!(d.is_empty());
+        assert!(fb.color().iter().all(|&v| v == 5));
     }
 
     #[test]

@@ -79,6 +79,7 @@ pub struct Mesh {
     triangles: Vec<[u32; 3]>,
     face_normals: Vec<Vec3>,
     bounds: BoundingSphere,
+    convex: bool,
     /// Set when the normals were given by the source (file, generator) rather than computed.
     normals_given: bool,
 }
@@ -119,12 +120,14 @@ impl Mesh {
         }
         let bounds = bounding_sphere(&positions);
         let face_normals = face_normals(&positions, &triangles);
+        let convex = is_convex(&positions, &triangles, &face_normals, bounds.radius);
         Ok(Mesh {
             positions,
             normals,
             triangles,
             face_normals,
             bounds,
+            convex,
             normals_given: true,
         })
     }
@@ -137,12 +140,14 @@ impl Mesh {
         let normals = smooth_normals(&positions, &triangles);
         let bounds = bounding_sphere(&positions);
         let face_normals = face_normals(&positions, &triangles);
+        let convex = is_convex(&positions, &triangles, &face_normals, bounds.radius);
         Ok(Mesh {
             positions,
             normals,
             triangles,
             face_normals,
             bounds,
+            convex,
             normals_given: false,
         })
     }
@@ -217,6 +222,8 @@ impl Mesh {
                 center: Vec3::ZERO,
                 radius: 1.0,
             },
+            // Every vertex lies on the unit sphere, so the polyhedron is convex.
+            convex: true,
             normals_given: true,
         })
     }
@@ -267,6 +274,16 @@ impl Mesh {
             bounds,
             ..self.clone()
         }
+    }
+
+    /// Whether the mesh is known to be convex: every vertex lies on or behind the plane
+    /// of every face. Then, with back faces culled, no two drawn triangles overlap on
+    /// screen and the renderer may skip the depth buffer. The UV sphere is convex by
+    /// construction; other meshes are checked when built (an `O(faces·vertices)` test,
+    /// run only below 2·10⁷ pairs; larger meshes are reported as not convex).
+    #[inline]
+    pub fn is_convex(&self) -> bool {
+        self.convex
     }
 
     /// A sphere enclosing every vertex, in model space.
@@ -340,6 +357,24 @@ pub fn smooth_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
             }
         })
         .collect()
+}
+
+/// The most face × vertex pairs the convexity test examines.
+const CONVEXITY_BUDGET: usize = 20_000_000;
+
+fn is_convex(positions: &[Vec3], triangles: &[[u32; 3]], normals: &[Vec3], radius: f32) -> bool {
+    if positions.len().saturating_mul(triangles.len()) > CONVEXITY_BUDGET {
+        return false;
+    }
+    let tol = 1e-5 * f64::from(radius.max(f32::MIN_POSITIVE));
+    triangles.iter().zip(normals).all(|(t, n)| {
+        if *n == Vec3::ZERO {
+            return true;
+        }
+        let n = n.as_dvec3();
+        let p0 = positions[t[0] as usize].as_dvec3();
+        positions.iter().all(|p| n.dot(p.as_dvec3() - p0) <= tol)
+    })
 }
 
 fn face_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
@@ -431,6 +466,19 @@ mod tests {
             Err(MeshError::NonFinitePosition { index: 1, .. })
         ));
         assert_eq!(Mesh::with_computed_normals(p, vec![]), Err(MeshError::Empty));
+    }
+
+    #[test]
+    fn convexity() {
+        assert!(Mesh::uv_sphere(16, 8).unwrap().is_convex());
+        let s = Mesh::uv_sphere(12, 6).unwrap();
+        let again = Mesh::with_computed_normals(s.positions().to_vec(), s.triangles().to_vec()).unwrap();
+        assert!(again.is_convex());
+        // Push one vertex inwards: a dent.
+        let mut p = s.positions().to_vec();
+        p[20] *= 0.5;
+        let dented = Mesh::with_computed_normals(p, s.triangles().to_vec()).unwrap();
+        assert!(!dented.is_convex());
     }
 
     #[test]

@@ -3,13 +3,15 @@
 use crate::components::{
     Ambient, Camera, Light, LightKind, Material, MeshRef, Projection, ShadingMode, Transform,
 };
-use crate::framebuffer::Framebuffer;
+use crate::framebuffer::{Framebuffer, Rect};
 use crate::optics::{DirectionalLight, LightRig, PointLight};
 use crate::raster::Scissor;
 use crate::systems::{self, fill::Band, FrameContext, FrameStats, Prepared};
 use glam::dcamera::rh::proj::directx;
 use glam::{DMat3, Vec3};
 use hecs::World;
+use rayon::prelude::*;
+use std::sync::Arc;
 
 /// Why a world cannot be rendered (drawing itself never fails: a degenerate or
 /// non-finite triangle draws nothing and is counted in [`FrameStats`]).
@@ -21,20 +23,75 @@ pub enum RenderError {
     /// The camera's numbers are unusable.
     #[error("bad camera: {0}")]
     BadCamera(String),
+    /// The thread pool could not be started.
+    #[error("cannot start the render threads: {0}")]
+    Threads(String),
 }
 
 /// Renders worlds into framebuffers. Holds nothing per frame that allocates: the
 /// per-entity working sets live in each entity's [`Prepared`] component.
-#[derive(Debug, Clone, Default)]
+///
+/// With more than one thread the fill splits the image into bands of rows (four per
+/// thread, for balance) that threads take whole, so no two threads write one pixel and
+/// the fill takes no locks; every pixel is computed by the same arithmetic whichever
+/// band it is in, so the image is identical at every thread count.
+#[derive(Debug, Clone)]
 pub struct Renderer {
     /// The background colour, `0x00RRGGBB` (black by default).
     pub clear_color: u32,
+    /// Skip the depth buffer when the frame is one convex mesh (on by default; the
+    /// image is the same either way, see [`FrameContext::depth_test`]).
+    pub skip_depth_when_convex: bool,
+    threads: usize,
+    pool: Option<Arc<rayon::ThreadPool>>,
+}
+
+impl Default for Renderer {
+    fn default() -> Self {
+        Renderer {
+            clear_color: 0,
+            skip_depth_when_convex: true,
+            threads: 1,
+            pool: None,
+        }
+    }
+}
+
+/// The number of threads `0` stands for: one per available core.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 impl Renderer {
-    /// A renderer with a black background.
+    /// A single-threaded renderer with a black background.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A renderer with `threads` threads of its own (`0`: one per core; `1`: none, all
+    /// work on the caller's thread).
+    pub fn with_threads(threads: usize) -> Result<Self, RenderError> {
+        let threads = if threads == 0 { default_threads() } else { threads };
+        let pool = if threads > 1 {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .thread_name(|i| format!("phong-raster-{i}"))
+                .build()
+                .map_err(|e| RenderError::Threads(e.to_string()))?;
+            Some(Arc::new(pool))
+        } else {
+            None
+        };
+        Ok(Renderer {
+            threads,
+            pool,
+            ..Self::default()
+        })
+    }
+
+    /// The number of threads the fill uses.
+    pub fn threads(&self) -> usize {
+        self.threads
     }
 
     /// One whole frame: the rotation system by `dt` seconds, then [`Renderer::render`].
@@ -54,25 +111,100 @@ impl Renderer {
         let ctx = frame_context(world, fb.width() as u32, fb.height() as u32)?;
         attach_working_sets(world);
         let mut stats = FrameStats::default();
+        let mut ctx = ctx;
         systems::transform::run(world, &ctx, &mut stats);
+        ctx.depth_test = !self.skip_depth_when_convex || needs_depth_test(world);
+        stats.depth_test = ctx.depth_test;
         systems::culling::run(world, &mut stats);
         systems::vertices::run(world, &ctx);
+        systems::clipping::run(world, &ctx, &mut stats);
         systems::shading::run(world, &ctx);
-        fb.clear(self.clear_color);
         let (width, height) = (fb.width(), fb.height());
-        let (color, depth) = fb.buffers_mut();
-        let mut band = Band {
-            color,
-            depth,
-            scissor: Scissor {
-                width,
-                row0: 0,
-                row1: height,
-            },
+        let (color, depth) = fb.begin_frame(self.clear_color, ctx.depth_test);
+        let touched = match &self.pool {
+            None => {
+                let scissor = Scissor {
+                    width,
+                    row0: 0,
+                    row1: height,
+                };
+                fill_band(world, &ctx, color, depth, scissor, &mut stats)
+            }
+            Some(pool) => {
+                let bands = self.threads * 4;
+                let rows = height.div_ceil(bands).max(1);
+                let world = &*world;
+                let ctx = &ctx;
+                let band = |(b, (c, d)): (usize, (&mut [u32], &mut [f32]))| {
+                    let row0 = b * rows;
+                    let scissor = Scissor {
+                        width,
+                        row0,
+                        row1: (row0 + rows).min(height),
+                    };
+                    let mut s = FrameStats::default();
+                    let t = fill_band(world, ctx, c, d, scissor, &mut s);
+                    (s.pixels_written, t)
+                };
+                let merge = |a: (u64, Rect), b: (u64, Rect)| (a.0 + b.0, a.1.union(b.1));
+                let (written, touched) = pool.install(|| {
+                    if depth.is_empty() {
+                        color
+                            .par_chunks_mut(rows * width)
+                            .map(|c| (c, &mut [][..]))
+                            .enumerate()
+                            .map(band)
+                            .reduce(|| (0, Rect::EMPTY), merge)
+                    } else {
+                        color
+                            .par_chunks_mut(rows * width)
+                            .zip(depth.par_chunks_mut(rows * width))
+                            .enumerate()
+                            .map(band)
+                            .reduce(|| (0, Rect::EMPTY), merge)
+                    }
+                });
+                stats.pixels_written += written;
+                touched
+            }
         };
-        systems::fill::run(world, &ctx, &mut band, &mut stats);
+        fb.end_frame(touched, ctx.depth_test);
         Ok(stats)
     }
+}
+
+/// Fills the rows of `scissor` (held by `color` and `depth`); returns the pixels
+/// written.
+fn fill_band(
+    world: &World,
+    ctx: &FrameContext,
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+    stats: &mut FrameStats,
+) -> Rect {
+    let mut band = Band {
+        color,
+        depth,
+        scissor,
+        touched: Rect::EMPTY,
+    };
+    systems::fill::run(world, ctx, &mut band, stats);
+    band.touched
+}
+
+/// Whether this frame needs a depth test: not when exactly one entity is visible and its
+/// mesh is convex (its front faces cannot overlap on screen).
+fn needs_depth_test(world: &World) -> bool {
+    let mut visible = 0;
+    let mut convex = true;
+    for (mesh, prep) in world.query::<(&MeshRef, &Prepared)>().iter() {
+        if prep.visible {
+            visible += 1;
+            convex &= mesh.0.is_convex();
+        }
+    }
+    !(visible == 1 && convex)
 }
 
 /// Gives every drawable entity (one with a [`MeshRef`] and a [`Transform`]) its
@@ -184,5 +316,6 @@ pub fn frame_context(world: &World, width: u32, height: u32) -> Result<FrameCont
         clip_from_view: clip_from_view.as_mat4(),
         perspective,
         rig,
+        depth_test: true,
     })
 }

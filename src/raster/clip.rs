@@ -53,7 +53,9 @@ where
 }
 
 #[inline(always)]
-fn outcode(p: Vec4) -> u32 {
+/// Bit `k` set when `p` is outside plane `k` (near, far, then the four guard-band
+/// sides); NaN counts as outside.
+pub fn outcode(p: Vec4) -> u32 {
     let d = distances::<_, f32>(p);
     let mut code = 0;
     for (k, dk) in d.iter().enumerate() {

@@ -24,9 +24,9 @@ pub mod clip;
 pub mod scan;
 pub mod span;
 
-pub use clip::{clip_triangle, to_screen, ClipPolygon, ClipVertex, Clipped, GUARD_BAND};
+pub use clip::{clip_triangle, outcode, to_screen, ClipPolygon, ClipVertex, Clipped, GUARD_BAND};
 pub use scan::{scan_triangle, Setup};
-pub use span::{shade_span, ConstantShader, GouraudShader, PixelShader};
+pub use span::{flat_span, gouraud_span, shade_span, ConstantShader, GouraudShader, PixelShader};
 
 /// A vertex after projection: screen position, depth, `1/w` and `N` attributes (already
 /// multiplied by `1/w` under perspective, so they interpolate linearly on screen).

@@ -46,7 +46,14 @@ impl<const N: usize> Setup<N> {
 /// saturated to the i64 range (NaN gives 0).
 #[inline(always)]
 fn first_centre(x: f32) -> i64 {
-    (x - 0.5).ceil() as i64
+    // `ceil` without the libm call that baseline x86-64 (no SSE4.1) would make.
+    let t = x - 0.5;
+    let i = t as i64;
+    if (i as f32) < t {
+        i + 1
+    } else {
+        i
+    }
 }
 
 /// Walks the pixel centres covered by triangle `v` inside `scissor`, calling
@@ -192,6 +199,17 @@ mod tests {
         assert_eq!(row(1), vec![1, 1, 1, 0, 0, 0]);
         assert_eq!(row(3), vec![1, 0, 0, 0, 0, 0]);
         assert_eq!(row(4), vec![0; 6]);
+    }
+
+    #[test]
+    fn first_centre_is_ceil_of_x_minus_half() {
+        for x in [
+            -3.7f32, -1.0, -0.5, -0.2, 0.0, 0.3, 0.5, 0.50001, 1.0, 2.5, 1e7, -1e7, 3e9,
+        ] {
+            assert_eq!(first_centre(x), (x - 0.5).ceil() as i64, "{x}");
+        }
+        assert_eq!(first_centre(f32::NAN), 0);
+        assert_eq!(first_centre(f32::INFINITY), i64::MAX);
     }
 
     #[test]

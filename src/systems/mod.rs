@@ -9,9 +9,12 @@
 //!    (`N_face · (p − eye) < 0` is front), and the vertices of the front faces marked;
 //! 4. [`vertices`]: the normal transformation: clip-space positions, and view-space
 //!    normals (and positions, when lighting needs them) for the marked vertices only;
-//! 5. [`shading`]: the Phong evaluation per front face (flat) or per marked vertex
+//! 5. [`clipping`]: front faces against the view volume: those wholly outside, or of
+//!    zero area on screen, are dropped and counted;
+//! 6. [`shading`]: the Phong evaluation per front face (flat) or per marked vertex
 //!    (Gouraud); Phong mode defers it to the fill, per pixel;
-//! 6. [`fill`]: clipping, set-up and the scanline fill into the framebuffer.
+//! 7. [`fill`]: clipping, set-up and the scanline fill, in bands of rows that threads
+//!    own.
 //!
 //! Culling comes before the per-vertex normal transformation (rather than after it,
 //! as the lecture orders them) so that back-facing halves of meshes cost nothing per
@@ -21,6 +24,7 @@
 //! The systems keep their per-entity results in a [`Prepared`] component that the
 //! renderer adds on first sight and reuses, so steady-state frames do not allocate.
 
+pub mod clipping;
 pub mod culling;
 pub mod fill;
 pub mod rotation;
@@ -47,6 +51,10 @@ pub struct FrameContext {
     pub perspective: bool,
     /// Every light, in view space.
     pub rig: LightRig,
+    /// Whether the fill depth-tests. Off when the frame draws one convex mesh with back
+    /// faces culled: its front faces cannot overlap, so the test (and clearing the depth
+    /// buffer) would change nothing.
+    pub depth_test: bool,
 }
 
 impl FrameContext {
@@ -111,11 +119,13 @@ pub struct FrameStats {
     pub triangles_clipped: u64,
     /// Front-facing triangles entirely outside the view volume after clipping.
     pub triangles_outside: u64,
-    /// Front-facing triangles that reached the scanline walk with zero or non-finite
-    /// screen area and drew nothing.
+    /// Front-facing triangles of zero or non-finite area on screen (dropped before the
+    /// fill).
     pub triangles_degenerate_screen: u64,
     /// Pixels written (passed the depth test).
     pub pixels_written: u64,
+    /// Whether the frame used the depth buffer (see [`FrameContext::depth_test`]).
+    pub depth_test: bool,
 }
 
 impl FrameStats {
@@ -137,5 +147,6 @@ impl FrameStats {
         self.triangles_outside += o.triangles_outside;
         self.triangles_degenerate_screen += o.triangles_degenerate_screen;
         self.pixels_written += o.pixels_written;
+        self.depth_test |= o.depth_test;
     }
 }
