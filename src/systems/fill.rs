@@ -32,7 +32,8 @@ pub struct Band<'a> {
 }
 
 /// Per-pixel Phong shading: the interpolated normal renormalized and the model
-/// evaluated with every light. Attributes: normal (3), view-space position (3).
+/// evaluated with every light. Attributes: normal (3), then the view-space position (3)
+/// when shading depends on it (`N = 6`; with `N = 3` the position is not interpolated).
 #[derive(Debug, Clone, Copy)]
 pub struct PhongShader<'a> {
     /// The surface.
@@ -41,12 +42,205 @@ pub struct PhongShader<'a> {
     pub rig: &'a LightRig,
 }
 
-impl PixelShader<6> for PhongShader<'_> {
+impl<const N: usize> PixelShader<N> for PhongShader<'_> {
     #[inline(always)]
-    fn shade(&self, a: &[f32; 6]) -> u32 {
+    fn shade(&self, a: &[f32; N]) -> u32 {
         let n = unit(Vec3::new(a[0], a[1], a[2]));
-        let p = Vec3::new(a[3], a[4], a[5]);
+        let p = if N >= 6 {
+            Vec3::new(a[3], a[4], a[5])
+        } else {
+            Vec3::ZERO
+        };
         pack(self.rig.shade(self.material, n, p))
+    }
+}
+
+/// `clamp(x, 0, 1)^n`, the specular power, chosen once per entity.
+pub trait Power: Copy {
+    /// The power of `x` clamped to `[0, 1]` (NaN counts as 0).
+    fn pow(self, x: f32) -> f32;
+
+    /// [`Power::pow`] of each lane, in place.
+    #[inline(always)]
+    fn pow_lanes(self, x: &mut [f32; LANES]) {
+        for v in x.iter_mut() {
+            *v = self.pow(*v);
+        }
+    }
+}
+
+/// How many pixels the Phong span shades together (a width the compiler turns into
+/// SIMD registers).
+pub const LANES: usize = 4;
+
+/// An integer exponent by repeated squaring: `⌈log₂ n⌉` multiplications instead of a
+/// `powf` call, within a few ulp of it.
+#[derive(Debug, Clone, Copy)]
+pub struct IntPower(pub u32);
+
+impl Power for IntPower {
+    /// The exponent's bits drive the loop, the same for every lane, so each step is one
+    /// multiply across all lanes.
+    #[inline(always)]
+    fn pow_lanes(self, x: &mut [f32; LANES]) {
+        let mut base = x.map(|v| crate::raster::span::clamp(v, 0.0, 1.0));
+        let mut r = [1.0f32; LANES];
+        let mut e = self.0;
+        while e > 0 {
+            if e & 1 == 1 {
+                for (r, b) in r.iter_mut().zip(&base) {
+                    *r *= *b;
+                }
+            }
+            for b in base.iter_mut() {
+                *b *= *b;
+            }
+            e >>= 1;
+        }
+        *x = r;
+    }
+
+    #[inline(always)]
+    fn pow(self, x: f32) -> f32 {
+        let mut base = crate::raster::span::clamp(x, 0.0, 1.0);
+        let mut e = self.0;
+        let mut r = 1.0f32;
+        while e > 0 {
+            if e & 1 == 1 {
+                r *= base;
+            }
+            base *= base;
+            e >>= 1;
+        }
+        r
+    }
+}
+
+/// Any real exponent, through `powf`.
+#[derive(Debug, Clone, Copy)]
+pub struct RealPower(pub f32);
+
+impl Power for RealPower {
+    #[inline(always)]
+    fn pow(self, x: f32) -> f32 {
+        crate::optics::spec_power(x, self.0)
+    }
+}
+
+/// Per-pixel Phong for the common case: one directional light and a viewer at
+/// infinity (`V = +Z` in view space), so `R·V = 2(N·L)N_z − L_z` and every product of
+/// colours is folded per frame:
+/// `C = C_s·k_a·A + [N·L > 0]·(C_s·k_d·E·(N·L) + C_spec·k_s·E·clamp(R·V)^n)`.
+#[derive(Debug, Clone, Copy)]
+pub struct PhongOneLight<P: Power> {
+    l: Vec3,
+    base: Vec3,
+    diffuse: Vec3,
+    specular: Vec3,
+    power: P,
+}
+
+impl<P: Power> PhongOneLight<P> {
+    /// The folded constants for `material` under the rig's single directional light.
+    pub fn new(material: &Material, rig: &LightRig, power: P) -> Self {
+        let light = rig.directional[0];
+        PhongOneLight {
+            l: light.to_light,
+            base: material.color * material.ka * rig.ambient,
+            diffuse: material.color * material.kd * light.radiance,
+            specular: material.specular * material.ks * light.radiance,
+            power,
+        }
+    }
+}
+
+impl<P: Power, const N: usize> PixelShader<N> for PhongOneLight<P> {
+    #[inline(always)]
+    fn shade(&self, a: &[f32; N]) -> u32 {
+        let n = Vec3::new(a[0], a[1], a[2]);
+        let len2 = n.dot(n);
+        // Interpolated unit normals never come near zero length; a zero one lights
+        // nothing (ambient only), as `math::unit` defines.
+        let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
+        let nl = n.dot(self.l) * inv;
+        let mut c = self.base;
+        if nl > 0.0 {
+            let rv = 2.0 * nl * (n.z * inv) - self.l.z;
+            c += self.diffuse * nl + self.specular * self.power.pow(rv);
+        }
+        pack_fast(c)
+    }
+}
+
+/// [`pack`] through [`crate::raster::span::to_byte`]: clamp, scale, round, no
+/// saturating float-to-int conversion.
+#[inline(always)]
+fn pack_fast(c: Vec3) -> u32 {
+    use crate::raster::span::{clamp, to_byte};
+    let q = |v: f32| to_byte(clamp(v, 0.0, 1.0) * 255.0);
+    (q(c.x) << 16) | (q(c.y) << 8) | q(c.z)
+}
+
+impl<P: Power> PhongOneLight<P> {
+    /// Shades and writes pixels `i0..i1` of row `j` (orthographic), [`LANES`] at a time
+    /// and branch-free, so the lane loops become SIMD; with `DEPTH` each pixel is also
+    /// depth-tested (by selection). Returns the pixels written.
+    #[inline(always)]
+    pub fn span<const DEPTH: bool>(
+        &self,
+        setup: &Setup<3>,
+        j: usize,
+        i0: usize,
+        color: &mut [u32],
+        depth: &mut [f32],
+    ) -> u32 {
+        use crate::raster::span::{clamp, to_byte};
+        let (xc, yc) = (i0 as f32 + 0.5, j as f32 + 0.5);
+        let z0 = setup.eval(setup.z, xc, yc);
+        let dz = setup.z[1];
+        let a0 = setup.attrs_at(xc, yc);
+        let d = setup.dadx;
+        let mut written = 0;
+        let len = color.len();
+        let mut start = 0;
+        while start < len {
+            let count = (len - start).min(LANES);
+            let mut nl = [0.0f32; LANES];
+            let mut rv = [0.0f32; LANES];
+            for k in 0..LANES {
+                let kf = (start + k) as i32 as f32;
+                let n = Vec3::new(a0[0] + d[0] * kf, a0[1] + d[1] * kf, a0[2] + d[2] * kf);
+                let len2 = n.dot(n);
+                let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
+                nl[k] = n.dot(self.l) * inv;
+                rv[k] = 2.0 * nl[k] * (n.z * inv) - self.l.z;
+            }
+            self.power.pow_lanes(&mut rv);
+            let mut out = [0u32; LANES];
+            for k in 0..LANES {
+                let lit = nl[k] > 0.0;
+                let c = self.base + self.diffuse * nl[k] + self.specular * rv[k];
+                let c = if lit { c } else { self.base };
+                let q = |v: f32| to_byte(clamp(v, 0.0, 1.0) * 255.0);
+                out[k] = (q(c.x) << 16) | (q(c.y) << 8) | q(c.z);
+            }
+            let dst = &mut color[start..start + count];
+            if DEPTH {
+                let dd = &mut depth[start..start + count];
+                for (k, (c, zd)) in dst.iter_mut().zip(dd.iter_mut()).enumerate() {
+                    let z = z0 + dz * (start + k) as i32 as f32;
+                    let pass = z < *zd;
+                    *zd = if pass { z } else { *zd };
+                    *c = if pass { out[k] } else { *c };
+                    written += pass as u32;
+                }
+            } else {
+                dst.copy_from_slice(&out[..count]);
+                written += count as u32;
+            }
+            start += count;
+        }
+        written
     }
 }
 
@@ -157,27 +351,74 @@ fn fill_phong<const PERSP: bool, const DEPTH: bool>(
     band: &mut Band<'_>,
     stats: &mut FrameStats,
 ) {
+    let rig = &ctx.rig;
+    let one_light = !PERSP && rig.eye.is_none() && rig.point.is_empty() && rig.directional.len() == 1;
+    let n = material.shininess;
+    if one_light && n.fract() == 0.0 && (0.0..=1024.0).contains(&n) {
+        let shader = PhongOneLight::new(material, rig, IntPower(n as u32));
+        fill_phong_one_light::<DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
+    } else if one_light {
+        let shader = PhongOneLight::new(material, rig, RealPower(n));
+        fill_phong_one_light::<DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
+    } else if ctx.needs_position() {
+        let shader = PhongShader { material, rig };
+        fill_phong_with::<6, PERSP, DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
+    } else {
+        let shader = PhongShader { material, rig };
+        fill_phong_with::<3, PERSP, DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
+    }
+}
+
+fn fill_phong_one_light<const DEPTH: bool, P: Power>(
+    mesh: &crate::mesh::Mesh,
+    prep: &Prepared,
+    ctx: &FrameContext,
+    shader: &PhongOneLight<P>,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+) {
     let tris = mesh.triangles();
-    let with_pos = ctx.needs_position();
-    let shader = PhongShader {
-        material,
-        rig: &ctx.rig,
-    };
+    for &f in &prep.faces {
+        let t = tris[f as usize].map(|v| ClipVertex {
+            pos: prep.clip[v as usize],
+            attrs: prep.normal_view[v as usize].to_array(),
+        });
+        if misses_band(&t, ctx, band.scissor) {
+            continue;
+        }
+        draw_triangle::<3, false, _>(&t, ctx, band, stats, |setup, j, i0, c, d| {
+            shader.span::<DEPTH>(setup, j, i0, c, d)
+        });
+    }
+}
+
+fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: PixelShader<N>>(
+    mesh: &crate::mesh::Mesh,
+    prep: &Prepared,
+    ctx: &FrameContext,
+    shader: &S,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+) {
+    let tris = mesh.triangles();
     for &f in &prep.faces {
         let t = tris[f as usize].map(|v| {
             let v = v as usize;
-            let n = prep.normal_view[v];
-            let p = if with_pos { prep.pos_view[v] } else { Vec3::ZERO };
+            let mut attrs = [0.0; N];
+            attrs[..3].copy_from_slice(&prep.normal_view[v].to_array());
+            if N >= 6 {
+                attrs[3..6].copy_from_slice(&prep.pos_view[v].to_array());
+            }
             ClipVertex {
                 pos: prep.clip[v],
-                attrs: [n.x, n.y, n.z, p.x, p.y, p.z],
+                attrs,
             }
         });
         if misses_band(&t, ctx, band.scissor) {
             continue;
         }
-        draw_triangle::<6, PERSP, _>(&t, ctx, band, stats, |setup, j, i0, c, d| {
-            shade_span::<6, PERSP, DEPTH, _>(setup, j, i0, c, d, &shader)
+        draw_triangle::<N, PERSP, _>(&t, ctx, band, stats, |setup, j, i0, c, d| {
+            shade_span::<N, PERSP, DEPTH, _>(setup, j, i0, c, d, shader)
         });
     }
 }
