@@ -16,6 +16,8 @@
 //! Choices where the lecture is silent, each tested:
 //! - the cosine `R·V` is clamped to `[0, 1]` *before* the power, so rounding that gives
 //!   `1.0000001` can neither exceed the exact limit nor, with a fractional `n`, give NaN;
+//! - likewise `N·L` is clamped to at most 1 in the diffuse term, so unit vectors whose
+//!   dot product rounds to `1 + ε` never give more than `k_d`;
 //! - `n = 0` is defined as `max(R·V, 0)^0 = 1` wherever the light is in front: a uniform
 //!   specular term on the lit side (`0^0 = 1`, as IEEE `pow` defines it);
 //! - no specular where `N·L ≤ 0`: a light behind the surface makes no highlight, even
@@ -97,7 +99,8 @@ pub fn ambient(color: Vec3, ka: f32) -> Vec3 {
     color * ka
 }
 
-/// Diffuse intensity by Lambert's law, `k_d · max(N·L, 0)`.
+/// Diffuse intensity by Lambert's law, `k_d · max(N·L, 0)`, with `N·L` clamped to at
+/// most 1 (rounding of unit vectors can give `1 + ε`).
 ///
 /// ```
 /// use glam::Vec3;
@@ -106,7 +109,7 @@ pub fn ambient(color: Vec3, ka: f32) -> Vec3 {
 /// ```
 #[inline]
 pub fn diffuse(n: Vec3, l: Vec3, kd: f32) -> f32 {
-    kd * n.dot(l).max(0.0)
+    kd * n.dot(l).max(0.0).min(1.0)
 }
 
 /// The specular factor `max(R·V, 0)^n` with `R = 2N(N·L) − L`, and 0 where `N·L ≤ 0`.
@@ -253,7 +256,7 @@ fn one_light(m: &Material, n: Vec3, l: Vec3, v: Vec3, radiance: Vec3) -> Vec3 {
     if nl <= 0.0 {
         return Vec3::ZERO;
     }
-    let mut c = m.color * (m.kd * nl);
+    let mut c = m.color * (m.kd * nl.min(1.0));
     if m.ks > 0.0 {
         let rv = (2.0 * nl * n - l).dot(v);
         c += m.specular * (m.ks * spec_power(rv, m.shininess));

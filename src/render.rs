@@ -11,6 +11,7 @@ use glam::dcamera::rh::proj::directx;
 use glam::{DMat3, Vec3};
 use hecs::World;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
 /// Why a world cannot be rendered (drawing itself never fails: a degenerate or
@@ -44,6 +45,8 @@ pub struct Renderer {
     pub skip_depth_when_convex: bool,
     threads: usize,
     pool: Option<Arc<rayon::ThreadPool>>,
+    last_rig: LightRig,
+    rig_generation: u64,
 }
 
 impl Default for Renderer {
@@ -53,9 +56,14 @@ impl Default for Renderer {
             skip_depth_when_convex: true,
             threads: 1,
             pool: None,
+            last_rig: LightRig::default(),
+            rig_generation: 0,
         }
     }
 }
+
+/// Hands out light-rig generations (starting at 1; 0 means "none yet").
+static RIG_GENERATION: AtomicU64 = AtomicU64::new(1);
 
 /// The number of threads `0` stands for: one per available core.
 pub fn default_threads() -> usize {
@@ -112,6 +120,13 @@ impl Renderer {
         attach_working_sets(world);
         let mut stats = FrameStats::default();
         let mut ctx = ctx;
+        if ctx.rig != self.last_rig || self.rig_generation == 0 {
+            // Unique across renderers, so a world rendered by two of them never reuses
+            // results made for the other's lights.
+            self.rig_generation = RIG_GENERATION.fetch_add(1, Ordering::Relaxed);
+            self.last_rig.clone_from(&ctx.rig);
+        }
+        ctx.rig_generation = self.rig_generation;
         systems::transform::run(world, &ctx, &mut stats);
         ctx.depth_test = !self.skip_depth_when_convex || needs_depth_test(world);
         stats.depth_test = ctx.depth_test;
@@ -317,5 +332,6 @@ pub fn frame_context(world: &World, width: u32, height: u32) -> Result<FrameCont
         perspective,
         rig,
         depth_test: true,
+        rig_generation: 0,
     })
 }

@@ -85,3 +85,37 @@ fn reusing_a_framebuffer_gives_the_same_frames() {
         assert!(reused.color() == fresh.color(), "frame {k}");
     }
 }
+
+#[test]
+fn a_still_entity_is_not_recomputed_but_changes_are_seen() {
+    use phong_raster::components::Light;
+    let (mut world, e) = scene::seed(32, 16, &SceneOptions::default()).unwrap();
+    let mut r = Renderer::new();
+    let mut fb = Framebuffer::new(160, 120).unwrap();
+    let first = r.render(&mut world, &mut fb).unwrap();
+    let image = fb.color().to_vec();
+    // Nothing moved: same image, same counts.
+    let again = r.render(&mut world, &mut fb).unwrap();
+    assert_eq!(first, again);
+    assert!(fb.color() == &image[..]);
+    // Each kind of change shows in the next frame, exactly as a fresh render would.
+    let changes: [&dyn Fn(&mut hecs::World); 4] = [
+        &|w| *w.get::<&mut ShadingMode>(e).unwrap() = ShadingMode::Flat,
+        &|w| w.get::<&mut Material>(e).unwrap().color = glam::Vec3::new(1.0, 0.2, 0.2),
+        &|w| {
+            for l in w.query_mut::<&mut Light>() {
+                *l = Light::directional(glam::Vec3::new(1.0, 0.0, 1.0));
+            }
+        },
+        &|w| w.get::<&mut Transform>(e).unwrap().translation.x = 0.3,
+    ];
+    for (k, change) in changes.iter().enumerate() {
+        change(&mut world);
+        let before = fb.color().to_vec();
+        r.render(&mut world, &mut fb).unwrap();
+        let mut fresh = Framebuffer::new(160, 120).unwrap();
+        Renderer::new().render(&mut world, &mut fresh).unwrap();
+        assert!(fb.color() == fresh.color(), "change {k} rendered stale");
+        assert!(fb.color() != &before[..], "change {k} did nothing");
+    }
+}

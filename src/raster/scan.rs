@@ -50,7 +50,8 @@ fn first_centre(x: f32) -> i64 {
     let t = x - 0.5;
     let i = t as i64;
     if (i as f32) < t {
-        i + 1
+        // Saturating: for `t ≥ 2⁶³` (or +∞) `i` is already `i64::MAX`.
+        i.saturating_add(1)
     } else {
         i
     }

@@ -13,20 +13,21 @@ use hecs::World;
 pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
     let (hw, hh) = (ctx.width as f32 * 0.5, ctx.height as f32 * 0.5);
     for (mesh, prep) in world.query_mut::<(&MeshRef, &mut Prepared)>() {
-        if !prep.visible {
+        if !prep.visible || prep.reuse {
             continue;
         }
         let tris = mesh.0.triangles();
         let clip = &prep.clip;
+        let mut counts = FrameStats::default();
         prep.faces.retain(|&f| {
             let t = tris[f as usize].map(|v| clip[v as usize]);
             let codes = t.map(outcode);
             if codes[0] & codes[1] & codes[2] != 0 || !t.iter().all(|p| p.is_finite()) {
-                stats.triangles_outside += 1;
+                counts.triangles_outside += 1;
                 return false;
             }
             if codes[0] | codes[1] | codes[2] != 0 {
-                stats.triangles_clipped += 1;
+                counts.triangles_clipped += 1;
                 return true;
             }
             let s = t.map(|pos| {
@@ -41,9 +42,11 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             if area.abs() > 0.0 && area.is_finite() {
                 true
             } else {
-                stats.triangles_degenerate_screen += 1;
+                counts.triangles_degenerate_screen += 1;
                 false
             }
         });
+        stats.add(&counts);
+        prep.counts.add(&counts);
     }
 }

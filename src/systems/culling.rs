@@ -14,10 +14,11 @@ use hecs::World;
 /// exactly edge-on faces are dropped.
 pub fn run(world: &mut World, stats: &mut FrameStats) {
     for (mesh, prep) in world.query_mut::<(&MeshRef, &mut Prepared)>() {
-        if !prep.visible {
+        if !prep.visible || prep.reuse {
             continue;
         }
         let mesh = &mesh.0;
+        let mut counts = FrameStats::default();
         let n_verts = mesh.positions().len();
         if prep.marks.len() != n_verts {
             prep.marks.clear();
@@ -47,11 +48,13 @@ pub fn run(world: &mut World, stats: &mut FrameStats) {
                     prep.marks[v as usize] = stamp;
                 }
             } else {
-                stats.triangles_back += 1;
+                counts.triangles_back += 1;
                 if *n == Vec3::ZERO {
-                    stats.triangles_degenerate += 1;
+                    counts.triangles_degenerate += 1;
                 }
             }
         }
+        stats.add(&counts);
+        prep.counts = counts;
     }
 }

@@ -116,6 +116,17 @@ impl Power for IntPower {
     }
 }
 
+/// No specular term at all (`k_s = 0`): the power is never computed.
+#[derive(Debug, Clone, Copy)]
+pub struct NoSpecular;
+
+impl Power for NoSpecular {
+    #[inline(always)]
+    fn pow(self, _: f32) -> f32 {
+        0.0
+    }
+}
+
 /// Any real exponent, through `powf`.
 #[derive(Debug, Clone, Copy)]
 pub struct RealPower(pub f32);
@@ -354,7 +365,10 @@ fn fill_phong<const PERSP: bool, const DEPTH: bool>(
     let rig = &ctx.rig;
     let one_light = !PERSP && rig.eye.is_none() && rig.point.is_empty() && rig.directional.len() == 1;
     let n = material.shininess;
-    if one_light && n.fract() == 0.0 && (0.0..=1024.0).contains(&n) {
+    if one_light && material.ks == 0.0 {
+        let shader = PhongOneLight::new(material, rig, NoSpecular);
+        fill_phong_one_light::<DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
+    } else if one_light && n.fract() == 0.0 && (0.0..=1024.0).contains(&n) {
         let shader = PhongOneLight::new(material, rig, IntPower(n as u32));
         fill_phong_one_light::<DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
     } else if one_light {

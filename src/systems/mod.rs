@@ -55,6 +55,8 @@ pub struct FrameContext {
     /// faces culled: its front faces cannot overlap, so the test (and clearing the depth
     /// buffer) would change nothing.
     pub depth_test: bool,
+    /// Changes whenever the light rig changes (kept by the renderer).
+    pub rig_generation: u64,
 }
 
 impl FrameContext {
@@ -95,6 +97,33 @@ pub struct Prepared {
     pub vertex_color: Vec<[f32; 3]>,
     /// Packed face colours, parallel to `faces` (flat).
     pub face_color: Vec<u32>,
+    /// What the working set was computed for; when this frame's is the same, the
+    /// culling, vertex, clipping and shading systems keep last frame's results.
+    pub key: Option<EntityKey>,
+    /// Set by the transform system when `key` matched: nothing to recompute.
+    pub reuse: bool,
+    /// This entity's share of the culling and clipping counts, re-added when reused.
+    pub counts: FrameStats,
+}
+
+/// Everything the per-entity results depend on: the matrices (which include the camera
+/// and the image size), the mesh, the mode, the material and the lights.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EntityKey {
+    /// `clip_from_model`.
+    pub clip_from_model: Mat4,
+    /// `view_from_model`.
+    pub view_from_model: Mat4,
+    /// The mesh's address (its `Arc`).
+    pub mesh: usize,
+    /// The shading mode.
+    pub mode: crate::components::ShadingMode,
+    /// The material.
+    pub material: crate::components::Material,
+    /// [`FrameContext::rig_generation`].
+    pub rig_generation: u64,
+    /// The image size.
+    pub size: (u32, u32),
 }
 
 /// Work counts of one frame.

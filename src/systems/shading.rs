@@ -22,7 +22,7 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
     for (mesh, mode, material, prep) in
         world.query_mut::<(&MeshRef, &ShadingMode, &Material, &mut Prepared)>()
     {
-        if !prep.visible {
+        if !prep.visible || prep.reuse {
             continue;
         }
         let mesh = &mesh.0;

@@ -1,7 +1,7 @@
 //! The transform system: per-entity matrices and whole-entity culling.
 
-use super::{FrameContext, FrameStats, Prepared};
-use crate::components::{MeshRef, Transform};
+use super::{EntityKey, FrameContext, FrameStats, Prepared};
+use crate::components::{Material, MeshRef, ShadingMode, Transform};
 use glam::{DMat3, DMat4, DVec4};
 use hecs::World;
 
@@ -10,12 +10,17 @@ use hecs::World;
 /// not depend on the distance from the world origin), the normal matrix
 /// `(M₃ₓ₃⁻¹)ᵀ`, and the model-space eye; marks the entity invisible when its transform
 /// is not finite or invertible, or its bounding sphere lies outside a frustum plane.
+/// An entity whose matrices, mesh, mode, material and lights are those of its last
+/// frame is marked for reuse: the later systems skip it and its counts are re-added.
 pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
     let planes = frustum_planes(ctx.clip_from_view.as_dmat4());
-    for (mesh, transform, prep) in world.query_mut::<(&MeshRef, &Transform, &mut Prepared)>() {
+    for (mesh, transform, mode, material, prep) in
+        world.query_mut::<(&MeshRef, &Transform, &ShadingMode, &Material, &mut Prepared)>()
+    {
         stats.entities += 1;
         stats.triangles_in += mesh.0.triangles().len() as u64;
         prep.visible = false;
+        prep.reuse = false;
         let view_from_model = ctx.view_from_world * transform.world_from_model();
         let m3 = DMat3::from_mat4(view_from_model);
         let det = m3.determinant();
@@ -44,6 +49,20 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
         prep.visible = true;
         prep.view_from_model = view_from_model.as_mat4();
         prep.clip_from_model = clip_from_model.as_mat4();
+        let key = EntityKey {
+            clip_from_model: prep.clip_from_model,
+            view_from_model: prep.view_from_model,
+            mesh: std::sync::Arc::as_ptr(&mesh.0) as usize,
+            mode: *mode,
+            material: *material,
+            rig_generation: ctx.rig_generation,
+            size: (ctx.width, ctx.height),
+        };
+        prep.reuse = prep.key == Some(key);
+        prep.key = Some(key);
+        if prep.reuse {
+            stats.add(&prep.counts);
+        }
         prep.normal_from_model = m3.inverse().transpose().as_mat3();
         prep.eye_model = eye.as_vec4();
     }

@@ -12,7 +12,7 @@ use hecs::World;
 pub fn run(world: &mut World, ctx: &FrameContext) {
     let needs_position = ctx.needs_position();
     for (mesh, mode, prep) in world.query_mut::<(&MeshRef, &ShadingMode, &mut Prepared)>() {
-        if !prep.visible {
+        if !prep.visible || prep.reuse {
             continue;
         }
         let mesh = &mesh.0;
