@@ -1,17 +1,692 @@
-//! The window (placeholder until the window issue lands).
+//! The window: the seed scene's sphere (or an `--obj` model) turning in a minifb window,
+//! with live controls for the shading mode, the tessellation and the light.
+//!
+//! `phong-raster` with no subcommand opens it. The sphere turns by real elapsed time
+//! (the [`Spin`](crate::components::Spin) rate × dt, π rad/s: one turn in two seconds),
+//! so its speed does not depend on the frame rate. The framebuffer follows the window
+//! when it is resized.
+//!
+//! For scripts and tests, `--frames N --screenshot out.png` shows `N` frames, saves the
+//! last one and exits. In that mode the animation is deterministic: shown frame `k`
+//! (counting from 0) is seed frame `k`, so the saved image equals
+//! `phong-raster render --frame N-1` of the same size and options, pixel for pixel.
+//!
+//! | key | does |
+//! | --- | --- |
+//! | F / G / P | flat / Gouraud / Phong shading |
+//! | + / − (or Up / Down) | finer / coarser sphere (twice / half the slices and stacks) |
+//! | L or Right / Left | orbit the light by +15° / −15° about the vertical axis |
+//! | Space | pause / resume the rotation |
+//! | S | save the current frame as `phong-raster-NNNN.png` in the current directory |
+//! | H | print the controls |
+//! | Esc / Q | quit |
+//!
+//! Presenting the frame (`update_with_buffer`) is kept apart from
+//! [`Renderer::render`](crate::render::Renderer::render), so the render time in the title
+//! measures the renderer alone; the frame time and fps include presenting and the
+//! frame-rate cap.
+//!
+//! Without the cargo feature `window` (on by default) this module still builds, and
+//! [`run`] returns an error that says so.
 
 use crate::cli::SceneArgs;
 use clap::Args;
+use std::path::PathBuf;
 
-/// Options of the window.
+/// The controls, as printed on H and when the window opens.
+pub const HELP: &str = "\
+controls:
+  F / G / P        flat / Gouraud / Phong shading
+  + / - , Up/Down  finer / coarser sphere (slices and stacks x2 / /2)
+  L, Right / Left  orbit the light by +15 / -15 degrees
+  Space            pause / resume the rotation
+  S                save the frame as phong-raster-NNNN.png in the current directory
+  H                print these controls
+  Esc / Q          quit";
+
+/// Options of the window (given without a subcommand: `phong-raster --mode phong`).
 #[derive(Debug, Clone, Args)]
 pub struct WindowArgs {
-    /// The scene.
+    /// The scene; `--size` is the initial window size.
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Frame-rate cap in frames per second (0: no cap).
+    #[arg(long, default_value_t = 60)]
+    pub fps: u32,
+    /// Show N frames, then exit (for scripts and tests). The animation is then
+    /// deterministic instead of following the clock: shown frame k (from 0) is seed frame
+    /// k, one 3° turn per shown frame whatever the frame rate, so the last of N frames
+    /// equals `render --frame N-1` of the same size and options.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub frames: Option<u64>,
+    /// With --frames: save the last frame shown to this PNG file.
+    #[arg(long, value_name = "PNG", requires = "frames")]
+    pub screenshot: Option<PathBuf>,
 }
 
-/// Opens the window.
-pub fn run(_args: &WindowArgs) -> Result<(), String> {
-    Err("the window is not built yet: use `render`".into())
+/// Opens the window and runs it until it is closed (or `--frames` have been shown).
+/// Returns a message for the user when there is no display or the window cannot be
+/// opened; never panics.
+pub fn run(args: &WindowArgs) -> Result<(), String> {
+    #[cfg(feature = "window")]
+    {
+        imp::run(args)
+    }
+    #[cfg(not(feature = "window"))]
+    {
+        let _ = args;
+        Err(
+            "this phong-raster was built without the `window` cargo feature, so it cannot open a \
+             window: rebuild with the default features, or use `phong-raster render ...` to render \
+             headlessly"
+                .into(),
+        )
+    }
+}
+
+/// Why no window can be opened before even trying: on X11 systems, `DISPLAY` unset or
+/// empty. `None` when a display is configured (or on systems without X11).
+pub fn display_problem() -> Option<String> {
+    if cfg!(all(unix, not(target_os = "macos"))) {
+        let set = |k: &str| std::env::var_os(k).is_some_and(|v| !v.is_empty());
+        if !set("DISPLAY") {
+            let why = if set("WAYLAND_DISPLAY") {
+                "DISPLAY is not set; WAYLAND_DISPLAY is, but this window talks X11 only: run it under \
+                 XWayland, which sets DISPLAY"
+            } else {
+                "DISPLAY is not set"
+            };
+            return Some(format!(
+                "cannot open a window: no display ({why}). Use `phong-raster render ...` to render \
+                 headlessly"
+            ));
+        }
+    }
+    None
+}
+
+#[cfg(feature = "window")]
+mod imp {
+    use super::{display_problem, WindowArgs, HELP};
+    use crate::cli::SceneArgs;
+    use crate::components::{Light, LightKind, MeshRef, ShadingMode, Transform};
+    use crate::framebuffer::Framebuffer;
+    use crate::mesh::Mesh;
+    use crate::scene::{seed_light_direction, seed_rotation};
+    use glam::Quat;
+    use hecs::{Entity, World};
+    use minifb::{Key, KeyRepeat, Window, WindowOptions};
+    use std::path::{Path, PathBuf};
+    use std::time::{Duration, Instant};
+
+    /// The finest sphere the + key goes to (4 M triangles).
+    const MAX_SLICES: u32 = 2048;
+    const MAX_STACKS: u32 = 1024;
+    const MIN_SLICES: u32 = 3;
+    const MIN_STACKS: u32 = 2;
+    /// One press of L / Left / Right turns the light by this much.
+    const LIGHT_STEP_DEG: f32 = 15.0;
+    /// How often the title is refreshed.
+    const TITLE_EVERY: Duration = Duration::from_millis(250);
+    /// How long a message from a key stays in the title.
+    const NOTE_FOR: Duration = Duration::from_secs(3);
+    /// Longest step of the clock-driven animation (after a stall the sphere jumps at most
+    /// this far).
+    const MAX_DT: f32 = 0.5;
+
+    /// What a key does.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub(super) enum Action {
+        Mode(ShadingMode),
+        Finer,
+        Coarser,
+        /// Orbit the light by this many steps.
+        Light(i32),
+        Pause,
+        Save,
+        Help,
+        Quit,
+    }
+
+    /// The action of a key, if any.
+    pub(super) fn action(key: Key) -> Option<Action> {
+        Some(match key {
+            Key::F => Action::Mode(ShadingMode::Flat),
+            Key::G => Action::Mode(ShadingMode::Gouraud),
+            Key::P => Action::Mode(ShadingMode::Phong),
+            Key::Equal | Key::NumPadPlus | Key::Up => Action::Finer,
+            Key::Minus | Key::NumPadMinus | Key::Down => Action::Coarser,
+            Key::L | Key::Right => Action::Light(1),
+            Key::Left => Action::Light(-1),
+            Key::Space => Action::Pause,
+            Key::S => Action::Save,
+            Key::H => Action::Help,
+            Key::Escape | Key::Q => Action::Quit,
+            _ => return None,
+        })
+    }
+
+    /// The scene shown and the state the keys change; knows nothing of the window.
+    pub(super) struct Viewer {
+        pub(super) world: World,
+        entity: Entity,
+        /// The sphere's tessellation; `None` for an `--obj` model.
+        sphere: Option<(u32, u32)>,
+        triangles: usize,
+        light_steps: i32,
+        paused: bool,
+        /// `Some(k)`: deterministic, the next shown frame is seed frame `k`.
+        seed_frame: Option<u64>,
+    }
+
+    impl Viewer {
+        /// The scene of `args` at seed frame 0; deterministic (one seed frame per shown
+        /// frame) or driven by the clock.
+        pub(super) fn new(args: &SceneArgs, deterministic: bool) -> Result<Self, String> {
+            let mesh = args.mesh()?;
+            let triangles = mesh.triangles().len();
+            let opts = crate::scene::SceneOptions {
+                mode: args.mode,
+                frame: 0.0,
+                material: args.material(),
+            };
+            let (world, entity) = crate::scene::model(mesh, &opts);
+            Ok(Viewer {
+                world,
+                entity,
+                sphere: args.obj.is_none().then_some((args.slices, args.stacks)),
+                triangles,
+                light_steps: 0,
+                paused: false,
+                seed_frame: deterministic.then_some(0),
+            })
+        }
+
+        pub(super) fn mode(&self) -> ShadingMode {
+            self.world
+                .get::<&ShadingMode>(self.entity)
+                .map(|m| *m)
+                .unwrap_or_default()
+        }
+
+        pub(super) fn triangles(&self) -> usize {
+            self.triangles
+        }
+
+        pub(super) fn paused(&self) -> bool {
+            self.paused
+        }
+
+        /// The seed frame of the next shown frame, in deterministic mode.
+        pub(super) fn seed_frame(&self) -> Option<u64> {
+            self.seed_frame
+        }
+
+        /// Applies an action other than Save, Help and Quit; returns what happened, for
+        /// the user.
+        pub(super) fn apply(&mut self, action: Action) -> Result<String, String> {
+            match action {
+                Action::Mode(mode) => {
+                    if let Ok(mut m) = self.world.get::<&mut ShadingMode>(self.entity) {
+                        *m = mode;
+                    }
+                    Ok(format!("{mode} shading"))
+                }
+                Action::Finer | Action::Coarser => self.retessellate(action == Action::Finer),
+                Action::Light(steps) => {
+                    self.light_steps = (self.light_steps + steps).rem_euclid(360 / LIGHT_STEP_DEG as i32);
+                    let deg = self.light_steps as f32 * LIGHT_STEP_DEG;
+                    let towards = Quat::from_rotation_y(deg.to_radians()) * seed_light_direction();
+                    for light in self.world.query_mut::<&mut Light>() {
+                        if let LightKind::Directional { .. } = light.kind {
+                            light.kind = LightKind::Directional { towards };
+                        }
+                    }
+                    Ok(format!(
+                        "light orbited to {deg:.0} deg, towards ({:.2}, {:.2}, {:.2})",
+                        towards.x, towards.y, towards.z
+                    ))
+                }
+                Action::Pause => {
+                    self.paused = !self.paused;
+                    Ok(if self.paused { "paused" } else { "resumed" }.into())
+                }
+                Action::Save | Action::Help | Action::Quit => Ok(String::new()),
+            }
+        }
+
+        fn retessellate(&mut self, finer: bool) -> Result<String, String> {
+            let Some((slices, stacks)) = self.sphere else {
+                return Ok("the tessellation keys do nothing for an --obj model".into());
+            };
+            let (s, t) = if finer {
+                (
+                    if slices < MAX_SLICES {
+                        (slices * 2).min(MAX_SLICES)
+                    } else {
+                        slices
+                    },
+                    if stacks < MAX_STACKS {
+                        (stacks * 2).min(MAX_STACKS)
+                    } else {
+                        stacks
+                    },
+                )
+            } else {
+                (
+                    if slices > MIN_SLICES {
+                        (slices / 2).max(MIN_SLICES)
+                    } else {
+                        slices
+                    },
+                    if stacks > MIN_STACKS {
+                        (stacks / 2).max(MIN_STACKS)
+                    } else {
+                        stacks
+                    },
+                )
+            };
+            if (s, t) == (slices, stacks) {
+                return Ok(format!(
+                    "the sphere is already at its {} ({slices}x{stacks})",
+                    if finer { "finest" } else { "coarsest" }
+                ));
+            }
+            let mesh = Mesh::uv_sphere(s, t).map_err(|e| e.to_string())?;
+            self.triangles = mesh.triangles().len();
+            self.world
+                .insert_one(self.entity, MeshRef::new(mesh))
+                .map_err(|e| e.to_string())?;
+            self.sphere = Some((s, t));
+            Ok(format!("sphere {s}x{t}, {} triangles", self.triangles))
+        }
+
+        /// Moves the animation on before a frame is rendered: by the seed frame in
+        /// deterministic mode, else by `dt` seconds of spin (nothing while paused).
+        pub(super) fn advance(&mut self, dt: f32) {
+            match self.seed_frame {
+                Some(k) => {
+                    if let Ok(mut t) = self.world.get::<&mut Transform>(self.entity) {
+                        t.rotation = seed_rotation(k as f64);
+                    }
+                }
+                None if !self.paused => crate::systems::rotation::run(&mut self.world, dt),
+                None => {}
+            }
+        }
+
+        /// Marks the frame as shown: in deterministic mode the next one is the next seed
+        /// frame (unless paused).
+        pub(super) fn shown(&mut self) {
+            if let Some(k) = &mut self.seed_frame {
+                if !self.paused {
+                    *k += 1;
+                }
+            }
+        }
+    }
+
+    /// Frame and render times over the title's refresh interval.
+    struct Meter {
+        since: Instant,
+        frames: u32,
+        render: Duration,
+    }
+
+    impl Meter {
+        fn new(now: Instant) -> Self {
+            Meter {
+                since: now,
+                frames: 0,
+                render: Duration::ZERO,
+            }
+        }
+    }
+
+    /// Holds the frame rate to a cap by sleeping until each frame's deadline (deadlines
+    /// a fixed period apart, so sleeping late once does not slow the average).
+    struct Pacer {
+        period: Option<Duration>,
+        next: Instant,
+    }
+
+    impl Pacer {
+        fn new(fps: u32) -> Self {
+            Pacer {
+                period: (fps > 0).then(|| Duration::from_secs_f64(1.0 / f64::from(fps))),
+                next: Instant::now(),
+            }
+        }
+
+        fn wait(&mut self) {
+            let Some(period) = self.period else { return };
+            self.next += period;
+            let now = Instant::now();
+            if self.next > now {
+                std::thread::sleep(self.next - now);
+            } else if now - self.next > period {
+                // Far behind (a slow frame): start afresh instead of rushing to catch up.
+                self.next = now;
+            }
+        }
+    }
+
+    /// The first `phong-raster-NNNN.png` from `*next` on that does not exist yet in the
+    /// current directory.
+    fn free_name(next: &mut u32) -> PathBuf {
+        loop {
+            let p = PathBuf::from(format!("phong-raster-{:04}.png", *next));
+            *next += 1;
+            if !p.exists() || *next > 99_999 {
+                return p;
+            }
+        }
+    }
+
+    fn shown_path(p: &Path) -> String {
+        std::env::current_dir()
+            .map(|d| d.join(p))
+            .unwrap_or_else(|_| p.to_path_buf())
+            .display()
+            .to_string()
+    }
+
+    /// Runs `f`, turning a panic into an error without printing it.
+    fn quietly<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+        let hook = std::panic::take_hook();
+        std::panic::set_hook(Box::new(|_| {}));
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+        std::panic::set_hook(hook);
+        r.map_err(|p| {
+            p.downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown failure".into())
+        })
+    }
+
+    fn open_window(width: usize, height: usize, title: &str) -> Result<Window, String> {
+        let fail = |why: String| {
+            let display = std::env::var("DISPLAY").unwrap_or_default();
+            format!(
+                "cannot open a window on display '{display}': {why}. Is an X server running there? \
+                 Use `phong-raster render ...` to render headlessly"
+            )
+        };
+        let opts = WindowOptions {
+            resize: true,
+            ..WindowOptions::default()
+        };
+        quietly(|| Window::new(title, width, height, opts))
+            .map_err(&fail)?
+            .map_err(|e| fail(e.to_string()))
+    }
+
+    pub(super) fn run(args: &WindowArgs) -> Result<(), String> {
+        if let Some(problem) = display_problem() {
+            return Err(problem);
+        }
+        let size = args.scene.size;
+        let mut viewer = Viewer::new(&args.scene, args.frames.is_some())?;
+        let mut fb = Framebuffer::new(size.width, size.height).map_err(|e| e.to_string())?;
+        let mut window = open_window(
+            size.width as usize,
+            size.height as usize,
+            &format!("phong-raster | {}", viewer.mode()),
+        )?;
+        // Our own pacing (minifb's sleeps a whole period after each frame and so lags).
+        window.set_target_fps(0);
+        let mut pacer = Pacer::new(args.fps);
+        if args.frames.is_none() {
+            println!(
+                "phong-raster: {} triangles, {} shading\n{HELP}",
+                viewer.triangles(),
+                viewer.mode()
+            );
+        }
+
+        let mut renderer = args.scene.renderer()?;
+        let mut shown: u64 = 0;
+        let mut last = Instant::now();
+        let mut meter = Meter::new(last);
+        let mut refresh_title = false;
+        let mut note: Option<(String, Instant)> = None;
+        let mut next_name = 1u32;
+        let mut have_frame = false;
+
+        while window.is_open() {
+            for key in window.get_keys_pressed(KeyRepeat::No) {
+                let Some(a) = action(key) else { continue };
+                let msg = match a {
+                    Action::Quit => return finish_early(args, shown),
+                    Action::Help => {
+                        println!("{HELP}");
+                        continue;
+                    }
+                    Action::Save => {
+                        if !have_frame {
+                            continue;
+                        }
+                        let path = free_name(&mut next_name);
+                        match fb.save_png(&path) {
+                            Ok(()) => format!("saved {}", shown_path(&path)),
+                            Err(e) => format!("error: {e}"),
+                        }
+                    }
+                    other => viewer.apply(other).unwrap_or_else(|e| format!("error: {e}")),
+                };
+                println!("{msg}");
+                // "paused" is shown in the title anyway.
+                note = (!viewer.paused() || a != Action::Pause).then(|| (msg, Instant::now()));
+                refresh_title = true;
+            }
+
+            let now = Instant::now();
+            let dt = (now - last).as_secs_f32().min(MAX_DT);
+            last = now;
+
+            // A zero-sized (minimized) window: nothing to draw, keep handling events.
+            let (w, h) = window.get_size();
+            if w == 0 || h == 0 || fb.resize_if(w, h).is_err() {
+                window.update();
+                std::thread::sleep(Duration::from_millis(10));
+                continue;
+            }
+
+            viewer.advance(dt);
+            let t0 = Instant::now();
+            let stats = renderer
+                .render(&mut viewer.world, &mut fb)
+                .map_err(|e| e.to_string())?;
+            let render_time = t0.elapsed();
+            have_frame = true;
+
+            window
+                .update_with_buffer(fb.color(), fb.width(), fb.height())
+                .map_err(|e| format!("cannot show the frame: {e}"))?;
+            viewer.shown();
+            shown += 1;
+            pacer.wait();
+
+            meter.frames += 1;
+            meter.render += render_time;
+            let now = Instant::now();
+            let elapsed = now - meter.since;
+            if refresh_title || elapsed >= TITLE_EVERY {
+                if note.as_ref().is_some_and(|(_, t)| now - *t > NOTE_FOR) {
+                    note = None;
+                }
+                let secs = elapsed.as_secs_f64().max(1e-9);
+                let n = f64::from(meter.frames.max(1));
+                let mut title = format!(
+                    "phong-raster | {} | {} tris ({} front) | render {:.2} ms | frame {:.1} ms, {:.1} fps | {}x{}, {} threads",
+                    viewer.mode(),
+                    stats.triangles_in,
+                    stats.triangles_front(),
+                    meter.render.as_secs_f64() * 1e3 / n,
+                    secs * 1e3 / n,
+                    f64::from(meter.frames) / secs,
+                    fb.width(),
+                    fb.height(),
+                    renderer.threads(),
+                );
+                if viewer.paused() {
+                    title.push_str(" | paused");
+                }
+                match &note {
+                    Some((msg, _)) => {
+                        title.push_str(" | ");
+                        title.push_str(msg);
+                    }
+                    None => title.push_str(" | H: help"),
+                }
+                window.set_title(&title);
+                refresh_title = false;
+                if elapsed >= TITLE_EVERY {
+                    meter = Meter::new(now);
+                }
+            }
+
+            if let Some(n) = args.frames {
+                if shown >= n {
+                    if let Some(path) = &args.screenshot {
+                        fb.save_png(path).map_err(|e| e.to_string())?;
+                        let seed = viewer.seed_frame().map_or(0, |k| k.saturating_sub(1));
+                        println!(
+                            "saved {} ({}x{}, {}, seed frame {seed})",
+                            shown_path(path),
+                            fb.width(),
+                            fb.height(),
+                            viewer.mode()
+                        );
+                    }
+                    return Ok(());
+                }
+            }
+        }
+        finish_early(args, shown)
+    }
+
+    /// The window was closed (or Q / Esc pressed): fine, unless a screenshot was asked
+    /// for and is not written yet.
+    fn finish_early(args: &WindowArgs, shown: u64) -> Result<(), String> {
+        match (&args.screenshot, args.frames) {
+            (Some(path), Some(n)) => Err(format!(
+                "the window was closed after {shown} of {n} frames: {} was not written",
+                path.display()
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    trait ResizeIf {
+        fn resize_if(&mut self, width: usize, height: usize) -> Result<(), String>;
+    }
+
+    impl ResizeIf for Framebuffer {
+        /// Follows the window's size; reallocates only when it changed (and then keeps
+        /// the allocation when it can).
+        fn resize_if(&mut self, width: usize, height: usize) -> Result<(), String> {
+            if (width, height) == (self.width(), self.height()) {
+                return Ok(());
+            }
+            let (w, h) = (
+                u32::try_from(width).map_err(|e| e.to_string())?,
+                u32::try_from(height).map_err(|e| e.to_string())?,
+            );
+            self.resize(w, h).map_err(|e| e.to_string())
+        }
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::*;
+        use crate::cli::Cli;
+        use clap::Parser;
+
+        fn scene(extra: &[&str]) -> SceneArgs {
+            let mut argv = vec!["phong-raster"];
+            argv.extend_from_slice(extra);
+            Cli::try_parse_from(argv).unwrap().window.scene
+        }
+
+        #[test]
+        fn keys_map_to_actions() {
+            assert_eq!(action(Key::P), Some(Action::Mode(ShadingMode::Phong)));
+            assert_eq!(action(Key::Equal), Some(Action::Finer));
+            assert_eq!(action(Key::Down), Some(Action::Coarser));
+            assert_eq!(action(Key::Left), Some(Action::Light(-1)));
+            assert_eq!(action(Key::Escape), Some(Action::Quit));
+            assert_eq!(action(Key::Z), None);
+        }
+
+        #[test]
+        fn mode_tessellation_and_light() {
+            let mut v = Viewer::new(&scene(&["--slices", "8", "--stacks", "4"]), false).unwrap();
+            assert_eq!(v.triangles(), 2 * 8 * 3);
+            v.apply(Action::Mode(ShadingMode::Flat)).unwrap();
+            assert_eq!(v.mode(), ShadingMode::Flat);
+            let msg = v.apply(Action::Finer).unwrap();
+            assert!(msg.contains("16x8"), "{msg}");
+            assert_eq!(v.triangles(), 2 * 16 * 7);
+            let mesh_tris = v.world.get::<&MeshRef>(v.entity).unwrap().0.triangles().len();
+            assert_eq!(mesh_tris, v.triangles());
+            for _ in 0..10 {
+                v.apply(Action::Coarser).unwrap();
+            }
+            assert_eq!(v.sphere, Some((MIN_SLICES, MIN_STACKS)));
+            assert!(v.apply(Action::Coarser).unwrap().contains("coarsest"));
+
+            let before = *v.world.query_mut::<&Light>().into_iter().next().unwrap();
+            v.apply(Action::Light(1)).unwrap();
+            let after = *v.world.query_mut::<&Light>().into_iter().next().unwrap();
+            assert_ne!(before, after);
+            for _ in 0..23 {
+                v.apply(Action::Light(1)).unwrap();
+            }
+            let back = *v.world.query_mut::<&Light>().into_iter().next().unwrap();
+            assert_eq!(back, before, "24 steps of 15 degrees are a full turn");
+        }
+
+        #[test]
+        fn obj_models_ignore_the_tessellation_keys() {
+            let dir = std::env::temp_dir().join(format!("app-obj-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            let path = dir.join("tri.obj");
+            std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+            let mut v = Viewer::new(&scene(&["--obj", path.to_str().unwrap()]), false).unwrap();
+            let msg = v.apply(Action::Finer).unwrap();
+            assert!(msg.contains("--obj"), "{msg}");
+            assert_eq!(v.triangles(), 1);
+            std::fs::remove_dir_all(&dir).ok();
+        }
+
+        #[test]
+        fn deterministic_frames_follow_the_seed_animation() {
+            let mut v = Viewer::new(&scene(&[]), true).unwrap();
+            for k in 0..5u64 {
+                v.advance(123.0); // the clock is ignored
+                let r = v.world.get::<&Transform>(v.entity).unwrap().rotation;
+                assert_eq!(r, seed_rotation(k as f64));
+                v.shown();
+            }
+            v.apply(Action::Pause).unwrap();
+            v.shown();
+            assert_eq!(v.seed_frame(), Some(5));
+        }
+
+        #[test]
+        fn the_clock_drives_the_live_animation() {
+            let mut v = Viewer::new(&scene(&[]), false).unwrap();
+            // Half a second at π rad/s is 30 seed frames.
+            for _ in 0..10 {
+                v.advance(0.05);
+            }
+            let r = v.world.get::<&Transform>(v.entity).unwrap().rotation;
+            assert!(r.abs_diff_eq(seed_rotation(30.0), 1e-5), "{r:?}");
+            v.apply(Action::Pause).unwrap();
+            v.advance(1.0);
+            assert_eq!(v.world.get::<&Transform>(v.entity).unwrap().rotation, r);
+        }
+    }
 }

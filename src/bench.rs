@@ -102,6 +102,7 @@ impl FrameTimes {
 pub fn time_frames(
     world: &mut hecs::World,
     fb: &mut Framebuffer,
+    renderer: &mut Renderer,
     warmup: u32,
     frames: u32,
     mut tick: impl FnMut(),
@@ -109,7 +110,6 @@ pub fn time_frames(
     if frames == 0 {
         return Err("the number of timed frames must be at least 1".into());
     }
-    let mut renderer = Renderer::new();
     for _ in 0..warmup {
         renderer.frame(world, FRAME_DT, fb).map_err(|e| e.to_string())?;
         tick();
@@ -149,6 +149,8 @@ pub struct BenchResult {
     pub stats: FrameStats,
     /// Non-background pixels of the last timed frame.
     pub covered: u64,
+    /// Render threads.
+    pub threads: usize,
 }
 
 impl BenchResult {
@@ -167,7 +169,7 @@ impl BenchResult {
             concat!(
                 "{{\"mode\":\"{}\",\"width\":{},\"height\":{},\"model\":{},\"triangles\":{},",
                 "\"triangles_front\":{},\"pixels_written\":{},\"pixels_covered\":{},\"overdraw\":{},",
-                "\"threads\":1,\"frames\":{},\"warmup\":{},\"ms_median\":{},\"ms_p95\":{},",
+                "\"threads\":{},\"frames\":{},\"warmup\":{},\"ms_median\":{},\"ms_p95\":{},",
                 "\"ms_min\":{},\"ms_mean\":{}}}"
             ),
             self.mode,
@@ -179,6 +181,7 @@ impl BenchResult {
             self.stats.pixels_written,
             self.covered,
             json_number(self.overdraw()),
+            self.threads,
             self.times.frames,
             self.warmup,
             json_number(self.times.median),
@@ -192,7 +195,7 @@ impl BenchResult {
     pub fn to_text(&self) -> String {
         let t = &self.times;
         format!(
-            "{} {}x{}, {}, 1 thread\n  \
+            "{} {}x{}, {}, {} thread(s)\n  \
              frame time over {} frames after {} warm-up: median {:.3} ms, p95 {:.3} ms \
              (min {:.3}, mean {:.3}; {:.0} fps at the median)\n  \
              work: {} triangles in, {} after culling, {} pixels written, {} covered, overdraw {:.3}",
@@ -200,6 +203,7 @@ impl BenchResult {
             self.width,
             self.height,
             self.model,
+            self.threads,
             t.frames,
             self.warmup,
             t.median,
@@ -240,7 +244,7 @@ pub fn json_number(x: f64) -> String {
     if x.is_finite() {
         let s = format!("{x:.6}");
         let s = s.trim_end_matches('0').trim_end_matches('.');
-        if s.is_empty() || s == "-" {
+        if s.is_empty() || s == "-" || s == "-0" {
             "0".into()
         } else {
             s.into()
@@ -265,8 +269,9 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
     let modes: Vec<ShadingMode> = if args.all_modes {
         ShadingMode::ALL.to_vec()
     } else {
-        vec![args.scene.mode]
+        vec![args.scene.effective().0]
     };
+    let mut renderer = args.scene.renderer()?;
     let size = args.scene.size;
     let per_config = u64::from(args.warmup) + u64::from(args.frames);
     let bar = if std::io::stderr().is_terminal() {
@@ -282,19 +287,30 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
     };
     let mut fb = Framebuffer::new(size.width, size.height).map_err(|e| e.to_string())?;
     for mode in modes {
+        let (_, slices, stacks) = args.scene.effective();
         let scene = SceneArgs {
             mode,
+            slices,
+            stacks,
+            quality: None,
             ..args.scene.clone()
         };
         let (mut world, _) = scene.world(0.0)?;
         if let Some(bar) = &bar {
             bar.set_message(format!("{mode} {}x{}", size.width, size.height));
         }
-        let (times, stats) = time_frames(&mut world, &mut fb, args.warmup, args.frames, || {
-            if let Some(bar) = &bar {
-                bar.inc(1);
-            }
-        })?;
+        let (times, stats) = time_frames(
+            &mut world,
+            &mut fb,
+            &mut renderer,
+            args.warmup,
+            args.frames,
+            || {
+                if let Some(bar) = &bar {
+                    bar.inc(1);
+                }
+            },
+        )?;
         let result = BenchResult {
             mode,
             width: size.width,
@@ -303,7 +319,8 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             warmup: args.warmup,
             times,
             stats,
-            covered: covered_pixels(fb.color(), Renderer::new().clear_color),
+            covered: covered_pixels(fb.color(), renderer.clear_color),
+            threads: renderer.threads(),
         };
         let text = if args.json {
             result.to_json()
@@ -375,7 +392,7 @@ mod tests {
     fn zero_frames_is_an_error_not_a_panic() {
         let (mut world, _) = crate::scene::seed(8, 4, &Default::default()).unwrap();
         let mut fb = Framebuffer::new(16, 12).unwrap();
-        let err = time_frames(&mut world, &mut fb, 0, 0, || {}).unwrap_err();
+        let err = time_frames(&mut world, &mut fb, &mut Renderer::new(), 0, 0, || {}).unwrap_err();
         assert!(err.contains("at least 1"), "{err}");
     }
 
@@ -384,7 +401,8 @@ mod tests {
         let (mut world, _) = crate::scene::seed(16, 8, &Default::default()).unwrap();
         let mut fb = Framebuffer::new(64, 48).unwrap();
         let mut ticks = 0;
-        let (times, stats) = time_frames(&mut world, &mut fb, 2, 3, || ticks += 1).unwrap();
+        let (times, stats) =
+            time_frames(&mut world, &mut fb, &mut Renderer::new(), 2, 3, || ticks += 1).unwrap();
         assert_eq!(ticks, 5);
         assert_eq!(times.frames, 3);
         assert!(times.median >= 0.0 && times.p95 >= times.median);
@@ -401,6 +419,7 @@ mod tests {
             times,
             stats,
             covered,
+            threads: 1,
         };
         let json = r.to_json();
         for key in [

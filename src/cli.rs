@@ -154,6 +154,14 @@ pub struct SceneArgs {
     /// Shininess exponent n (default 4).
     #[arg(long, value_parser = non_negative)]
     pub shininess: Option<f32>,
+    /// A preset from the measured speed/accuracy front (draft: Gouraud 32x16; balanced:
+    /// Gouraud 128x64; exact: Phong 256x128). Overrides --mode, --slices and --stacks.
+    #[arg(long, value_enum)]
+    pub quality: Option<crate::trade::Quality>,
+    /// Render threads: 0 for one per core, 1 for none (all work on the calling thread).
+    /// The image is the same at every count.
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16))]
+    pub threads: u16,
 }
 
 impl SceneArgs {
@@ -170,20 +178,36 @@ impl SceneArgs {
         }
     }
 
+    /// The shading mode and sphere tessellation in effect: the `--quality` preset's, or
+    /// `--mode`, `--slices` and `--stacks`.
+    pub fn effective(&self) -> (ShadingMode, u32, u32) {
+        self.quality
+            .map(|q| q.settings())
+            .unwrap_or((self.mode, self.slices, self.stacks))
+    }
+
     /// The mesh to draw: the sphere, or the model loaded and framed.
     pub fn mesh(&self) -> Result<Mesh, String> {
         match &self.obj {
             Some(path) => Ok(crate::obj::load_obj(path)
                 .map_err(|e| e.to_string())?
                 .normalized()),
-            None => Mesh::uv_sphere(self.slices, self.stacks).map_err(|e| e.to_string()),
+            None => {
+                let (_, slices, stacks) = self.effective();
+                Mesh::uv_sphere(slices, stacks).map_err(|e| e.to_string())
+            }
         }
+    }
+
+    /// A renderer with `--threads` threads.
+    pub fn renderer(&self) -> Result<Renderer, String> {
+        Renderer::with_threads(usize::from(self.threads)).map_err(|e| e.to_string())
     }
 
     /// The world at `frame`.
     pub fn world(&self, frame: f64) -> Result<(hecs::World, hecs::Entity), String> {
         let opts = SceneOptions {
-            mode: self.mode,
+            mode: self.effective().0,
             frame,
             material: self.material(),
         };
@@ -217,7 +241,9 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
     let (mut world, _) = args.scene.world(args.frame)?;
     let size = args.scene.size;
     let mut fb = Framebuffer::new(size.width, size.height).map_err(|e| e.to_string())?;
-    let stats = Renderer::new()
+    let stats = args
+        .scene
+        .renderer()?
         .render(&mut world, &mut fb)
         .map_err(|e| e.to_string())?;
     fb.save_png(&args.out).map_err(|e| e.to_string())?;
@@ -226,7 +252,7 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
         args.out.display(),
         size.width,
         size.height,
-        args.scene.mode,
+        args.scene.effective().0,
         stats.triangles_in,
         stats.triangles_front(),
         stats.pixels_written

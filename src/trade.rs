@@ -23,22 +23,23 @@ use crate::scene::{self, SceneOptions};
 use clap::Args;
 use image::{Rgb, RgbImage};
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// A named trade-off between speed and accuracy for the seed scene, chosen from the
-/// Pareto front measured by `phong-raster trade` (640×480, one thread, 2-core
-/// Intel Xeon VM; see the README's "Speed and accuracy" section).
+/// Pareto front measured by `phong-raster trade` (640×480, one thread, 2-core Intel Xeon
+/// VM under load from other builds; `assets/trade.csv`). Errors are in 8-bit steps
+/// against the exact image and do not depend on the machine; times do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Quality {
-    /// Gouraud, sphere 32×16 (960 triangles): measured 0.31 ms a frame, RMSE 2.65
-    /// 8-bit steps (max 20, PSNR 39.7 dB, IoU 0.986). For previews and interaction.
+    /// Gouraud, sphere 32×16 (960 triangles): RMSE 2.37 (max 20, PSNR 40.6 dB, IoU
+    /// 0.9925), 1.30 ms a frame (0.40 ms on a quiet run). For previews and interaction.
     Draft,
-    /// Phong, sphere 64×32 (3 968 triangles): measured 0.92 ms, RMSE 0.43 (max 9,
-    /// PSNR 55.4 dB, IoU 0.996). The default: a visibly exact highlight at ~1 ms.
+    /// Gouraud, sphere 128×64 (16 128 triangles, the `render` default): RMSE 0.29 (max 5,
+    /// PSNR 58.9 dB, IoU 0.9996), 2.46 ms (1.66 ms quiet). The everyday setting.
     #[default]
     Balanced,
-    /// Phong, sphere 256×128 (65 024 triangles): measured 2.6 ms, RMSE 0.10 (max 2,
-    /// PSNR 68.3 dB, IoU 0.9996). For reference images and comparisons.
+    /// Phong, sphere 256×128 (65 024 triangles): RMSE 0.067 (max 1, PSNR 71.6 dB, IoU
+    /// 0.99993), 17.2 ms (9.9 ms quiet). For reference images and comparisons.
     Exact,
 }
 
@@ -47,7 +48,7 @@ impl Quality {
     pub fn settings(self) -> (ShadingMode, u32, u32) {
         match self {
             Quality::Draft => (ShadingMode::Gouraud, 32, 16),
-            Quality::Balanced => (ShadingMode::Phong, 64, 32),
+            Quality::Balanced => (ShadingMode::Gouraud, 128, 64),
             Quality::Exact => (ShadingMode::Phong, 256, 128),
         }
     }
@@ -103,14 +104,17 @@ pub struct TradeArgs {
     )]
     pub tessellations: Vec<Tessellation>,
     /// Timed frames per configuration (the median is reported), at least 1.
-    #[arg(long, default_value_t = 9, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, default_value_t = 21, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
     /// Untimed frames before timing each configuration.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 5)]
     pub warmup: u32,
     /// Where trade.csv and trade.png go (created if missing).
     #[arg(long, default_value = ".")]
     pub out_dir: PathBuf,
+    /// Render threads (default 1, so that the figures are per core; 0: one per core).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16))]
+    pub threads: u16,
     /// Instead of the study: how frame time grows with triangles and with pixels, with
     /// least-squares costs per triangle and per pixel (nothing is written).
     #[arg(long)]
@@ -265,6 +269,7 @@ pub fn measure(
     mode: ShadingMode,
     tess: Tessellation,
     size: Size,
+    renderer: &mut Renderer,
     warmup: u32,
     frames: u32,
     tick: impl FnMut(),
@@ -275,11 +280,9 @@ pub fn measure(
     };
     let (mut world, _) = scene::seed(tess.slices, tess.stacks, &opts).map_err(|e| e.to_string())?;
     let mut fb = Framebuffer::new(size.width, size.height).map_err(|e| e.to_string())?;
-    Renderer::new()
-        .render(&mut world, &mut fb)
-        .map_err(|e| e.to_string())?;
+    renderer.render(&mut world, &mut fb).map_err(|e| e.to_string())?;
     let acc = compare_nonblack(&ExactSphere::seed(size.width, size.height), fb.color());
-    let (times, _) = time_frames(&mut world, &mut fb, warmup, frames, tick)?;
+    let (times, _) = time_frames(&mut world, &mut fb, renderer, warmup, frames, tick)?;
     Ok(TradeRow {
         mode,
         tess,
@@ -328,17 +331,26 @@ pub fn run(args: &TradeArgs) -> Result<(), String> {
     }
     let per = u64::from(args.warmup) + u64::from(args.frames);
     let bar = progress(per * (ShadingMode::ALL.len() * args.tessellations.len()) as u64);
+    let mut renderer = Renderer::with_threads(usize::from(args.threads)).map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
     for mode in ShadingMode::ALL {
         for &tess in &args.tessellations {
             if let Some(bar) = &bar {
                 bar.set_message(format!("{mode} {}x{}", tess.slices, tess.stacks));
             }
-            rows.push(measure(mode, tess, args.size, args.warmup, args.frames, || {
-                if let Some(bar) = &bar {
-                    bar.inc(1);
-                }
-            })?);
+            rows.push(measure(
+                mode,
+                tess,
+                args.size,
+                &mut renderer,
+                args.warmup,
+                args.frames,
+                || {
+                    if let Some(bar) = &bar {
+                        bar.inc(1);
+                    }
+                },
+            )?);
         }
     }
     if let Some(bar) = bar {
@@ -408,9 +420,12 @@ fn growth(args: &TradeArgs) -> Result<(), String> {
         mode,
         ..Default::default()
     };
+    let mut renderer = Renderer::with_threads(usize::from(args.threads)).map_err(|e| e.to_string())?;
     say(format!(
-        "cost growth, {mode}, 1 thread, median of {} frames after {} warm-up",
-        args.frames, args.warmup
+        "cost growth, {mode}, {} thread(s), median of {} frames after {} warm-up",
+        renderer.threads(),
+        args.frames,
+        args.warmup
     ));
     say("against triangles (640x480):".into());
     say(format!(
@@ -421,7 +436,7 @@ fn growth(args: &TradeArgs) -> Result<(), String> {
     let mut fb = Framebuffer::new(640, 480).map_err(|e| e.to_string())?;
     for (s, t) in GROWTH_TESSELLATIONS {
         let (mut world, _) = scene::seed(s, t, &opts).map_err(|e| e.to_string())?;
-        let (times, stats) = time_frames(&mut world, &mut fb, args.warmup, args.frames, tick)?;
+        let (times, stats) = time_frames(&mut world, &mut fb, &mut renderer, args.warmup, args.frames, tick)?;
         say(format!(
             "  {:>9} {:>9} {:>9} {:>10} {:>9.3}",
             format!("{s}x{t}"),
@@ -441,7 +456,7 @@ fn growth(args: &TradeArgs) -> Result<(), String> {
     let (mut world, _) = scene::seed(128, 64, &opts).map_err(|e| e.to_string())?;
     for (w, h) in GROWTH_SIZES {
         fb.resize(w, h).map_err(|e| e.to_string())?;
-        let (times, stats) = time_frames(&mut world, &mut fb, args.warmup, args.frames, tick)?;
+        let (times, stats) = time_frames(&mut world, &mut fb, &mut renderer, args.warmup, args.frames, tick)?;
         say(format!(
             "  {:>9} {:>10} {:>10} {:>9.3}",
             format!("{w}x{h}"),
@@ -839,7 +854,7 @@ mod tests {
         );
         assert_eq!(
             lines[2],
-            "phong,512,256,261632,640,480,10.0000,0.0000,12,inf,0.99000,true"
+            "phong,512,256,261120,640,480,10.0000,0.0000,12,inf,0.99000,true"
         );
         let columns = CSV_HEADER.split(',').count();
         assert!(lines.iter().all(|l| l.split(',').count() == columns));
@@ -905,8 +920,8 @@ mod tests {
             stacks: 8,
         };
         let mut rows = vec![
-            measure(ShadingMode::Flat, tess, size, 0, 1, || {}).unwrap(),
-            measure(ShadingMode::Phong, tess, size, 0, 1, || {}).unwrap(),
+            measure(ShadingMode::Flat, tess, size, &mut Renderer::new(), 0, 1, || {}).unwrap(),
+            measure(ShadingMode::Phong, tess, size, &mut Renderer::new(), 0, 1, || {}).unwrap(),
         ];
         mark_pareto(&mut rows);
         assert!(rows.iter().any(|r| r.pareto));
@@ -935,6 +950,7 @@ mod tests {
             frames: 1,
             warmup: 0,
             out_dir: dir.clone(),
+            threads: 1,
             growth: false,
         };
         run(&args).unwrap();

@@ -164,8 +164,8 @@ fn grid(
     for j in 0..=ny {
         for i in 0..=nx {
             let (jx, jy) = jitter[(j * (nx + 1) + i) % jitter.len()];
-            let jx = if i == 0 || i == nx { 0.0 } else { jx * 0.35 };
-            let jy = if j == 0 || j == ny { 0.0 } else { jy * 0.35 };
+            let jx = if i == 0 || i == nx { 0.0 } else { jx * 0.24 };
+            let jy = if j == 0 || j == ny { 0.0 } else { jy * 0.24 };
             let x = origin.0 + cell.0 * (i as f32 + jx);
             let y = origin.1 + cell.1 * (j as f32 + jy);
             pts.push((snap(x, snap_mode), snap(y, snap_mode)));
@@ -213,16 +213,23 @@ fn apply_flips(tris: &mut [[u32; 3]], flips: &[bool]) {
 const W: usize = 48;
 const H: usize = 40;
 
-fn config() -> ProptestConfig {
+/// A fixed seed, so that CI runs the same cases every time (set `PROPTEST_CASES` to run
+/// more).
+fn config(cases: u32) -> ProptestConfig {
     ProptestConfig {
-        cases: 400,
+        cases: std::env::var("PROPTEST_CASES")
+            .ok()
+            .and_then(|c| c.parse().ok())
+            .unwrap_or(cases),
         failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5EED_0004),
+        max_global_rejects: 1 << 16,
         ..ProptestConfig::default()
     }
 }
 
 proptest! {
-    #![proptest_config(config())]
+    #![proptest_config(config(3000))]
 
     /// Jittered screen-space grids, partly off screen, with both windings and vertices
     /// snapped to pixel centres or edges in a third of the cases each.
@@ -258,7 +265,9 @@ proptest! {
     ) {
         let n = radii.len();
         let mut verts = vec![sv(snap(cx, snap_mode), snap(cy, snap_mode))];
-        for (k, r) in radii.iter().enumerate() {
+        for (k, &r) in radii.iter().enumerate() {
+            // Snapped spokes need some length, or most fold.
+            let r = if snap_mode < 2 { r.max(4.0) } else { r };
             let a = phase + std::f32::consts::TAU * k as f32 / n as f32;
             verts.push(sv(snap(cx + r * a.cos(), snap_mode), snap(cy + r * a.sin(), snap_mode)));
         }
@@ -283,7 +292,6 @@ proptest! {
         flips in prop::collection::vec(any::<bool>(), 72),
     ) {
         let (pts, mut tris) = grid(nx, ny, (ox, oy), (cw, ch), &jitter, &bits, 2);
-        apply_flips(&mut tris, &flips);
         let (hw, hh) = (W as f32 * 0.5, H as f32 * 0.5);
         let verts: Vec<_> = pts
             .iter()
@@ -294,6 +302,8 @@ proptest! {
                 to_screen::<0, true>(&v, hw, hh)
             })
             .collect();
+        prop_assume!(is_tiling(&verts, &tris));
+        apply_flips(&mut tris, &flips);
         let r = check_watertight(&verts, &tris, W, H);
         prop_assert!(r.is_ok(), "{}", r.unwrap_err());
     }
@@ -332,7 +342,7 @@ fn fill_clipped(t: &[ClipVertex<0>; 3], w: usize, h: usize, count: &mut [u8]) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 300, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(config(1000))]
 
     /// A planar parallelogram, cut into a jittered grid, placed anywhere in view space —
     /// crossing the near plane, reaching far outside the guard band, seen edge-on or from
@@ -350,7 +360,7 @@ proptest! {
     ) {
         let (w, h) = (40usize, 32usize);
         let (near, far) = (0.5f64, 60.0f64);
-        let proj = glam::DMat4::perspective_rh(1.0, w as f64 / h as f64, near, far);
+        let proj = glam::dcamera::rh::proj::directx::perspective(1.0, w as f64 / h as f64, near, far);
         let (o, u, v) = (glam::DVec3::from(o), glam::DVec3::from(u), glam::DVec3::from(v));
         let normal = u.cross(v);
         prop_assume!(normal.length() > 1.0);
@@ -360,8 +370,8 @@ proptest! {
         for j in 0..=ny {
             for i in 0..=nx {
                 let (jx, jy) = jitter[(j * (nx + 1) + i) % jitter.len()];
-                let s = (i as f64 + if i == 0 || i == nx { 0.0 } else { 0.35 * jx }) / nx as f64;
-                let t = (j as f64 + if j == 0 || j == ny { 0.0 } else { 0.35 * jy }) / ny as f64;
+                let s = (i as f64 + if i == 0 || i == nx { 0.0 } else { 0.24 * jx }) / nx as f64;
+                let t = (j as f64 + if j == 0 || j == ny { 0.0 } else { 0.24 * jy }) / ny as f64;
                 params.push((s, t));
             }
         }

@@ -1,9 +1,15 @@
 //! OBJ text → `parse_obj` → frame → render, in every shading mode and both projections.
 //!
-//! Run (stable toolchain, nightly features unlocked):
-//! `RUSTC_BOOTSTRAP=1 cargo fuzz run obj_render fuzz/corpus/obj_render -- -max_total_time=600`
-//! A crashing input goes to `fuzz/regressions/` and `tests/data/fuzz-regressions/`, where
-//! `tests/extremes.rs` replays it.
+//! Run from `fuzz/` (stable toolchain with nightly features unlocked; `corpus/` is the
+//! working corpus, not kept; `seeds/` the hand-written starting inputs):
+//! `RUSTC_BOOTSTRAP=1 cargo fuzz run obj_render corpus/obj_render seeds/obj_render --
+//!  -max_total_time=600 -dict=obj.dict -artifact_prefix=regressions/`
+//! A crashing input lands in `fuzz/regressions/`; after the fix, copy it to
+//! `tests/data/fuzz-regressions/`, where `fuzz_regressions_replay` in `tests/extremes.rs`
+//! replays it on every `cargo test`.
+//!
+//! Checks, besides "no panic": every parse error names the file, and the frame
+//! statistics are consistent.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -36,7 +42,13 @@ fn phong_raster_fuzz_check(text: &str) {
     ] {
         for framed in [true, false] {
             let m = if framed { mesh.normalized() } else { mesh.clone() };
-            let (mut world, _) = scene::model(m, &SceneOptions { mode, ..Default::default() });
+            let (mut world, _) = scene::model(
+                m,
+                &SceneOptions {
+                    mode,
+                    ..Default::default()
+                },
+            );
             if persp {
                 for cam in world.query_mut::<&mut Camera>() {
                     cam.projection = Projection::Perspective { fov: 0.8 };

@@ -84,6 +84,14 @@ where
     if !(area.abs() > 0.0 && area.is_finite()) {
         return false;
     }
+    let row0 = first_centre(y0).max(scissor.row0 as i64);
+    let row1 = first_centre(y2).min(scissor.row1 as i64);
+    // No pixel centre between the top and bottom, or left and right, extremes: nothing
+    // to set up (most triangles of a very fine mesh).
+    let (xmin, xmax) = (x0.min(x1).min(x2), x0.max(x1).max(x2));
+    if row0 >= row1 || first_centre(xmin).max(0) >= first_centre(xmax).min(scissor.width as i64) {
+        return true;
+    }
     let inv_area = 1.0 / area;
     let plane = |q0: f32, q1: f32, q2: f32| -> [f32; 3] {
         let (d1, d2) = (q1 - q0, q2 - q0);
@@ -108,11 +116,6 @@ where
         setup.dady[k] = p[2];
     }
 
-    let row0 = first_centre(y0).max(scissor.row0 as i64);
-    let row1 = first_centre(y2).min(scissor.row1 as i64);
-    if row0 >= row1 {
-        return true;
-    }
     let split = first_centre(y1);
     // Edge slopes dx/dy, each from its upper endpoint.
     let slope = |dx: f32, dy: f32| if dy > 0.0 { dx / dy } else { 0.0 };
@@ -205,7 +208,8 @@ mod tests {
     #[test]
     fn first_centre_is_ceil_of_x_minus_half() {
         for x in [
-            -3.7f32, -1.0, -0.5, -0.2, 0.0, 0.3, 0.5, 0.50001, 1.0, 2.5, 1e7, -1e7, 3e9,
+            -3.7f32, -1.0, -0.5, -0.2, 0.0, 0.3, 0.5, 0.50001, 1.0, 2.5, 1e7, -1e7, 3e9, 4194303.5,
+            4194304.5, -4194302.5, 1234.4999, 1234.5, 1234.5001, -1234.5, 8388607.0,
         ] {
             assert_eq!(first_centre(x), (x - 0.5).ceil() as i64, "{x}");
         }

@@ -5,7 +5,7 @@
 //! each combination runs its own monomorphized loop ([`draw_triangle`] with a concrete
 //! span writer), so nothing is dispatched per triangle or per pixel.
 
-use super::{FrameContext, FrameStats, Prepared};
+use super::{FrameContext, FrameStats, Prepared, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::framebuffer::Rect;
 use crate::math::unit;
@@ -318,14 +318,14 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
 ) {
     let tris = mesh.triangles();
     for (&f, &color) in prep.faces.iter().zip(&prep.face_color) {
-        let t = tris[f as usize].map(|v| ClipVertex {
+        let t = tris[(f & !CUT) as usize].map(|v| ClipVertex {
             pos: prep.clip[v as usize],
             attrs: [],
         });
         if misses_band(&t, ctx, band.scissor) {
             continue;
         }
-        draw_triangle::<0, PERSP, _>(&t, ctx, band, stats, |setup, j, i0, c, d| {
+        draw_triangle::<0, PERSP, _>(&t, f & CUT != 0, ctx, band, stats, |setup, j, i0, c, d| {
             flat_span::<DEPTH>(setup, j, i0, c, d, color)
         });
     }
@@ -340,7 +340,7 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
 ) {
     let tris = mesh.triangles();
     for &f in &prep.faces {
-        let t = tris[f as usize].map(|v| ClipVertex {
+        let t = tris[(f & !CUT) as usize].map(|v| ClipVertex {
             pos: prep.clip[v as usize],
             attrs: prep.vertex_color[v as usize],
         });
@@ -348,7 +348,7 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
             continue;
         }
         let shader = GouraudShader::new([t[0].attrs, t[1].attrs, t[2].attrs]);
-        draw_triangle::<3, PERSP, _>(&t, ctx, band, stats, |setup, j, i0, c, d| {
+        draw_triangle::<3, PERSP, _>(&t, f & CUT != 0, ctx, band, stats, |setup, j, i0, c, d| {
             gouraud_span::<PERSP, DEPTH>(setup, j, i0, c, d, &shader)
         });
     }
@@ -393,14 +393,14 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
 ) {
     let tris = mesh.triangles();
     for &f in &prep.faces {
-        let t = tris[f as usize].map(|v| ClipVertex {
+        let t = tris[(f & !CUT) as usize].map(|v| ClipVertex {
             pos: prep.clip[v as usize],
             attrs: prep.normal_view[v as usize].to_array(),
         });
         if misses_band(&t, ctx, band.scissor) {
             continue;
         }
-        draw_triangle::<3, false, _>(&t, ctx, band, stats, |setup, j, i0, c, d| {
+        draw_triangle::<3, false, _>(&t, f & CUT != 0, ctx, band, stats, |setup, j, i0, c, d| {
             shader.span::<DEPTH>(setup, j, i0, c, d)
         });
     }
@@ -416,7 +416,7 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
 ) {
     let tris = mesh.triangles();
     for &f in &prep.faces {
-        let t = tris[f as usize].map(|v| {
+        let t = tris[(f & !CUT) as usize].map(|v| {
             let v = v as usize;
             let mut attrs = [0.0; N];
             attrs[..3].copy_from_slice(&prep.normal_view[v].to_array());
@@ -431,18 +431,20 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
         if misses_band(&t, ctx, band.scissor) {
             continue;
         }
-        draw_triangle::<N, PERSP, _>(&t, ctx, band, stats, |setup, j, i0, c, d| {
+        draw_triangle::<N, PERSP, _>(&t, f & CUT != 0, ctx, band, stats, |setup, j, i0, c, d| {
             shade_span::<N, PERSP, DEPTH, _>(setup, j, i0, c, d, shader)
         });
     }
 }
 
-/// Clips one triangle, projects what is left and fills it (a cut polygon as a fan),
-/// calling `span(setup, row, first_column, color, depth)` for each row span with that
-/// span's slices (`depth` is empty when the frame has no depth test).
+/// Projects one triangle and fills it, calling `span(setup, row, first_column, color,
+/// depth)` for each row span with that span's slices (`depth` is empty when the frame
+/// has no depth test). A triangle flagged `cut` is clipped first and what is left is
+/// filled as a fan.
 #[inline(always)]
 pub fn draw_triangle<const N: usize, const PERSP: bool, F>(
     t: &[ClipVertex<N>; 3],
+    cut: bool,
     ctx: &FrameContext,
     band: &mut Band<'_>,
     stats: &mut FrameStats,
@@ -451,6 +453,11 @@ pub fn draw_triangle<const N: usize, const PERSP: bool, F>(
     F: FnMut(&Setup<N>, usize, usize, &mut [u32], &mut [f32]) -> u32,
 {
     let (hw, hh) = (ctx.width as f32 * 0.5, ctx.height as f32 * 0.5);
+    if !cut {
+        let s = t.map(|v| to_screen::<N, PERSP>(&v, hw, hh));
+        raster(&s, band, stats, &mut span);
+        return;
+    }
     match clip_triangle(t) {
         Clipped::Inside => {
             let s = t.map(|v| to_screen::<N, PERSP>(&v, hw, hh));

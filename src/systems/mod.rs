@@ -35,6 +35,10 @@ pub mod vertices;
 use crate::optics::LightRig;
 use glam::{DMat4, Mat3, Mat4, Vec3, Vec4};
 
+/// The flag on an entry of [`Prepared::faces`] that says the triangle must be clipped;
+/// the rest of the entry is the triangle's index.
+pub const CUT: u32 = 1 << 31;
+
 /// Per-frame state shared by the systems: camera matrices, the light rig in view space
 /// and the image size.
 #[derive(Debug, Clone)]
@@ -81,8 +85,11 @@ pub struct Prepared {
     pub normal_from_model: Mat3,
     /// Model-space eye position (perspective) or view direction (orthographic, `w = 0`).
     pub eye_model: Vec4,
-    /// Front-facing triangle indices.
+    /// Front-facing triangle indices; the clipping system sets [`CUT`] on those that
+    /// cross the view volume's boundary and must be clipped.
     pub faces: Vec<u32>,
+    /// Per-vertex clip outcodes (valid where marked), see [`crate::raster::outcode`].
+    pub outcodes: Vec<u8>,
     /// `marks[v] == stamp` when vertex `v` belongs to a front face.
     pub marks: Vec<u32>,
     /// The current frame's mark.

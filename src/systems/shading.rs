@@ -1,6 +1,6 @@
 //! The shading system: the Phong model per face (flat) or per vertex (Gouraud).
 
-use super::{FrameContext, Prepared};
+use super::{FrameContext, Prepared, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::math::unit;
 use crate::optics::pack;
@@ -30,6 +30,7 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
             ShadingMode::Flat => {
                 prep.face_color.clear();
                 for &f in &prep.faces {
+                    let f = f & !CUT;
                     let n = unit(prep.normal_from_model * mesh.face_normals()[f as usize]);
                     let p = if needs_position {
                         let t = mesh.triangles()[f as usize];

@@ -3,6 +3,7 @@
 use super::{FrameContext, Prepared};
 use crate::components::{MeshRef, ShadingMode};
 use crate::math::unit;
+use crate::raster::outcode;
 use hecs::World;
 
 /// For every visible entity: clip-space positions of the marked vertices; for Gouraud
@@ -18,6 +19,7 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
         let mesh = &mesh.0;
         let n = mesh.positions().len();
         resize(&mut prep.clip, n);
+        resize(&mut prep.outcodes, n);
         let smooth = *mode != ShadingMode::Flat;
         if smooth {
             resize(&mut prep.normal_view, n);
@@ -32,7 +34,9 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
             if prep.marks[v] != stamp {
                 continue;
             }
-            prep.clip[v] = clip_from_model * p.extend(1.0);
+            let clip = clip_from_model * p.extend(1.0);
+            prep.clip[v] = clip;
+            prep.outcodes[v] = outcode(clip) as u8;
             if smooth {
                 prep.normal_view[v] = unit(normal_from_model * *nrm);
             }

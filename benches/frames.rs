@@ -1,0 +1,259 @@
+//! Criterion benchmarks of the rasterizer (issue 5).
+//!
+//! * `{mode}/{W}x{H}/{N}tris`: whole frames of the seed scene (the spin advanced
+//!   by 1/60 s each frame) for every shading mode × {640x480, 1920x1080} × spheres
+//!   {16x8, 32x16, 128x64, 512x256};
+//! * `floor/{W}x{H}/{N}px`: the memory floor of that size and sphere: clearing colour
+//!   and depth, then storing one colour and one depth for as many pixels as the frame
+//!   writes (`N`, the gouraud frame's `pixels_written`);
+//! * `stage/{mode}/{W}x{H}/{N}tris/{stage}`: the systems on their own, on a world
+//!   already rendered once: `transform` (rotation and the per-entity matrices, normal
+//!   matrix included), `culling`, `vertices` (the per-vertex normal transformation),
+//!   `shading`, `fill` (clear + fill).
+//!
+//! Every benchmark is timed with `iter_custom`; this binary keeps criterion's samples
+//! and, after the run, prints each result as a ratio to the floor of its size and sphere
+//! measured in the same run (`ratio to floor` lines). Buffers and worlds are made
+//! outside the timed loops.
+//!
+//! Short settings are the default (10 samples, 1 s warm-up, 2 s measurement; the whole
+//! grid takes about four minutes on two cores); criterion's own options override them,
+//! e.g. `cargo bench --bench frames -- --measurement-time 5 '^gouraud/'`.
+
+use criterion::Criterion;
+use phong_raster::components::ShadingMode;
+use phong_raster::framebuffer::{Framebuffer, Rect};
+use phong_raster::raster::Scissor;
+use phong_raster::render::{frame_context, Renderer};
+use phong_raster::scene::{self, SceneOptions};
+use phong_raster::systems::{self, fill::Band, FrameStats};
+use std::collections::BTreeMap;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+const SIZES: [(u32, u32); 2] = [(640, 480), (1920, 1080)];
+const SPHERES: [(u32, u32); 4] = [(16, 8), (32, 16), (128, 64), (512, 256)];
+/// The (size, sphere) pairs whose stages are timed on their own.
+const STAGE_CONFIGS: [Key; 2] = [((640, 480), (128, 64)), ((1920, 1080), (512, 256))];
+const DT: f32 = 1.0 / 60.0;
+const DEFAULT_SAMPLES: usize = 10;
+
+/// A workload: (image size, sphere slices × stacks).
+type Key = ((u32, u32), (u32, u32));
+
+/// Criterion's samples of each benchmark that ran, as (iterations, total time).
+#[derive(Default)]
+struct Ledger {
+    samples: BTreeMap<String, Vec<(u64, Duration)>>,
+    /// Floor benchmark name per (size, sphere).
+    floors: BTreeMap<Key, String>,
+    /// (benchmark, its (size, sphere)) in run order.
+    order: Vec<(String, Key)>,
+    sample_size: usize,
+}
+
+impl Ledger {
+    /// Times `routine(iters)` under criterion as `name`, keeping the samples.
+    fn bench(&mut self, c: &mut Criterion, name: &str, key: Key, mut routine: impl FnMut(u64)) {
+        let mut record: Vec<(u64, Duration)> = Vec::new();
+        c.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let t0 = Instant::now();
+                routine(iters);
+                let d = t0.elapsed();
+                record.push((iters, d));
+                d
+            })
+        });
+        if !record.is_empty() {
+            // The warm-up calls come first; the last `sample_size` calls are the samples.
+            let keep = record.len().min(self.sample_size);
+            let tail = record.split_off(record.len() - keep);
+            self.samples.insert(name.to_string(), tail);
+            self.order.push((name.to_string(), key));
+        }
+    }
+
+    /// Median over the samples of the time per iteration, in nanoseconds.
+    fn ns(&self, name: &str) -> Option<f64> {
+        let s = self.samples.get(name)?;
+        let mut v: Vec<f64> = s.iter().map(|(n, d)| d.as_secs_f64() * 1e9 / *n as f64).collect();
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        (n > 0).then(|| {
+            if n % 2 == 1 {
+                v[n / 2]
+            } else {
+                0.5 * (v[n / 2 - 1] + v[n / 2])
+            }
+        })
+    }
+
+    fn print_ratios(&self) {
+        println!("\nratio to floor (median of criterion's samples in this run; floor = clear + one-colour store of the same pixel count):");
+        for (name, key) in &self.order {
+            if name.starts_with("floor/") {
+                continue;
+            }
+            let (Some(t), Some(floor_name)) = (self.ns(name), self.floors.get(key)) else {
+                continue;
+            };
+            match self.ns(floor_name) {
+                Some(f) if f > 0.0 => println!(
+                    "ratio to floor  {name:<44} {:>10.1} us  / {floor_name:<26} {:>8.1} us  = {:>8.3}x",
+                    t / 1e3,
+                    f / 1e3,
+                    t / f
+                ),
+                _ => println!(
+                    "ratio to floor  {name:<44} {:>10.1} us  (floor {floor_name} not run: widen the filter)",
+                    t / 1e3
+                ),
+            }
+        }
+    }
+}
+
+fn world(mode: ShadingMode, (slices, stacks): (u32, u32)) -> hecs::World {
+    let opts = SceneOptions {
+        mode,
+        ..Default::default()
+    };
+    scene::seed(slices, stacks, &opts).expect("valid sphere").0
+}
+
+fn frames(c: &mut Criterion, ledger: &mut Ledger) {
+    for size in SIZES {
+        for sphere in SPHERES {
+            let key = (size, sphere);
+            // The floor's pixel count: what the gouraud frame writes.
+            let mut fb = Framebuffer::new(size.0, size.1).expect("size");
+            let mut w = world(ShadingMode::Gouraud, sphere);
+            let stats = Renderer::new().render(&mut w, &mut fb).expect("render");
+            let pixels = stats.pixels_written as usize;
+            let floor_name = format!("floor/{}x{}/{}px", size.0, size.1, pixels);
+            ledger.floors.insert(key, floor_name.clone());
+            ledger.bench(c, &floor_name, key, |iters| {
+                for _ in 0..iters {
+                    fb.clear(0);
+                    let (color, depth) = fb.buffers_mut();
+                    let mut left = pixels;
+                    while left > 0 {
+                        let m = left.min(color.len());
+                        color[..m].fill(0x0000_ffff);
+                        depth[..m].fill(0.5);
+                        left -= m;
+                    }
+                    black_box(&mut *color);
+                    black_box(&mut *depth);
+                }
+            });
+            for mode in ShadingMode::ALL {
+                let mut w = world(mode, sphere);
+                let mut renderer = Renderer::new();
+                let tris = renderer.render(&mut w, &mut fb).expect("render").triangles_in;
+                let name = format!("{mode}/{}x{}/{tris}tris", size.0, size.1);
+                ledger.bench(c, &name, key, |iters| {
+                    for _ in 0..iters {
+                        let s = renderer.frame(&mut w, DT, &mut fb).expect("render");
+                        black_box(s);
+                    }
+                    black_box(fb.color());
+                });
+            }
+        }
+    }
+}
+
+fn stages(c: &mut Criterion, ledger: &mut Ledger) {
+    for (size, sphere) in STAGE_CONFIGS {
+        let key = (size, sphere);
+        for mode in ShadingMode::ALL {
+            let mut fb = Framebuffer::new(size.0, size.1).expect("size");
+            let mut w = world(mode, sphere);
+            // One full frame attaches the working sets (`Prepared`) and fills them.
+            let tris = Renderer::new()
+                .render(&mut w, &mut fb)
+                .expect("render")
+                .triangles_in;
+            let ctx = frame_context(&w, size.0, size.1).expect("camera");
+            let base = format!("stage/{mode}/{}x{}/{tris}tris", size.0, size.1);
+            ledger.bench(c, &format!("{base}/transform"), key, |iters| {
+                for _ in 0..iters {
+                    let mut stats = FrameStats::default();
+                    systems::rotation::run(&mut w, DT);
+                    systems::transform::run(&mut w, &ctx, &mut stats);
+                    black_box(stats);
+                }
+            });
+            ledger.bench(c, &format!("{base}/culling"), key, |iters| {
+                for _ in 0..iters {
+                    let mut stats = FrameStats::default();
+                    systems::culling::run(&mut w, &mut stats);
+                    black_box(stats);
+                }
+            });
+            ledger.bench(c, &format!("{base}/vertices"), key, |iters| {
+                for _ in 0..iters {
+                    systems::vertices::run(&mut w, &ctx);
+                }
+            });
+            ledger.bench(c, &format!("{base}/shading"), key, |iters| {
+                for _ in 0..iters {
+                    systems::shading::run(&mut w, &ctx);
+                }
+            });
+            ledger.bench(c, &format!("{base}/fill"), key, |iters| {
+                for _ in 0..iters {
+                    let mut stats = FrameStats::default();
+                    fb.clear(0);
+                    let (width, height) = (fb.width(), fb.height());
+                    let (color, depth) = fb.buffers_mut();
+                    let mut band = Band {
+                        color,
+                        depth,
+                        scissor: Scissor {
+                            width,
+                            row0: 0,
+                            row1: height,
+                        },
+                        touched: Rect::EMPTY,
+                    };
+                    systems::fill::run(&w, &ctx, &mut band, &mut stats);
+                    black_box(stats);
+                }
+            });
+        }
+    }
+}
+
+/// `--sample-size N` from the command line, if given (criterion reads it too).
+fn sample_size_arg() -> usize {
+    let args: Vec<String> = std::env::args().collect();
+    args.iter()
+        .enumerate()
+        .find_map(|(i, a)| {
+            a.strip_prefix("--sample-size=")
+                .map(str::to_string)
+                .or_else(|| (a == "--sample-size").then(|| args.get(i + 1).cloned()).flatten())
+        })
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(DEFAULT_SAMPLES)
+}
+
+fn main() {
+    let mut c = Criterion::default()
+        .sample_size(DEFAULT_SAMPLES)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(2))
+        .without_plots()
+        .configure_from_args();
+    let mut ledger = Ledger {
+        sample_size: sample_size_arg(),
+        ..Default::default()
+    };
+    frames(&mut c, &mut ledger);
+    stages(&mut c, &mut ledger);
+    c.final_summary();
+    ledger.print_ratios();
+}

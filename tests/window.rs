@@ -1,0 +1,204 @@
+//! The window, end to end: the built binary opens a real window, shows 60 frames, saves
+//! the last one, and the PNG must equal the same frame rendered headlessly through the
+//! library, pixel for pixel.
+//!
+//! Needs an X server: without `DISPLAY` the display tests print a skip note and pass,
+//! unless `PHONG_RASTER_REQUIRE_DISPLAY=1` (CI sets it and runs Xvfb), when they fail.
+#![cfg(feature = "window")]
+
+use phong_raster::components::ShadingMode;
+use phong_raster::framebuffer::Framebuffer;
+use phong_raster::render::Renderer;
+use phong_raster::scene::{self, SceneOptions};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_phong-raster");
+const FRAMES: u64 = 60;
+/// `--frames N` shows seed frames 0 ..= N−1 and saves the last.
+const SAVED_SEED_FRAME: f64 = (FRAMES - 1) as f64;
+
+/// Whether to run the display tests: `false` (with a note) when there is no display,
+/// a failure when there is none but one is required.
+fn have_display(test: &str) -> bool {
+    let display = std::env::var_os("DISPLAY").is_some_and(|d| !d.is_empty());
+    let required = std::env::var("PHONG_RASTER_REQUIRE_DISPLAY").is_ok_and(|v| v == "1");
+    if !display {
+        assert!(
+            !required,
+            "{test}: PHONG_RASTER_REQUIRE_DISPLAY=1 but DISPLAY is not set (start Xvfb and set DISPLAY)"
+        );
+        eprintln!("{test}: skipped: DISPLAY is not set (set PHONG_RASTER_REQUIRE_DISPLAY=1 to require it)");
+    }
+    display
+}
+
+/// Runs the binary with `args`, killing it if it takes longer than `limit`.
+fn run(cmd: &mut Command, limit: Duration) -> Output {
+    let mut child = cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary starts");
+    let start = Instant::now();
+    while child.try_wait().expect("wait").is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let out = child.wait_with_output().expect("output");
+            panic!(
+                "{cmd:?} did not finish in {limit:?}; stderr:\n{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("output")
+}
+
+fn temp_png(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("phong-raster-window-{}-{name}.png", std::process::id()))
+}
+
+/// The seed frame rendered headlessly through the library.
+fn headless(mode: ShadingMode, width: u32, height: u32, frame: f64) -> Vec<u8> {
+    let opts = SceneOptions {
+        mode,
+        frame,
+        ..Default::default()
+    };
+    let (mut world, _) = scene::seed(128, 64, &opts).expect("seed scene");
+    let mut fb = Framebuffer::new(width, height).expect("framebuffer");
+    Renderer::new().render(&mut world, &mut fb).expect("render");
+    fb.to_rgb8()
+}
+
+fn assert_same(png: &Path, expect: &[u8], width: u32, height: u32, log: &str) {
+    let img = image::open(png)
+        .unwrap_or_else(|e| panic!("{}: {e}", png.display()))
+        .to_rgb8();
+    assert_eq!(img.dimensions(), (width, height), "{}", png.display());
+    let got = img.as_raw();
+    let differ: Vec<usize> = (0..got.len() / 3)
+        .filter(|&i| got[3 * i..3 * i + 3] != expect[3 * i..3 * i + 3])
+        .collect();
+    if let Some(&i) = differ.first() {
+        let (x, y) = (i as u32 % width, i as u32 / width);
+        panic!(
+            "{}: {} pixels differ from the headless render; first at ({x}, {y}): {:?} vs {:?}; the \
+             window printed: {log}",
+            png.display(),
+            differ.len(),
+            &got[3 * i..3 * i + 3],
+            &expect[3 * i..3 * i + 3]
+        );
+    }
+    // The frame is not trivially empty: the sphere is there.
+    assert!(expect.iter().any(|&b| b != 0));
+}
+
+fn screenshot_matches_headless(mode: ShadingMode) {
+    let test = format!("screenshot_matches_headless({mode})");
+    if !have_display(&test) {
+        return;
+    }
+    let (w, h) = (320, 240);
+    let png = temp_png(mode.name());
+    let _ = std::fs::remove_file(&png);
+    let out = run(
+        Command::new(BIN)
+            .args(["--frames", &FRAMES.to_string(), "--screenshot"])
+            .arg(&png)
+            .args(["--size", &format!("{w}x{h}"), "--mode", mode.name()]),
+        Duration::from_secs(120),
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{test}: exit {:?}, stdout:\n{stdout}\nstderr:\n{stderr}",
+        out.status
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let expect = headless(mode, w, h, SAVED_SEED_FRAME);
+    assert_same(&png, &expect, w, h, &stdout);
+    // And not the frame after it: the window counts frames from seed frame 0.
+    assert_ne!(expect, headless(mode, w, h, SAVED_SEED_FRAME + 1.0));
+    std::fs::remove_file(&png).ok();
+}
+
+#[test]
+fn gouraud_screenshot_matches_the_headless_render() {
+    screenshot_matches_headless(ShadingMode::Gouraud);
+}
+
+#[test]
+fn phong_screenshot_matches_the_headless_render() {
+    screenshot_matches_headless(ShadingMode::Phong);
+}
+
+fn assert_clear_failure(out: &Output) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "exit {:?}, stderr:\n{stderr}", out.status);
+    assert!(stderr.contains("cannot open a window"), "{stderr}");
+    assert!(
+        stderr.contains("render"),
+        "the message should point to `render`: {stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn without_a_display_it_says_so_and_fails() {
+    let png = temp_png("nodisplay");
+    let out = run(
+        Command::new(BIN)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .args(["--frames", "1", "--screenshot"])
+            .arg(&png),
+        Duration::from_secs(30),
+    );
+    assert_clear_failure(&out);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("DISPLAY is not set"));
+    assert!(!png.exists());
+}
+
+#[test]
+fn an_unreachable_display_is_an_error_not_a_panic() {
+    let out = run(
+        Command::new(BIN).env("DISPLAY", ":64999").args(["--frames", "1"]),
+        Duration::from_secs(30),
+    );
+    assert_clear_failure(&out);
+}
+
+/// What the window does frame after frame (one world, renderer and framebuffer reused,
+/// the rotation set to each seed frame in turn) ends on the same image as one fresh
+/// render of the last frame: nothing carries over from frame to frame. Needs no display.
+#[test]
+fn reused_state_gives_the_fresh_frame() {
+    let (w, h) = (160, 120);
+    for mode in ShadingMode::ALL {
+        let opts = SceneOptions {
+            mode,
+            ..Default::default()
+        };
+        let (mut world, e) = scene::seed(128, 64, &opts).expect("seed scene");
+        let mut fb = Framebuffer::new(w, h).expect("framebuffer");
+        let mut renderer = Renderer::new();
+        for k in 0..FRAMES {
+            world
+                .get::<&mut phong_raster::components::Transform>(e)
+                .expect("transform")
+                .rotation = scene::seed_rotation(k as f64);
+            renderer.render(&mut world, &mut fb).expect("render");
+        }
+        assert_eq!(
+            fb.to_rgb8(),
+            headless(mode, w, h, SAVED_SEED_FRAME),
+            "{mode}: frame {SAVED_SEED_FRAME} after {FRAMES} frames differs from a fresh render"
+        );
+    }
+}
