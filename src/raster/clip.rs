@@ -174,13 +174,29 @@ pub fn to_screen<const N: usize, const PERSP: bool>(
             *a *= inv_w;
         }
     }
+    let (x, y) = screen_xy(p, half_width, half_height);
     ScreenVertex {
-        x: (p.x + 1.0) * half_width,
-        y: (1.0 - p.y) * half_height,
+        x,
+        y,
         z: p.z,
         inv_w,
         attrs,
     }
+}
+
+/// The viewport transform of an NDC position: `x = (x_ndc + 1)·W/2`,
+/// `y = (1 − y_ndc)·H/2`. [`to_screen`] and the per-frame triangle classification share
+/// it, so both see bit-identical screen positions.
+#[inline(always)]
+pub fn screen_xy(ndc: Vec4, half_width: f32, half_height: f32) -> (f32, f32) {
+    ((ndc.x + 1.0) * half_width, (1.0 - ndc.y) * half_height)
+}
+
+/// The screen position of a clip-space point, exactly as [`to_screen`] computes it.
+#[inline(always)]
+pub fn clip_to_screen_xy<const PERSP: bool>(pos: Vec4, half_width: f32, half_height: f32) -> (f32, f32) {
+    let p = if PERSP { pos * (1.0 / pos.w) } else { pos };
+    screen_xy(p, half_width, half_height)
 }
 
 #[cfg(test)]

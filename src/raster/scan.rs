@@ -57,6 +57,23 @@ fn first_centre(x: f32) -> i64 {
     }
 }
 
+/// Whether a column centre `i + 0.5` with `0 ≤ i < width` may lie in `[xmin, xmax)`,
+/// the x extent of a triangle. The extent is padded by a few ulp, because an edge
+/// evaluated on a row can land that far outside its endpoints; so `false` is exact (no
+/// centre can be covered) and `true` only means "maybe".
+#[inline(always)]
+pub fn has_column_centre(xmin: f32, xmax: f32, width: usize) -> bool {
+    let pad = 1e-5 * (1.0 + xmin.abs().max(xmax.abs()));
+    first_centre(xmin - pad).max(0) < first_centre(xmax + pad).min(width as i64)
+}
+
+/// Whether a row centre `j + 0.5` with `row0 ≤ j < row1` lies in `[ymin, ymax)`, the
+/// y extent of a triangle (exact: rows come straight from the vertices).
+#[inline(always)]
+pub fn has_row_centre(ymin: f32, ymax: f32, row0: usize, row1: usize) -> bool {
+    first_centre(ymin).max(row0 as i64) < first_centre(ymax).min(row1 as i64)
+}
+
 /// Walks the pixel centres covered by triangle `v` inside `scissor`, calling
 /// `span(setup, row, first_column, end_column)` once per non-empty row span (columns
 /// `first..end`, end exclusive). Returns `false` (and calls nothing) for a degenerate
@@ -89,7 +106,7 @@ where
     // No pixel centre between the top and bottom, or left and right, extremes: nothing
     // to set up (most triangles of a very fine mesh).
     let (xmin, xmax) = (x0.min(x1).min(x2), x0.max(x1).max(x2));
-    if row0 >= row1 || first_centre(xmin).max(0) >= first_centre(xmax).min(scissor.width as i64) {
+    if row0 >= row1 || !has_column_centre(xmin, xmax, scissor.width) {
         return true;
     }
     let inv_area = 1.0 / area;

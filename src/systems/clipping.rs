@@ -2,14 +2,18 @@
 
 use super::{FrameContext, FrameStats, Prepared, CUT};
 use crate::components::MeshRef;
+use crate::raster::{clip_to_screen_xy, has_column_centre, has_row_centre};
+use glam::Vec2;
 use hecs::World;
 
 /// For every visible entity, drops from [`Prepared::faces`] the front faces that cannot
 /// draw: entirely outside one plane of the view volume (near, far or the guard band),
-/// or of zero area on screen; counts them, and flags with [`CUT`] the faces that the
+/// of zero area on screen, or covering no pixel centre; counts them, and flags with [`CUT`] the faces that the
 /// fill will have to clip. Works from the per-vertex outcodes of the vertex system. Done once here rather than in each band of the fill, so the bands
 /// only scan and the counts are exact at any thread count.
 pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
+    let (hw, hh) = (ctx.width as f32 * 0.5, ctx.height as f32 * 0.5);
+    let (width, height) = (ctx.width as usize, ctx.height as usize);
     for (mesh, prep) in world.query_mut::<(&MeshRef, &mut Prepared)>() {
         if !prep.visible || prep.reuse {
             continue;
@@ -32,20 +36,26 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             }
             // Inside the view volume: w > 0, so the divide is safe.
             let [p0, p1, p2] = tri.map(|v| {
-                let c = clip[v as usize];
-                if ctx.perspective {
-                    c.truncate().truncate() / c.w
+                let (x, y) = if ctx.perspective {
+                    clip_to_screen_xy::<true>(clip[v as usize], hw, hh)
                 } else {
-                    c.truncate().truncate()
-                }
+                    clip_to_screen_xy::<false>(clip[v as usize], hw, hh)
+                };
+                Vec2::new(x, y)
             });
             let area = (p1 - p0).perp_dot(p2 - p0);
-            if area.abs() > 0.0 && area.is_finite() {
-                true
-            } else {
+            if !(area.abs() > 0.0 && area.is_finite()) {
                 counts.triangles_degenerate_screen += 1;
-                false
+                return false;
             }
+            // Covers no pixel centre (most triangles of a mesh finer than the pixels):
+            // nothing for any band to do.
+            let (lo, hi) = (p0.min(p1).min(p2), p0.max(p1).max(p2));
+            if !has_row_centre(lo.y, hi.y, 0, height) || !has_column_centre(lo.x, hi.x, width) {
+                counts.triangles_empty += 1;
+                return false;
+            }
+            true
         });
         stats.add(&counts);
         prep.counts.add(&counts);

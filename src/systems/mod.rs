@@ -158,6 +158,9 @@ pub struct FrameStats {
     /// Front-facing triangles of zero or non-finite area on screen (dropped before the
     /// fill).
     pub triangles_degenerate_screen: u64,
+    /// Front-facing triangles inside the view that cover no pixel centre (dropped
+    /// before the fill).
+    pub triangles_empty: u64,
     /// Pixels written (passed the depth test).
     pub pixels_written: u64,
     /// Whether the frame used the depth buffer (see [`FrameContext::depth_test`]).
@@ -182,6 +185,7 @@ impl FrameStats {
         self.triangles_clipped += o.triangles_clipped;
         self.triangles_outside += o.triangles_outside;
         self.triangles_degenerate_screen += o.triangles_degenerate_screen;
+        self.triangles_empty += o.triangles_empty;
         self.pixels_written += o.pixels_written;
         self.depth_test |= o.depth_test;
     }
