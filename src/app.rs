@@ -519,7 +519,7 @@ mod imp {
                 let secs = elapsed.as_secs_f64().max(1e-9);
                 let n = f64::from(meter.frames.max(1));
                 let mut title = format!(
-                    "phong-raster | {} | {} tris ({} front) | render {:.2} ms | frame {:.1} ms, {:.1} fps | {}x{}, {} threads",
+                    "phong-raster | {} | {} tris ({} front) | render {:.2} ms | frame {:.1} ms, {:.1} fps | {}x{}, {} thread{}",
                     viewer.mode(),
                     stats.triangles_in,
                     stats.triangles_front(),
@@ -529,6 +529,7 @@ mod imp {
                     fb.width(),
                     fb.height(),
                     renderer.threads(),
+                    if renderer.threads() == 1 { "" } else { "s" },
                 );
                 if viewer.paused() {
                     title.push_str(" | paused");

@@ -91,6 +91,11 @@ impl ExactSphere {
     ///
     /// Pixels outside the image (`i >= W` or `j >= H`) are evaluated by the same formula.
     pub fn shade(&self, i: u32, j: u32) -> Option<[f64; 3]> {
+        self.unclamped(i, j).map(|c| c.map(|v| v.clamp(0.0, 1.0)))
+    }
+
+    /// [`ExactSphere::shade`] before the final clamp: a channel above 1 saturates.
+    pub fn unclamped(&self, i: u32, j: u32) -> Option<[f64; 3]> {
         let x = (f64::from(i) + 0.5 - f64::from(self.width) / 2.0) / self.radius_px;
         let y = (f64::from(self.height) / 2.0 - (f64::from(j) + 0.5)) / self.radius_px;
         let r2 = x * x + y * y;
@@ -116,7 +121,7 @@ impl ExactSphere {
         let base = self.kd * diffuse + self.ka;
         let ks_s = self.ks * spec;
         Some(std::array::from_fn(|k| {
-            (self.color[k] * base + self.specular[k] * ks_s).clamp(0.0, 1.0)
+            self.color[k] * base + self.specular[k] * ks_s
         }))
     }
 

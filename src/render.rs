@@ -113,6 +113,40 @@ impl Renderer {
         self.render(world, fb)
     }
 
+    /// How many pixels of the current frame saturate: some channel of the unclamped
+    /// colour is above 1 and is clipped by the final clamp (`ka + kd + ks > 1`, or many
+    /// lights). Renders one diagnostic frame into `fb` with every material's colours
+    /// halved: halving is exact in binary floating point and the model is linear in
+    /// the colours, so a channel ends at 128 or more exactly when its full value is
+    /// 1 or more. The materials are restored (exactly) afterwards; `fb` then holds the
+    /// half-bright frame. Costs one frame; the hot loops carry no counter.
+    ///
+    /// ```
+    /// use phong_raster::{framebuffer::Framebuffer, render::Renderer, scene};
+    /// let (mut world, _) = scene::seed(32, 16, &scene::SceneOptions::default()).unwrap();
+    /// let mut fb = Framebuffer::new(160, 120).unwrap();
+    /// // The seed's highlight reaches 0.6 + 0.4 + 0.7 = 1.7 in green and blue.
+    /// assert!(Renderer::new().saturated_pixels(&mut world, &mut fb).unwrap() > 0);
+    /// ```
+    pub fn saturated_pixels(&mut self, world: &mut World, fb: &mut Framebuffer) -> Result<u64, RenderError> {
+        let scale = |world: &mut World, k: f32| {
+            for m in world.query_mut::<&mut Material>() {
+                m.color *= k;
+                m.specular *= k;
+            }
+        };
+        scale(world, 0.5);
+        let result = self.render(world, fb);
+        scale(world, 2.0);
+        result?;
+        let half = self.clear_color;
+        Ok(fb
+            .color()
+            .iter()
+            .filter(|&&c| c != half && crate::framebuffer::unpack(c).iter().any(|&v| v >= 128))
+            .count() as u64)
+    }
+
     /// Renders the world as it is (no rotation) into `fb`: clears it, then runs the
     /// transform, culling, vertex, shading and fill systems.
     pub fn render(&mut self, world: &mut World, fb: &mut Framebuffer) -> Result<FrameStats, RenderError> {
@@ -131,9 +165,16 @@ impl Renderer {
         ctx.depth_test = !self.skip_depth_when_convex || needs_depth_test(world);
         stats.depth_test = ctx.depth_test;
         systems::culling::run(world, &mut stats);
-        systems::vertices::run(world, &ctx);
-        systems::clipping::run(world, &ctx, &mut stats);
-        systems::shading::run(world, &ctx);
+        ctx.parallel = self.pool.is_some();
+        let per_vertex = |world: &mut World, stats: &mut FrameStats| {
+            systems::vertices::run(world, &ctx);
+            systems::clipping::run(world, &ctx, stats);
+            systems::shading::run(world, &ctx);
+        };
+        match &self.pool {
+            Some(pool) => pool.install(|| per_vertex(world, &mut stats)),
+            None => per_vertex(world, &mut stats),
+        }
         let (width, height) = (fb.width(), fb.height());
         let (color, depth) = fb.begin_frame(self.clear_color, ctx.depth_test);
         let touched = match &self.pool {
@@ -333,5 +374,6 @@ pub fn frame_context(world: &World, width: u32, height: u32) -> Result<FrameCont
         rig,
         depth_test: true,
         rig_generation: 0,
+        parallel: false,
     })
 }

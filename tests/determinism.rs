@@ -119,3 +119,28 @@ fn a_still_entity_is_not_recomputed_but_changes_are_seen() {
         assert!(fb.color() != &before[..], "change {k} did nothing");
     }
 }
+
+#[test]
+fn identical_images_when_the_vertex_work_is_split_too() {
+    // 256x128: 32 514 vertices and 65 024 faces, enough for the per-vertex and per-face
+    // systems to split their work across threads.
+    for mode in ShadingMode::ALL {
+        let opts = SceneOptions {
+            mode,
+            frame: 5.0,
+            ..Default::default()
+        };
+        let (mut world, _) = scene::seed(256, 128, &opts).unwrap();
+        let mut one = Renderer::new();
+        let mut fb = Framebuffer::new(320, 240).unwrap();
+        let a = one.render(&mut world, &mut fb).unwrap();
+        let reference = fb.color().to_vec();
+        for threads in [2, 3] {
+            let mut r = Renderer::with_threads(threads).unwrap();
+            let mut fb2 = Framebuffer::new(320, 240).unwrap();
+            let b = r.render(&mut world, &mut fb2).unwrap();
+            assert!(fb2.color() == &reference[..], "{mode}: {threads} threads differ");
+            assert_eq!(a, b, "{mode}: {threads} threads count differently");
+        }
+    }
+}

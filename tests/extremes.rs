@@ -1218,3 +1218,44 @@ fn replay_obj(bytes: &[u8], name: &str) {
         }
     }
 }
+
+#[test]
+fn saturated_pixels_are_counted_as_the_exact_model_predicts() {
+    use phong_raster::reference::ExactSphere;
+    // The seed scene saturates green and blue in its highlight (up to 1.7).
+    let (w, h) = (320u32, 240u32);
+    let exact = ExactSphere::seed(w, h);
+    let mut expected = 0u64;
+    for j in 0..h {
+        for i in 0..w {
+            if let Some(pixel) = exact.unclamped(i, j) {
+                if pixel.iter().any(|&c| c > 1.0) {
+                    expected += 1;
+                }
+            }
+        }
+    }
+    for mode in [ShadingMode::Gouraud, ShadingMode::Phong] {
+        let opts = SceneOptions {
+            mode,
+            ..Default::default()
+        };
+        let (mut world, e) = scene::seed(128, 64, &opts).unwrap();
+        let mut fb = Framebuffer::new(w, h).unwrap();
+        let mut r = Renderer::new();
+        let n = r.saturated_pixels(&mut world, &mut fb).unwrap();
+        let diff = (n as f64 - expected as f64).abs() / expected as f64;
+        eprintln!("{mode}: {n} saturated pixels, exact model {expected}");
+        assert!(expected > 100 && diff < 0.03, "{mode}: {n} against {expected}");
+        // The materials are restored exactly.
+        assert_eq!(*world.get::<&Material>(e).unwrap(), Material::default());
+        // With ka + kd + ks <= 1 nothing saturates.
+        *world.get::<&mut Material>(e).unwrap() = Material {
+            ka: 0.3,
+            kd: 0.5,
+            ks: 0.2,
+            ..Material::default()
+        };
+        assert_eq!(r.saturated_pixels(&mut world, &mut fb).unwrap(), 0, "{mode}");
+    }
+}

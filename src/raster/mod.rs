@@ -24,7 +24,9 @@ pub mod clip;
 pub mod scan;
 pub mod span;
 
-pub use clip::{clip_to_screen_xy, clip_triangle, outcode, to_screen, ClipPolygon, ClipVertex, Clipped, GUARD_BAND};
+pub use clip::{
+    clip_to_screen_xy, clip_triangle, outcode, to_screen, ClipPolygon, ClipVertex, Clipped, GUARD_BAND,
+};
 pub use scan::{has_column_centre, has_row_centre, scan_triangle, Setup};
 pub use span::{flat_span, gouraud_span, shade_span, ConstantShader, GouraudShader, PixelShader};
 

@@ -1,10 +1,17 @@
 //! The view-volume system: front faces against the view volume, once per frame.
 
-use super::{FrameContext, FrameStats, Prepared, CUT};
+use super::{for_each_indexed, FrameContext, FrameStats, Prepared, CUT};
 use crate::components::MeshRef;
 use crate::raster::{clip_to_screen_xy, has_column_centre, has_row_centre};
 use glam::Vec2;
 use hecs::World;
+
+// Classes of a front face, as the clipping system finds them.
+const KEEP: u8 = 0;
+const CUT_FLAG: u8 = 1;
+const OUTSIDE: u8 = 2;
+const DEGENERATE: u8 = 3;
+const EMPTY: u8 = 4;
 
 /// For every visible entity, drops from [`Prepared::faces`] the front faces that cannot
 /// draw: entirely outside one plane of the view volume (near, far or the guard band),
@@ -19,43 +26,67 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             continue;
         }
         let tris = mesh.0.triangles();
-        let clip = &prep.clip;
+        let Prepared {
+            faces,
+            face_flags,
+            clip,
+            outcodes,
+            ..
+        } = prep;
+        // Classify in parallel (pure per face), then compact on one thread.
+        face_flags.resize(faces.len(), KEEP);
+        let faces_ro = &*faces;
+        for_each_indexed(ctx.parallel, face_flags, |k, flag| {
+            let tri = tris[faces_ro[k] as usize];
+            let [c0, c1, c2] = tri.map(|v| outcodes[v as usize]);
+            *flag = if c0 & c1 & c2 != 0 {
+                OUTSIDE
+            } else if c0 | c1 | c2 != 0 {
+                CUT_FLAG
+            } else {
+                // Inside the view volume: w > 0, so the divide is safe.
+                let [p0, p1, p2] = tri.map(|v| {
+                    let (x, y) = if ctx.perspective {
+                        clip_to_screen_xy::<true>(clip[v as usize], hw, hh)
+                    } else {
+                        clip_to_screen_xy::<false>(clip[v as usize], hw, hh)
+                    };
+                    Vec2::new(x, y)
+                });
+                let area = (p1 - p0).perp_dot(p2 - p0);
+                let (lo, hi) = (p0.min(p1).min(p2), p0.max(p1).max(p2));
+                if !(area.abs() > 0.0 && area.is_finite()) {
+                    DEGENERATE
+                } else if !has_row_centre(lo.y, hi.y, 0, height) || !has_column_centre(lo.x, hi.x, width) {
+                    // Covers no pixel centre (most triangles of a mesh finer than the
+                    // pixels): nothing for any band to do.
+                    EMPTY
+                } else {
+                    KEEP
+                }
+            };
+        });
         let mut counts = FrameStats::default();
-        let codes = &prep.outcodes;
-        prep.faces.retain_mut(|f| {
-            let tri = tris[*f as usize];
-            let [c0, c1, c2] = tri.map(|v| codes[v as usize]);
-            if c0 & c1 & c2 != 0 {
-                counts.triangles_outside += 1;
-                return false;
-            }
-            if c0 | c1 | c2 != 0 {
+        let mut flags = face_flags.iter();
+        faces.retain_mut(|f| match flags.next().copied().unwrap_or(KEEP) {
+            KEEP => true,
+            CUT_FLAG => {
                 counts.triangles_clipped += 1;
                 *f |= CUT;
-                return true;
+                true
             }
-            // Inside the view volume: w > 0, so the divide is safe.
-            let [p0, p1, p2] = tri.map(|v| {
-                let (x, y) = if ctx.perspective {
-                    clip_to_screen_xy::<true>(clip[v as usize], hw, hh)
-                } else {
-                    clip_to_screen_xy::<false>(clip[v as usize], hw, hh)
-                };
-                Vec2::new(x, y)
-            });
-            let area = (p1 - p0).perp_dot(p2 - p0);
-            if !(area.abs() > 0.0 && area.is_finite()) {
+            OUTSIDE => {
+                counts.triangles_outside += 1;
+                false
+            }
+            DEGENERATE => {
                 counts.triangles_degenerate_screen += 1;
-                return false;
+                false
             }
-            // Covers no pixel centre (most triangles of a mesh finer than the pixels):
-            // nothing for any band to do.
-            let (lo, hi) = (p0.min(p1).min(p2), p0.max(p1).max(p2));
-            if !has_row_centre(lo.y, hi.y, 0, height) || !has_column_centre(lo.x, hi.x, width) {
+            _ => {
                 counts.triangles_empty += 1;
-                return false;
+                false
             }
-            true
         });
         stats.add(&counts);
         prep.counts.add(&counts);

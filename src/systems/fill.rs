@@ -173,7 +173,7 @@ impl<P: Power, const N: usize> PixelShader<N> for PhongOneLight<P> {
         // Interpolated unit normals never come near zero length; a zero one lights
         // nothing (ambient only), as `math::unit` defines.
         let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
-        let nl = n.dot(self.l) * inv;
+        let nl = (n.dot(self.l) * inv).min(1.0);
         let mut c = self.base;
         if nl > 0.0 {
             let rv = 2.0 * nl * (n.z * inv) - self.l.z;
@@ -223,7 +223,7 @@ impl<P: Power> PhongOneLight<P> {
                 let n = Vec3::new(a0[0] + d[0] * kf, a0[1] + d[1] * kf, a0[2] + d[2] * kf);
                 let len2 = n.dot(n);
                 let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
-                nl[k] = n.dot(self.l) * inv;
+                nl[k] = (n.dot(self.l) * inv).min(1.0);
                 rv[k] = 2.0 * nl[k] * (n.z * inv) - self.l.z;
             }
             self.power.pow_lanes(&mut rv);

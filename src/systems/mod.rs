@@ -61,6 +61,31 @@ pub struct FrameContext {
     pub depth_test: bool,
     /// Changes whenever the light rig changes (kept by the renderer).
     pub rig_generation: u64,
+    /// Whether per-vertex and per-face work may be split across the renderer's
+    /// threads.
+    pub parallel: bool,
+}
+
+/// Runs `f(index, item)` over `items`, on the caller's thread or, when `parallel`, in
+/// chunks on the current rayon pool (the renderer's: systems run inside its
+/// `install`). Chunks are large, so short arrays stay on one thread.
+pub fn for_each_indexed<T: Send, F>(parallel: bool, items: &mut [T], f: F)
+where
+    F: Fn(usize, &mut T) + Sync + Send,
+{
+    const CHUNK: usize = 4096;
+    if parallel && items.len() > CHUNK {
+        use rayon::prelude::*;
+        items.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
+            for (k, item) in chunk.iter_mut().enumerate() {
+                f(c * CHUNK + k, item);
+            }
+        });
+    } else {
+        for (k, item) in items.iter_mut().enumerate() {
+            f(k, item);
+        }
+    }
 }
 
 impl FrameContext {
@@ -90,6 +115,8 @@ pub struct Prepared {
     pub faces: Vec<u32>,
     /// Per-vertex clip outcodes (valid where marked), see [`crate::raster::outcode`].
     pub outcodes: Vec<u8>,
+    /// Scratch of the clipping system: one class per front face.
+    pub face_flags: Vec<u8>,
     /// `marks[v] == stamp` when vertex `v` belongs to a front face.
     pub marks: Vec<u32>,
     /// The current frame's mark.

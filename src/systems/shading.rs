@@ -1,6 +1,6 @@
 //! The shading system: the Phong model per face (flat) or per vertex (Gouraud).
 
-use super::{FrameContext, Prepared, CUT};
+use super::{for_each_indexed, FrameContext, Prepared, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::math::unit;
 use crate::optics::pack;
@@ -26,40 +26,49 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
             continue;
         }
         let mesh = &mesh.0;
+        let par = ctx.parallel;
+        let Prepared {
+            faces,
+            face_color,
+            vertex_color,
+            marks,
+            stamp,
+            normal_view,
+            pos_view,
+            normal_from_model,
+            view_from_model,
+            ..
+        } = prep;
+        let (stamp, normal_from_model, view_from_model) = (*stamp, *normal_from_model, *view_from_model);
         match mode {
             ShadingMode::Flat => {
-                prep.face_color.clear();
-                for &f in &prep.faces {
-                    let f = f & !CUT;
-                    let n = unit(prep.normal_from_model * mesh.face_normals()[f as usize]);
+                face_color.resize(faces.len(), 0);
+                let faces = &*faces;
+                for_each_indexed(par, face_color, |k, out| {
+                    let f = faces[k] & !CUT;
+                    let n = unit(normal_from_model * mesh.face_normals()[f as usize]);
                     let p = if needs_position {
                         let t = mesh.triangles()[f as usize];
                         let c = t.iter().map(|&v| mesh.positions()[v as usize]).sum::<Vec3>() / 3.0;
-                        prep.view_from_model.transform_point3(c)
+                        view_from_model.transform_point3(c)
                     } else {
                         Vec3::ZERO
                     };
-                    prep.face_color.push(pack(ctx.rig.shade(material, n, p)));
-                }
+                    *out = pack(ctx.rig.shade(material, n, p));
+                });
             }
             ShadingMode::Gouraud => {
                 let n = mesh.positions().len();
-                if prep.vertex_color.len() != n {
-                    prep.vertex_color.clear();
-                    prep.vertex_color.resize(n, [0.0; 3]);
+                if vertex_color.len() != n {
+                    vertex_color.clear();
+                    vertex_color.resize(n, [0.0; 3]);
                 }
-                for v in 0..n {
-                    if prep.marks[v] != prep.stamp {
-                        continue;
+                for_each_indexed(par, vertex_color, |v, out| {
+                    if marks[v] == stamp {
+                        let p = if needs_position { pos_view[v] } else { Vec3::ZERO };
+                        *out = ctx.rig.shade(material, normal_view[v], p).to_array();
                     }
-                    let p = if needs_position {
-                        prep.pos_view[v]
-                    } else {
-                        Vec3::ZERO
-                    };
-                    let c = ctx.rig.shade(material, prep.normal_view[v], p);
-                    prep.vertex_color[v] = c.to_array();
-                }
+                });
             }
             ShadingMode::Phong => {}
         }

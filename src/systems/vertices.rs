@@ -1,6 +1,6 @@
 //! The vertex system: the normal transformation, for the vertices of front faces only.
 
-use super::{FrameContext, Prepared};
+use super::{for_each_indexed, FrameContext, Prepared};
 use crate::components::{MeshRef, ShadingMode};
 use crate::math::unit;
 use crate::raster::outcode;
@@ -30,19 +30,40 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
         let stamp = prep.stamp;
         let (clip_from_model, view_from_model, normal_from_model) =
             (prep.clip_from_model, prep.view_from_model, prep.normal_from_model);
-        for (v, (p, nrm)) in mesh.positions().iter().zip(mesh.normals()).enumerate() {
-            if prep.marks[v] != stamp {
-                continue;
+        let Prepared {
+            marks,
+            clip,
+            outcodes,
+            normal_view,
+            pos_view,
+            ..
+        } = prep;
+        let (positions, normals) = (mesh.positions(), mesh.normals());
+        let par = ctx.parallel;
+        for_each_indexed(par, clip, |v, c| {
+            if marks[v] == stamp {
+                *c = clip_from_model * positions[v].extend(1.0);
             }
-            let clip = clip_from_model * p.extend(1.0);
-            prep.clip[v] = clip;
-            prep.outcodes[v] = outcode(clip) as u8;
-            if smooth {
-                prep.normal_view[v] = unit(normal_from_model * *nrm);
+        });
+        let clip = &*clip;
+        for_each_indexed(par, outcodes, |v, o| {
+            if marks[v] == stamp {
+                *o = outcode(clip[v]) as u8;
             }
-            if needs_position {
-                prep.pos_view[v] = view_from_model.transform_point3(*p);
-            }
+        });
+        if smooth {
+            for_each_indexed(par, normal_view, |v, n| {
+                if marks[v] == stamp {
+                    *n = unit(normal_from_model * normals[v]);
+                }
+            });
+        }
+        if needs_position {
+            for_each_indexed(par, pos_view, |v, p| {
+                if marks[v] == stamp {
+                    *p = view_from_model.transform_point3(positions[v]);
+                }
+            });
         }
     }
 }
