@@ -72,7 +72,7 @@ pub struct BoundingSphere {
 ///
 /// Triangles are counter-clockwise when seen from outside (right-handed, front faces
 /// CCW), the same convention as OBJ files.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Mesh {
     positions: Vec<Vec3>,
     normals: Vec<Vec3>,
@@ -80,6 +80,8 @@ pub struct Mesh {
     face_normals: Vec<Vec3>,
     bounds: BoundingSphere,
     convex: bool,
+    /// Unique per distinct mesh content (see [`Mesh::id`]).
+    id: u64,
     /// Set when the normals were given by the source (file, generator) rather than computed.
     normals_given: bool,
 }
@@ -128,6 +130,7 @@ impl Mesh {
             face_normals,
             bounds,
             convex,
+            id: next_id(),
             normals_given: true,
         })
     }
@@ -148,6 +151,7 @@ impl Mesh {
             face_normals,
             bounds,
             convex,
+            id: next_id(),
             normals_given: false,
         })
     }
@@ -224,6 +228,7 @@ impl Mesh {
             },
             // Every vertex lies on the unit sphere, so the polyhedron is convex.
             convex: true,
+            id: next_id(),
             normals_given: true,
         })
     }
@@ -272,8 +277,18 @@ impl Mesh {
         Mesh {
             positions,
             bounds,
+            id: next_id(),
             ..self.clone()
         }
+    }
+
+    /// An identifier unique to this mesh's content within the process: every
+    /// constructor draws a new one (a clone keeps it, as it keeps the content). The
+    /// renderer keys its per-entity caches on it, so a mesh replaced by another is never
+    /// mistaken for it, even at the same address.
+    #[inline]
+    pub fn id(&self) -> u64 {
+        self.id
     }
 
     /// Whether the mesh is known to be convex: every vertex lies on or behind the plane
@@ -357,6 +372,20 @@ pub fn smooth_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
             }
         })
         .collect()
+}
+
+/// Meshes are equal when their geometry is: positions, normals and triangles (the
+/// identifier is not compared).
+impl PartialEq for Mesh {
+    fn eq(&self, o: &Mesh) -> bool {
+        self.positions == o.positions && self.normals == o.normals && self.triangles == o.triangles
+    }
+}
+
+fn next_id() -> u64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed)
 }
 
 /// The most face × vertex pairs the convexity test examines.

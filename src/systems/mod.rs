@@ -148,8 +148,8 @@ pub struct EntityKey {
     pub clip_from_model: Mat4,
     /// `view_from_model`.
     pub view_from_model: Mat4,
-    /// The mesh's address (its `Arc`).
-    pub mesh: usize,
+    /// The mesh's [`crate::mesh::Mesh::id`].
+    pub mesh: u64,
     /// The shading mode.
     pub mode: crate::components::ShadingMode,
     /// The material.

@@ -52,7 +52,7 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
         let key = EntityKey {
             clip_from_model: prep.clip_from_model,
             view_from_model: prep.view_from_model,
-            mesh: std::sync::Arc::as_ptr(&mesh.0) as usize,
+            mesh: mesh.0.id(),
             mode: *mode,
             material: *material,
             rig_generation: ctx.rig_generation,
