@@ -47,6 +47,8 @@ pub struct Renderer {
     pool: Option<Arc<rayon::ThreadPool>>,
     last_rig: LightRig,
     rig_generation: u64,
+    /// The light lists of the last frame's context, reused by the next.
+    scratch_rig: LightRig,
 }
 
 impl Default for Renderer {
@@ -58,6 +60,7 @@ impl Default for Renderer {
             pool: None,
             last_rig: LightRig::default(),
             rig_generation: 0,
+            scratch_rig: LightRig::default(),
         }
     }
 }
@@ -150,7 +153,8 @@ impl Renderer {
     /// Renders the world as it is (no rotation) into `fb`: clears it, then runs the
     /// transform, culling, vertex, shading and fill systems.
     pub fn render(&mut self, world: &mut World, fb: &mut Framebuffer) -> Result<FrameStats, RenderError> {
-        let ctx = frame_context(world, fb.width() as u32, fb.height() as u32)?;
+        let scratch = std::mem::take(&mut self.scratch_rig);
+        let ctx = frame_context_reusing(world, fb.width() as u32, fb.height() as u32, scratch)?;
         attach_working_sets(world);
         let mut stats = FrameStats::default();
         let mut ctx = ctx;
@@ -225,6 +229,7 @@ impl Renderer {
             }
         };
         fb.end_frame(touched, ctx.depth_test);
+        self.scratch_rig = ctx.rig;
         Ok(stats)
     }
 }
@@ -289,6 +294,17 @@ fn attach_working_sets(world: &mut World) {
 
 /// The per-frame context: the camera's matrices and the lights in view space.
 pub fn frame_context(world: &World, width: u32, height: u32) -> Result<FrameContext, RenderError> {
+    frame_context_reusing(world, width, height, LightRig::default())
+}
+
+/// [`frame_context`], filling the light lists of `rig` (cleared first) so that a
+/// renderer reusing one rig frame after frame does not allocate.
+fn frame_context_reusing(
+    world: &World,
+    width: u32,
+    height: u32,
+    mut rig: LightRig,
+) -> Result<FrameContext, RenderError> {
     let camera = {
         let mut q = world.query::<&Camera>();
         let cam = q.iter().next().copied().ok_or(RenderError::NoCamera)?;
@@ -332,12 +348,10 @@ pub fn frame_context(world: &World, width: u32, height: u32) -> Result<FrameCont
     };
     let view_from_world = camera.view_from_world();
     let rot = DMat3::from_mat4(view_from_world);
-    let mut rig = LightRig {
-        ambient: Vec3::ONE,
-        directional: Vec::new(),
-        point: Vec::new(),
-        eye: perspective.then_some(Vec3::ZERO),
-    };
+    rig.ambient = Vec3::ONE;
+    rig.directional.clear();
+    rig.point.clear();
+    rig.eye = perspective.then_some(Vec3::ZERO);
     for ambient in world.query::<&Ambient>().iter() {
         rig.ambient = ambient.0;
     }

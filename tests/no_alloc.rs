@@ -1,0 +1,75 @@
+//! Steady-state frames allocate nothing: a counting global allocator around the
+//! renderer, after warm-up frames that size every buffer.
+
+use phong_raster::components::ShadingMode;
+use phong_raster::framebuffer::Framebuffer;
+use phong_raster::render::Renderer;
+use phong_raster::scene::{self, SceneOptions};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_over_frames(mode: ShadingMode, threads: usize, slices: u32, stacks: u32) -> u64 {
+    let opts = SceneOptions {
+        mode,
+        ..Default::default()
+    };
+    let (mut world, _) = scene::seed(slices, stacks, &opts).unwrap();
+    let mut r = Renderer::with_threads(threads).unwrap();
+    let mut fb = Framebuffer::new(320, 240).unwrap();
+    for _ in 0..20 {
+        r.frame(&mut world, 1.0 / 60.0, &mut fb).unwrap();
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for _ in 0..200 {
+        r.frame(&mut world, 1.0 / 60.0, &mut fb).unwrap();
+    }
+    ALLOCATIONS.load(Ordering::Relaxed) - before
+}
+
+/// One test in this binary, so the test harness allocates nothing (no other test's
+/// output) while frames are counted.
+#[test]
+fn steady_state_frames_allocate_nothing() {
+    // Single-threaded first: a dropped thread pool's workers may still be winding down
+    // (and freeing) while the next measurement runs.
+    for mode in ShadingMode::ALL {
+        for (s, t) in [(32, 16), (128, 64)] {
+            let n = allocations_over_frames(mode, 1, s, t);
+            assert_eq!(n, 0, "{mode} {s}x{t}: {n} allocations in 200 frames");
+        }
+    }
+    for mode in ShadingMode::ALL {
+        // 256x128 also splits the per-vertex work across the threads. The renderer
+        // itself allocates nothing here either, but rayon's work-stealing deques resize
+        // now and then (measured: 6 allocations in 200 frames); what must not happen is
+        // an allocation per frame or per band, which would give 200 or more.
+        for (s, t) in [(32, 16), (256, 128)] {
+            let n = allocations_over_frames(mode, 2, s, t);
+            assert!(
+                n < 20,
+                "{mode} {s}x{t}: {n} allocations in 200 frames on 2 threads"
+            );
+        }
+    }
+}
