@@ -91,6 +91,41 @@ impl Rect {
     }
 }
 
+/// What a frame must clear before drawing: the colour rectangle to `color`, the depth
+/// rectangle to +∞ (empty rectangles for nothing).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PendingClear {
+    /// The background colour.
+    pub color: u32,
+    /// Pixels to set to `color`.
+    pub color_rect: Rect,
+    /// Depths to set to +∞.
+    pub depth_rect: Rect,
+}
+
+impl PendingClear {
+    /// Clears the part of the pending rectangles that lies in rows `row0..row1`, held by
+    /// `color` (and `depth`, unless it is empty) starting at row `row0`, `width` pixels
+    /// a row.
+    pub fn apply(&self, color: &mut [u32], depth: &mut [f32], width: usize, row0: usize, row1: usize) {
+        let rows = |r: Rect| (r.y0.max(row0), r.y1.min(row1));
+        let r = self.color_rect;
+        let (y0, y1) = rows(r);
+        if !r.is_empty() && y0 < y1 {
+            for row in color[(y0 - row0) * width..(y1 - row0) * width].chunks_exact_mut(width) {
+                row[r.x0..r.x1].fill(self.color);
+            }
+        }
+        let r = self.depth_rect;
+        let (y0, y1) = rows(r);
+        if !r.is_empty() && y0 < y1 && !depth.is_empty() {
+            for row in depth[(y0 - row0) * width..(y1 - row0) * width].chunks_exact_mut(width) {
+                row[r.x0..r.x1].fill(f32::INFINITY);
+            }
+        }
+    }
+}
+
 /// Colour and depth buffers of one size.
 ///
 /// The framebuffer remembers which pixels the renderer wrote since its last clear, so
@@ -169,30 +204,42 @@ impl Framebuffer {
     /// the last frames changed. Returns the colour and depth buffers (the depth slice
     /// is empty when `depth` is false: a frame without depth test must not touch it).
     pub fn begin_frame(&mut self, color: u32, depth: bool) -> (&mut [u32], &mut [f32]) {
-        let w = self.width;
-        if self.color_known == Some(color) {
-            let r = self.color_dirty;
-            if !r.is_empty() {
-                for row in self.color[r.y0 * w..r.y1 * w].chunks_exact_mut(w) {
-                    row[r.x0..r.x1].fill(color);
-                }
-            }
+        let width = self.width;
+        let height = self.height;
+        let (c, d, clear) = self.begin_frame_deferred(color, depth);
+        clear.apply(c, d, width, 0, height);
+        (c, d)
+    }
+
+    /// [`Framebuffer::begin_frame`] without the clearing: returns what must be cleared,
+    /// so that threads owning bands of rows can each clear their own
+    /// ([`PendingClear::apply`]) before drawing into them.
+    pub fn begin_frame_deferred(
+        &mut self,
+        color: u32,
+        depth: bool,
+    ) -> (&mut [u32], &mut [f32], PendingClear) {
+        let full = self.full();
+        let color_rect = if self.color_known == Some(color) {
+            self.color_dirty
         } else {
-            self.color.fill(color);
-        }
+            full
+        };
+        let depth_rect = if depth { self.depth_dirty } else { Rect::EMPTY };
         self.color_known = Some(color);
         self.color_dirty = Rect::EMPTY;
         if depth {
-            let r = self.depth_dirty;
-            if !r.is_empty() {
-                for row in self.depth[r.y0 * w..r.y1 * w].chunks_exact_mut(w) {
-                    row[r.x0..r.x1].fill(f32::INFINITY);
-                }
-            }
             self.depth_dirty = Rect::EMPTY;
-            (&mut self.color, &mut self.depth)
+        }
+        let clear = PendingClear {
+            color,
+            color_rect,
+            depth_rect,
+        };
+        if depth {
+            (&mut self.color, &mut self.depth, clear)
         } else {
-            (&mut self.color, &mut [])
+            (&mut self.color, &mut [], clear)
         }
     }
 

@@ -33,7 +33,8 @@ pub enum RenderError {
 /// per-entity working sets live in each entity's [`Prepared`] component.
 ///
 /// With more than one thread the fill splits the image into bands of rows (four per
-/// thread, for balance) that threads take whole, so no two threads write one pixel and
+/// thread for balance, or one per thread when a frame has over 32 768 front faces,
+/// since every band walks every face) that threads take whole, so no two threads write one pixel and
 /// the fill takes no locks; every pixel is computed by the same arithmetic whichever
 /// band it is in, so the image is identical at every thread count.
 #[derive(Debug, Clone)]
@@ -180,7 +181,7 @@ impl Renderer {
             None => per_vertex(world, &mut stats),
         }
         let (width, height) = (fb.width(), fb.height());
-        let (color, depth) = fb.begin_frame(self.clear_color, ctx.depth_test);
+        let (color, depth, clear) = fb.begin_frame_deferred(self.clear_color, ctx.depth_test);
         let touched = match &self.pool {
             None => {
                 let scissor = Scissor {
@@ -188,10 +189,23 @@ impl Renderer {
                     row0: 0,
                     row1: height,
                 };
+                clear.apply(color, depth, width, 0, height);
                 fill_band(world, &ctx, color, depth, scissor, &mut stats)
             }
             Some(pool) => {
-                let bands = self.threads * 4;
+                // Every band walks every front face (rejecting most of them cheaply), so
+                // many faces want few bands; few faces want more bands for balance.
+                let faces: usize = world
+                    .query::<&Prepared>()
+                    .iter()
+                    .filter(|p| p.visible)
+                    .map(|p| p.faces.len())
+                    .sum();
+                let bands = if faces > 32_768 {
+                    self.threads
+                } else {
+                    self.threads * 4
+                };
                 let rows = height.div_ceil(bands).max(1);
                 let world = &*world;
                 let ctx = &ctx;
@@ -202,6 +216,8 @@ impl Renderer {
                         row0,
                         row1: (row0 + rows).min(height),
                     };
+                    // Each thread clears its own rows, then draws into them.
+                    clear.apply(c, d, width, scissor.row0, scissor.row1);
                     let mut s = FrameStats::default();
                     let t = fill_band(world, ctx, c, d, scissor, &mut s);
                     (s.pixels_written, t)

@@ -74,6 +74,15 @@ pub fn has_row_centre(ymin: f32, ymax: f32, row0: usize, row1: usize) -> bool {
     first_centre(ymin).max(row0 as i64) < first_centre(ymax).min(row1 as i64)
 }
 
+/// The rows `[first, end)` whose centres lie in `[ymin, ymax)`, within `0..height`
+/// (the rows [`scan_triangle`] walks for a triangle with that y extent).
+#[inline(always)]
+pub fn row_range(ymin: f32, ymax: f32, height: usize) -> [u32; 2] {
+    let r0 = first_centre(ymin).clamp(0, height as i64) as u32;
+    let r1 = first_centre(ymax).clamp(0, height as i64) as u32;
+    [r0, r1.max(r0)]
+}
+
 /// Walks the pixel centres covered by triangle `v` inside `scissor`, calling
 /// `span(setup, row, first_column, end_column)` once per non-empty row span (columns
 /// `first..end`, end exclusive). Returns `false` (and calls nothing) for a degenerate

@@ -2,7 +2,7 @@
 
 use super::{for_each_indexed, FrameContext, FrameStats, Prepared, CUT};
 use crate::components::MeshRef;
-use crate::raster::{clip_to_screen_xy, has_column_centre, has_row_centre};
+use crate::raster::{clip_to_screen_xy, has_column_centre, has_row_centre, row_range};
 use glam::Vec2;
 use hecs::World;
 
@@ -28,15 +28,18 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
         let tris = mesh.0.triangles();
         let Prepared {
             faces,
-            face_flags,
+            face_class,
+            face_rows,
             clip,
             outcodes,
             ..
         } = prep;
         // Classify in parallel (pure per face), then compact on one thread.
-        face_flags.resize(faces.len(), KEEP);
+        face_class.resize(faces.len(), (KEEP, [0, 0]));
         let faces_ro = &*faces;
-        for_each_indexed(ctx.parallel, face_flags, |k, flag| {
+        let all_rows = [0, height as u32];
+        for_each_indexed(ctx.parallel, face_class, |k, (flag, rows)| {
+            *rows = all_rows;
             let tri = tris[faces_ro[k] as usize];
             let [c0, c1, c2] = tri.map(|v| outcodes[v as usize]);
             *flag = if c0 & c1 & c2 != 0 {
@@ -62,32 +65,32 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
                     // pixels): nothing for any band to do.
                     EMPTY
                 } else {
+                    *rows = row_range(lo.y, hi.y, height);
                     KEEP
                 }
             };
         });
         let mut counts = FrameStats::default();
-        let mut flags = face_flags.iter();
-        faces.retain_mut(|f| match flags.next().copied().unwrap_or(KEEP) {
-            KEEP => true,
-            CUT_FLAG => {
-                counts.triangles_clipped += 1;
-                *f |= CUT;
-                true
+        face_rows.clear();
+        let mut kept = 0;
+        for k in 0..faces.len() {
+            let (flag, rows) = face_class[k];
+            let f = faces[k];
+            match flag {
+                KEEP | CUT_FLAG => {
+                    if flag == CUT_FLAG {
+                        counts.triangles_clipped += 1;
+                    }
+                    faces[kept] = if flag == CUT_FLAG { f | CUT } else { f };
+                    face_rows.push(rows);
+                    kept += 1;
+                }
+                OUTSIDE => counts.triangles_outside += 1,
+                DEGENERATE => counts.triangles_degenerate_screen += 1,
+                _ => counts.triangles_empty += 1,
             }
-            OUTSIDE => {
-                counts.triangles_outside += 1;
-                false
-            }
-            DEGENERATE => {
-                counts.triangles_degenerate_screen += 1;
-                false
-            }
-            _ => {
-                counts.triangles_empty += 1;
-                false
-            }
-        });
+        }
+        faces.truncate(kept);
         stats.add(&counts);
         prep.counts.add(&counts);
     }

@@ -286,27 +286,11 @@ pub fn run(world: &World, ctx: &FrameContext, band: &mut Band<'_>, stats: &mut F
     }
 }
 
-/// Whether triangle `t` (clip space) can touch rows `row0..row1`: a cheap reject before
-/// clipping and set-up, for bands that do not hold the triangle. Conservative: it only
-/// rejects when all three vertices are in front of the eye and beyond the band.
+/// Whether a face whose rows are `rows` (see [`Prepared::face_rows`]) misses the band:
+/// a test on a compact array, before any of the face's vertices are read.
 #[inline(always)]
-fn misses_band<const N: usize>(t: &[ClipVertex<N>; 3], ctx: &FrameContext, scissor: Scissor) -> bool {
-    if scissor.row0 == 0 && scissor.row1 as u32 >= ctx.height {
-        return false;
-    }
-    let hh = ctx.height as f32 * 0.5;
-    let mut lo = f32::INFINITY;
-    let mut hi = f32::NEG_INFINITY;
-    for v in t {
-        if !(v.pos.w > 0.0) {
-            return false;
-        }
-        let y = (1.0 - v.pos.y / v.pos.w) * hh;
-        lo = lo.min(y);
-        hi = hi.max(y);
-    }
-    // Rows whose centres lie in [lo, hi) are the only candidates.
-    hi < scissor.row0 as f32 || lo > scissor.row1 as f32
+fn outside_band(rows: &[u32; 2], scissor: Scissor) -> bool {
+    rows[1] as usize <= scissor.row0 || rows[0] as usize >= scissor.row1
 }
 
 fn fill_flat<const PERSP: bool, const DEPTH: bool>(
@@ -317,14 +301,14 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
     stats: &mut FrameStats,
 ) {
     let tris = mesh.triangles();
-    for (&f, &color) in prep.faces.iter().zip(&prep.face_color) {
+    for ((&f, &color), rows) in prep.faces.iter().zip(&prep.face_color).zip(&prep.face_rows) {
+        if outside_band(rows, band.scissor) {
+            continue;
+        }
         let t = tris[(f & !CUT) as usize].map(|v| ClipVertex {
             pos: prep.clip[v as usize],
             attrs: [],
         });
-        if misses_band(&t, ctx, band.scissor) {
-            continue;
-        }
         draw_triangle::<0, PERSP, _>(&t, f & CUT != 0, ctx, band, stats, |setup, j, i0, c, d| {
             flat_span::<DEPTH>(setup, j, i0, c, d, color)
         });
@@ -339,14 +323,14 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
     stats: &mut FrameStats,
 ) {
     let tris = mesh.triangles();
-    for &f in &prep.faces {
+    for (&f, rows) in prep.faces.iter().zip(&prep.face_rows) {
+        if outside_band(rows, band.scissor) {
+            continue;
+        }
         let t = tris[(f & !CUT) as usize].map(|v| ClipVertex {
             pos: prep.clip[v as usize],
             attrs: prep.vertex_color[v as usize],
         });
-        if misses_band(&t, ctx, band.scissor) {
-            continue;
-        }
         let shader = GouraudShader::new([t[0].attrs, t[1].attrs, t[2].attrs]);
         draw_triangle::<3, PERSP, _>(&t, f & CUT != 0, ctx, band, stats, |setup, j, i0, c, d| {
             gouraud_span::<PERSP, DEPTH>(setup, j, i0, c, d, &shader)
@@ -392,14 +376,14 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
     stats: &mut FrameStats,
 ) {
     let tris = mesh.triangles();
-    for &f in &prep.faces {
+    for (&f, rows) in prep.faces.iter().zip(&prep.face_rows) {
+        if outside_band(rows, band.scissor) {
+            continue;
+        }
         let t = tris[(f & !CUT) as usize].map(|v| ClipVertex {
             pos: prep.clip[v as usize],
             attrs: prep.normal_view[v as usize].to_array(),
         });
-        if misses_band(&t, ctx, band.scissor) {
-            continue;
-        }
         draw_triangle::<3, false, _>(&t, f & CUT != 0, ctx, band, stats, |setup, j, i0, c, d| {
             shader.span::<DEPTH>(setup, j, i0, c, d)
         });
@@ -415,7 +399,10 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
     stats: &mut FrameStats,
 ) {
     let tris = mesh.triangles();
-    for &f in &prep.faces {
+    for (&f, rows) in prep.faces.iter().zip(&prep.face_rows) {
+        if outside_band(rows, band.scissor) {
+            continue;
+        }
         let t = tris[(f & !CUT) as usize].map(|v| {
             let v = v as usize;
             let mut attrs = [0.0; N];
@@ -428,9 +415,6 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
                 attrs,
             }
         });
-        if misses_band(&t, ctx, band.scissor) {
-            continue;
-        }
         draw_triangle::<N, PERSP, _>(&t, f & CUT != 0, ctx, band, stats, |setup, j, i0, c, d| {
             shade_span::<N, PERSP, DEPTH, _>(setup, j, i0, c, d, shader)
         });

@@ -115,8 +115,11 @@ pub struct Prepared {
     pub faces: Vec<u32>,
     /// Per-vertex clip outcodes (valid where marked), see [`crate::raster::outcode`].
     pub outcodes: Vec<u8>,
-    /// Scratch of the clipping system: one class per front face.
-    pub face_flags: Vec<u8>,
+    /// Scratch of the clipping system: one class and row range per front face.
+    pub face_class: Vec<(u8, [u32; 2])>,
+    /// The rows `[first, end)` each entry of `faces` can touch (all rows for a cut
+    /// face), so that a band skips the faces outside it without reading their vertices.
+    pub face_rows: Vec<[u32; 2]>,
     /// `marks[v] == stamp` when vertex `v` belongs to a front face.
     pub marks: Vec<u32>,
     /// The current frame's mark.
