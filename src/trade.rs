@@ -31,15 +31,17 @@ use std::path::PathBuf;
 /// against the exact image and do not depend on the machine; times do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Quality {
-    /// Gouraud, sphere 32×16 (960 triangles): RMSE 2.37 (max 20, PSNR 40.6 dB, IoU
-    /// 0.9925), 1.30 ms a frame (0.40 ms on a quiet run). For previews and interaction.
+    /// Gouraud, sphere 32×16 (960 triangles): RMSE 2.37 (max 20, IoU 0.9925), 0.37 ms a
+    /// frame (seed scene, 640x480, one thread). For previews and interaction.
     Draft,
-    /// Gouraud, sphere 128×64 (16 128 triangles, the `render` default): RMSE 0.29 (max 5,
-    /// PSNR 58.9 dB, IoU 0.9996), 2.46 ms (1.66 ms quiet). The everyday setting.
+    /// Gouraud, sphere 128×64 (16 128 triangles, the `render` default): RMSE 0.288 (max 5,
+    /// IoU 0.9996), 1.76 ms. Phong at 64×32 reaches the same RMSE (0.292, max 7) in about
+    /// the same time at this size, but its cost grows with the pixels; Gouraud's does not.
+    /// The everyday setting.
     #[default]
     Balanced,
-    /// Phong, sphere 256×128 (65 024 triangles): RMSE 0.067 (max 1, PSNR 71.6 dB, IoU
-    /// 0.99993), 17.2 ms (9.9 ms quiet). For reference images and comparisons.
+    /// Phong, sphere 256×128 (65 024 triangles): RMSE 0.067 (max 1, IoU 0.99993),
+    /// 7.5 ms. For reference images and comparisons.
     Exact,
 }
 
