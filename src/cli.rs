@@ -160,7 +160,7 @@ pub struct SceneArgs {
     pub quality: Option<crate::trade::Quality>,
     /// Render threads: 0 for one per core, 1 for none (all work on the calling thread).
     /// The image is the same at every count.
-    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16))]
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=256))]
     pub threads: u16,
 }
 

@@ -9,6 +9,10 @@
 use glam::{DVec3, Vec3};
 use std::f64::consts::PI;
 
+/// The most vertices [`Mesh::uv_sphere`] makes (2²⁴, about 0.8 GB with its triangles):
+/// beyond it the request is an error rather than an allocation that may not succeed.
+pub const MAX_SPHERE_VERTICES: u64 = 1 << 24;
+
 /// Why a mesh could not be built. Indices name the offending vertex or triangle.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MeshError {
@@ -21,7 +25,7 @@ pub enum MeshError {
         stacks: u32,
     },
     /// The sphere would have more vertices than a `u32` index can address.
-    #[error("a {slices}x{stacks} sphere has too many vertices for 32-bit indices")]
+    #[error("a {slices}x{stacks} sphere would have more than 16 777 216 vertices")]
     SphereTooFine {
         /// Requested slices.
         slices: u32,
@@ -175,7 +179,7 @@ impl Mesh {
             return Err(MeshError::SphereTooCoarse { slices, stacks });
         }
         let vertices = u64::from(slices) * u64::from(stacks - 1) + 2;
-        if vertices > u64::from(u32::MAX) || vertices > (1 << 28) {
+        if vertices > MAX_SPHERE_VERTICES {
             return Err(MeshError::SphereTooFine { slices, stacks });
         }
         let mut positions = Vec::with_capacity(vertices as usize);

@@ -115,7 +115,7 @@ pub struct TradeArgs {
     #[arg(long, default_value = ".")]
     pub out_dir: PathBuf,
     /// Render threads (default 1, so that the figures are per core; 0: one per core).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16))]
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(0..=256))]
     pub threads: u16,
     /// Instead of the study: how frame time grows with triangles and with pixels, with
     /// least-squares costs per triangle and per pixel (nothing is written).

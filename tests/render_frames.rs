@@ -272,7 +272,7 @@ fn non_uniform_scale_is_lit_as_the_exact_ellipsoid() {
     let axes = DVec3::new(1.2, 0.6, 0.9);
     let angle = 30f64.to_radians();
     let (exact, _) = exact_ellipsoid(w, h, axes, angle);
-    for (mode, limit) in [(ShadingMode::Phong, 0.5), (ShadingMode::Gouraud, 1.0)] {
+    for (mode, limit) in [(ShadingMode::Phong, 0.15), (ShadingMode::Gouraud, 0.3)] {
         let (mut world, e) = scene::model(
             Mesh::uv_sphere(256, 128).unwrap(),
             &SceneOptions {

@@ -293,6 +293,23 @@ fn outside_band(rows: &[u32; 2], scissor: Scissor) -> bool {
     rows[1] as usize <= scissor.row0 || rows[0] as usize >= scissor.row1
 }
 
+/// The front faces of `prep` that may touch the band: `(entry, vertex indices, cut)`,
+/// where `entry` indexes [`Prepared::faces`] (and the arrays parallel to it).
+#[inline(always)]
+fn faces_in_band<'a>(
+    mesh: &'a crate::mesh::Mesh,
+    prep: &'a Prepared,
+    scissor: Scissor,
+) -> impl Iterator<Item = (usize, [u32; 3], bool)> + 'a {
+    let tris = mesh.triangles();
+    prep.faces
+        .iter()
+        .zip(&prep.face_rows)
+        .enumerate()
+        .filter(move |(_, (_, rows))| !outside_band(rows, scissor))
+        .map(move |(k, (&f, _))| (k, tris[(f & !CUT) as usize], f & CUT != 0))
+}
+
 fn fill_flat<const PERSP: bool, const DEPTH: bool>(
     mesh: &crate::mesh::Mesh,
     prep: &Prepared,
@@ -300,16 +317,13 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
     band: &mut Band<'_>,
     stats: &mut FrameStats,
 ) {
-    let tris = mesh.triangles();
-    for ((&f, &color), rows) in prep.faces.iter().zip(&prep.face_color).zip(&prep.face_rows) {
-        if outside_band(rows, band.scissor) {
-            continue;
-        }
-        let t = tris[(f & !CUT) as usize].map(|v| ClipVertex {
+    for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        let color = prep.face_color[k];
+        let t = tri.map(|v| ClipVertex {
             pos: prep.clip[v as usize],
             attrs: [],
         });
-        draw_triangle::<0, PERSP, _>(&t, f & CUT != 0, ctx, band, stats, |setup, j, i0, c, d| {
+        draw_triangle::<0, PERSP, _>(&t, cut, ctx, band, stats, |setup, j, i0, c, d| {
             flat_span::<DEPTH>(setup, j, i0, c, d, color)
         });
     }
@@ -322,17 +336,13 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
     band: &mut Band<'_>,
     stats: &mut FrameStats,
 ) {
-    let tris = mesh.triangles();
-    for (&f, rows) in prep.faces.iter().zip(&prep.face_rows) {
-        if outside_band(rows, band.scissor) {
-            continue;
-        }
-        let t = tris[(f & !CUT) as usize].map(|v| ClipVertex {
+    for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        let t = tri.map(|v| ClipVertex {
             pos: prep.clip[v as usize],
             attrs: prep.vertex_color[v as usize],
         });
         let shader = GouraudShader::new([t[0].attrs, t[1].attrs, t[2].attrs]);
-        draw_triangle::<3, PERSP, _>(&t, f & CUT != 0, ctx, band, stats, |setup, j, i0, c, d| {
+        draw_triangle::<3, PERSP, _>(&t, cut, ctx, band, stats, |setup, j, i0, c, d| {
             gouraud_span::<PERSP, DEPTH>(setup, j, i0, c, d, &shader)
         });
     }
@@ -375,16 +385,12 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
     band: &mut Band<'_>,
     stats: &mut FrameStats,
 ) {
-    let tris = mesh.triangles();
-    for (&f, rows) in prep.faces.iter().zip(&prep.face_rows) {
-        if outside_band(rows, band.scissor) {
-            continue;
-        }
-        let t = tris[(f & !CUT) as usize].map(|v| ClipVertex {
+    for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        let t = tri.map(|v| ClipVertex {
             pos: prep.clip[v as usize],
             attrs: prep.normal_view[v as usize].to_array(),
         });
-        draw_triangle::<3, false, _>(&t, f & CUT != 0, ctx, band, stats, |setup, j, i0, c, d| {
+        draw_triangle::<3, false, _>(&t, cut, ctx, band, stats, |setup, j, i0, c, d| {
             shader.span::<DEPTH>(setup, j, i0, c, d)
         });
     }
@@ -398,12 +404,8 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
     band: &mut Band<'_>,
     stats: &mut FrameStats,
 ) {
-    let tris = mesh.triangles();
-    for (&f, rows) in prep.faces.iter().zip(&prep.face_rows) {
-        if outside_band(rows, band.scissor) {
-            continue;
-        }
-        let t = tris[(f & !CUT) as usize].map(|v| {
+    for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        let t = tri.map(|v| {
             let v = v as usize;
             let mut attrs = [0.0; N];
             attrs[..3].copy_from_slice(&prep.normal_view[v].to_array());
@@ -415,7 +417,7 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
                 attrs,
             }
         });
-        draw_triangle::<N, PERSP, _>(&t, f & CUT != 0, ctx, band, stats, |setup, j, i0, c, d| {
+        draw_triangle::<N, PERSP, _>(&t, cut, ctx, band, stats, |setup, j, i0, c, d| {
             shade_span::<N, PERSP, DEPTH, _>(setup, j, i0, c, d, shader)
         });
     }
