@@ -216,24 +216,34 @@ impl<P: Power> PhongOneLight<P> {
         let mut start = 0;
         while start < len {
             let count = (len - start).min(LANES);
+            // Lanes as plain arrays of scalars (structure of arrays), so each loop
+            // below is one SIMD loop.
             let mut nl = [0.0f32; LANES];
             let mut rv = [0.0f32; LANES];
+            let [lx, ly, lz] = self.l.to_array();
             for k in 0..LANES {
                 let kf = (start + k) as i32 as f32;
-                let n = Vec3::new(a0[0] + d[0] * kf, a0[1] + d[1] * kf, a0[2] + d[2] * kf);
-                let len2 = n.dot(n);
+                let (nx, ny, nz) = (a0[0] + d[0] * kf, a0[1] + d[1] * kf, a0[2] + d[2] * kf);
+                let len2 = nx * nx + ny * ny + nz * nz;
                 let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
-                nl[k] = (n.dot(self.l) * inv).min(1.0);
-                rv[k] = 2.0 * nl[k] * (n.z * inv) - self.l.z;
+                let l = (nx * lx + ny * ly + nz * lz) * inv;
+                let l = if l < 1.0 { l } else { 1.0 };
+                nl[k] = l;
+                rv[k] = 2.0 * l * (nz * inv) - lz;
             }
             self.power.pow_lanes(&mut rv);
             let mut out = [0u32; LANES];
+            let (base, dif, spe) = (
+                self.base.to_array(),
+                self.diffuse.to_array(),
+                self.specular.to_array(),
+            );
             for k in 0..LANES {
                 let lit = nl[k] > 0.0;
-                let c = self.base + self.diffuse * nl[k] + self.specular * rv[k];
-                let c = if lit { c } else { self.base };
-                let q = |v: f32| to_byte(clamp(v, 0.0, 1.0) * 255.0);
-                out[k] = (q(c.x) << 16) | (q(c.y) << 8) | q(c.z);
+                let dn = if lit { nl[k] } else { 0.0 };
+                let sp = if lit { rv[k] } else { 0.0 };
+                let q = |ch: usize| to_byte(clamp(base[ch] + dif[ch] * dn + spe[ch] * sp, 0.0, 1.0) * 255.0);
+                out[k] = (q(0) << 16) | (q(1) << 8) | q(2);
             }
             let dst = &mut color[start..start + count];
             if DEPTH {
@@ -246,7 +256,9 @@ impl<P: Power> PhongOneLight<P> {
                     written += pass as u32;
                 }
             } else {
-                dst.copy_from_slice(&out[..count]);
+                for (c, &v) in dst.iter_mut().zip(&out) {
+                    *c = v;
+                }
                 written += count as u32;
             }
             start += count;
