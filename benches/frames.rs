@@ -189,7 +189,7 @@ fn stages(c: &mut Criterion, ledger: &mut Ledger) {
             ledger.bench(c, &format!("{base}/culling"), key, |iters| {
                 for _ in 0..iters {
                     let mut stats = FrameStats::default();
-                    systems::culling::run(&mut w, &mut stats);
+                    systems::culling::run(&mut w, false, &mut stats);
                     black_box(stats);
                 }
             });

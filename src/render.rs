@@ -169,9 +169,9 @@ impl Renderer {
         systems::transform::run(world, &ctx, &mut stats);
         ctx.depth_test = !self.skip_depth_when_convex || needs_depth_test(world);
         stats.depth_test = ctx.depth_test;
-        systems::culling::run(world, &mut stats);
         ctx.parallel = self.pool.is_some();
         let per_vertex = |world: &mut World, stats: &mut FrameStats| {
+            systems::culling::run(world, ctx.parallel, stats);
             systems::vertices::run(world, &ctx);
             systems::clipping::run(world, &ctx, stats);
             systems::shading::run(world, &ctx);

@@ -1,6 +1,6 @@
 //! The culling system: back faces per triangle.
 
-use super::{FrameStats, Prepared};
+use super::{for_each_indexed, FrameStats, Prepared};
 use crate::components::MeshRef;
 use glam::Vec3;
 use hecs::World;
@@ -11,8 +11,9 @@ use hecs::World;
 /// `N·d < 0` for an orthographic view direction `d` (the lecture's `N.z > 0` once in
 /// view space). The test is invariant under the model transform, non-uniform scale and
 /// mirroring included, because `(M⁻ᵀN)·(M v) = N·v`. Zero-area faces (zero normal) and
-/// exactly edge-on faces are dropped.
-pub fn run(world: &mut World, stats: &mut FrameStats) {
+/// exactly edge-on faces are dropped. With `parallel`, the per-face tests are split
+/// across the current rayon pool; the face list comes out in the same order.
+pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
     for (mesh, prep) in world.query_mut::<(&MeshRef, &mut Prepared)>() {
         if !prep.visible || prep.reuse {
             continue;
@@ -31,25 +32,39 @@ pub fn run(world: &mut World, stats: &mut FrameStats) {
             prep.stamp = 1;
         }
         let stamp = prep.stamp;
-        prep.faces.clear();
         let eye = prep.eye_model;
         let eye_pos = eye.truncate();
         let positions = mesh.positions();
         let ortho = eye.w == 0.0;
-        for (f, (tri, n)) in mesh.triangles().iter().zip(mesh.face_normals()).enumerate() {
+        let (tris, normals) = (mesh.triangles(), mesh.face_normals());
+        let Prepared {
+            faces,
+            face_front,
+            marks,
+            ..
+        } = prep;
+        // The test per face is independent: in parallel into one byte per face, then the
+        // list and the vertex marks are built in face order on one thread.
+        face_front.resize(tris.len(), 0);
+        for_each_indexed(parallel, face_front, |f, front| {
+            let n = normals[f];
             let toward = if ortho {
                 n.dot(eye_pos)
             } else {
-                n.dot(positions[tri[0] as usize] - eye_pos)
+                n.dot(positions[tris[f][0] as usize] - eye_pos)
             };
-            if toward < 0.0 {
-                prep.faces.push(f as u32);
+            *front = u8::from(toward < 0.0);
+        });
+        faces.clear();
+        for (f, (&front, tri)) in face_front.iter().zip(tris).enumerate() {
+            if front != 0 {
+                faces.push(f as u32);
                 for &v in tri {
-                    prep.marks[v as usize] = stamp;
+                    marks[v as usize] = stamp;
                 }
             } else {
                 counts.triangles_back += 1;
-                if *n == Vec3::ZERO {
+                if normals[f] == Vec3::ZERO {
                     counts.triangles_degenerate += 1;
                 }
             }

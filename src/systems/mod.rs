@@ -115,6 +115,8 @@ pub struct Prepared {
     pub faces: Vec<u32>,
     /// Per-vertex clip outcodes (valid where marked), see [`crate::raster::outcode`].
     pub outcodes: Vec<u8>,
+    /// Scratch of the culling system: 1 for each front-facing triangle.
+    pub face_front: Vec<u8>,
     /// Scratch of the clipping system: one class and row range per front face.
     pub face_class: Vec<(u8, [u32; 2])>,
     /// The rows `[first, end)` each entry of `faces` can touch (all rows for a cut
