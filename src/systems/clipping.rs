@@ -2,7 +2,7 @@
 
 use super::{for_each_indexed, FrameContext, FrameStats, Prepared, CUT};
 use crate::components::MeshRef;
-use crate::raster::{clip_to_screen_xy, has_column_centre, has_row_centre, row_range};
+use crate::raster::{clip_to_screen_xy, has_column_centre, row_range};
 use glam::Vec2;
 use hecs::World;
 
@@ -58,14 +58,15 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
                 });
                 let area = (p1 - p0).perp_dot(p2 - p0);
                 let (lo, hi) = (p0.min(p1).min(p2), p0.max(p1).max(p2));
+                let r = row_range(lo.y, hi.y, height);
                 if !(area.abs() > 0.0 && area.is_finite()) {
                     DEGENERATE
-                } else if !has_row_centre(lo.y, hi.y, 0, height) || !has_column_centre(lo.x, hi.x, width) {
+                } else if r[0] >= r[1] || !has_column_centre(lo.x, hi.x, width) {
                     // Covers no pixel centre (most triangles of a mesh finer than the
                     // pixels): nothing for any band to do.
                     EMPTY
                 } else {
-                    *rows = row_range(lo.y, hi.y, height);
+                    *rows = r;
                     KEEP
                 }
             };
