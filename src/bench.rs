@@ -125,6 +125,19 @@ pub fn time_frames(
     Ok((FrameTimes::from_ms(&ms), stats))
 }
 
+/// The median time, in ms, of filling `fb`'s whole colour buffer with one colour, over
+/// `runs` runs: the memory floor a frame of this size is compared with.
+pub fn clear_baseline(fb: &mut Framebuffer, runs: u32) -> f64 {
+    let mut ms = Vec::with_capacity(runs.max(1) as usize);
+    for _ in 0..runs.max(1) {
+        let t0 = Instant::now();
+        fb.buffers_mut().0.fill(0);
+        std::hint::black_box(fb.color());
+        ms.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+    median(&ms)
+}
+
 /// Pixels of `color` that are not `background`: the covered pixels of a final image.
 pub fn covered_pixels(color: &[u32], background: u32) -> u64 {
     color.iter().filter(|&&c| c & 0x00ff_ffff != background).count() as u64
@@ -151,6 +164,9 @@ pub struct BenchResult {
     pub covered: u64,
     /// Render threads.
     pub threads: usize,
+    /// The baseline of the same run: median time to fill the whole colour buffer of this
+    /// size with one colour (`Framebuffer::clear` of the colour buffer alone), ms.
+    pub clear_ms: f64,
 }
 
 impl BenchResult {
@@ -170,7 +186,7 @@ impl BenchResult {
                 "{{\"mode\":\"{}\",\"width\":{},\"height\":{},\"model\":{},\"triangles\":{},",
                 "\"triangles_front\":{},\"pixels_written\":{},\"pixels_covered\":{},\"overdraw\":{},",
                 "\"threads\":{},\"frames\":{},\"warmup\":{},\"ms_median\":{},\"ms_p95\":{},",
-                "\"ms_min\":{},\"ms_mean\":{}}}"
+                "\"ms_min\":{},\"ms_mean\":{},\"clear_ms\":{},\"ratio_to_clear\":{}}}"
             ),
             self.mode,
             self.width,
@@ -188,6 +204,8 @@ impl BenchResult {
             json_number(self.times.p95),
             json_number(self.times.min),
             json_number(self.times.mean),
+            json_number(self.clear_ms),
+            json_number(self.times.median / self.clear_ms),
         )
     }
 
@@ -198,7 +216,8 @@ impl BenchResult {
             "{} {}x{}, {}, {} thread(s)\n  \
              frame time over {} frames after {} warm-up: median {:.3} ms, p95 {:.3} ms \
              (min {:.3}, mean {:.3}; {:.0} fps at the median)\n  \
-             work: {} triangles in, {} after culling, {} pixels written, {} covered, overdraw {:.3}",
+             work: {} triangles in, {} after culling, {} pixels written, {} covered, overdraw {:.3}\n  \
+             baseline in this run: filling the {}x{} colour buffer takes {:.3} ms; the frame is {:.2}x that",
             self.mode,
             self.width,
             self.height,
@@ -216,6 +235,10 @@ impl BenchResult {
             self.stats.pixels_written,
             self.covered,
             self.overdraw(),
+            self.width,
+            self.height,
+            self.clear_ms,
+            t.median / self.clear_ms,
         )
     }
 }
@@ -321,6 +344,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             stats,
             covered: covered_pixels(fb.color(), renderer.clear_color),
             threads: renderer.threads(),
+            clear_ms: clear_baseline(&mut fb, args.frames),
         };
         let text = if args.json {
             result.to_json()
@@ -420,6 +444,7 @@ mod tests {
             stats,
             covered,
             threads: 1,
+            clear_ms: 0.5,
         };
         let json = r.to_json();
         for key in [
