@@ -539,7 +539,7 @@ fn gather(
     for model in models {
         let m = &model.mesh;
         let arities: Box<dyn Iterator<Item = usize>> = if m.face_arities.is_empty() {
-            Box::new(std::iter::repeat(3).take(m.indices.len() / 3))
+            Box::new(std::iter::repeat_n(3, m.indices.len() / 3))
         } else {
             Box::new(m.face_arities.iter().map(|&a| a as usize))
         };
