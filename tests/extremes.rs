@@ -6,6 +6,9 @@
 
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
+use common::Rng;
 use glam::{DVec3, Quat, Vec3, Vec4};
 use phong_raster::components::{Camera, Light, Material, MeshRef, Projection, ShadingMode, Transform};
 use phong_raster::framebuffer::Framebuffer;
@@ -345,18 +348,6 @@ fn sv<const N: usize>(x: f32, y: f32, z: f32, inv_w: f32, attrs: [f32; N]) -> Sc
         z,
         inv_w,
         attrs,
-    }
-}
-
-/// Deterministic pseudo-random numbers in `[0, 1)` (xorshift), so failures reproduce.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f32 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
     }
 }
 

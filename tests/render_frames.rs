@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::Rng;
+
 use glam::{DVec3, Quat, Vec3};
 use phong_raster::components::{Material, MeshRef, ShadingMode, Transform};
 use phong_raster::framebuffer::Framebuffer;
@@ -40,17 +42,6 @@ fn counts(tris: &[[ScreenVertex<0>; 3]], w: usize, h: usize) -> Vec<u32> {
         );
     }
     count
-}
-
-/// Deterministic xorshift for jitter.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f32 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
-    }
 }
 
 #[test]
