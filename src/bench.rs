@@ -138,6 +138,21 @@ pub fn clear_baseline(fb: &mut Framebuffer, runs: u32) -> f64 {
     median(&ms)
 }
 
+/// A progress bar of `len` frames on standard error, or `None` when it is not a
+/// terminal (scripts, `--json` pipelines, CI).
+pub fn progress(len: u64) -> Option<indicatif::ProgressBar> {
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames, eta {eta}")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    Some(bar)
+}
+
 /// Pixels of `color` that are not `background`: the covered pixels of a final image.
 pub fn covered_pixels(color: &[u32], background: u32) -> u64 {
     color.iter().filter(|&&c| c & 0x00ff_ffff != background).count() as u64
@@ -297,17 +312,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
     let mut renderer = args.scene.renderer()?;
     let size = args.scene.size;
     let per_config = u64::from(args.warmup) + u64::from(args.frames);
-    let bar = if std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(per_config * modes.len() as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames, eta {eta}")
-                .map_err(|e| e.to_string())?
-                .progress_chars("=> "),
-        );
-        Some(bar)
-    } else {
-        None
-    };
+    let bar = progress(per_config * modes.len() as u64);
     let mut fb = Framebuffer::new(size.width, size.height).map_err(|e| e.to_string())?;
     for mode in modes {
         let (_, slices, stacks) = args.scene.effective();

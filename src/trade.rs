@@ -13,7 +13,7 @@
 //!
 //! [`Quality`] names three points of the measured front.
 
-use crate::bench::time_frames;
+use crate::bench::{progress, time_frames};
 use crate::cli::Size;
 use crate::components::ShadingMode;
 use crate::framebuffer::Framebuffer;
@@ -22,7 +22,6 @@ use crate::render::Renderer;
 use crate::scene::{self, SceneOptions};
 use clap::Args;
 use image::{Rgb, RgbImage};
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// A named trade-off between speed and accuracy for the seed scene, chosen from the
@@ -305,19 +304,6 @@ pub fn mark_pareto(rows: &mut [TradeRow]) {
     for (r, on) in rows.iter_mut().zip(pareto_front(&pts)) {
         r.pareto = on;
     }
-}
-
-fn progress(len: u64) -> Option<indicatif::ProgressBar> {
-    if !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let bar = indicatif::ProgressBar::new(len);
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames, eta {eta}")
-    {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    Some(bar)
 }
 
 /// Runs `trade`; returns a message for the user on failure.

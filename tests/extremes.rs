@@ -849,25 +849,12 @@ fn count_buffer<const PERSP: bool>(tris: &[[Vec4; 3]], w: usize, h: usize) -> Ve
     count
 }
 
-fn screen_count(tris: &[[(f32, f32); 3]], w: usize, h: usize) -> Vec<u8> {
-    let mut count = vec![0u8; w * h];
-    for t in tris {
-        let s = t.map(|(x, y)| sv::<0>(x, y, 0.5, 1.0, []));
-        scan_triangle(
-            &s,
-            Scissor {
-                width: w,
-                row0: 0,
-                row1: h,
-            },
-            |_, j, i0, i1| {
-                for c in &mut count[j * w + i0..j * w + i1] {
-                    *c += 1;
-                }
-            },
-        );
-    }
-    count
+fn screen_count(tris: &[[(f32, f32); 3]], w: usize, h: usize) -> Vec<u32> {
+    let tris: Vec<_> = tris
+        .iter()
+        .map(|t| t.map(|(x, y)| sv::<0>(x, y, 0.5, 1.0, [])))
+        .collect();
+    common::coverage_counts(&tris, w, h)
 }
 
 /// Sub-pixel triangles cover a pixel exactly when they hold its centre.
@@ -1004,7 +991,7 @@ fn scan_coordinates_beyond_the_integer_range() {
     for big in [1e19f32, 1e30, 3e38] {
         let c = screen_count(&[[(0.0, 0.0), (big, 1.0), (0.0, 8.0)]], 8, 8);
         // At 3e38 twice the area overflows to +inf: degenerate by definition, drawn not.
-        let want = u8::from(big < 1e37);
+        let want = u32::from(big < 1e37);
         assert!(c.iter().all(|&x| x == want), "{big}: {c:?}");
         let c = screen_count(&[[(0.0, 0.0), (8.0, -big), (8.0, 8.0)]], 8, 8);
         assert!(c.iter().all(|&x| x <= 1), "{big}: {c:?}");
@@ -1023,7 +1010,7 @@ fn fill_rule_on_pixel_centres_and_edges() {
         for i in 0..8 {
             assert_eq!(
                 c[j * 8 + i],
-                ((1..5).contains(&i) && (1..5).contains(&j)) as u8,
+                ((1..5).contains(&i) && (1..5).contains(&j)) as u32,
                 "edges ({i}, {j})"
             );
         }
@@ -1034,7 +1021,7 @@ fn fill_rule_on_pixel_centres_and_edges() {
         for i in 0..8 {
             assert_eq!(
                 c[j * 8 + i],
-                ((1..5).contains(&i) && (1..5).contains(&j)) as u8,
+                ((1..5).contains(&i) && (1..5).contains(&j)) as u32,
                 "centres ({i}, {j})"
             );
         }
@@ -1059,7 +1046,7 @@ fn fill_rule_on_pixel_centres_and_edges() {
             for i in 0..16 {
                 assert_eq!(
                     c[j * 16 + i],
-                    (i < 12 && j < 12) as u8,
+                    (i < 12 && j < 12) as u32,
                     "block flip {flip}: ({i}, {j})"
                 );
             }

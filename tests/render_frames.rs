@@ -9,7 +9,7 @@ use glam::{DVec3, Quat, Vec3};
 use phong_raster::components::{Material, MeshRef, ShadingMode, Transform};
 use phong_raster::framebuffer::Framebuffer;
 use phong_raster::mesh::Mesh;
-use phong_raster::raster::{scan_triangle, Scissor, ScreenVertex};
+use phong_raster::raster::ScreenVertex;
 use phong_raster::render::Renderer;
 use phong_raster::scene::{self, SceneOptions};
 
@@ -23,26 +23,7 @@ fn sv(x: f32, y: f32) -> ScreenVertex<0> {
     }
 }
 
-/// Additive count buffer over `tris` (screen space).
-fn counts(tris: &[[ScreenVertex<0>; 3]], w: usize, h: usize) -> Vec<u32> {
-    let mut count = vec![0u32; w * h];
-    for t in tris {
-        scan_triangle(
-            t,
-            Scissor {
-                width: w,
-                row0: 0,
-                row1: h,
-            },
-            |_, j, i0, i1| {
-                for c in &mut count[j * w + i0..j * w + i1] {
-                    *c += 1;
-                }
-            },
-        );
-    }
-    count
-}
+use common::coverage_counts as counts;
 
 #[test]
 fn fan_covers_its_polygon_exactly_once() {

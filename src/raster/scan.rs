@@ -67,13 +67,6 @@ pub fn has_column_centre(xmin: f32, xmax: f32, width: usize) -> bool {
     first_centre(xmin - pad).max(0) < first_centre(xmax + pad).min(width as i64)
 }
 
-/// Whether a row centre `j + 0.5` with `row0 ≤ j < row1` lies in `[ymin, ymax)`, the
-/// y extent of a triangle (exact: rows come straight from the vertices).
-#[inline(always)]
-pub fn has_row_centre(ymin: f32, ymax: f32, row0: usize, row1: usize) -> bool {
-    first_centre(ymin).max(row0 as i64) < first_centre(ymax).min(row1 as i64)
-}
-
 /// The rows `[first, end)` whose centres lie in `[ymin, ymax)`, within `0..height`
 /// (the rows [`scan_triangle`] walks for a triangle with that y extent).
 #[inline(always)]

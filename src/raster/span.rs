@@ -11,36 +11,28 @@ pub trait PixelShader<const N: usize> {
     fn shade(&self, a: &[f32; N]) -> u32;
 }
 
-/// One colour for the whole triangle (flat shading).
-#[derive(Debug, Clone, Copy)]
-pub struct ConstantShader(pub u32);
-
-impl PixelShader<0> for ConstantShader {
-    #[inline(always)]
-    fn shade(&self, _: &[f32; 0]) -> u32 {
-        self.0
-    }
-}
-
 /// Interpolated colour (Gouraud), clamped per channel to the range of the triangle's
 /// vertex colours, so that no rounding on a thin or long triangle can leave it.
 #[derive(Debug, Clone, Copy)]
 pub struct GouraudShader {
-    /// Per-channel lower bound (the smallest vertex value, ≥ 0).
+    /// Per-channel lower bound in 8-bit steps: 255 × the smallest vertex value, clamped
+    /// to `[0, 255]`.
     pub lo: [f32; 3],
-    /// Per-channel upper bound (the largest vertex value, ≤ 1).
+    /// Per-channel upper bound in 8-bit steps: 255 × the largest vertex value, clamped to
+    /// `[0, 255]`.
     pub hi: [f32; 3],
 }
 
 impl GouraudShader {
-    /// Bounds from three vertex colours, each channel clamped to `[0, 1]`.
+    /// Bounds from three vertex colours (in `[0, 1]` units), each channel clamped to
+    /// `[0, 1]` and scaled to 8-bit steps once per triangle, not per span.
     #[inline]
     pub fn new(c: [[f32; 3]; 3]) -> Self {
         let mut lo = [0.0; 3];
         let mut hi = [0.0; 3];
         for k in 0..3 {
-            lo[k] = c[0][k].min(c[1][k]).min(c[2][k]).max(0.0).min(1.0);
-            hi[k] = c[0][k].max(c[1][k]).max(c[2][k]).max(0.0).min(1.0);
+            lo[k] = c[0][k].min(c[1][k]).min(c[2][k]).max(0.0).min(1.0) * 255.0;
+            hi[k] = c[0][k].max(c[1][k]).max(c[2][k]).max(0.0).min(1.0) * 255.0;
         }
         GouraudShader { lo, hi }
     }
@@ -49,7 +41,7 @@ impl GouraudShader {
 impl PixelShader<3> for GouraudShader {
     #[inline(always)]
     fn shade(&self, a: &[f32; 3]) -> u32 {
-        let q = |k: usize| (a[k].max(self.lo[k]).min(self.hi[k]) * 255.0 + 0.5) as u32;
+        let q = |k: usize| (clamp(a[k] * 255.0, self.lo[k], self.hi[k]) + 0.5) as u32;
         (q(0) << 16) | (q(1) << 8) | q(2)
     }
 }
@@ -157,9 +149,8 @@ pub fn gouraud_span<const PERSP: bool, const DEPTH: bool>(
     let dw = setup.inv_w[1];
     let a0 = setup.attrs_at(xc, yc);
     let d = setup.dadx;
-    // Everything pre-scaled to 8-bit steps.
-    let lo = shader.lo.map(|v| v * 255.0);
-    let hi = shader.hi.map(|v| v * 255.0);
+    // Attributes scaled to 8-bit steps per span (the bounds already are, per triangle).
+    let (lo, hi) = (shader.lo, shader.hi);
     let (a0, d) = (a0.map(|v| v * 255.0), d.map(|v| v * 255.0));
     let px = |kf: f32| -> u32 {
         let mut a = [a0[0] + d[0] * kf, a0[1] + d[1] * kf, a0[2] + d[2] * kf];

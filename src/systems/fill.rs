@@ -165,33 +165,6 @@ impl<P: Power> PhongOneLight<P> {
     }
 }
 
-impl<P: Power, const N: usize> PixelShader<N> for PhongOneLight<P> {
-    #[inline(always)]
-    fn shade(&self, a: &[f32; N]) -> u32 {
-        let n = Vec3::new(a[0], a[1], a[2]);
-        let len2 = n.dot(n);
-        // Interpolated unit normals never come near zero length; a zero one lights
-        // nothing (ambient only), as `math::unit` defines.
-        let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
-        let nl = (n.dot(self.l) * inv).min(1.0);
-        let mut c = self.base;
-        if nl > 0.0 {
-            let rv = 2.0 * nl * (n.z * inv) - self.l.z;
-            c += self.diffuse * nl + self.specular * self.power.pow(rv);
-        }
-        pack_fast(c)
-    }
-}
-
-/// [`pack`] through [`crate::raster::span::to_byte`]: clamp, scale, round, no
-/// saturating float-to-int conversion.
-#[inline(always)]
-fn pack_fast(c: Vec3) -> u32 {
-    use crate::raster::span::{clamp, to_byte};
-    let q = |v: f32| to_byte(clamp(v, 0.0, 1.0) * 255.0);
-    (q(c.x) << 16) | (q(c.y) << 8) | q(c.z)
-}
-
 impl<P: Power> PhongOneLight<P> {
     /// Shades and writes pixels `i0..i1` of row `j` (orthographic), [`LANES`] at a time
     /// and branch-free, so the lane loops become SIMD; with `DEPTH` each pixel is also
