@@ -153,6 +153,15 @@ pub fn progress(len: u64) -> Option<indicatif::ProgressBar> {
     Some(bar)
 }
 
+/// A per-frame callback that advances `bar`, if there is one.
+pub fn tick(bar: &Option<indicatif::ProgressBar>) -> impl Fn() + Copy + '_ {
+    move || {
+        if let Some(bar) = bar {
+            bar.inc(1);
+        }
+    }
+}
+
 /// Pixels of `color` that are not `background`: the covered pixels of a final image.
 pub fn covered_pixels(color: &[u32], background: u32) -> u64 {
     color.iter().filter(|&&c| c & 0x00ff_ffff != background).count() as u64
@@ -333,11 +342,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             &mut renderer,
             args.warmup,
             args.frames,
-            || {
-                if let Some(bar) = &bar {
-                    bar.inc(1);
-                }
-            },
+            tick(&bar),
         )?;
         let result = BenchResult {
             mode,

@@ -13,7 +13,7 @@
 //!
 //! [`Quality`] names three points of the measured front.
 
-use crate::bench::{progress, time_frames};
+use crate::bench::{progress, tick, time_frames};
 use crate::cli::Size;
 use crate::components::ShadingMode;
 use crate::framebuffer::Framebuffer;
@@ -333,11 +333,7 @@ pub fn run(args: &TradeArgs) -> Result<(), String> {
                 &mut renderer,
                 args.warmup,
                 args.frames,
-                || {
-                    if let Some(bar) = &bar {
-                        bar.inc(1);
-                    }
-                },
+                tick(&bar),
             )?);
         }
     }
@@ -394,11 +390,7 @@ pub const GROWTH_SIZES: [(u32, u32); 6] = [
 fn growth(args: &TradeArgs) -> Result<(), String> {
     let per = u64::from(args.warmup) + u64::from(args.frames);
     let bar = progress(per * (GROWTH_TESSELLATIONS.len() + GROWTH_SIZES.len()) as u64);
-    let tick = || {
-        if let Some(bar) = &bar {
-            bar.inc(1);
-        }
-    };
+    let tick = tick(&bar);
     let say = |s: String| match &bar {
         Some(bar) => bar.suspend(|| println!("{s}")),
         None => println!("{s}"),
