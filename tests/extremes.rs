@@ -16,8 +16,8 @@ use phong_raster::math::unit;
 use phong_raster::mesh::Mesh;
 use phong_raster::optics::{self, diffuse, spec_power, specular, DirectionalLight, LightRig};
 use phong_raster::raster::{
-    clip_triangle, scan_triangle, shade_span, to_screen, ClipVertex, Clipped, GouraudShader, PixelShader,
-    Scissor, ScreenVertex,
+    clip_triangle, gouraud_span, scan_triangle, shade_span, to_screen, ClipVertex, Clipped, GouraudShader,
+    PixelShader, Scissor, ScreenVertex,
 };
 use phong_raster::render::{RenderError, Renderer};
 use phong_raster::scene::{self, SceneOptions};
@@ -367,8 +367,10 @@ fn gouraud_stays_inside_the_vertex_colour_range() {
         let cols: Vec<[f32; 3]> = (0..3)
             .map(|_| [rng.next() * 1.4 - 0.2, rng.next(), rng.next() * 2.0])
             .collect();
-        let t = [0, 1, 2].map(|k| sv(pts[k].0, pts[k].1, 0.5, 1.0, cols[k]));
-        let shader = GouraudShader::new([cols[0], cols[1], cols[2]]);
+        // The renderer's Gouraud path: vertex colours in 8-bit steps, `gouraud_span`.
+        let steps: Vec<[f32; 3]> = cols.iter().map(|c| c.map(|v| v * 255.0)).collect();
+        let t = [0, 1, 2].map(|k| sv(pts[k].0, pts[k].1, 0.5, 1.0, steps[k]));
+        let shader = GouraudShader::new([steps[0], steps[1], steps[2]]);
         let q = |c: f32| (c.clamp(0.0, 1.0) * 255.0).round() as i32;
         let lo: Vec<i32> = (0..3)
             .map(|k| q(cols[0][k].min(cols[1][k]).min(cols[2][k])))
@@ -386,12 +388,12 @@ fn gouraud_stays_inside_the_vertex_colour_range() {
             },
             |s, j, i0, i1| {
                 let r = j * w;
-                pixels += u64::from(shade_span::<3, false, true, _>(
+                pixels += u64::from(gouraud_span::<false, true>(
                     s,
                     j,
-                    i0,
-                    &mut color[r + i0..r + i1],
-                    &mut depth[r + i0..r + i1],
+                    [i0, i1],
+                    &mut color[r..r + w],
+                    &mut depth[r..r + w],
                     &shader,
                 ));
                 for (k, &c) in color[r + i0..r + i1].iter().enumerate() {
@@ -481,18 +483,18 @@ fn interpolation_drift_over_8192_pixels() {
                     shade_span::<6, true, true, _>(
                         s,
                         j,
-                        i0,
-                        &mut color[r + i0..r + i1],
-                        &mut depth[r + i0..r + i1],
+                        [i0, i1],
+                        &mut color[r..r + w],
+                        &mut depth[r..r + w],
                         &rec,
                     );
                 } else {
                     shade_span::<6, false, true, _>(
                         s,
                         j,
-                        i0,
-                        &mut color[r + i0..r + i1],
-                        &mut depth[r + i0..r + i1],
+                        [i0, i1],
+                        &mut color[r..r + w],
+                        &mut depth[r..r + w],
                         &rec,
                     );
                 }

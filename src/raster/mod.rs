@@ -27,8 +27,8 @@ pub mod span;
 pub use clip::{
     clip_to_screen_xy, clip_triangle, outcode, to_screen, ClipPolygon, ClipVertex, Clipped, GUARD_BAND,
 };
-pub use scan::{has_column_centre, row_range, scan_triangle, Setup};
-pub use span::{flat_span, gouraud_span, shade_span, GouraudShader, PixelShader};
+pub use scan::{begin_triangle, has_column_centre, row_range, scan_triangle, Scan, Setup, Walk};
+pub use span::{flat_span, for_chunks, gouraud_span, shade_span, GouraudShader, PixelShader, CHUNK};
 
 /// A vertex after projection: screen position, depth, `1/w` and `N` attributes (already
 /// multiplied by `1/w` under perspective, so they interpolate linearly on screen).

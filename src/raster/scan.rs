@@ -76,15 +76,72 @@ pub fn row_range(ymin: f32, ymax: f32, height: usize) -> [u32; 2] {
     [r0, r1.max(r0)]
 }
 
-/// Walks the pixel centres covered by triangle `v` inside `scissor`, calling
-/// `span(setup, row, first_column, end_column)` once per non-empty row span (columns
-/// `first..end`, end exclusive). Returns `false` (and calls nothing) for a degenerate
-/// triangle: zero or non-finite area. The winding does not matter.
-#[inline]
-pub fn scan_triangle<const N: usize, F>(v: &[ScreenVertex<N>; 3], scissor: Scissor, mut span: F) -> bool
-where
-    F: FnMut(&Setup<N>, usize, usize, usize),
-{
+/// The scanline walk of one set-up triangle: [`Walk::next_span`] yields its row spans
+/// top to bottom. An explicit iterator rather than a callback, so that the caller's
+/// span writer is inlined into the row loop.
+#[derive(Debug, Clone, Copy)]
+pub struct Walk<const N: usize> {
+    /// The triangle's plane equations.
+    pub setup: Setup<N>,
+    row: i64,
+    row1: i64,
+    split: i64,
+    x1: f32,
+    y1: f32,
+    s02: f32,
+    s01: f32,
+    s12: f32,
+    long_is_left: bool,
+    width: i64,
+}
+
+impl<const N: usize> Walk<N> {
+    /// The next non-empty span, `(row, first column, end column)` (end exclusive), or
+    /// `None` past the last row.
+    #[inline(always)]
+    pub fn next_span(&mut self) -> Option<(usize, usize, usize)> {
+        let (x0, y0) = (self.setup.x0, self.setup.y0);
+        while self.row < self.row1 {
+            let j = self.row;
+            self.row += 1;
+            let yc = j as f32 + 0.5;
+            let long = x0 + (yc - y0) * self.s02;
+            let short = if j < self.split {
+                x0 + (yc - y0) * self.s01
+            } else {
+                self.x1 + (yc - self.y1) * self.s12
+            };
+            let (xl, xr) = if self.long_is_left {
+                (long, short)
+            } else {
+                (short, long)
+            };
+            let i0 = first_centre(xl).max(0);
+            let i1 = first_centre(xr).min(self.width);
+            if i0 < i1 {
+                return Some((j as usize, i0 as usize, i1 as usize));
+            }
+        }
+        None
+    }
+}
+
+/// What [`begin_triangle`] found.
+#[derive(Debug, Clone, Copy)]
+pub enum Scan<const N: usize> {
+    /// Zero or non-finite area: nothing to draw, and not a triangle.
+    Degenerate,
+    /// A triangle that covers no pixel centre inside the scissor.
+    Empty,
+    /// A triangle with rows to walk.
+    Rows(Walk<N>),
+}
+
+/// Sets up triangle `v` (any winding) for the walk inside `scissor`: plane equations
+/// and edge slopes, or [`Scan::Empty`] before any of that when no pixel centre lies
+/// between its extremes (most triangles of a very fine mesh).
+#[inline(always)]
+pub fn begin_triangle<const N: usize>(v: &[ScreenVertex<N>; 3], scissor: Scissor) -> Scan<N> {
     // Sort by y (three compare-and-swaps).
     let (mut a, mut b, mut c) = (&v[0], &v[1], &v[2]);
     if b.y < a.y {
@@ -101,15 +158,13 @@ where
     // Twice the signed area; > 0 when b lies right of the long edge a→c.
     let area = e1x * e2y - e2x * e1y;
     if !(area.abs() > 0.0 && area.is_finite()) {
-        return false;
+        return Scan::Degenerate;
     }
     let row0 = first_centre(y0).max(scissor.row0 as i64);
     let row1 = first_centre(y2).min(scissor.row1 as i64);
-    // No pixel centre between the top and bottom, or left and right, extremes: nothing
-    // to set up (most triangles of a very fine mesh).
     let (xmin, xmax) = (x0.min(x1).min(x2), x0.max(x1).max(x2));
     if row0 >= row1 || !has_column_centre(xmin, xmax, scissor.width) {
-        return true;
+        return Scan::Empty;
     }
     let inv_area = 1.0 / area;
     let plane = |q0: f32, q1: f32, q2: f32| -> [f32; 3] {
@@ -134,35 +189,43 @@ where
         setup.dadx[k] = p[1];
         setup.dady[k] = p[2];
     }
-
-    let split = first_centre(y1);
     // Edge slopes dx/dy, each from its upper endpoint.
     let slope = |dx: f32, dy: f32| if dy > 0.0 { dx / dy } else { 0.0 };
-    let s02 = slope(e2x, e2y);
-    let s01 = slope(e1x, e1y);
-    let s12 = slope(x2 - x1, y2 - y1);
-    let long_is_left = area > 0.0;
-    let width = scissor.width as i64;
-    for j in row0..row1 {
-        let yc = j as f32 + 0.5;
-        let long = x0 + (yc - y0) * s02;
-        let short = if j < split {
-            x0 + (yc - y0) * s01
-        } else {
-            x1 + (yc - y1) * s12
-        };
-        let (xl, xr) = if long_is_left {
-            (long, short)
-        } else {
-            (short, long)
-        };
-        let i0 = first_centre(xl).max(0);
-        let i1 = first_centre(xr).min(width);
-        if i0 < i1 {
-            span(&setup, j as usize, i0 as usize, i1 as usize);
+    Scan::Rows(Walk {
+        setup,
+        row: row0,
+        row1,
+        split: first_centre(y1),
+        x1,
+        y1,
+        s02: slope(e2x, e2y),
+        s01: slope(e1x, e1y),
+        s12: slope(x2 - x1, y2 - y1),
+        long_is_left: area > 0.0,
+        width: scissor.width as i64,
+    })
+}
+
+/// Walks the pixel centres covered by triangle `v` inside `scissor`, calling
+/// `span(setup, row, first_column, end_column)` once per non-empty row span (columns
+/// `first..end`, end exclusive). Returns `false` (and calls nothing) for a degenerate
+/// triangle: zero or non-finite area. The winding does not matter. (The renderer runs
+/// the same walk through [`begin_triangle`] and [`Walk::next_span`].)
+#[inline]
+pub fn scan_triangle<const N: usize, F>(v: &[ScreenVertex<N>; 3], scissor: Scissor, mut span: F) -> bool
+where
+    F: FnMut(&Setup<N>, usize, usize, usize),
+{
+    match begin_triangle(v, scissor) {
+        Scan::Degenerate => false,
+        Scan::Empty => true,
+        Scan::Rows(mut walk) => {
+            while let Some((j, i0, i1)) = walk.next_span() {
+                span(&walk.setup, j, i0, i1);
+            }
+            true
         }
     }
-    true
 }
 
 #[cfg(test)]

@@ -24,164 +24,256 @@ pub struct GouraudShader {
 }
 
 impl GouraudShader {
-    /// Bounds from three vertex colours (in `[0, 1]` units), each channel clamped to
-    /// `[0, 1]` and scaled to 8-bit steps once per triangle, not per span.
+    /// Bounds from three vertex colours in 8-bit steps (`[0, 1]` colours × 255), each
+    /// channel clamped to `[0, 255]`.
     #[inline]
     pub fn new(c: [[f32; 3]; 3]) -> Self {
         let mut lo = [0.0; 3];
         let mut hi = [0.0; 3];
         for k in 0..3 {
-            lo[k] = c[0][k].min(c[1][k]).min(c[2][k]).max(0.0).min(1.0) * 255.0;
-            hi[k] = c[0][k].max(c[1][k]).max(c[2][k]).max(0.0).min(1.0) * 255.0;
+            lo[k] = clamp(c[0][k].min(c[1][k]).min(c[2][k]), 0.0, 255.0);
+            hi[k] = clamp(c[0][k].max(c[1][k]).max(c[2][k]), 0.0, 255.0);
         }
         GouraudShader { lo, hi }
     }
 }
 
 impl PixelShader<3> for GouraudShader {
+    /// `a`: the colour in 8-bit steps.
     #[inline(always)]
     fn shade(&self, a: &[f32; 3]) -> u32 {
-        let q = |k: usize| (clamp(a[k] * 255.0, self.lo[k], self.hi[k]) + 0.5) as u32;
+        let q = |k: usize| to_byte(clamp(a[k], self.lo[k], self.hi[k]));
         (q(0) << 16) | (q(1) << 8) | q(2)
     }
 }
 
-/// Depth-tests and shades pixels `i0..i1` of row `j`; `color` and `depth` are that row's
-/// slices for exactly those columns. `PERSP` divides attributes by the interpolated
-/// `1/w`. Returns the number of pixels written. The general span: the shader runs only
-/// for pixels that pass the depth test (Phong, where shading dominates). Without
-/// `DEPTH` every pixel is shaded and `depth` is not touched (it may be empty).
+/// How many pixels the span writers handle together: a fixed-width block of lanes,
+/// each an array the compiler maps to SIMD registers (two SSE registers, or one AVX
+/// register). A span is covered by whole chunks inside its row; lanes outside the span
+/// keep the pixel already there (a select, not a branch), so a short span costs one
+/// chunk and no scalar tail loop whose trip count changes from row to row.
+pub const CHUNK: usize = 4;
+
+/// Lane offsets `0, 1, …, CHUNK − 1` as floats.
+const LANE: [f32; CHUNK] = [0.0, 1.0, 2.0, 3.0];
+
+/// Calls `f(p, [lo, hi], color, depth)` for the chunks `p..p + C` that cover columns
+/// `i0..i1` of a row (`color`, and `depth` when `DEPTH`): each chunk lies inside the
+/// row, `color`/`depth` are its `C` pixels, and its lanes `lo..hi` are the span's pixels
+/// not yet handled by an earlier chunk (the last chunk of a span near the row's right
+/// end is moved left to fit, so its first lanes were done already). A row narrower
+/// than a chunk goes through a padded copy. Without `DEPTH`, `depth` is scratch.
+#[inline(always)]
+pub fn for_chunks<const C: usize, const DEPTH: bool>(
+    color: &mut [u32],
+    depth: &mut [f32],
+    [i0, i1]: [usize; 2],
+    mut f: impl FnMut(usize, [i32; 2], &mut [u32; C], &mut [f32; C]),
+) {
+    let width = color.len();
+    debug_assert!(i0 <= i1 && i1 <= width && (!DEPTH || depth.len() == width));
+    // One call site for `f`, so that it is inlined into the loop.
+    let narrow = width < C;
+    let (mut pad_c, mut pad_d) = ([0u32; C], [0.0f32; C]);
+    if narrow {
+        pad_c[..width].copy_from_slice(color);
+        if DEPTH {
+            pad_d[..width].copy_from_slice(depth);
+        }
+    }
+    let mut from = i0;
+    while from < i1 {
+        let p = if narrow { 0 } else { from.min(width - C) };
+        let lanes = [(from - p) as i32, (i1 - p) as i32];
+        let (dst, dd): (&mut [u32; C], &mut [f32; C]) = if narrow {
+            (&mut pad_c, &mut pad_d)
+        } else if DEPTH {
+            (
+                (&mut color[p..p + C]).try_into().unwrap(),
+                (&mut depth[p..p + C]).try_into().unwrap(),
+            )
+        } else {
+            ((&mut color[p..p + C]).try_into().unwrap(), &mut pad_d)
+        };
+        f(p, lanes, dst, dd);
+        from = p + C;
+    }
+    if narrow {
+        color.copy_from_slice(&pad_c[..width]);
+        if DEPTH {
+            depth.copy_from_slice(&pad_d[..width]);
+        }
+    }
+}
+
+/// Lane indices `0, 1, …` as integers, for the span masks.
+const LANE_INDEX: [i32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
+
+/// Which lanes of a `C`-wide chunk are in `lo..hi` (see [`for_chunks`]), as all-ones
+/// or all-zeros words: two compares per lane against a constant vector, no branch.
+#[inline(always)]
+pub fn lane_mask<const C: usize>([lo, hi]: [i32; 2]) -> [u32; C] {
+    std::array::from_fn(|l| {
+        let i = LANE_INDEX[l];
+        (((i >= lo) & (i < hi)) as u32).wrapping_neg()
+    })
+}
+
+/// `new` where `mask` is set, `old` elsewhere: bitwise, so it is one SIMD select.
+#[inline(always)]
+pub fn select(mask: u32, new: u32, old: u32) -> u32 {
+    (new & mask) | (old & !mask)
+}
+
+/// The values of a row's span planes at the start of a row: `q(x, y_c)` relative to
+/// `x = x0` of the set-up, so that a pixel's value is `row + dq/dx·(i + ½ − x0)`.
+#[inline(always)]
+fn row_value<const N: usize>(setup: &Setup<N>, q: [f32; 3], yc: f32) -> f32 {
+    q[0] + q[2] * (yc - setup.y0)
+}
+
+/// Depth-tests and shades pixels `i0..i1` of row `j` with any [`PixelShader`];
+/// `color` and `depth` are that whole row (`depth` empty without `DEPTH`). `PERSP`
+/// divides attributes by the interpolated `1/w`. Returns the number of pixels written.
+/// The general span (any number of lights, any attributes): one pixel at a time, and
+/// the shader runs only for pixels that pass the depth test. A pixel's attributes are
+/// `a(y_c) + ∂a/∂x·(i + ½ − x₀)`, a function of the pixel alone, whatever the span.
 #[inline(always)]
 pub fn shade_span<const N: usize, const PERSP: bool, const DEPTH: bool, S: PixelShader<N>>(
     setup: &Setup<N>,
     j: usize,
-    i0: usize,
+    [i0, i1]: [usize; 2],
     color: &mut [u32],
     depth: &mut [f32],
     shader: &S,
 ) -> u32 {
-    let xc = i0 as f32 + 0.5;
     let yc = j as f32 + 0.5;
-    let z0 = setup.eval(setup.z, xc, yc);
-    let dz = setup.z[1];
-    let w0 = setup.eval(setup.inv_w, xc, yc);
-    let dw = setup.inv_w[1];
-    let a0 = setup.attrs_at(xc, yc);
-    let attrs = |kf: f32| {
-        let mut a = a0;
+    let zr = row_value(setup, setup.z, yc);
+    let wr = row_value(setup, setup.inv_w, yc);
+    let ar: [f32; N] = std::array::from_fn(|k| setup.a0[k] + setup.dady[k] * (yc - setup.y0));
+    let attrs = |x: f32| {
+        let mut a = ar;
         for n in 0..N {
-            a[n] += setup.dadx[n] * kf;
+            a[n] += setup.dadx[n] * x;
         }
         if PERSP {
-            let w = 1.0 / (w0 + dw * kf);
+            let w = 1.0 / (wr + setup.inv_w[1] * x);
             for v in &mut a {
                 *v *= w;
             }
         }
         a
     };
-    if !DEPTH {
-        for (k, c) in color.iter_mut().enumerate() {
-            *c = shader.shade(&attrs(k as f32));
-        }
-        return color.len() as u32;
-    }
     let mut written = 0;
-    for (k, (c, d)) in color.iter_mut().zip(depth.iter_mut()).enumerate() {
-        let kf = k as f32;
-        let z = z0 + dz * kf;
-        if z < *d {
-            *d = z;
-            *c = shader.shade(&attrs(kf));
-            written += 1;
+    for i in i0..i1 {
+        let x = (i as f32 + 0.5) - setup.x0;
+        if DEPTH {
+            let z = zr + setup.z[1] * x;
+            if !(z < depth[i]) {
+                continue;
+            }
+            depth[i] = z;
         }
+        color[i] = shader.shade(&attrs(x));
+        written += 1;
     }
     written
 }
 
-/// One colour for a whole span (flat shading). With `DEPTH` the pixels are depth-tested
-/// (branch-free, so the loop vectorizes); without it every pixel is written and the
-/// depth buffer is not touched (`depth` may then be empty).
+/// One colour for a whole span (flat shading), pixels `i0..i1` of row `j`; `color` and
+/// `depth` are the whole row. With `DEPTH` the pixels are depth-tested (branch-free, by
+/// selection); without it every pixel is written and the depth buffer is not touched
+/// (`depth` may then be empty). Returns the pixels written.
 #[inline(always)]
 pub fn flat_span<const DEPTH: bool>(
     setup: &Setup<0>,
     j: usize,
-    i0: usize,
+    span: [usize; 2],
     color: &mut [u32],
     depth: &mut [f32],
     value: u32,
 ) -> u32 {
     if !DEPTH {
-        color.fill(value);
-        return color.len() as u32;
+        for_chunks::<CHUNK, false>(color, depth, span, |_, lanes, dst, _| {
+            let m = lane_mask::<CHUNK>(lanes);
+            for l in 0..CHUNK {
+                dst[l] = select(m[l], value, dst[l]);
+            }
+        });
+        return (span[1] - span[0]) as u32;
     }
-    let (xc, yc) = (i0 as f32 + 0.5, j as f32 + 0.5);
-    let z0 = setup.eval(setup.z, xc, yc);
-    let dz = setup.z[1];
+    let (zr, dz) = (row_value(setup, setup.z, j as f32 + 0.5), setup.z[1]);
     let mut written = 0;
-    for (k, (c, d)) in (0i32..).zip(color.iter_mut().zip(depth.iter_mut())) {
-        let z = z0 + dz * k as f32;
-        let pass = z < *d;
-        *d = if pass { z } else { *d };
-        *c = if pass { value } else { *c };
-        written += pass as u32;
-    }
+    for_chunks::<CHUNK, true>(color, depth, span, |p, lanes, dst, dd| {
+        let bx = (p as f32 + 0.5) - setup.x0;
+        let m = lane_mask::<CHUNK>(lanes);
+        for l in 0..CHUNK {
+            let z = zr + dz * (bx + LANE[l]);
+            let pass = m[l] & ((z < dd[l]) as u32).wrapping_neg();
+            dd[l] = f32::from_bits(select(pass, z.to_bits(), dd[l].to_bits()));
+            dst[l] = select(pass, value, dst[l]);
+            written += pass & 1;
+        }
+    });
     written
 }
 
-/// Gouraud span: colour interpolated linearly (orthographic) or perspective-correct
-/// (`PERSP`), clamped to the triangle's vertex-colour range, rounded to 8 bits. Branch
-/// free per pixel: the colour is computed for every pixel and selected by the depth test,
-/// which lets the compiler vectorize the loop.
+/// Gouraud span, pixels `i0..i1` of row `j` (`color`, `depth`: the whole row): colour
+/// interpolated linearly (orthographic) or perspective-correct (`PERSP`), clamped to the
+/// triangle's vertex-colour range, rounded to 8 bits. The set-up's attributes are in
+/// 8-bit steps (vertex colours × 255). Branch free per pixel: the colour of every lane
+/// is computed and selected by the span mask and the depth test, so the lanes are SIMD.
 #[inline(always)]
 pub fn gouraud_span<const PERSP: bool, const DEPTH: bool>(
     setup: &Setup<3>,
     j: usize,
-    i0: usize,
+    span: [usize; 2],
     color: &mut [u32],
     depth: &mut [f32],
     shader: &GouraudShader,
 ) -> u32 {
-    let (xc, yc) = (i0 as f32 + 0.5, j as f32 + 0.5);
-    let z0 = setup.eval(setup.z, xc, yc);
-    let dz = setup.z[1];
-    let w0 = setup.eval(setup.inv_w, xc, yc);
-    let dw = setup.inv_w[1];
-    let a0 = setup.attrs_at(xc, yc);
+    let yc = j as f32 + 0.5;
+    let (zr, dz) = (row_value(setup, setup.z, yc), setup.z[1]);
+    let (wr, dw) = (row_value(setup, setup.inv_w, yc), setup.inv_w[1]);
+    let dy = yc - setup.y0;
+    let ar: [f32; 3] = std::array::from_fn(|k| setup.a0[k] + setup.dady[k] * dy);
     let d = setup.dadx;
-    // Attributes scaled to 8-bit steps per span (the bounds already are, per triangle).
-    let (lo, hi) = (shader.lo, shader.hi);
-    let (a0, d) = (a0.map(|v| v * 255.0), d.map(|v| v * 255.0));
-    let px = |kf: f32| -> u32 {
-        let mut a = [a0[0] + d[0] * kf, a0[1] + d[1] * kf, a0[2] + d[2] * kf];
+    let (clo, chi) = (shader.lo, shader.hi);
+    let mut written = 0;
+    for_chunks::<CHUNK, DEPTH>(color, depth, span, |p, lanes, dst, dd| {
+        let bx = (p as f32 + 0.5) - setup.x0;
+        let m = lane_mask::<CHUNK>(lanes);
+        // Structure of arrays: each line below is one operation on all lanes.
+        let x: [f32; CHUNK] = std::array::from_fn(|l| bx + LANE[l]);
+        let mut a: [[f32; CHUNK]; 3] = std::array::from_fn(|k| std::array::from_fn(|l| ar[k] + d[k] * x[l]));
         if PERSP {
-            let w = 1.0 / (w0 + dw * kf);
-            for v in &mut a {
-                *v *= w;
+            let w: [f32; CHUNK] = std::array::from_fn(|l| 1.0 / (wr + dw * x[l]));
+            for ch in &mut a {
+                for l in 0..CHUNK {
+                    ch[l] *= w[l];
+                }
             }
         }
-        let q = |k: usize| to_byte(clamp(a[k], lo[k], hi[k]));
-        (q(0) << 16) | (q(1) << 8) | q(2)
-    };
-    // An i32 induction variable: its conversion to f32 vectorizes, a float counter
-    // (a loop-carried add) or a usize one does not.
-    if !DEPTH {
-        for (k, c) in (0i32..).zip(color.iter_mut()) {
-            *c = px(k as f32);
+        let q: [[u32; CHUNK]; 3] =
+            std::array::from_fn(|k| std::array::from_fn(|l| to_byte(clamp(a[k][l], clo[k], chi[k]))));
+        for l in 0..CHUNK {
+            let v = (q[0][l] << 16) | (q[1][l] << 8) | q[2][l];
+            if DEPTH {
+                let z = zr + dz * x[l];
+                let pass = m[l] & ((z < dd[l]) as u32).wrapping_neg();
+                dd[l] = f32::from_bits(select(pass, z.to_bits(), dd[l].to_bits()));
+                dst[l] = select(pass, v, dst[l]);
+                written += pass & 1;
+            } else {
+                dst[l] = select(m[l], v, dst[l]);
+            }
         }
-        return color.len() as u32;
+    });
+    if DEPTH {
+        written
+    } else {
+        (span[1] - span[0]) as u32
     }
-    let mut written = 0;
-    for (k, (c, dd)) in (0i32..).zip(color.iter_mut().zip(depth.iter_mut())) {
-        let kf = k as f32;
-        let z = z0 + dz * kf;
-        let pass = z < *dd;
-        let v = px(kf);
-        *dd = if pass { z } else { *dd };
-        *c = if pass { v } else { *c };
-        written += pass as u32;
-    }
-    written
 }
 
 /// `v` clamped to `[lo, hi]`, NaN to `lo`: plain compares, which map to single

@@ -11,8 +11,8 @@ use crate::framebuffer::Rect;
 use crate::math::unit;
 use crate::optics::{pack, LightRig};
 use crate::raster::{
-    clip_triangle, flat_span, gouraud_span, scan_triangle, shade_span, to_screen, ClipVertex, Clipped,
-    GouraudShader, PixelShader, Scissor, ScreenVertex, Setup,
+    begin_triangle, clip_triangle, flat_span, gouraud_span, shade_span, to_screen, ClipVertex, Clipped,
+    GouraudShader, PixelShader, Scan, Scissor, ScreenVertex, Setup,
 };
 use glam::Vec3;
 use hecs::World;
@@ -166,37 +166,41 @@ impl<P: Power> PhongOneLight<P> {
 }
 
 impl<P: Power> PhongOneLight<P> {
-    /// Shades and writes pixels `i0..i1` of row `j` (orthographic), [`LANES`] at a time
-    /// and branch-free, so the lane loops become SIMD; with `DEPTH` each pixel is also
-    /// depth-tested (by selection). Returns the pixels written.
+    /// Shades and writes pixels `i0..i1` of row `j` (orthographic; `color` and `depth`
+    /// are the whole row), [`LANES`] at a time and branch-free, so the lane loops become
+    /// SIMD; with `DEPTH` each pixel is also depth-tested (by selection). Returns the
+    /// pixels written.
     #[inline(always)]
     pub fn span<const DEPTH: bool>(
         &self,
         setup: &Setup<3>,
         j: usize,
-        i0: usize,
+        span: [usize; 2],
         color: &mut [u32],
         depth: &mut [f32],
     ) -> u32 {
-        use crate::raster::span::{clamp, to_byte};
-        let (xc, yc) = (i0 as f32 + 0.5, j as f32 + 0.5);
-        let z0 = setup.eval(setup.z, xc, yc);
-        let dz = setup.z[1];
-        let a0 = setup.attrs_at(xc, yc);
+        use crate::raster::span::{clamp, for_chunks, lane_mask, select, to_byte};
+        let dy = (j as f32 + 0.5) - setup.y0;
+        let (zr, dz) = (setup.z[0] + setup.z[2] * dy, setup.z[1]);
+        let ar: [f32; 3] = std::array::from_fn(|k| setup.a0[k] + setup.dady[k] * dy);
         let d = setup.dadx;
+        let [lx, ly, lz] = self.l.to_array();
+        let (base, dif, spe) = (
+            self.base.to_array(),
+            self.diffuse.to_array(),
+            self.specular.to_array(),
+        );
         let mut written = 0;
-        let len = color.len();
-        let mut start = 0;
-        while start < len {
-            let count = (len - start).min(LANES);
+        for_chunks::<LANES, DEPTH>(color, depth, span, |p, lanes, dst, dd| {
+            let bx = (p as f32 + 0.5) - setup.x0;
+            let m = lane_mask::<LANES>(lanes);
             // Lanes as plain arrays of scalars (structure of arrays), so each loop
             // below is one SIMD loop.
             let mut nl = [0.0f32; LANES];
             let mut rv = [0.0f32; LANES];
-            let [lx, ly, lz] = self.l.to_array();
             for k in 0..LANES {
-                let kf = (start + k) as i32 as f32;
-                let (nx, ny, nz) = (a0[0] + d[0] * kf, a0[1] + d[1] * kf, a0[2] + d[2] * kf);
+                let x = bx + k as f32;
+                let (nx, ny, nz) = (ar[0] + d[0] * x, ar[1] + d[1] * x, ar[2] + d[2] * x);
                 let len2 = nx * nx + ny * ny + nz * nz;
                 let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
                 let l = (nx * lx + ny * ly + nz * lz) * inv;
@@ -205,38 +209,28 @@ impl<P: Power> PhongOneLight<P> {
                 rv[k] = 2.0 * l * (nz * inv) - lz;
             }
             self.power.pow_lanes(&mut rv);
-            let mut out = [0u32; LANES];
-            let (base, dif, spe) = (
-                self.base.to_array(),
-                self.diffuse.to_array(),
-                self.specular.to_array(),
-            );
             for k in 0..LANES {
                 let lit = nl[k] > 0.0;
                 let dn = if lit { nl[k] } else { 0.0 };
                 let sp = if lit { rv[k] } else { 0.0 };
                 let q = |ch: usize| to_byte(clamp(base[ch] + dif[ch] * dn + spe[ch] * sp, 0.0, 1.0) * 255.0);
-                out[k] = (q(0) << 16) | (q(1) << 8) | q(2);
-            }
-            let dst = &mut color[start..start + count];
-            if DEPTH {
-                let dd = &mut depth[start..start + count];
-                for (k, (c, zd)) in dst.iter_mut().zip(dd.iter_mut()).enumerate() {
-                    let z = z0 + dz * (start + k) as i32 as f32;
-                    let pass = z < *zd;
-                    *zd = if pass { z } else { *zd };
-                    *c = if pass { out[k] } else { *c };
-                    written += pass as u32;
+                let v = (q(0) << 16) | (q(1) << 8) | q(2);
+                if DEPTH {
+                    let z = zr + dz * (bx + k as f32);
+                    let pass = m[k] & ((z < dd[k]) as u32).wrapping_neg();
+                    dd[k] = f32::from_bits(select(pass, z.to_bits(), dd[k].to_bits()));
+                    dst[k] = select(pass, v, dst[k]);
+                    written += pass & 1;
+                } else {
+                    dst[k] = select(m[k], v, dst[k]);
                 }
-            } else {
-                for (c, &v) in dst.iter_mut().zip(&out) {
-                    *c = v;
-                }
-                written += count as u32;
             }
-            start += count;
+        });
+        if DEPTH {
+            written
+        } else {
+            (span[1] - span[0]) as u32
         }
-        written
     }
 }
 
@@ -308,8 +302,8 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
             pos: prep.clip[v as usize],
             attrs: [],
         });
-        draw_triangle::<0, PERSP, _>(&t, cut, ctx, band, stats, |setup, j, i0, c, d| {
-            flat_span::<DEPTH>(setup, j, i0, c, d, color)
+        draw_triangle::<0, PERSP, _>(&t, cut, ctx, band, stats, |setup, j, span, c, d| {
+            flat_span::<DEPTH>(setup, j, span, c, d, color)
         });
     }
 }
@@ -322,13 +316,14 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
     stats: &mut FrameStats,
 ) {
     for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        // Colours in 8-bit steps, scaled at the vertices rather than per span or pixel.
         let t = tri.map(|v| ClipVertex {
             pos: prep.clip[v as usize],
-            attrs: prep.vertex_color[v as usize],
+            attrs: prep.vertex_color[v as usize].map(|c| c * 255.0),
         });
         let shader = GouraudShader::new([t[0].attrs, t[1].attrs, t[2].attrs]);
-        draw_triangle::<3, PERSP, _>(&t, cut, ctx, band, stats, |setup, j, i0, c, d| {
-            gouraud_span::<PERSP, DEPTH>(setup, j, i0, c, d, &shader)
+        draw_triangle::<3, PERSP, _>(&t, cut, ctx, band, stats, |setup, j, span, c, d| {
+            gouraud_span::<PERSP, DEPTH>(setup, j, span, c, d, &shader)
         });
     }
 }
@@ -375,8 +370,8 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
             pos: prep.clip[v as usize],
             attrs: prep.normal_view[v as usize].to_array(),
         });
-        draw_triangle::<3, false, _>(&t, cut, ctx, band, stats, |setup, j, i0, c, d| {
-            shader.span::<DEPTH>(setup, j, i0, c, d)
+        draw_triangle::<3, false, _>(&t, cut, ctx, band, stats, |setup, j, span, c, d| {
+            shader.span::<DEPTH>(setup, j, span, c, d)
         });
     }
 }
@@ -402,14 +397,14 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
                 attrs,
             }
         });
-        draw_triangle::<N, PERSP, _>(&t, cut, ctx, band, stats, |setup, j, i0, c, d| {
-            shade_span::<N, PERSP, DEPTH, _>(setup, j, i0, c, d, shader)
+        draw_triangle::<N, PERSP, _>(&t, cut, ctx, band, stats, |setup, j, span, c, d| {
+            shade_span::<N, PERSP, DEPTH, _>(setup, j, span, c, d, shader)
         });
     }
 }
 
-/// Projects one triangle and fills it, calling `span(setup, row, first_column, color,
-/// depth)` for each row span with that span's slices (`depth` is empty when the frame
+/// Projects one triangle and fills it, calling `span(setup, row, [first, end], color,
+/// depth)` for each row span, with that row's slices (`depth` is empty when the frame
 /// has no depth test). A triangle flagged `cut` is clipped first and what is left is
 /// filled as a fan.
 #[inline(always)]
@@ -421,7 +416,7 @@ pub fn draw_triangle<const N: usize, const PERSP: bool, F>(
     stats: &mut FrameStats,
     mut span: F,
 ) where
-    F: FnMut(&Setup<N>, usize, usize, &mut [u32], &mut [f32]) -> u32,
+    F: FnMut(&Setup<N>, usize, [usize; 2], &mut [u32], &mut [f32]) -> u32,
 {
     let (hw, hh) = (ctx.width as f32 * 0.5, ctx.height as f32 * 0.5);
     if !cut {
@@ -451,29 +446,44 @@ pub fn draw_triangle<const N: usize, const PERSP: bool, F>(
     }
 }
 
-#[inline(always)]
+/// Sets up and walks one screen triangle, calling `span` for each row span. Not
+/// inlined into its three call sites in [`draw_triangle`] (a call per triangle is
+/// cheap), so that `span`, called once in here, is inlined into the row loop.
+#[inline(never)]
 fn raster<const N: usize, F>(
     s: &[ScreenVertex<N>; 3],
     band: &mut Band<'_>,
     stats: &mut FrameStats,
     span: &mut F,
 ) where
-    F: FnMut(&Setup<N>, usize, usize, &mut [u32], &mut [f32]) -> u32,
+    F: FnMut(&Setup<N>, usize, [usize; 2], &mut [u32], &mut [f32]) -> u32,
 {
     let scissor = band.scissor;
     let width = scissor.width;
     let mut written = 0u64;
-    let (color, depth, touched) = (&mut *band.color, &mut *band.depth, &mut band.touched);
+    let (color, depth) = (&mut *band.color, &mut *band.depth);
     let has_depth = !depth.is_empty();
-    scan_triangle(s, scissor, |setup, j, i0, i1| {
-        let row = (j - scissor.row0) * width;
-        let d: &mut [f32] = if has_depth {
-            &mut depth[row + i0..row + i1]
-        } else {
-            &mut []
-        };
-        written += u64::from(span(setup, j, i0, &mut color[row + i0..row + i1], d));
-        touched.add_span(j, i0, i1);
-    });
+    // The touched rectangle, kept in registers over the rows and merged once.
+    let (mut c0, mut c1, mut r0, mut r1) = (usize::MAX, 0, usize::MAX, 0);
+    if let Scan::Rows(mut walk) = begin_triangle(s, scissor) {
+        while let Some((j, i0, i1)) = walk.next_span() {
+            let row = (j - scissor.row0) * width;
+            let d: &mut [f32] = if has_depth {
+                &mut depth[row..row + width]
+            } else {
+                &mut []
+            };
+            written += u64::from(span(&walk.setup, j, [i0, i1], &mut color[row..row + width], d));
+            (c0, c1, r0, r1) = (c0.min(i0), c1.max(i1), r0.min(j), j + 1);
+        }
+    }
+    if r0 < r1 {
+        band.touched = band.touched.union(Rect {
+            x0: c0,
+            y0: r0,
+            x1: c1,
+            y1: r1,
+        });
+    }
     stats.pixels_written += written;
 }
