@@ -11,9 +11,11 @@
 //! endpoint (`x = x_top + (y − y_top)·dx/dy`) rather than stepped incrementally, so two
 //! triangles sharing an edge compute bit-identical crossings and the fill rule below is
 //! exact in floating point, with no fixed-point snapping. Attributes are evaluated from
-//! plane equations (`a = a₀ + ∂a/∂x·Δx + ∂a/∂y·Δy`) at each span's first pixel and then
-//! `a + ∂a/∂x·k` at its k-th pixel: one multiply-add per attribute, no accumulated
-//! drift over long spans.
+//! plane equations: once per row, `a_row = a₀ + ∂a/∂y·(y_c − y₀)`, then at pixel `i`
+//! `a_row + ∂a/∂x·(i + ½ − x₀)`: one multiply-add per attribute, a value that depends on
+//! the pixel alone (not on where its span starts), and no accumulated drift over long
+//! spans. The span writers work in fixed-width chunks of lanes inside the row, with a
+//! lane mask instead of a scalar tail loop (see [`span::for_chunks`]).
 //!
 //! Fill rule (top-left): a pixel is covered when its centre is inside the triangle, or on
 //! a left edge, or on a horizontal top edge; centres on right or bottom edges belong to

@@ -125,6 +125,21 @@ pub fn select(mask: u32, new: u32, old: u32) -> u32 {
     (new & mask) | (old & !mask)
 }
 
+/// Stores `v` into the chunk `dst`, lanes `lo..hi` only (see [`for_chunks`]): a plain
+/// store for a chunk the span covers whole (the inside of a long span), a masked select
+/// at its ends.
+#[inline(always)]
+pub fn store_lanes<const C: usize>(dst: &mut [u32; C], v: &[u32; C], lanes: [i32; 2]) {
+    if lanes[0] <= 0 && lanes[1] >= C as i32 {
+        *dst = *v;
+    } else {
+        let m = lane_mask::<C>(lanes);
+        for l in 0..C {
+            dst[l] = select(m[l], v[l], dst[l]);
+        }
+    }
+}
+
 /// The values of a row's span planes at the start of a row: `q(x, y_c)` relative to
 /// `x = x0` of the set-up, so that a pixel's value is `row + dq/dx·(i + ½ − x0)`.
 #[inline(always)]
@@ -195,10 +210,7 @@ pub fn flat_span<const DEPTH: bool>(
 ) -> u32 {
     if !DEPTH {
         for_chunks::<CHUNK, false>(color, depth, span, |_, lanes, dst, _| {
-            let m = lane_mask::<CHUNK>(lanes);
-            for l in 0..CHUNK {
-                dst[l] = select(m[l], value, dst[l]);
-            }
+            store_lanes(dst, &[value; CHUNK], lanes);
         });
         return (span[1] - span[0]) as u32;
     }
@@ -237,36 +249,82 @@ pub fn gouraud_span<const PERSP: bool, const DEPTH: bool>(
     let (wr, dw) = (row_value(setup, setup.inv_w, yc), setup.inv_w[1]);
     let dy = yc - setup.y0;
     let ar: [f32; 3] = std::array::from_fn(|k| setup.a0[k] + setup.dady[k] * dy);
-    let d = setup.dadx;
+    let rows = RowPlanes {
+        ar,
+        d: setup.dadx,
+        zr,
+        dz,
+        wr,
+        dw,
+        x0: setup.x0,
+    };
+    // Long spans (big triangles) in wider chunks: fewer per-chunk steps per pixel.
+    if span[1] - span[0] >= 4 * CHUNK {
+        gouraud_lanes::<{ 2 * CHUNK }, PERSP, DEPTH>(&rows, span, color, depth, shader)
+    } else {
+        gouraud_lanes::<CHUNK, PERSP, DEPTH>(&rows, span, color, depth, shader)
+    }
+}
+
+/// One row's Gouraud planes: colour `ar + d·x`, depth `zr + dz·x`, `1/w` `wr + dw·x`,
+/// with `x = i + ½ − x0` for pixel `i`.
+struct RowPlanes {
+    ar: [f32; 3],
+    d: [f32; 3],
+    zr: f32,
+    dz: f32,
+    wr: f32,
+    dw: f32,
+    x0: f32,
+}
+
+/// [`gouraud_span`] in chunks of `C` lanes.
+#[inline(always)]
+fn gouraud_lanes<const C: usize, const PERSP: bool, const DEPTH: bool>(
+    rows: &RowPlanes,
+    span: [usize; 2],
+    color: &mut [u32],
+    depth: &mut [f32],
+    shader: &GouraudShader,
+) -> u32 {
+    let RowPlanes {
+        ar,
+        d,
+        zr,
+        dz,
+        wr,
+        dw,
+        x0,
+    } = *rows;
     let (clo, chi) = (shader.lo, shader.hi);
     let mut written = 0;
-    for_chunks::<CHUNK, DEPTH>(color, depth, span, |p, lanes, dst, dd| {
-        let bx = (p as f32 + 0.5) - setup.x0;
-        let m = lane_mask::<CHUNK>(lanes);
+    for_chunks::<C, DEPTH>(color, depth, span, |p, lanes, dst, dd| {
+        let bx = (p as f32 + 0.5) - x0;
         // Structure of arrays: each line below is one operation on all lanes.
-        let x: [f32; CHUNK] = std::array::from_fn(|l| bx + LANE[l]);
-        let mut a: [[f32; CHUNK]; 3] = std::array::from_fn(|k| std::array::from_fn(|l| ar[k] + d[k] * x[l]));
+        let x: [f32; C] = std::array::from_fn(|l| bx + LANE_INDEX[l] as f32);
+        let mut a: [[f32; C]; 3] = std::array::from_fn(|k| std::array::from_fn(|l| ar[k] + d[k] * x[l]));
         if PERSP {
-            let w: [f32; CHUNK] = std::array::from_fn(|l| 1.0 / (wr + dw * x[l]));
+            let w: [f32; C] = std::array::from_fn(|l| 1.0 / (wr + dw * x[l]));
             for ch in &mut a {
-                for l in 0..CHUNK {
+                for l in 0..C {
                     ch[l] *= w[l];
                 }
             }
         }
-        let q: [[u32; CHUNK]; 3] =
+        let q: [[u32; C]; 3] =
             std::array::from_fn(|k| std::array::from_fn(|l| to_byte(clamp(a[k][l], clo[k], chi[k]))));
-        for l in 0..CHUNK {
-            let v = (q[0][l] << 16) | (q[1][l] << 8) | q[2][l];
-            if DEPTH {
-                let z = zr + dz * x[l];
-                let pass = m[l] & ((z < dd[l]) as u32).wrapping_neg();
-                dd[l] = f32::from_bits(select(pass, z.to_bits(), dd[l].to_bits()));
-                dst[l] = select(pass, v, dst[l]);
-                written += pass & 1;
-            } else {
-                dst[l] = select(m[l], v, dst[l]);
-            }
+        let v: [u32; C] = std::array::from_fn(|l| (q[0][l] << 16) | (q[1][l] << 8) | q[2][l]);
+        if !DEPTH {
+            store_lanes(dst, &v, lanes);
+            return;
+        }
+        let m = lane_mask::<C>(lanes);
+        for l in 0..C {
+            let z = zr + dz * x[l];
+            let pass = m[l] & ((z < dd[l]) as u32).wrapping_neg();
+            dd[l] = f32::from_bits(select(pass, z.to_bits(), dd[l].to_bits()));
+            dst[l] = select(pass, v[l], dst[l]);
+            written += pass & 1;
         }
     });
     if DEPTH {
@@ -295,4 +353,124 @@ pub fn clamp(v: f32, lo: f32, hi: f32) -> f32 {
 #[inline(always)]
 pub fn to_byte(v: f32) -> u32 {
     (v + 12_582_912.0).to_bits() & 0xFF
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plane set-up: depth `z = 0.25 + 0.01·x`, colour channels rising along x.
+    fn setup() -> Setup<3> {
+        Setup {
+            x0: 0.0,
+            y0: 0.0,
+            z: [0.25, 0.01, 0.0],
+            inv_w: [1.0, 0.0, 0.0],
+            a0: [10.0, 20.0, 30.0],
+            dadx: [3.0, 2.0, 1.0],
+            dady: [0.0; 3],
+        }
+    }
+
+    const SENTINEL: u32 = 0xDEAD_BEEF;
+
+    /// Every span of every row width from 1 to 13, and of widths 31 and 40 (narrower and
+    /// wider than a chunk, ending at the row's right end, and long enough for the wide
+    /// chunks): exactly the span's pixels are written, with the value of their own
+    /// column, and the count returned is the span's length.
+    #[test]
+    fn spans_write_exactly_their_pixels_at_every_width() {
+        let s0 = Setup::<0> {
+            x0: 0.0,
+            y0: 0.0,
+            z: [0.25, 0.01, 0.0],
+            inv_w: [1.0, 0.0, 0.0],
+            a0: [],
+            dadx: [],
+            dady: [],
+        };
+        let s3 = setup();
+        let shader = GouraudShader::new([[0.0; 3], [255.0; 3], [128.0; 3]]);
+        let expect_gouraud = |i: usize| {
+            let a = s3.a0.map(|a| a);
+            let x = i as f32 + 0.5;
+            let q = |k: usize| to_byte(clamp(a[k] + s3.dadx[k] * x, 0.0, 255.0));
+            (q(0) << 16) | (q(1) << 8) | q(2)
+        };
+        for width in (1..=13usize).chain([31, 40]) {
+            for i0 in 0..width {
+                for i1 in i0 + 1..=width {
+                    for depth_test in [false, true] {
+                        let mut color = vec![SENTINEL; width];
+                        let mut depth = vec![f32::INFINITY; if depth_test { width } else { 0 }];
+                        let n = if depth_test {
+                            flat_span::<true>(&s0, 0, [i0, i1], &mut color, &mut depth, 7)
+                        } else {
+                            flat_span::<false>(&s0, 0, [i0, i1], &mut color, &mut depth, 7)
+                        };
+                        assert_eq!(n as usize, i1 - i0, "flat width {width} span {i0}..{i1}");
+                        for (i, &c) in color.iter().enumerate() {
+                            let inside = (i0..i1).contains(&i);
+                            assert_eq!(
+                                c,
+                                if inside { 7 } else { SENTINEL },
+                                "flat {width} {i0}..{i1} px {i}"
+                            );
+                        }
+                        for (i, &z) in depth.iter().enumerate() {
+                            let want = if (i0..i1).contains(&i) {
+                                0.25 + 0.01 * (i as f32 + 0.5)
+                            } else {
+                                f32::INFINITY
+                            };
+                            assert_eq!(z, want, "depth {width} {i0}..{i1} px {i}");
+                        }
+
+                        let mut color = vec![SENTINEL; width];
+                        let mut depth = vec![f32::INFINITY; if depth_test { width } else { 0 }];
+                        let n = if depth_test {
+                            gouraud_span::<false, true>(&s3, 0, [i0, i1], &mut color, &mut depth, &shader)
+                        } else {
+                            gouraud_span::<false, false>(&s3, 0, [i0, i1], &mut color, &mut depth, &shader)
+                        };
+                        assert_eq!(n as usize, i1 - i0, "gouraud width {width} span {i0}..{i1}");
+                        for (i, &c) in color.iter().enumerate() {
+                            let want = if (i0..i1).contains(&i) {
+                                expect_gouraud(i)
+                            } else {
+                                SENTINEL
+                            };
+                            assert_eq!(c, want, "gouraud {width} {i0}..{i1} px {i}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The depth test per lane: nearer pixels win, farther and equal ones keep what is
+    /// there, and only the winners are counted.
+    #[test]
+    fn depth_test_selects_per_lane() {
+        let s3 = setup();
+        let shader = GouraudShader::new([[0.0; 3], [255.0; 3], [128.0; 3]]);
+        let width = 11;
+        // z at pixel i is 0.25 + 0.01·(i + ½); the stored depth alternates nearer/farther.
+        let stored: Vec<f32> = (0..width)
+            .map(|i| 0.25 + 0.01 * (i as f32 + 0.5) + if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let mut depth = stored.clone();
+        let mut color = vec![SENTINEL; width];
+        let n = gouraud_span::<false, true>(&s3, 0, [1, 10], &mut color, &mut depth, &shader);
+        let winners: Vec<usize> = (1..10).filter(|i| i % 2 == 0).collect();
+        assert_eq!(n as usize, winners.len());
+        for i in 0..width {
+            if winners.contains(&i) {
+                assert_ne!(color[i], SENTINEL);
+                assert!(depth[i] < stored[i]);
+            } else {
+                assert_eq!((color[i], depth[i]), (SENTINEL, stored[i]), "pixel {i}");
+            }
+        }
+    }
 }

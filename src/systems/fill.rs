@@ -179,7 +179,7 @@ impl<P: Power> PhongOneLight<P> {
         color: &mut [u32],
         depth: &mut [f32],
     ) -> u32 {
-        use crate::raster::span::{clamp, for_chunks, lane_mask, select, to_byte};
+        use crate::raster::span::{clamp, for_chunks, lane_mask, select, store_lanes, to_byte};
         let dy = (j as f32 + 0.5) - setup.y0;
         let (zr, dz) = (setup.z[0] + setup.z[2] * dy, setup.z[1]);
         let ar: [f32; 3] = std::array::from_fn(|k| setup.a0[k] + setup.dady[k] * dy);
@@ -193,7 +193,6 @@ impl<P: Power> PhongOneLight<P> {
         let mut written = 0;
         for_chunks::<LANES, DEPTH>(color, depth, span, |p, lanes, dst, dd| {
             let bx = (p as f32 + 0.5) - setup.x0;
-            let m = lane_mask::<LANES>(lanes);
             // Lanes as plain arrays of scalars (structure of arrays), so each loop
             // below is one SIMD loop.
             let mut nl = [0.0f32; LANES];
@@ -209,21 +208,24 @@ impl<P: Power> PhongOneLight<P> {
                 rv[k] = 2.0 * l * (nz * inv) - lz;
             }
             self.power.pow_lanes(&mut rv);
-            for k in 0..LANES {
+            let v: [u32; LANES] = std::array::from_fn(|k| {
                 let lit = nl[k] > 0.0;
                 let dn = if lit { nl[k] } else { 0.0 };
                 let sp = if lit { rv[k] } else { 0.0 };
                 let q = |ch: usize| to_byte(clamp(base[ch] + dif[ch] * dn + spe[ch] * sp, 0.0, 1.0) * 255.0);
-                let v = (q(0) << 16) | (q(1) << 8) | q(2);
-                if DEPTH {
-                    let z = zr + dz * (bx + k as f32);
-                    let pass = m[k] & ((z < dd[k]) as u32).wrapping_neg();
-                    dd[k] = f32::from_bits(select(pass, z.to_bits(), dd[k].to_bits()));
-                    dst[k] = select(pass, v, dst[k]);
-                    written += pass & 1;
-                } else {
-                    dst[k] = select(m[k], v, dst[k]);
-                }
+                (q(0) << 16) | (q(1) << 8) | q(2)
+            });
+            if !DEPTH {
+                store_lanes(dst, &v, lanes);
+                return;
+            }
+            let m = lane_mask::<LANES>(lanes);
+            for k in 0..LANES {
+                let z = zr + dz * (bx + k as f32);
+                let pass = m[k] & ((z < dd[k]) as u32).wrapping_neg();
+                dd[k] = f32::from_bits(select(pass, z.to_bits(), dd[k].to_bits()));
+                dst[k] = select(pass, v[k], dst[k]);
+                written += pass & 1;
             }
         });
         if DEPTH {
