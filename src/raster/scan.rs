@@ -76,31 +76,38 @@ pub fn row_range(ymin: f32, ymax: f32, height: usize) -> [u32; 2] {
     [r0, r1.max(r0)]
 }
 
-/// The scanline walk of one set-up triangle: [`Walk::next_span`] yields its row spans
-/// top to bottom. An explicit iterator rather than a callback, so that the caller's
-/// span writer is inlined into the row loop.
+/// The scanline walk of one triangle: [`Walk::next_span`] yields its row spans top to
+/// bottom, and [`Walk::setup`] its plane equations, computed only when asked for (a
+/// tiny triangle often turns out to cover no pixel centre, and then needs none). An
+/// explicit iterator rather than a callback, so that the caller's span writer is
+/// inlined into the row loop.
 #[derive(Debug, Clone, Copy)]
-pub struct Walk<const N: usize> {
-    /// The triangle's plane equations.
-    pub setup: Setup<N>,
+pub struct Walk {
+    /// The vertices sorted by y: indices into the triangle.
+    order: [usize; 3],
+    /// Edges from the top vertex to the middle and to the bottom one.
+    e: [f32; 4],
+    /// Twice the signed area.
+    area: f32,
+    x0: f32,
+    y0: f32,
+    x1: f32,
+    y1: f32,
     row: i64,
     row1: i64,
     split: i64,
-    x1: f32,
-    y1: f32,
     s02: f32,
     s01: f32,
     s12: f32,
-    long_is_left: bool,
     width: i64,
 }
 
-impl<const N: usize> Walk<N> {
+impl Walk {
     /// The next non-empty span, `(row, first column, end column)` (end exclusive), or
     /// `None` past the last row.
     #[inline(always)]
     pub fn next_span(&mut self) -> Option<(usize, usize, usize)> {
-        let (x0, y0) = (self.setup.x0, self.setup.y0);
+        let (x0, y0) = (self.x0, self.y0);
         while self.row < self.row1 {
             let j = self.row;
             self.row += 1;
@@ -111,7 +118,7 @@ impl<const N: usize> Walk<N> {
             } else {
                 self.x1 + (yc - self.y1) * self.s12
             };
-            let (xl, xr) = if self.long_is_left {
+            let (xl, xr) = if self.area > 0.0 {
                 (long, short)
             } else {
                 (short, long)
@@ -124,35 +131,68 @@ impl<const N: usize> Walk<N> {
         }
         None
     }
+
+    /// The plane equations of the attributes of `v`, the triangle this walk was begun
+    /// for, relative to its top vertex.
+    #[inline(always)]
+    pub fn setup<const N: usize>(&self, v: &[ScreenVertex<N>; 3]) -> Setup<N> {
+        let (a, b, c) = (&v[self.order[0]], &v[self.order[1]], &v[self.order[2]]);
+        let [e1x, e1y, e2x, e2y] = self.e;
+        let inv_area = 1.0 / self.area;
+        let plane = |q0: f32, q1: f32, q2: f32| -> [f32; 3] {
+            let (d1, d2) = (q1 - q0, q2 - q0);
+            [
+                q0,
+                (d1 * e2y - d2 * e1y) * inv_area,
+                (d2 * e1x - d1 * e2x) * inv_area,
+            ]
+        };
+        let mut setup = Setup {
+            x0: self.x0,
+            y0: self.y0,
+            z: plane(a.z, b.z, c.z),
+            inv_w: plane(a.inv_w, b.inv_w, c.inv_w),
+            a0: a.attrs,
+            dadx: [0.0; N],
+            dady: [0.0; N],
+        };
+        for k in 0..N {
+            let p = plane(a.attrs[k], b.attrs[k], c.attrs[k]);
+            setup.dadx[k] = p[1];
+            setup.dady[k] = p[2];
+        }
+        setup
+    }
 }
 
 /// What [`begin_triangle`] found.
 #[derive(Debug, Clone, Copy)]
-pub enum Scan<const N: usize> {
+pub enum Scan {
     /// Zero or non-finite area: nothing to draw, and not a triangle.
     Degenerate,
     /// A triangle that covers no pixel centre inside the scissor.
     Empty,
     /// A triangle with rows to walk.
-    Rows(Walk<N>),
+    Rows(Walk),
 }
 
-/// Sets up triangle `v` (any winding) for the walk inside `scissor`: plane equations
-/// and edge slopes, or [`Scan::Empty`] before any of that when no pixel centre lies
-/// between its extremes (most triangles of a very fine mesh).
+/// Begins the walk of triangle `v` (any winding) inside `scissor`: sorts it by y and
+/// finds its rows and edge slopes, or [`Scan::Empty`] before any of that when no pixel
+/// centre lies between its extremes (most triangles of a very fine mesh).
 #[inline(always)]
-pub fn begin_triangle<const N: usize>(v: &[ScreenVertex<N>; 3], scissor: Scissor) -> Scan<N> {
-    // Sort by y (three compare-and-swaps).
-    let (mut a, mut b, mut c) = (&v[0], &v[1], &v[2]);
-    if b.y < a.y {
-        std::mem::swap(&mut a, &mut b);
+pub fn begin_triangle<const N: usize>(v: &[ScreenVertex<N>; 3], scissor: Scissor) -> Scan {
+    // Sort by y (three compare-and-swaps of indices).
+    let mut o = [0usize, 1, 2];
+    if v[o[1]].y < v[o[0]].y {
+        o.swap(0, 1);
     }
-    if c.y < b.y {
-        std::mem::swap(&mut b, &mut c);
+    if v[o[2]].y < v[o[1]].y {
+        o.swap(1, 2);
     }
-    if b.y < a.y {
-        std::mem::swap(&mut a, &mut b);
+    if v[o[1]].y < v[o[0]].y {
+        o.swap(0, 1);
     }
+    let (a, b, c) = (&v[o[0]], &v[o[1]], &v[o[2]]);
     let (x0, y0, x1, y1, x2, y2) = (a.x, a.y, b.x, b.y, c.x, c.y);
     let (e1x, e1y, e2x, e2y) = (x1 - x0, y1 - y0, x2 - x0, y2 - y0);
     // Twice the signed area; > 0 when b lies right of the long edge a→c.
@@ -166,42 +206,22 @@ pub fn begin_triangle<const N: usize>(v: &[ScreenVertex<N>; 3], scissor: Scissor
     if row0 >= row1 || !has_column_centre(xmin, xmax, scissor.width) {
         return Scan::Empty;
     }
-    let inv_area = 1.0 / area;
-    let plane = |q0: f32, q1: f32, q2: f32| -> [f32; 3] {
-        let (d1, d2) = (q1 - q0, q2 - q0);
-        [
-            q0,
-            (d1 * e2y - d2 * e1y) * inv_area,
-            (d2 * e1x - d1 * e2x) * inv_area,
-        ]
-    };
-    let mut setup = Setup {
-        x0,
-        y0,
-        z: plane(a.z, b.z, c.z),
-        inv_w: plane(a.inv_w, b.inv_w, c.inv_w),
-        a0: a.attrs,
-        dadx: [0.0; N],
-        dady: [0.0; N],
-    };
-    for k in 0..N {
-        let p = plane(a.attrs[k], b.attrs[k], c.attrs[k]);
-        setup.dadx[k] = p[1];
-        setup.dady[k] = p[2];
-    }
     // Edge slopes dx/dy, each from its upper endpoint.
     let slope = |dx: f32, dy: f32| if dy > 0.0 { dx / dy } else { 0.0 };
     Scan::Rows(Walk {
-        setup,
+        order: o,
+        e: [e1x, e1y, e2x, e2y],
+        area,
+        x0,
+        y0,
+        x1,
+        y1,
         row: row0,
         row1,
         split: first_centre(y1),
-        x1,
-        y1,
         s02: slope(e2x, e2y),
         s01: slope(e1x, e1y),
         s12: slope(x2 - x1, y2 - y1),
-        long_is_left: area > 0.0,
         width: scissor.width as i64,
     })
 }
@@ -220,8 +240,13 @@ where
         Scan::Degenerate => false,
         Scan::Empty => true,
         Scan::Rows(mut walk) => {
-            while let Some((j, i0, i1)) = walk.next_span() {
-                span(&walk.setup, j, i0, i1);
+            if let Some(first) = walk.next_span() {
+                let setup = walk.setup(v);
+                let mut next = Some(first);
+                while let Some((j, i0, i1)) = next {
+                    span(&setup, j, i0, i1);
+                    next = walk.next_span();
+                }
             }
             true
         }

@@ -30,9 +30,12 @@ impl GouraudShader {
     pub fn new(c: [[f32; 3]; 3]) -> Self {
         let mut lo = [0.0; 3];
         let mut hi = [0.0; 3];
+        // Compare-based min and max (`f32::min` and `max` spend extra instructions on
+        // NaN, which `clamp` maps to 0 anyway).
+        let (min, max) = (|a: f32, b: f32| if b < a { b } else { a }, |a: f32, b: f32| if b > a { b } else { a });
         for k in 0..3 {
-            lo[k] = clamp(c[0][k].min(c[1][k]).min(c[2][k]), 0.0, 255.0);
-            hi[k] = clamp(c[0][k].max(c[1][k]).max(c[2][k]), 0.0, 255.0);
+            lo[k] = clamp(min(min(c[0][k], c[1][k]), c[2][k]), 0.0, 255.0);
+            hi[k] = clamp(max(max(c[0][k], c[1][k]), c[2][k]), 0.0, 255.0);
         }
         GouraudShader { lo, hi }
     }

@@ -468,15 +468,21 @@ fn raster<const N: usize, F>(
     // The touched rectangle, kept in registers over the rows and merged once.
     let (mut c0, mut c1, mut r0, mut r1) = (usize::MAX, 0, usize::MAX, 0);
     if let Scan::Rows(mut walk) = begin_triangle(s, scissor) {
-        while let Some((j, i0, i1)) = walk.next_span() {
-            let row = (j - scissor.row0) * width;
-            let d: &mut [f32] = if has_depth {
-                &mut depth[row..row + width]
-            } else {
-                &mut []
-            };
-            written += u64::from(span(&walk.setup, j, [i0, i1], &mut color[row..row + width], d));
-            (c0, c1, r0, r1) = (c0.min(i0), c1.max(i1), r0.min(j), j + 1);
+        // Planes only once there is a span to fill.
+        let mut next = walk.next_span();
+        if next.is_some() {
+            let setup = walk.setup(s);
+            while let Some((j, i0, i1)) = next {
+                let row = (j - scissor.row0) * width;
+                let d: &mut [f32] = if has_depth {
+                    &mut depth[row..row + width]
+                } else {
+                    &mut []
+                };
+                written += u64::from(span(&setup, j, [i0, i1], &mut color[row..row + width], d));
+                (c0, c1, r0, r1) = (c0.min(i0), c1.max(i1), r0.min(j), j + 1);
+                next = walk.next_span();
+            }
         }
     }
     if r0 < r1 {
