@@ -109,6 +109,39 @@ pub fn for_chunks<const C: usize, const DEPTH: bool>(
     }
 }
 
+/// Writes columns `i0..i1` of a row without reading it (no depth test): `chunk(p)` gives
+/// the colours of pixels `p..p + C`. Spans of at least `C` pixels are written in whole
+/// chunks inside the span, the last one moved left to end at `i1` (it rewrites a few
+/// pixels with the values they already have); a shorter span (`C = 4`: 1 to 3 pixels)
+/// takes one chunk and stores its lanes `0`, `n/2` and `n − 1`, which are every pixel
+/// for those lengths, with no branch on the length. Never reading the row avoids
+/// waiting on the neighbouring span's stores (store-to-load forwarding fails on
+/// partial overlaps).
+#[inline(always)]
+pub fn write_span<const C: usize>(color: &mut [u32], [i0, i1]: [usize; 2], mut chunk: impl FnMut(usize) -> [u32; C]) {
+    let n = i1 - i0;
+    debug_assert!(n > 0 && i1 <= color.len() && (n >= C || C == 4));
+    let mut from = i0;
+    loop {
+        let p = if n >= C { from.min(i1 - C) } else { i0 };
+        let v = chunk(p);
+        if n >= C {
+            let dst: &mut [u32; C] = (&mut color[p..p + C]).try_into().unwrap();
+            *dst = v;
+            from = p + C;
+            if from >= i1 {
+                break;
+            }
+        } else {
+            let (h, last) = (n / 2, n - 1);
+            color[i0] = v[0];
+            color[i0 + h] = v[h];
+            color[i0 + last] = v[last];
+            break;
+        }
+    }
+}
+
 /// Lane indices `0, 1, …` as integers, for the span masks.
 const LANE_INDEX: [i32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
 
@@ -212,9 +245,7 @@ pub fn flat_span<const DEPTH: bool>(
     value: u32,
 ) -> u32 {
     if !DEPTH {
-        for_chunks::<CHUNK, false>(color, depth, span, |_, lanes, dst, _| {
-            store_lanes(dst, &[value; CHUNK], lanes);
-        });
+        write_span::<CHUNK>(color, span, |_| [value; CHUNK]);
         return (span[1] - span[0]) as u32;
     }
     let (zr, dz) = (row_value(setup, setup.z, j as f32 + 0.5), setup.z[1]);
@@ -300,10 +331,10 @@ fn gouraud_lanes<const C: usize, const PERSP: bool, const DEPTH: bool>(
         x0,
     } = *rows;
     let (clo, chi) = (shader.lo, shader.hi);
-    let mut written = 0;
-    for_chunks::<C, DEPTH>(color, depth, span, |p, lanes, dst, dd| {
+    // The colours of pixels `p..p + C` and their `x − x0` (structure of arrays: each
+    // line is one operation on all lanes).
+    let colors = |p: usize| -> ([u32; C], [f32; C]) {
         let bx = (p as f32 + 0.5) - x0;
-        // Structure of arrays: each line below is one operation on all lanes.
         let x: [f32; C] = std::array::from_fn(|l| bx + LANE_INDEX[l] as f32);
         let mut a: [[f32; C]; 3] = std::array::from_fn(|k| std::array::from_fn(|l| ar[k] + d[k] * x[l]));
         if PERSP {
@@ -316,11 +347,15 @@ fn gouraud_lanes<const C: usize, const PERSP: bool, const DEPTH: bool>(
         }
         let q: [[u32; C]; 3] =
             std::array::from_fn(|k| std::array::from_fn(|l| to_byte(clamp(a[k][l], clo[k], chi[k]))));
-        let v: [u32; C] = std::array::from_fn(|l| (q[0][l] << 16) | (q[1][l] << 8) | q[2][l]);
-        if !DEPTH {
-            store_lanes(dst, &v, lanes);
-            return;
-        }
+        (std::array::from_fn(|l| (q[0][l] << 16) | (q[1][l] << 8) | q[2][l]), x)
+    };
+    if !DEPTH {
+        write_span::<C>(color, span, |p| colors(p).0);
+        return (span[1] - span[0]) as u32;
+    }
+    let mut written = 0;
+    for_chunks::<C, true>(color, depth, span, |p, lanes, dst, dd| {
+        let (v, x) = colors(p);
         let m = lane_mask::<C>(lanes);
         for l in 0..C {
             let z = zr + dz * x[l];
@@ -330,11 +365,7 @@ fn gouraud_lanes<const C: usize, const PERSP: bool, const DEPTH: bool>(
             written += pass & 1;
         }
     });
-    if DEPTH {
-        written
-    } else {
-        (span[1] - span[0]) as u32
-    }
+    written
 }
 
 /// `v` clamped to `[lo, hi]`, NaN to `lo`: plain compares, which map to single
