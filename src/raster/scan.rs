@@ -100,6 +100,26 @@ pub struct Walk {
     s01: f32,
     s12: f32,
     width: i64,
+    /// Spans of the rows `batch_row..batch_row + BATCH` (`[first, end)` columns; empty
+    /// where `first >= end`), computed together; `batch_next` is the next to hand out.
+    batch: [[i32; BATCH]; 2],
+    batch_row: i64,
+    batch_next: usize,
+}
+
+/// Rows whose edge crossings are computed together (one SIMD lane each).
+const BATCH: usize = 4;
+
+/// `first_centre(x).clamp(0, width)`, branch-free, for `x` a lane of a batch: `x` is
+/// first clamped (by compares, NaN to 0) to `[0, width + ½]`, where `ceil(x − ½)` is
+/// already in `[0, width]`, then `ceil` is the truncation plus one where it fell short.
+/// Clamping both ends of a span to the row keeps it empty exactly when it was.
+#[inline(always)]
+fn column(x: f32, width: f32) -> i32 {
+    let t = super::span::clamp(x, 0.0, width + 0.5) - 0.5;
+    // SAFETY: `t` is finite and within `[−½, width]`, and `width < 2³¹`.
+    let i = unsafe { t.to_int_unchecked::<i32>() };
+    i + i32::from((i as f32) < t)
 }
 
 impl Walk {
@@ -107,29 +127,58 @@ impl Walk {
     /// `None` past the last row.
     #[inline(always)]
     pub fn next_span(&mut self) -> Option<(usize, usize, usize)> {
-        let (x0, y0) = (self.x0, self.y0);
-        while self.row < self.row1 {
-            let j = self.row;
-            self.row += 1;
-            let yc = j as f32 + 0.5;
-            let long = x0 + (yc - y0) * self.s02;
-            let short = if j < self.split {
-                x0 + (yc - y0) * self.s01
-            } else {
-                self.x1 + (yc - self.y1) * self.s12
-            };
-            let (xl, xr) = if self.area > 0.0 {
-                (long, short)
-            } else {
-                (short, long)
-            };
-            let i0 = first_centre(xl).max(0);
-            let i1 = first_centre(xr).min(self.width);
-            if i0 < i1 {
-                return Some((j as usize, i0 as usize, i1 as usize));
+        loop {
+            while self.batch_next < BATCH {
+                let k = self.batch_next;
+                self.batch_next += 1;
+                let (i0, i1) = (self.batch[0][k], self.batch[1][k]);
+                if i0 < i1 {
+                    return Some(((self.batch_row + k as i64) as usize, i0 as usize, i1 as usize));
+                }
             }
+            if self.row >= self.row1 {
+                return None;
+            }
+            self.next_batch();
         }
-        None
+    }
+
+    /// Computes the spans of the next [`BATCH`] rows (rows past the last one come out
+    /// empty): each row's edge crossings from the edges' upper endpoints, as one
+    /// operation per step over all the rows.
+    #[inline(always)]
+    fn next_batch(&mut self) {
+        let (x0, y0, x1, y1) = (self.x0, self.y0, self.x1, self.y1);
+        let j0 = self.row;
+        // Row indices as floats (exact: rows are below 2¹⁶, and the conversion keeps the
+        // order of `split` and `row1` against them), so the lanes compare as floats.
+        let base = j0 as f32;
+        let rows: [f32; BATCH] = std::array::from_fn(|k| base + k as f32);
+        // `j + ½` in f32, the same value a row-by-row walk computes.
+        let yc: [f32; BATCH] = rows.map(|r| r + 0.5);
+        let split = self.split as f32;
+        let long: [f32; BATCH] = std::array::from_fn(|k| x0 + (yc[k] - y0) * self.s02);
+        let short: [f32; BATCH] = std::array::from_fn(|k| {
+            let upper = x0 + (yc[k] - y0) * self.s01;
+            let lower = x1 + (yc[k] - y1) * self.s12;
+            if rows[k] < split {
+                upper
+            } else {
+                lower
+            }
+        });
+        let (xl, xr) = if self.area > 0.0 {
+            (long, short)
+        } else {
+            (short, long)
+        };
+        let w = self.width as f32;
+        let end = self.row1 as f32;
+        self.batch[0] = std::array::from_fn(|k| column(xl[k], w));
+        self.batch[1] = std::array::from_fn(|k| if rows[k] < end { column(xr[k], w) } else { 0 });
+        self.batch_row = j0;
+        self.batch_next = 0;
+        self.row = j0 + BATCH as i64;
     }
 
     /// The plane equations of the attributes of `v`, the triangle this walk was begun
@@ -223,6 +272,9 @@ pub fn begin_triangle<const N: usize>(v: &[ScreenVertex<N>; 3], scissor: Scissor
         s01: slope(e1x, e1y),
         s12: slope(x2 - x1, y2 - y1),
         width: scissor.width as i64,
+        batch: [[0; BATCH]; 2],
+        batch_row: row0,
+        batch_next: BATCH,
     })
 }
 
