@@ -32,7 +32,10 @@ impl GouraudShader {
         let mut hi = [0.0; 3];
         // Compare-based min and max (`f32::min` and `max` spend extra instructions on
         // NaN, which `clamp` maps to 0 anyway).
-        let (min, max) = (|a: f32, b: f32| if b < a { b } else { a }, |a: f32, b: f32| if b > a { b } else { a });
+        let (min, max) = (
+            |a: f32, b: f32| if b < a { b } else { a },
+            |a: f32, b: f32| if b > a { b } else { a },
+        );
         for k in 0..3 {
             lo[k] = clamp(min(min(c[0][k], c[1][k]), c[2][k]), 0.0, 255.0);
             hi[k] = clamp(max(max(c[0][k], c[1][k]), c[2][k]), 0.0, 255.0);
@@ -118,7 +121,11 @@ pub fn for_chunks<const C: usize, const DEPTH: bool>(
 /// waiting on the neighbouring span's stores (store-to-load forwarding fails on
 /// partial overlaps).
 #[inline(always)]
-pub fn write_span<const C: usize>(color: &mut [u32], [i0, i1]: [usize; 2], mut chunk: impl FnMut(usize) -> [u32; C]) {
+pub fn write_span<const C: usize>(
+    color: &mut [u32],
+    [i0, i1]: [usize; 2],
+    mut chunk: impl FnMut(usize) -> [u32; C],
+) {
     let n = i1 - i0;
     debug_assert!(n > 0 && i1 <= color.len() && (n >= C || C == 4));
     let mut from = i0;
@@ -347,7 +354,10 @@ fn gouraud_lanes<const C: usize, const PERSP: bool, const DEPTH: bool>(
         }
         let q: [[u32; C]; 3] =
             std::array::from_fn(|k| std::array::from_fn(|l| to_byte(clamp(a[k][l], clo[k], chi[k]))));
-        (std::array::from_fn(|l| (q[0][l] << 16) | (q[1][l] << 8) | q[2][l]), x)
+        (
+            std::array::from_fn(|l| (q[0][l] << 16) | (q[1][l] << 8) | q[2][l]),
+            x,
+        )
     };
     if !DEPTH {
         write_span::<C>(color, span, |p| colors(p).0);

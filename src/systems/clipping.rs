@@ -2,7 +2,7 @@
 
 use super::{for_each_indexed, FrameContext, FrameStats, Prepared, CUT};
 use crate::components::MeshRef;
-use crate::raster::{clip_to_screen_xy, has_column_centre, row_range};
+use crate::raster::{has_column_centre, row_range};
 use glam::Vec2;
 use hecs::World;
 
@@ -19,7 +19,6 @@ const EMPTY: u8 = 4;
 /// fill will have to clip. Works from the per-vertex outcodes of the vertex system. Done once here rather than in each band of the fill, so the bands
 /// only scan and the counts are exact at any thread count.
 pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
-    let (hw, hh) = (ctx.width as f32 * 0.5, ctx.height as f32 * 0.5);
     let (width, height) = (ctx.width as usize, ctx.height as usize);
     for (mesh, prep) in world.query_mut::<(&MeshRef, &mut Prepared)>() {
         if !prep.visible || prep.reuse {
@@ -30,7 +29,7 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             faces,
             face_class,
             face_rows,
-            clip,
+            screen,
             outcodes,
             ..
         } = prep;
@@ -47,14 +46,10 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             } else if c0 | c1 | c2 != 0 {
                 CUT_FLAG
             } else {
-                // Inside the view volume: w > 0, so the divide is safe.
+                // Inside the view volume: the vertex system computed the screen positions.
                 let [p0, p1, p2] = tri.map(|v| {
-                    let (x, y) = if ctx.perspective {
-                        clip_to_screen_xy::<true>(clip[v as usize], hw, hh)
-                    } else {
-                        clip_to_screen_xy::<false>(clip[v as usize], hw, hh)
-                    };
-                    Vec2::new(x, y)
+                    let s = screen[v as usize];
+                    Vec2::new(s[0], s[1])
                 });
                 let area = (p1 - p0).perp_dot(p2 - p0);
                 let (lo, hi) = (p0.min(p1).min(p2), p0.max(p1).max(p2));

@@ -300,13 +300,16 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
 ) {
     for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
         let color = prep.face_color[k];
-        let t = tri.map(|v| ClipVertex {
-            pos: prep.clip[v as usize],
-            attrs: [],
-        });
-        draw_triangle::<0, PERSP, _>(&t, cut, ctx, band, stats, |setup, j, span, c, d| {
-            flat_span::<DEPTH>(setup, j, span, c, d, color)
-        });
+        draw_triangle::<0, PERSP, _>(
+            prep,
+            tri,
+            [[]; 3],
+            cut,
+            ctx,
+            band,
+            stats,
+            |setup, j, span, c, d| flat_span::<DEPTH>(setup, j, span, c, d, color),
+        );
     }
 }
 
@@ -319,14 +322,18 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
 ) {
     for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
         // Colours in 8-bit steps, scaled at the vertices rather than per span or pixel.
-        let t = tri.map(|v| ClipVertex {
-            pos: prep.clip[v as usize],
-            attrs: prep.vertex_color[v as usize].map(|c| c * 255.0),
-        });
-        let shader = GouraudShader::new([t[0].attrs, t[1].attrs, t[2].attrs]);
-        draw_triangle::<3, PERSP, _>(&t, cut, ctx, band, stats, |setup, j, span, c, d| {
-            gouraud_span::<PERSP, DEPTH>(setup, j, span, c, d, &shader)
-        });
+        let colors = tri.map(|v| prep.vertex_color[v as usize].map(|c| c * 255.0));
+        let shader = GouraudShader::new(colors);
+        draw_triangle::<3, PERSP, _>(
+            prep,
+            tri,
+            colors,
+            cut,
+            ctx,
+            band,
+            stats,
+            |setup, j, span, c, d| gouraud_span::<PERSP, DEPTH>(setup, j, span, c, d, &shader),
+        );
     }
 }
 
@@ -368,13 +375,17 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
     stats: &mut FrameStats,
 ) {
     for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
-        let t = tri.map(|v| ClipVertex {
-            pos: prep.clip[v as usize],
-            attrs: prep.normal_view[v as usize].to_array(),
-        });
-        draw_triangle::<3, false, _>(&t, cut, ctx, band, stats, |setup, j, span, c, d| {
-            shader.span::<DEPTH>(setup, j, span, c, d)
-        });
+        let normals = tri.map(|v| prep.normal_view[v as usize].to_array());
+        draw_triangle::<3, false, _>(
+            prep,
+            tri,
+            normals,
+            cut,
+            ctx,
+            band,
+            stats,
+            |setup, j, span, c, d| shader.span::<DEPTH>(setup, j, span, c, d),
+        );
     }
 }
 
@@ -387,31 +398,32 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
     stats: &mut FrameStats,
 ) {
     for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
-        let t = tri.map(|v| {
+        let attrs = tri.map(|v| {
             let v = v as usize;
             let mut attrs = [0.0; N];
             attrs[..3].copy_from_slice(&prep.normal_view[v].to_array());
             if N >= 6 {
                 attrs[3..6].copy_from_slice(&prep.pos_view[v].to_array());
             }
-            ClipVertex {
-                pos: prep.clip[v],
-                attrs,
-            }
+            attrs
         });
-        draw_triangle::<N, PERSP, _>(&t, cut, ctx, band, stats, |setup, j, span, c, d| {
+        draw_triangle::<N, PERSP, _>(prep, tri, attrs, cut, ctx, band, stats, |setup, j, span, c, d| {
             shade_span::<N, PERSP, DEPTH, _>(setup, j, span, c, d, shader)
         });
     }
 }
 
-/// Projects one triangle and fills it, calling `span(setup, row, [first, end], color,
-/// depth)` for each row span, with that row's slices (`depth` is empty when the frame
-/// has no depth test). A triangle flagged `cut` is clipped first and what is left is
-/// filled as a fan.
+/// Projects triangle `tri` of `prep` (with `attrs` at its corners) and fills it, calling
+/// `span(setup, row, [first, end], color, depth)` for each row span, with that row's
+/// slices (`depth` is empty when the frame has no depth test). A triangle inside the
+/// view volume takes its corners from [`Prepared::screen`]; one flagged `cut` is
+/// clipped first and what is left is filled as a fan.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn draw_triangle<const N: usize, const PERSP: bool, F>(
-    t: &[ClipVertex<N>; 3],
+    prep: &Prepared,
+    tri: [u32; 3],
+    attrs: [[f32; N]; 3],
     cut: bool,
     ctx: &FrameContext,
     band: &mut Band<'_>,
@@ -420,13 +432,34 @@ pub fn draw_triangle<const N: usize, const PERSP: bool, F>(
 ) where
     F: FnMut(&Setup<N>, usize, [usize; 2], &mut [u32], &mut [f32]) -> u32,
 {
-    let (hw, hh) = (ctx.width as f32 * 0.5, ctx.height as f32 * 0.5);
+    let (hw, hh) = ctx.half_size();
+    let t = |k: usize| ClipVertex {
+        pos: prep.clip[tri[k] as usize],
+        attrs: attrs[k],
+    };
+    let inside = |k: usize| {
+        let [x, y, z, inv_w] = prep.screen[tri[k] as usize];
+        let mut a = attrs[k];
+        if PERSP {
+            for v in &mut a {
+                *v *= inv_w;
+            }
+        }
+        ScreenVertex {
+            x,
+            y,
+            z,
+            inv_w,
+            attrs: a,
+        }
+    };
     if !cut {
-        let s = t.map(|v| to_screen::<N, PERSP>(&v, hw, hh));
-        raster(&s, band, stats, &mut span);
+        raster(&[inside(0), inside(1), inside(2)], band, stats, &mut span);
         return;
     }
-    match clip_triangle(t) {
+    let t = [t(0), t(1), t(2)];
+    match clip_triangle(&t) {
+        // A vertex was flagged outside a plane, so `screen` does not hold it.
         Clipped::Inside => {
             let s = t.map(|v| to_screen::<N, PERSP>(&v, hw, hh));
             raster(&s, band, stats, &mut span);

@@ -89,6 +89,12 @@ where
 }
 
 impl FrameContext {
+    /// Half the image width and height: the screen mapping's scale.
+    #[inline]
+    pub fn half_size(&self) -> (f32, f32) {
+        (self.width as f32 * 0.5, self.height as f32 * 0.5)
+    }
+
     /// Whether shading needs the surface position (point lights, or a viewer at a
     /// finite distance).
     #[inline]
@@ -128,6 +134,9 @@ pub struct Prepared {
     pub stamp: u32,
     /// Clip-space vertex positions (valid where marked).
     pub clip: Vec<Vec4>,
+    /// Screen `[x, y, z, 1/w]` of the marked vertices inside the view volume (outcode
+    /// 0), computed once per vertex for every face that uses it (valid there only).
+    pub screen: Vec<[f32; 4]>,
     /// View-space unit vertex normals (Phong; valid where marked).
     pub normal_view: Vec<Vec3>,
     /// View-space vertex positions (when shading needs them; valid where marked).

@@ -3,7 +3,7 @@
 use super::{for_each_indexed, FrameContext, Prepared};
 use crate::components::{MeshRef, ShadingMode};
 use crate::math::unit;
-use crate::raster::outcode;
+use crate::raster::{outcode, to_screen, ClipVertex};
 use hecs::World;
 
 /// For every visible entity: clip-space positions of the marked vertices; for Gouraud
@@ -20,6 +20,7 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
         let n = mesh.positions().len();
         resize(&mut prep.clip, n);
         resize(&mut prep.outcodes, n);
+        resize(&mut prep.screen, n);
         let smooth = *mode != ShadingMode::Flat;
         if smooth {
             resize(&mut prep.normal_view, n);
@@ -34,6 +35,7 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
             marks,
             clip,
             outcodes,
+            screen,
             normal_view,
             pos_view,
             ..
@@ -49,6 +51,21 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
         for_each_indexed(par, outcodes, |v, o| {
             if marks[v] == stamp {
                 *o = outcode(clip[v]) as u8;
+            }
+        });
+        let (outcodes, (hw, hh)) = (&*outcodes, ctx.half_size());
+        for_each_indexed(par, screen, |v, s| {
+            if marks[v] == stamp && outcodes[v] == 0 {
+                let c = ClipVertex {
+                    pos: clip[v],
+                    attrs: [],
+                };
+                let p = if ctx.perspective {
+                    to_screen::<0, true>(&c, hw, hh)
+                } else {
+                    to_screen::<0, false>(&c, hw, hh)
+                };
+                *s = [p.x, p.y, p.z, p.inv_w];
             }
         });
         if smooth {
