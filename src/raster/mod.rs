@@ -15,7 +15,7 @@
 //! `a_row + ∂a/∂x·(i + ½ − x₀)`: one multiply-add per attribute, a value that depends on
 //! the pixel alone (not on where its span starts), and no accumulated drift over long
 //! spans. The span writers work in fixed-width chunks of lanes inside the row, with a
-//! lane mask instead of a scalar tail loop (see [`span::for_chunks`]).
+//! lane mask instead of a scalar tail loop (see [`span::write_span`] and [`span::depth_span`]).
 //!
 //! Fill rule (top-left): a pixel is covered when its centre is inside the triangle, or on
 //! a left edge, or on a horizontal top edge; centres on right or bottom edges belong to
@@ -30,7 +30,10 @@ pub use clip::{
     clip_to_screen_xy, clip_triangle, outcode, to_screen, ClipPolygon, ClipVertex, Clipped, GUARD_BAND,
 };
 pub use scan::{begin_triangle, has_column_centre, row_range, scan_triangle, Scan, Setup, Walk};
-pub use span::{flat_span, for_chunks, gouraud_span, shade_span, GouraudShader, PixelShader, CHUNK};
+pub use span::{
+    depth_span, flat_span, gouraud_span, shade_span, write_span, Chunk, GouraudShader, PixelShader, Solid,
+    CHUNK,
+};
 
 /// A vertex after projection: screen position, depth, `1/w` and `N` attributes (already
 /// multiplied by `1/w` under perspective, so they interpolate linearly on screen).

@@ -60,56 +60,58 @@ impl PixelShader<3> for GouraudShader {
 /// chunk and no scalar tail loop whose trip count changes from row to row.
 pub const CHUNK: usize = 4;
 
-/// Lane offsets `0, 1, …, CHUNK − 1` as floats.
-const LANE: [f32; CHUNK] = [0.0, 1.0, 2.0, 3.0];
-
-/// Calls `f(p, [lo, hi], color, depth)` for the chunks `p..p + C` that cover columns
-/// `i0..i1` of a row (`color`, and `depth` when `DEPTH`): each chunk lies inside the
-/// row, `color`/`depth` are its `C` pixels, and its lanes `lo..hi` are the span's pixels
-/// not yet handled by an earlier chunk (the last chunk of a span near the row's right
-/// end is moved left to fit, so its first lanes were done already). A row narrower
-/// than a chunk goes through a padded copy. Without `DEPTH`, `depth` is scratch.
+/// Depth-tests and writes columns `i0..i1` of a row (`color` and `depth`: the whole
+/// row): `chunk` gives the colours of pixels `p..p + C`, and the depth of pixel `i` is
+/// `zr + dz·(i + ½ − x0)`. Whole chunks inside the row cover the span (the last one
+/// of a span near the row's right end moved left to fit); in each, the lanes of the
+/// span not yet handled pass the depth test by selection, not by branch, and the
+/// others keep what is there. A row narrower than a chunk goes through a padded copy.
+/// Returns the pixels written.
 #[inline(always)]
-pub fn for_chunks<const C: usize, const DEPTH: bool>(
+pub fn depth_span<const C: usize, K: Chunk<C>>(
     color: &mut [u32],
     depth: &mut [f32],
     [i0, i1]: [usize; 2],
-    mut f: impl FnMut(usize, [i32; 2], &mut [u32; C], &mut [f32; C]),
-) {
+    chunk: &K,
+    [zr, dz, x0]: [f32; 3],
+) -> u32 {
     let width = color.len();
-    debug_assert!(i0 <= i1 && i1 <= width && (!DEPTH || depth.len() == width));
-    // One call site for `f`, so that it is inlined into the loop.
+    debug_assert!(i0 <= i1 && i1 <= width && depth.len() == width);
     let narrow = width < C;
-    let (mut pad_c, mut pad_d) = ([0u32; C], [0.0f32; C]);
+    let (mut pad_c, mut pad_d) = ([0u32; C], [f32::INFINITY; C]);
     if narrow {
         pad_c[..width].copy_from_slice(color);
-        if DEPTH {
-            pad_d[..width].copy_from_slice(depth);
-        }
+        pad_d[..width].copy_from_slice(depth);
     }
+    let mut written = 0;
     let mut from = i0;
     while from < i1 {
         let p = if narrow { 0 } else { from.min(width - C) };
-        let lanes = [(from - p) as i32, (i1 - p) as i32];
+        let m = lane_mask::<C>([(from - p) as i32, (i1 - p) as i32]);
         let (dst, dd): (&mut [u32; C], &mut [f32; C]) = if narrow {
             (&mut pad_c, &mut pad_d)
-        } else if DEPTH {
+        } else {
             (
                 (&mut color[p..p + C]).try_into().unwrap(),
                 (&mut depth[p..p + C]).try_into().unwrap(),
             )
-        } else {
-            ((&mut color[p..p + C]).try_into().unwrap(), &mut pad_d)
         };
-        f(p, lanes, dst, dd);
+        let v = chunk.colors(p);
+        let bx = (p as f32 + 0.5) - x0;
+        for l in 0..C {
+            let z = zr + dz * (bx + LANE_INDEX[l] as f32);
+            let pass = m[l] & ((z < dd[l]) as u32).wrapping_neg();
+            dd[l] = f32::from_bits(select(pass, z.to_bits(), dd[l].to_bits()));
+            dst[l] = select(pass, v[l], dst[l]);
+            written += pass & 1;
+        }
         from = p + C;
     }
     if narrow {
         color.copy_from_slice(&pad_c[..width]);
-        if DEPTH {
-            depth.copy_from_slice(&pad_d[..width]);
-        }
+        depth.copy_from_slice(&pad_d[..width]);
     }
+    written
 }
 
 /// Writes columns `i0..i1` of a row without reading it (no depth test): `chunk(p)` gives
@@ -121,17 +123,13 @@ pub fn for_chunks<const C: usize, const DEPTH: bool>(
 /// waiting on the neighbouring span's stores (store-to-load forwarding fails on
 /// partial overlaps).
 #[inline(always)]
-pub fn write_span<const C: usize>(
-    color: &mut [u32],
-    [i0, i1]: [usize; 2],
-    mut chunk: impl FnMut(usize) -> [u32; C],
-) {
+pub fn write_span<const C: usize, K: Chunk<C>>(color: &mut [u32], [i0, i1]: [usize; 2], chunk: &K) {
     let n = i1 - i0;
     debug_assert!(n > 0 && i1 <= color.len() && (n >= C || C == 4));
     let mut from = i0;
     loop {
         let p = if n >= C { from.min(i1 - C) } else { i0 };
-        let v = chunk(p);
+        let v = chunk.colors(p);
         if n >= C {
             let dst: &mut [u32; C] = (&mut color[p..p + C]).try_into().unwrap();
             *dst = v;
@@ -146,6 +144,25 @@ pub fn write_span<const C: usize>(
             color[i0 + last] = v[last];
             break;
         }
+    }
+}
+
+/// The colours of `C` consecutive pixels of a row, for [`write_span`]: a trait with an
+/// always-inlined method rather than a closure, so that the chunk's arithmetic is
+/// inlined into the span loop whatever its size.
+pub trait Chunk<const C: usize> {
+    /// The colours of pixels `p..p + C`.
+    fn colors(&self, p: usize) -> [u32; C];
+}
+
+/// One colour everywhere (flat shading).
+#[derive(Debug, Clone, Copy)]
+pub struct Solid(pub u32);
+
+impl<const C: usize> Chunk<C> for Solid {
+    #[inline(always)]
+    fn colors(&self, _: usize) -> [u32; C] {
+        [self.0; C]
     }
 }
 
@@ -166,21 +183,6 @@ pub fn lane_mask<const C: usize>([lo, hi]: [i32; 2]) -> [u32; C] {
 #[inline(always)]
 pub fn select(mask: u32, new: u32, old: u32) -> u32 {
     (new & mask) | (old & !mask)
-}
-
-/// Stores `v` into the chunk `dst`, lanes `lo..hi` only (see [`for_chunks`]): a plain
-/// store for a chunk the span covers whole (the inside of a long span), a masked select
-/// at its ends.
-#[inline(always)]
-pub fn store_lanes<const C: usize>(dst: &mut [u32; C], v: &[u32; C], lanes: [i32; 2]) {
-    if lanes[0] <= 0 && lanes[1] >= C as i32 {
-        *dst = *v;
-    } else {
-        let m = lane_mask::<C>(lanes);
-        for l in 0..C {
-            dst[l] = select(m[l], v[l], dst[l]);
-        }
-    }
 }
 
 /// The values of a row's span planes at the start of a row: `q(x, y_c)` relative to
@@ -252,23 +254,11 @@ pub fn flat_span<const DEPTH: bool>(
     value: u32,
 ) -> u32 {
     if !DEPTH {
-        write_span::<CHUNK>(color, span, |_| [value; CHUNK]);
+        write_span::<CHUNK, _>(color, span, &Solid(value));
         return (span[1] - span[0]) as u32;
     }
-    let (zr, dz) = (row_value(setup, setup.z, j as f32 + 0.5), setup.z[1]);
-    let mut written = 0;
-    for_chunks::<CHUNK, true>(color, depth, span, |p, lanes, dst, dd| {
-        let bx = (p as f32 + 0.5) - setup.x0;
-        let m = lane_mask::<CHUNK>(lanes);
-        for l in 0..CHUNK {
-            let z = zr + dz * (bx + LANE[l]);
-            let pass = m[l] & ((z < dd[l]) as u32).wrapping_neg();
-            dd[l] = f32::from_bits(select(pass, z.to_bits(), dd[l].to_bits()));
-            dst[l] = select(pass, value, dst[l]);
-            written += pass & 1;
-        }
-    });
-    written
+    let zr = row_value(setup, setup.z, j as f32 + 0.5);
+    depth_span::<CHUNK, _>(color, depth, span, &Solid(value), [zr, setup.z[1], setup.x0])
 }
 
 /// Gouraud span, pixels `i0..i1` of row `j` (`color`, `depth`: the whole row): colour
@@ -328,54 +318,53 @@ fn gouraud_lanes<const C: usize, const PERSP: bool, const DEPTH: bool>(
     depth: &mut [f32],
     shader: &GouraudShader,
 ) -> u32 {
-    let RowPlanes {
-        ar,
-        d,
-        zr,
-        dz,
-        wr,
-        dw,
-        x0,
-    } = *rows;
-    let (clo, chi) = (shader.lo, shader.hi);
-    // The colours of pixels `p..p + C` and their `x − x0` (structure of arrays: each
-    // line is one operation on all lanes).
-    let colors = |p: usize| -> ([u32; C], [f32; C]) {
-        let bx = (p as f32 + 0.5) - x0;
-        let x: [f32; C] = std::array::from_fn(|l| bx + LANE_INDEX[l] as f32);
-        let mut a: [[f32; C]; 3] = std::array::from_fn(|k| std::array::from_fn(|l| ar[k] + d[k] * x[l]));
-        if PERSP {
-            let w: [f32; C] = std::array::from_fn(|l| 1.0 / (wr + dw * x[l]));
-            for ch in &mut a {
-                for l in 0..C {
-                    ch[l] *= w[l];
-                }
-            }
-        }
-        let q: [[u32; C]; 3] =
-            std::array::from_fn(|k| std::array::from_fn(|l| to_byte(clamp(a[k][l], clo[k], chi[k]))));
-        (
-            std::array::from_fn(|l| (q[0][l] << 16) | (q[1][l] << 8) | q[2][l]),
-            x,
-        )
-    };
+    let chunk = GouraudChunk::<PERSP> { rows, shader };
     if !DEPTH {
-        write_span::<C>(color, span, |p| colors(p).0);
+        write_span::<C, _>(color, span, &chunk);
         return (span[1] - span[0]) as u32;
     }
-    let mut written = 0;
-    for_chunks::<C, true>(color, depth, span, |p, lanes, dst, dd| {
-        let (v, x) = colors(p);
-        let m = lane_mask::<C>(lanes);
-        for l in 0..C {
-            let z = zr + dz * x[l];
-            let pass = m[l] & ((z < dd[l]) as u32).wrapping_neg();
-            dd[l] = f32::from_bits(select(pass, z.to_bits(), dd[l].to_bits()));
-            dst[l] = select(pass, v[l], dst[l]);
-            written += pass & 1;
+    depth_span::<C, _>(color, depth, span, &chunk, [rows.zr, rows.dz, rows.x0])
+}
+
+/// A row's Gouraud colours, for [`write_span`] and [`depth_span`].
+struct GouraudChunk<'a, const PERSP: bool> {
+    rows: &'a RowPlanes,
+    shader: &'a GouraudShader,
+}
+
+impl<const C: usize, const PERSP: bool> Chunk<C> for GouraudChunk<'_, PERSP> {
+    #[inline(always)]
+    fn colors(&self, p: usize) -> [u32; C] {
+        gouraud_chunk::<C, PERSP>(self.rows, self.shader, p)
+    }
+}
+
+/// The Gouraud colours of pixels `p..p + C` of a row (structure of arrays: each line is
+/// one operation on all lanes).
+#[inline(always)]
+fn gouraud_chunk<const C: usize, const PERSP: bool>(
+    rows: &RowPlanes,
+    shader: &GouraudShader,
+    p: usize,
+) -> [u32; C] {
+    let RowPlanes {
+        ar, d, wr, dw, x0, ..
+    } = *rows;
+    let (clo, chi) = (shader.lo, shader.hi);
+    let bx = (p as f32 + 0.5) - x0;
+    let x: [f32; C] = std::array::from_fn(|l| bx + LANE_INDEX[l] as f32);
+    let mut a: [[f32; C]; 3] = std::array::from_fn(|k| std::array::from_fn(|l| ar[k] + d[k] * x[l]));
+    if PERSP {
+        let w: [f32; C] = std::array::from_fn(|l| 1.0 / (wr + dw * x[l]));
+        for ch in &mut a {
+            for l in 0..C {
+                ch[l] *= w[l];
+            }
         }
-    });
-    written
+    }
+    let q: [[u32; C]; 3] =
+        std::array::from_fn(|k| std::array::from_fn(|l| to_byte(clamp(a[k][l], clo[k], chi[k]))));
+    std::array::from_fn(|l| (q[0][l] << 16) | (q[1][l] << 8) | q[2][l])
 }
 
 /// `v` clamped to `[lo, hi]`, NaN to `lo`: plain compares, which map to single

@@ -10,6 +10,7 @@ use crate::components::{Material, MeshRef, ShadingMode};
 use crate::framebuffer::Rect;
 use crate::math::unit;
 use crate::optics::{pack, LightRig};
+use crate::raster::span::Chunk;
 use crate::raster::{
     begin_triangle, clip_triangle, flat_span, gouraud_span, shade_span, to_screen, ClipVertex, Clipped,
     GouraudShader, PixelShader, Scan, Scissor, ScreenVertex, Setup,
@@ -179,60 +180,65 @@ impl<P: Power> PhongOneLight<P> {
         color: &mut [u32],
         depth: &mut [f32],
     ) -> u32 {
-        use crate::raster::span::{clamp, for_chunks, lane_mask, select, store_lanes, to_byte};
+        use crate::raster::span::{depth_span, write_span};
         let dy = (j as f32 + 0.5) - setup.y0;
-        let (zr, dz) = (setup.z[0] + setup.z[2] * dy, setup.z[1]);
-        let ar: [f32; 3] = std::array::from_fn(|k| setup.a0[k] + setup.dady[k] * dy);
-        let d = setup.dadx;
-        let [lx, ly, lz] = self.l.to_array();
-        let (base, dif, spe) = (
-            self.base.to_array(),
-            self.diffuse.to_array(),
-            self.specular.to_array(),
-        );
-        let mut written = 0;
-        for_chunks::<LANES, DEPTH>(color, depth, span, |p, lanes, dst, dd| {
-            let bx = (p as f32 + 0.5) - setup.x0;
-            // Lanes as plain arrays of scalars (structure of arrays), so each loop
-            // below is one SIMD loop.
-            let mut nl = [0.0f32; LANES];
-            let mut rv = [0.0f32; LANES];
-            for k in 0..LANES {
-                let x = bx + k as f32;
-                let (nx, ny, nz) = (ar[0] + d[0] * x, ar[1] + d[1] * x, ar[2] + d[2] * x);
-                let len2 = nx * nx + ny * ny + nz * nz;
-                let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
-                let l = (nx * lx + ny * ly + nz * lz) * inv;
-                let l = if l < 1.0 { l } else { 1.0 };
-                nl[k] = l;
-                rv[k] = 2.0 * l * (nz * inv) - lz;
-            }
-            self.power.pow_lanes(&mut rv);
-            let v: [u32; LANES] = std::array::from_fn(|k| {
-                let lit = nl[k] > 0.0;
-                let dn = if lit { nl[k] } else { 0.0 };
-                let sp = if lit { rv[k] } else { 0.0 };
-                let q = |ch: usize| to_byte(clamp(base[ch] + dif[ch] * dn + spe[ch] * sp, 0.0, 1.0) * 255.0);
-                (q(0) << 16) | (q(1) << 8) | q(2)
-            });
-            if !DEPTH {
-                store_lanes(dst, &v, lanes);
-                return;
-            }
-            let m = lane_mask::<LANES>(lanes);
-            for k in 0..LANES {
-                let z = zr + dz * (bx + k as f32);
-                let pass = m[k] & ((z < dd[k]) as u32).wrapping_neg();
-                dd[k] = f32::from_bits(select(pass, z.to_bits(), dd[k].to_bits()));
-                dst[k] = select(pass, v[k], dst[k]);
-                written += pass & 1;
-            }
-        });
-        if DEPTH {
-            written
-        } else {
-            (span[1] - span[0]) as u32
+        let row = PhongRow {
+            shader: self,
+            ar: std::array::from_fn(|k| setup.a0[k] + setup.dady[k] * dy),
+            d: setup.dadx,
+            x0: setup.x0,
+        };
+        if !DEPTH {
+            write_span::<LANES, _>(color, span, &row);
+            return (span[1] - span[0]) as u32;
         }
+        let zr = setup.z[0] + setup.z[2] * dy;
+        depth_span::<LANES, _>(color, depth, span, &row, [zr, setup.z[1], setup.x0])
+    }
+}
+
+/// One row of a [`PhongOneLight`] span: the normal `ar + d·(i + ½ − x0)` at pixel `i`.
+struct PhongRow<'a, P: Power> {
+    shader: &'a PhongOneLight<P>,
+    ar: [f32; 3],
+    d: [f32; 3],
+    x0: f32,
+}
+
+impl<P: Power> Chunk<LANES> for PhongRow<'_, P> {
+    /// The model at [`LANES`] pixels at once, as plain arrays of scalars (structure of
+    /// arrays), so each loop below is one SIMD loop.
+    #[inline(always)]
+    fn colors(&self, p: usize) -> [u32; LANES] {
+        use crate::raster::span::{clamp, to_byte};
+        let s = self.shader;
+        let (ar, d) = (self.ar, self.d);
+        let [lx, ly, lz] = s.l.to_array();
+        let (base, dif, spe) = (s.base.to_array(), s.diffuse.to_array(), s.specular.to_array());
+        let bx = (p as f32 + 0.5) - self.x0;
+        let mut nl = [0.0f32; LANES];
+        let mut rv = [0.0f32; LANES];
+        for k in 0..LANES {
+            let x = bx + k as f32;
+            let (nx, ny, nz) = (ar[0] + d[0] * x, ar[1] + d[1] * x, ar[2] + d[2] * x);
+            let len2 = nx * nx + ny * ny + nz * nz;
+            let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
+            let l = (nx * lx + ny * ly + nz * lz) * inv;
+            let l = if l < 1.0 { l } else { 1.0 };
+            nl[k] = l;
+            rv[k] = 2.0 * l * (nz * inv) - lz;
+        }
+        s.power.pow_lanes(&mut rv);
+        // A plain loop: `array::from_fn` with this body is not always inlined.
+        let mut out = [0u32; LANES];
+        for k in 0..LANES {
+            let lit = nl[k] > 0.0;
+            let dn = if lit { nl[k] } else { 0.0 };
+            let sp = if lit { rv[k] } else { 0.0 };
+            let q = |ch: usize| to_byte(clamp(base[ch] + dif[ch] * dn + spe[ch] * sp, 0.0, 1.0) * 255.0);
+            out[k] = (q(0) << 16) | (q(1) << 8) | q(2);
+        }
+        out
     }
 }
 
