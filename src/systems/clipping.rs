@@ -1,6 +1,6 @@
 //! The view-volume system: front faces against the view volume, once per frame.
 
-use super::{for_each_indexed, FrameContext, FrameStats, Prepared, CUT};
+use super::{classify, gather, FrameContext, FrameStats, Prepared, CUT};
 use crate::components::MeshRef;
 use crate::raster::{has_column_centre, row_range};
 use glam::Vec2;
@@ -31,13 +31,15 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             face_rows,
             screen,
             outcodes,
+            kept_per_chunk,
+            faces_next,
             ..
         } = prep;
-        // Classify in parallel (pure per face), then compact on one thread.
+        // Classify in parallel (pure per face), then compact, in parallel too.
         face_class.resize(faces.len(), (KEEP, [0, 0]));
         let faces_ro = &*faces;
         let all_rows = [0, height as u32];
-        for_each_indexed(ctx.parallel, face_class, |k, (flag, rows)| {
+        let hist = classify(ctx.parallel, face_class, kept_per_chunk, |k, (flag, rows)| {
             *rows = all_rows;
             let tri = tris[faces_ro[k] as usize];
             let [c0, c1, c2] = tri.map(|v| outcodes[v as usize]);
@@ -52,7 +54,13 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
                     Vec2::new(s[0], s[1])
                 });
                 let area = (p1 - p0).perp_dot(p2 - p0);
-                let (lo, hi) = (p0.min(p1).min(p2), p0.max(p1).max(p2));
+                // Compare-based extremes (NaN makes the area NaN: degenerate below).
+                let (min, max) = (
+                    |a: f32, b: f32| if b < a { b } else { a },
+                    |a: f32, b: f32| if b > a { b } else { a },
+                );
+                let lo = Vec2::new(min(min(p0.x, p1.x), p2.x), min(min(p0.y, p1.y), p2.y));
+                let hi = Vec2::new(max(max(p0.x, p1.x), p2.x), max(max(p0.y, p1.y), p2.y));
                 let r = row_range(lo.y, hi.y, height);
                 if !(area.abs() > 0.0 && area.is_finite()) {
                     DEGENERATE
@@ -65,28 +73,33 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
                     KEEP
                 }
             };
+            (*flag, matches!(*flag, KEEP | CUT_FLAG))
         });
-        let mut counts = FrameStats::default();
-        face_rows.clear();
-        let mut kept = 0;
-        for k in 0..faces.len() {
-            let (flag, rows) = face_class[k];
-            let f = faces[k];
-            match flag {
-                KEEP | CUT_FLAG => {
-                    if flag == CUT_FLAG {
-                        counts.triangles_clipped += 1;
-                    }
-                    faces[kept] = if flag == CUT_FLAG { f | CUT } else { f };
-                    face_rows.push(rows);
-                    kept += 1;
+        // A stable compaction of the kept faces, in parallel like the classes.
+        let (face_class, faces_ro) = (&*face_class, &*faces);
+        gather(
+            ctx.parallel,
+            faces_ro.len(),
+            kept_per_chunk,
+            faces_next,
+            face_rows,
+            |k| {
+                let (flag, rows) = face_class[k];
+                match flag {
+                    KEEP => Some((faces_ro[k], rows)),
+                    CUT_FLAG => Some((faces_ro[k] | CUT, rows)),
+                    _ => None,
                 }
-                OUTSIDE => counts.triangles_outside += 1,
-                DEGENERATE => counts.triangles_degenerate_screen += 1,
-                _ => counts.triangles_empty += 1,
-            }
-        }
-        faces.truncate(kept);
+            },
+        );
+        std::mem::swap(faces, faces_next);
+        let counts = FrameStats {
+            triangles_clipped: hist[usize::from(CUT_FLAG)],
+            triangles_outside: hist[usize::from(OUTSIDE)],
+            triangles_degenerate_screen: hist[usize::from(DEGENERATE)],
+            triangles_empty: hist[usize::from(EMPTY)],
+            ..FrameStats::default()
+        };
         stats.add(&counts);
         prep.counts.add(&counts);
     }

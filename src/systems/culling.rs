@@ -1,6 +1,6 @@
 //! The culling system: back faces per triangle.
 
-use super::{for_each_indexed, FrameStats, Prepared};
+use super::{classify, gather, FrameStats, Prepared};
 use crate::components::MeshRef;
 use glam::Vec3;
 use hecs::World;
@@ -22,13 +22,12 @@ pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
         let mut counts = FrameStats::default();
         let n_verts = mesh.positions().len();
         if prep.marks.len() != n_verts {
-            prep.marks.clear();
-            prep.marks.resize(n_verts, 0);
+            prep.marks.reset(n_verts);
             prep.stamp = 0;
         }
         prep.stamp = prep.stamp.wrapping_add(1);
         if prep.stamp == 0 {
-            prep.marks.fill(0);
+            prep.marks.clear_all();
             prep.stamp = 1;
         }
         let stamp = prep.stamp;
@@ -41,12 +40,15 @@ pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
             faces,
             face_front,
             marks,
+            kept_per_chunk,
+            no_output,
             ..
         } = prep;
-        // The test per face is independent: in parallel into one byte per face, then the
-        // list and the vertex marks are built in face order on one thread.
+        // The test per face is independent: in parallel into one byte per face, then a
+        // stable compaction (parallel too) builds the list and marks the vertices.
+        // Classes: 1 front, 2 back with a zero normal (degenerate), 0 other back faces.
         face_front.resize(tris.len(), 0);
-        for_each_indexed(parallel, face_front, |f, front| {
+        let hist = classify(parallel, face_front, kept_per_chunk, |f, front| {
             let n = normals[f];
             let toward = if ortho {
                 n.dot(eye_pos)
@@ -54,21 +56,23 @@ pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
                 n.dot(positions[tris[f][0] as usize] - eye_pos)
             };
             *front = u8::from(toward < 0.0);
-        });
-        faces.clear();
-        for (f, (&front, tri)) in face_front.iter().zip(tris).enumerate() {
-            if front != 0 {
-                faces.push(f as u32);
-                for &v in tri {
-                    marks[v as usize] = stamp;
-                }
-            } else {
-                counts.triangles_back += 1;
-                if normals[f] == Vec3::ZERO {
-                    counts.triangles_degenerate += 1;
-                }
+            match (*front, n == Vec3::ZERO) {
+                (1, _) => (1, true),
+                (_, true) => (2, false),
+                _ => (0, false),
             }
-        }
+        });
+        let (face_front, marks) = (&*face_front, &*marks);
+        gather(parallel, tris.len(), kept_per_chunk, faces, no_output, |f| {
+            (face_front[f] != 0).then(|| {
+                for &v in &tris[f] {
+                    marks.set(v as usize, stamp);
+                }
+                (f as u32, ())
+            })
+        });
+        counts.triangles_back = hist[0] + hist[2];
+        counts.triangles_degenerate = hist[2];
         stats.add(&counts);
         prep.counts = counts;
     }

@@ -34,6 +34,7 @@ pub mod vertices;
 
 use crate::optics::LightRig;
 use glam::{DMat4, Mat3, Mat4, Vec3, Vec4};
+use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 /// The flag on an entry of [`Prepared::faces`] that says the triangle must be clipped;
 /// the rest of the entry is the triangle's index.
@@ -66,6 +67,166 @@ pub struct FrameContext {
     pub parallel: bool,
 }
 
+/// Vertex marks that threads may set at once: `marks.get(v) == stamp` when vertex `v`
+/// belongs to a front face this frame. Relaxed atomics (plain loads and stores on
+/// x86-64), because the faces around one vertex may be handled by different threads.
+#[derive(Debug, Default)]
+pub struct Marks(Vec<AtomicU32>);
+
+impl Clone for Marks {
+    fn clone(&self) -> Self {
+        Marks(self.0.iter().map(|m| AtomicU32::new(m.load(Relaxed))).collect())
+    }
+}
+
+impl Marks {
+    /// The number of vertices.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether there are no vertices.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// `n` vertices, all unmarked (0).
+    pub fn reset(&mut self, n: usize) {
+        self.0.clear();
+        self.0.resize_with(n, || AtomicU32::new(0));
+    }
+
+    /// Every vertex back to 0.
+    pub fn clear_all(&mut self) {
+        for m in &mut self.0 {
+            *m.get_mut() = 0;
+        }
+    }
+
+    /// The mark of vertex `v`.
+    #[inline(always)]
+    pub fn get(&self, v: usize) -> u32 {
+        self.0[v].load(Relaxed)
+    }
+
+    /// The marks as plain integers, for the readers after the culling system: the
+    /// exclusive borrow guarantees that no thread is setting them meanwhile.
+    #[inline]
+    pub fn view(&mut self) -> &[u32] {
+        let len = self.0.len();
+        // SAFETY: `AtomicU32` has the size, alignment and bit validity of `u32`, and
+        // `&mut self` excludes every concurrent access for the returned borrow.
+        unsafe { std::slice::from_raw_parts(self.0.as_ptr().cast::<u32>(), len) }
+    }
+
+    /// Marks vertex `v` with `stamp` (from any thread).
+    #[inline(always)]
+    pub fn set(&self, v: usize, stamp: u32) {
+        self.0[v].store(stamp, Relaxed);
+    }
+}
+
+/// Items per chunk of [`classify`] and [`gather`] (and of [`for_each_indexed`]).
+const CHUNK: usize = 4096;
+
+/// The first pass of a stable compaction: `f(index, item)` sets each item and returns
+/// its class (`< 8`) and whether it is kept. Returns how many items fell in each class;
+/// `kept[c]` becomes the number kept in chunk `c`, for [`gather`]. In parallel chunks
+/// when `parallel`, like [`for_each_indexed`].
+pub fn classify<T: Send, F>(parallel: bool, items: &mut [T], kept: &mut Vec<u32>, f: F) -> [u64; 8]
+where
+    F: Fn(usize, &mut T) -> (u8, bool) + Sync + Send,
+{
+    const _: () = assert!(CHUNK < 1 << 16);
+    kept.clear();
+    kept.resize(items.len().div_ceil(CHUNK), 0);
+    let chunk = |(c, (items, kept)): (usize, (&mut [T], &mut u32))| {
+        // Eight 16-bit counters packed in two registers (a chunk has fewer than 2¹⁶
+        // items): `hist[class] += 1` on an array would make each item wait for the
+        // previous one's store.
+        let (mut lo, mut hi) = (0u64, 0u64);
+        let mut n = 0;
+        for (k, item) in items.iter_mut().enumerate() {
+            let (class, keep) = f(c * CHUNK + k, item);
+            let one = 1u64 << (16 * u32::from(class & 3));
+            let upper = u64::from(class & 4 != 0);
+            lo += one * (1 - upper);
+            hi += one * upper;
+            n += u32::from(keep);
+        }
+        *kept = n;
+        std::array::from_fn(|i| {
+            let word = if i < 4 { lo } else { hi };
+            (word >> (16 * (i % 4))) & 0xFFFF
+        })
+    };
+    let add = |a: [u64; 8], b: [u64; 8]| std::array::from_fn(|i| a[i] + b[i]);
+    if parallel && items.len() > CHUNK {
+        use rayon::prelude::*;
+        items
+            .par_chunks_mut(CHUNK)
+            .zip(kept.par_iter_mut())
+            .enumerate()
+            .map(chunk)
+            .reduce(|| [0; 8], add)
+    } else {
+        items
+            .chunks_mut(CHUNK)
+            .zip(kept.iter_mut())
+            .enumerate()
+            .map(chunk)
+            .fold([0; 8], add)
+    }
+}
+
+/// The second pass of a stable compaction of the items `0..n` that [`classify`]
+/// counted in `kept`: `a` and `b` become the two halves of `emit(k)` for every kept `k`
+/// (for which `emit` must return `Some`), in order. In parallel when `parallel`: each
+/// chunk writes its own part of the outputs, found from the counts, so the result
+/// does not depend on the thread count.
+pub fn gather<A, B, E>(parallel: bool, n: usize, kept: &[u32], a: &mut Vec<A>, b: &mut Vec<B>, emit: E)
+where
+    A: Copy + Default + Send,
+    B: Copy + Default + Send,
+    E: Fn(usize) -> Option<(A, B)> + Sync,
+{
+    let total: usize = kept.iter().map(|&c| c as usize).sum();
+    a.clear();
+    a.resize(total, A::default());
+    b.clear();
+    b.resize(total, B::default());
+    fn run<A: Send, B: Send, E: Fn(usize) -> Option<(A, B)> + Sync>(
+        chunks: std::ops::Range<usize>,
+        n: usize,
+        kept: &[u32],
+        a: &mut [A],
+        b: &mut [B],
+        emit: &E,
+        parallel: bool,
+    ) {
+        if !parallel || chunks.len() <= 1 {
+            let mut slots = a.iter_mut().zip(b.iter_mut());
+            for k in chunks.start * CHUNK..(chunks.end * CHUNK).min(n) {
+                if let Some((x, y)) = emit(k) {
+                    // `classify` counted exactly the items kept here.
+                    if let Some((sa, sb)) = slots.next() {
+                        (*sa, *sb) = (x, y);
+                    }
+                }
+            }
+            return;
+        }
+        let mid = chunks.start + chunks.len() / 2;
+        let left: usize = kept[chunks.start..mid].iter().map(|&c| c as usize).sum();
+        let ((a0, a1), (b0, b1)) = (a.split_at_mut(left), b.split_at_mut(left));
+        rayon::join(
+            || run(chunks.start..mid, n, kept, a0, b0, emit, true),
+            || run(mid..chunks.end, n, kept, a1, b1, emit, true),
+        );
+    }
+    run(0..kept.len(), n, kept, a, b, &emit, parallel);
+}
+
 /// Runs `f(index, item)` over `items`, on the caller's thread or, when `parallel`, in
 /// chunks on the current rayon pool (the renderer's: systems run inside its
 /// `install`). Chunks are large, so short arrays stay on one thread.
@@ -73,7 +234,6 @@ pub fn for_each_indexed<T: Send, F>(parallel: bool, items: &mut [T], f: F)
 where
     F: Fn(usize, &mut T) + Sync + Send,
 {
-    const CHUNK: usize = 4096;
     if parallel && items.len() > CHUNK {
         use rayon::prelude::*;
         items.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
@@ -125,11 +285,17 @@ pub struct Prepared {
     pub face_front: Vec<u8>,
     /// Scratch of the clipping system: one class and row range per front face.
     pub face_class: Vec<(u8, [u32; 2])>,
+    /// Scratch of the culling and clipping compactions: items kept per chunk.
+    pub kept_per_chunk: Vec<u32>,
+    /// Scratch of the clipping system: the next face list.
+    pub faces_next: Vec<u32>,
+    /// Scratch of the culling compaction (zero-sized: never allocates).
+    pub no_output: Vec<()>,
     /// The rows `[first, end)` each entry of `faces` can touch (all rows for a cut
     /// face), so that a band skips the faces outside it without reading their vertices.
     pub face_rows: Vec<[u32; 2]>,
-    /// `marks[v] == stamp` when vertex `v` belongs to a front face.
-    pub marks: Vec<u32>,
+    /// `marks.get(v) == stamp` when vertex `v` belongs to a front face.
+    pub marks: Marks,
     /// The current frame's mark.
     pub stamp: u32,
     /// Clip-space vertex positions (valid where marked).

@@ -39,6 +39,7 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
             view_from_model,
             ..
         } = prep;
+        let marks = marks.view();
         let (stamp, normal_from_model, view_from_model) = (*stamp, *normal_from_model, *view_from_model);
         match mode {
             ShadingMode::Flat => {

@@ -40,6 +40,7 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
             pos_view,
             ..
         } = prep;
+        let marks = marks.view();
         let (positions, normals) = (mesh.positions(), mesh.normals());
         let par = ctx.parallel;
         for_each_indexed(par, clip, |v, c| {
