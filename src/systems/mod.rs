@@ -397,3 +397,40 @@ impl FrameStats {
         self.depth_test |= o.depth_test;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The parallel compaction keeps exactly the selected items, in order, with the
+    /// same counts as a sequential filter, at every size around the chunk boundaries.
+    #[test]
+    fn parallel_compaction_matches_a_sequential_filter() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        for n in [0, 1, 7, CHUNK - 1, CHUNK, CHUNK + 1, 3 * CHUNK + 17, 10 * CHUNK] {
+            let class_of = |k: usize| ((k * 2_654_435_761) >> 7) as u8 % 5;
+            let want: Vec<(u32, u8)> =
+                (0..n).filter(|&k| class_of(k) >= 2).map(|k| (k as u32, class_of(k))).collect();
+            let mut want_hist = [0u64; 8];
+            for k in 0..n {
+                want_hist[class_of(k) as usize] += 1;
+            }
+            for parallel in [false, true] {
+                let mut items = vec![0u8; n];
+                let (mut kept, mut a, mut b) = (vec![], vec![], vec![]);
+                pool.install(|| {
+                    let hist = classify(parallel, &mut items, &mut kept, |k, item| {
+                        *item = class_of(k);
+                        (*item, *item >= 2)
+                    });
+                    assert_eq!(hist, want_hist, "n {n} parallel {parallel}");
+                    gather(parallel, n, &kept, &mut a, &mut b, |k| {
+                        (items[k] >= 2).then_some((k as u32, items[k]))
+                    });
+                });
+                let got: Vec<(u32, u8)> = a.into_iter().zip(b).collect();
+                assert_eq!(got, want, "n {n} parallel {parallel}");
+            }
+        }
+    }
+}
