@@ -167,6 +167,20 @@ impl<P: Power> PhongOneLight<P> {
 }
 
 impl<P: Power> PhongOneLight<P> {
+    /// The unclamped colour at unit normal `n` (a Gouraud vertex colour): the model of
+    /// [`LightRig::shade`] with the folded constants, `N·L` capped at 1 and
+    /// `R·V = 2(N·L)N_z − L_z`.
+    #[inline(always)]
+    pub fn color(&self, n: Vec3) -> Vec3 {
+        let nl = n.dot(self.l);
+        if !(nl > 0.0) {
+            return self.base;
+        }
+        let l = if nl < 1.0 { nl } else { 1.0 };
+        let rv = 2.0 * l * n.z - self.l.z;
+        self.base + self.diffuse * l + self.specular * self.power.pow(rv)
+    }
+
     /// Shades and writes pixels `i0..i1` of row `j` (orthographic; `color` and `depth`
     /// are the whole row), [`LANES`] at a time and branch-free, so the lane loops become
     /// SIMD; with `DEPTH` each pixel is also depth-tested (by selection). Returns the

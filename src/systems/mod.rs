@@ -409,8 +409,10 @@ mod tests {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         for n in [0, 1, 7, CHUNK - 1, CHUNK, CHUNK + 1, 3 * CHUNK + 17, 10 * CHUNK] {
             let class_of = |k: usize| ((k * 2_654_435_761) >> 7) as u8 % 5;
-            let want: Vec<(u32, u8)> =
-                (0..n).filter(|&k| class_of(k) >= 2).map(|k| (k as u32, class_of(k))).collect();
+            let want: Vec<(u32, u8)> = (0..n)
+                .filter(|&k| class_of(k) >= 2)
+                .map(|k| (k as u32, class_of(k)))
+                .collect();
             let mut want_hist = [0u64; 8];
             for k in 0..n {
                 want_hist[class_of(k) as usize] += 1;

@@ -4,6 +4,7 @@ use super::{for_each_indexed, FrameContext, Prepared, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::math::unit;
 use crate::optics::pack;
+use crate::systems::fill::{IntPower, NoSpecular, PhongOneLight, Power, RealPower};
 use glam::Vec3;
 use hecs::World;
 
@@ -64,14 +65,49 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
                     vertex_color.clear();
                     vertex_color.resize(n, [0.0; 3]);
                 }
-                for_each_indexed(par, vertex_color, |v, out| {
-                    if marks[v] == stamp {
-                        let p = if needs_position { pos_view[v] } else { Vec3::ZERO };
-                        *out = ctx.rig.shade(material, normal_view[v], p).to_array();
+                let rig = &ctx.rig;
+                let n = material.shininess;
+                let normals = &*normal_view;
+                // One directional light and a viewer at infinity (the seed scene): the
+                // model with its colour products folded once, and an integer power by
+                // squaring, as the per-pixel Phong fill does.
+                if rig.eye.is_none() && rig.point.is_empty() && rig.directional.len() == 1 {
+                    if material.ks == 0.0 {
+                        let one = PhongOneLight::new(material, rig, NoSpecular);
+                        one_light(par, vertex_color, marks, stamp, normals, &one);
+                    } else if n.fract() == 0.0 && (0.0..=1024.0).contains(&n) {
+                        let one = PhongOneLight::new(material, rig, IntPower(n as u32));
+                        one_light(par, vertex_color, marks, stamp, normals, &one);
+                    } else {
+                        let one = PhongOneLight::new(material, rig, RealPower(n));
+                        one_light(par, vertex_color, marks, stamp, normals, &one);
                     }
-                });
+                } else {
+                    for_each_indexed(par, vertex_color, |v, out| {
+                        if marks[v] == stamp {
+                            let p = if needs_position { pos_view[v] } else { Vec3::ZERO };
+                            *out = rig.shade(material, normals[v], p).to_array();
+                        }
+                    });
+                }
             }
             ShadingMode::Phong => {}
         }
     }
+}
+
+/// Gouraud vertex colours under one directional light (see [`PhongOneLight::color`]).
+fn one_light<P: Power + Sync>(
+    par: bool,
+    vertex_color: &mut [[f32; 3]],
+    marks: &[u32],
+    stamp: u32,
+    normals: &[Vec3],
+    one: &PhongOneLight<P>,
+) {
+    for_each_indexed(par, vertex_color, |v, out| {
+        if marks[v] == stamp {
+            *out = one.color(normals[v]).to_array();
+        }
+    });
 }
