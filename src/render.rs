@@ -10,7 +10,6 @@ use crate::systems::{self, fill::Band, FrameContext, FrameStats, Prepared};
 use glam::dcamera::rh::proj::directx;
 use glam::{DMat3, Vec3};
 use hecs::World;
-use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
@@ -50,6 +49,9 @@ pub struct Renderer {
     rig_generation: u64,
     /// The light lists of the last frame's context, reused by the next.
     scratch_rig: LightRig,
+    /// Scratch of the band split: estimated work per row, and the band boundaries.
+    row_work: Vec<u32>,
+    band_rows: Vec<usize>,
 }
 
 impl Default for Renderer {
@@ -62,6 +64,8 @@ impl Default for Renderer {
             last_rig: LightRig::default(),
             rig_generation: 0,
             scratch_rig: LightRig::default(),
+            row_work: Vec::new(),
+            band_rows: Vec::new(),
         }
     }
 }
@@ -193,53 +197,19 @@ impl Renderer {
                 fill_band(world, &ctx, color, depth, scissor, &mut stats)
             }
             Some(pool) => {
-                // Every band walks every front face (rejecting most of them cheaply), so
-                // many faces want few bands; few faces want more bands for balance.
-                let faces: usize = world
-                    .query::<&Prepared>()
-                    .iter()
-                    .filter(|p| p.visible)
-                    .map(|p| p.faces.len())
-                    .sum();
-                let bands = if faces > 32_768 {
-                    self.threads
-                } else {
-                    self.threads * 4
-                };
-                let rows = height.div_ceil(bands).max(1);
-                let world = &*world;
-                let ctx = &ctx;
-                let band = |(b, (c, d)): (usize, (&mut [u32], &mut [f32]))| {
-                    let row0 = b * rows;
-                    let scissor = Scissor {
-                        width,
-                        row0,
-                        row1: (row0 + rows).min(height),
-                    };
-                    // Each thread clears its own rows, then draws into them.
-                    clear.apply(c, d, width, scissor.row0, scissor.row1);
-                    let mut s = FrameStats::default();
-                    let t = fill_band(world, ctx, c, d, scissor, &mut s);
-                    (s.pixels_written, t)
-                };
-                let merge = |a: (u64, Rect), b: (u64, Rect)| (a.0 + b.0, a.1.union(b.1));
-                let (written, touched) = pool.install(|| {
-                    if depth.is_empty() {
-                        color
-                            .par_chunks_mut(rows * width)
-                            .map(|c| (c, &mut [][..]))
-                            .enumerate()
-                            .map(band)
-                            .reduce(|| (0, Rect::EMPTY), merge)
-                    } else {
-                        color
-                            .par_chunks_mut(rows * width)
-                            .zip(depth.par_chunks_mut(rows * width))
-                            .enumerate()
-                            .map(band)
-                            .reduce(|| (0, Rect::EMPTY), merge)
-                    }
-                });
+                // One band of rows per thread, split where the estimated work is
+                // halved (every band walks every front face, so few bands are best,
+                // and balance comes from the split, not from stealing).
+                balanced_bands(
+                    world,
+                    height,
+                    self.threads,
+                    &mut self.row_work,
+                    &mut self.band_rows,
+                );
+                let (world, ctx, bounds) = (&*world, &ctx, &self.band_rows[..]);
+                let (written, touched) =
+                    pool.install(|| fill_bands(world, ctx, color, depth, width, bounds, &clear));
                 stats.pixels_written += written;
                 touched
             }
@@ -248,6 +218,87 @@ impl Renderer {
         self.scratch_rig = ctx.rig;
         Ok(stats)
     }
+}
+
+/// Band boundaries for `bands` threads over `height` rows, into `bounds` (`bands + 1`
+/// rows, from 0 to `height`): each band gets about the same number of face rows (a
+/// face's row range, [`Prepared::face_rows`], stands for one span per row, the unit of
+/// the fill's work). Faces are sampled (at most about 4096 per entity), so the cost
+/// does not grow with the mesh; without any face the rows are split evenly.
+fn balanced_bands(world: &World, height: usize, bands: usize, work: &mut Vec<u32>, bounds: &mut Vec<usize>) {
+    work.clear();
+    work.resize(height + 1, 0);
+    for p in world.query::<&Prepared>().iter().filter(|p| p.visible) {
+        let step = (p.face_rows.len() / 4096).max(1);
+        for r in p.face_rows.iter().step_by(step) {
+            let (r0, r1) = ((r[0] as usize).min(height), (r[1] as usize).min(height));
+            if r0 < r1 {
+                work[r0] += 1;
+                work[r1] = work[r1].wrapping_sub(1);
+            }
+        }
+    }
+    // Running sums: the face rows crossing each row, then their cumulative total.
+    let (mut open, mut total) = (0u32, 0u64);
+    for w in work.iter_mut().take(height) {
+        open = open.wrapping_add(*w);
+        *w = open;
+        total += u64::from(open);
+    }
+    bounds.clear();
+    bounds.push(0);
+    if total == 0 {
+        bounds.extend((1..bands).map(|b| height * b / bands));
+    } else {
+        let mut acc = 0u64;
+        let mut row = 0;
+        for b in 1..bands {
+            let target = total * b as u64 / bands as u64;
+            while row < height && acc + u64::from(work[row]) <= target {
+                acc += u64::from(work[row]);
+                row += 1;
+            }
+            bounds.push(row);
+        }
+    }
+    bounds.push(height);
+}
+
+/// Fills the bands between consecutive `bounds` (rows) of `color` and `depth` (which
+/// start at row `bounds[0]`), splitting them in halves across the current rayon pool;
+/// each band first clears its own rows. Returns the pixels written and the rectangle
+/// touched.
+#[allow(clippy::too_many_arguments)]
+fn fill_bands(
+    world: &World,
+    ctx: &FrameContext,
+    color: &mut [u32],
+    depth: &mut [f32],
+    width: usize,
+    bounds: &[usize],
+    clear: &crate::framebuffer::PendingClear,
+) -> (u64, Rect) {
+    if bounds.len() <= 2 {
+        let (row0, row1) = (bounds[0], *bounds.last().unwrap_or(&bounds[0]));
+        let scissor = Scissor { width, row0, row1 };
+        clear.apply(color, depth, width, row0, row1);
+        let mut s = FrameStats::default();
+        let t = fill_band(world, ctx, color, depth, scissor, &mut s);
+        return (s.pixels_written, t);
+    }
+    let mid = bounds.len() / 2;
+    let at = (bounds[mid] - bounds[0]) * width;
+    let (c0, c1) = color.split_at_mut(at);
+    let (d0, d1) = if depth.is_empty() {
+        (&mut [][..], &mut [][..])
+    } else {
+        depth.split_at_mut(at)
+    };
+    let (a, b) = rayon::join(
+        || fill_bands(world, ctx, c0, d0, width, &bounds[..=mid], clear),
+        || fill_bands(world, ctx, c1, d1, width, &bounds[mid..], clear),
+    );
+    (a.0 + b.0, a.1.union(b.1))
 }
 
 /// Fills the rows of `scissor` (held by `color` and `depth`); returns the pixels
