@@ -458,3 +458,49 @@ fn frame_context_reusing(
         parallel: false,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entity_with_rows(world: &mut World, rows: &[[u32; 2]]) {
+        let prep = Prepared {
+            visible: true,
+            face_rows: rows.to_vec(),
+            ..Prepared::default()
+        };
+        world.spawn((prep,));
+    }
+
+    fn bands_of(world: &World, height: usize, bands: usize) -> Vec<usize> {
+        let (mut work, mut bounds) = (vec![], vec![]);
+        balanced_bands(world, height, bands, &mut work, &mut bounds);
+        bounds
+    }
+
+    #[test]
+    fn bands_cover_every_row_in_order() {
+        let mut world = World::new();
+        assert_eq!(
+            bands_of(&world, 100, 4),
+            vec![0, 25, 50, 75, 100],
+            "no faces: even split"
+        );
+        entity_with_rows(&mut world, &[[10, 20], [0, 100], [95, 100]]);
+        for bands in 1..=9 {
+            let b = bands_of(&world, 100, bands);
+            assert_eq!((b.len(), b[0], b[bands]), (bands + 1, 0, 100));
+            assert!(b.windows(2).all(|w| w[0] <= w[1]), "{b:?}");
+        }
+    }
+
+    #[test]
+    fn bands_split_where_the_work_is_halved() {
+        // All the faces in the bottom quarter: the split lands inside it, at its middle.
+        let mut world = World::new();
+        let rows: Vec<[u32; 2]> = (0..1000).map(|_| [750, 1000]).collect();
+        entity_with_rows(&mut world, &rows);
+        let b = bands_of(&world, 1000, 2);
+        assert!((870..=880).contains(&b[1]), "{b:?}");
+    }
+}
