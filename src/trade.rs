@@ -30,17 +30,17 @@ use std::path::PathBuf;
 /// against the exact image and do not depend on the machine; times do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Quality {
-    /// Gouraud, sphere 32×16 (960 triangles): RMSE 2.37 (max 20, IoU 0.9925), 0.37 ms a
+    /// Gouraud, sphere 32×16 (960 triangles): RMSE 2.37 (max 20, IoU 0.9925), 0.30 ms a
     /// frame (seed scene, 640x480, one thread). For previews and interaction.
     Draft,
     /// Gouraud, sphere 128×64 (16 128 triangles, the `render` default): RMSE 0.288 (max 5,
-    /// IoU 0.9996), 1.76 ms. Phong at 64×32 reaches the same RMSE (0.292, max 7) in about
-    /// the same time at this size, but its cost grows with the pixels; Gouraud's does not.
-    /// The everyday setting.
+    /// IoU 0.9996), 1.46 ms. Phong at 64×32 reaches about the same RMSE (0.292, max 7) in
+    /// less time at this size (0.98 ms), but its cost grows with the pixels and Gouraud's
+    /// hardly does (at 1920x1080: 3.49 against 2.70 ms). The everyday setting.
     #[default]
     Balanced,
     /// Phong, sphere 256×128 (65 024 triangles): RMSE 0.067 (max 1, IoU 0.99993),
-    /// 7.5 ms. For reference images and comparisons.
+    /// 4.2 ms. For reference images and comparisons.
     Exact,
 }
 
