@@ -4,7 +4,7 @@ use super::{for_each_indexed, FrameContext, Prepared, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::math::unit;
 use crate::optics::pack;
-use crate::systems::fill::{IntPower, NoSpecular, PhongOneLight, Power, RealPower};
+use crate::systems::fill::{IntPower, NoSpecular, PhongOneLight, RealPower};
 use glam::Vec3;
 use hecs::World;
 
@@ -43,6 +43,14 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
         let marks = marks.view();
         let (stamp, normal_from_model, view_from_model) = (*stamp, *normal_from_model, *view_from_model);
         match mode {
+            ShadingMode::Flat if one_directional_light(ctx) => {
+                face_color.resize(faces.len(), 0);
+                let (faces, normals) = (&*faces, mesh.face_normals());
+                let face_normal = |k: usize| unit(normal_from_model * normals[(faces[k] & !CUT) as usize]);
+                with_one_light!(material, &ctx.rig, |one| {
+                    for_each_indexed(par, face_color, |k, out| *out = pack(one.color(face_normal(k))));
+                })
+            }
             ShadingMode::Flat => {
                 face_color.resize(faces.len(), 0);
                 let faces = &*faces;
@@ -66,22 +74,15 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
                     vertex_color.resize(n, [0.0; 3]);
                 }
                 let rig = &ctx.rig;
-                let n = material.shininess;
                 let normals = &*normal_view;
-                // One directional light and a viewer at infinity (the seed scene): the
-                // model with its colour products folded once, and an integer power by
-                // squaring, as the per-pixel Phong fill does.
-                if rig.eye.is_none() && rig.point.is_empty() && rig.directional.len() == 1 {
-                    if material.ks == 0.0 {
-                        let one = PhongOneLight::new(material, rig, NoSpecular);
-                        one_light(par, vertex_color, marks, stamp, normals, &one);
-                    } else if n.fract() == 0.0 && (0.0..=1024.0).contains(&n) {
-                        let one = PhongOneLight::new(material, rig, IntPower(n as u32));
-                        one_light(par, vertex_color, marks, stamp, normals, &one);
-                    } else {
-                        let one = PhongOneLight::new(material, rig, RealPower(n));
-                        one_light(par, vertex_color, marks, stamp, normals, &one);
-                    }
+                if one_directional_light(ctx) {
+                    with_one_light!(material, rig, |one| {
+                        for_each_indexed(par, vertex_color, |v, out| {
+                            if marks[v] == stamp {
+                                *out = one.color(normals[v]).to_array();
+                            }
+                        });
+                    });
                 } else {
                     for_each_indexed(par, vertex_color, |v, out| {
                         if marks[v] == stamp {
@@ -96,18 +97,31 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
     }
 }
 
-/// Gouraud vertex colours under one directional light (see [`PhongOneLight::color`]).
-fn one_light<P: Power + Sync>(
-    par: bool,
-    vertex_color: &mut [[f32; 3]],
-    marks: &[u32],
-    stamp: u32,
-    normals: &[Vec3],
-    one: &PhongOneLight<P>,
-) {
-    for_each_indexed(par, vertex_color, |v, out| {
-        if marks[v] == stamp {
-            *out = one.color(normals[v]).to_array();
-        }
-    });
+/// Whether the frame is lit by one directional light seen from infinity (the seed
+/// scene): then the model folds into [`PhongOneLight`].
+fn one_directional_light(ctx: &FrameContext) -> bool {
+    let rig = &ctx.rig;
+    rig.eye.is_none() && rig.point.is_empty() && rig.directional.len() == 1
 }
+
+/// Runs `$body` with `$one` bound to the one-light model of `$material` (see
+/// [`one_directional_light`]), its colour products folded once and its specular power
+/// chosen once: none when `ks = 0`, repeated squaring for an integer exponent, `powf`
+/// otherwise. (A macro, because a closure cannot be generic over the power.)
+macro_rules! with_one_light {
+    ($material:expr, $rig:expr, |$one:ident| $body:block) => {{
+        let (material, rig) = ($material, $rig);
+        let n = material.shininess;
+        if material.ks == 0.0 {
+            let $one = &PhongOneLight::new(material, rig, NoSpecular);
+            $body
+        } else if n.fract() == 0.0 && (0.0..=1024.0).contains(&n) {
+            let $one = &PhongOneLight::new(material, rig, IntPower(n as u32));
+            $body
+        } else {
+            let $one = &PhongOneLight::new(material, rig, RealPower(n));
+            $body
+        }
+    }};
+}
+use with_one_light;
