@@ -9,7 +9,15 @@
 //! * `stage/{mode}/{W}x{H}/{N}tris/{stage}`: the systems on their own, on a world
 //!   already rendered once: `transform` (rotation and the per-entity matrices, normal
 //!   matrix included), `culling`, `vertices` (the per-vertex normal transformation),
-//!   `shading`, `fill` (clear + fill).
+//!   `shading`, `fill` (clear + fill);
+//! * `only/{item}/{with,without}`: each piece of "only the work the scene needs", with
+//!   and without it, at 1920x1080 with the 128x64 sphere (the images are the same, see
+//!   `tests/determinism.rs`): `depth` (no depth buffer for one convex mesh), `clear`
+//!   (only the rectangle the last frame wrote is cleared), `reuse` (an entity that did
+//!   not move is not re-transformed or re-shaded), `specular` (Phong with `ks = 0`
+//!   does no specular work, against the lecture's `ks = 0.7`). The vertex normals that
+//!   flat shading skips show in `stage/flat/…/vertices` against `stage/gouraud/…`.
+//!   The `only … with/without` lines printed after the run give each pair's ratio.
 //!
 //! Every benchmark is timed with `iter_custom`; this binary keeps criterion's samples
 //! and, after the run, prints each result as a ratio to the floor of its size and sphere
@@ -87,6 +95,24 @@ impl Ledger {
                 0.5 * (v[n / 2 - 1] + v[n / 2])
             }
         })
+    }
+
+    /// The `only/{item}/with` benchmarks against their `without`, from this run.
+    fn print_pairs(&self) {
+        for (name, _) in &self.order {
+            let Some(item) = name.strip_prefix("only/").and_then(|n| n.strip_suffix("/with")) else {
+                continue;
+            };
+            let without = format!("only/{item}/without");
+            if let (Some(a), Some(b)) = (self.ns(name), self.ns(&without)) {
+                println!(
+                    "only {item:<10} with {:>8.1} us, without {:>8.1} us: {:.2}x as fast with it",
+                    a / 1e3,
+                    b / 1e3,
+                    b / a
+                );
+            }
+        }
     }
 
     fn print_ratios(&self) {
@@ -227,6 +253,74 @@ fn stages(c: &mut Criterion, ledger: &mut Ledger) {
     }
 }
 
+/// The with/without pairs of "only the work the scene needs" (see the module doc).
+fn only(c: &mut Criterion, ledger: &mut Ledger) {
+    let key = ((1920, 1080), (128, 64));
+    let mut fb = Framebuffer::new(1920, 1080).expect("size");
+    let mut pair =
+        |ledger: &mut Ledger, item: &str, with: bool, mut run: Box<dyn FnMut(&mut Framebuffer)>| {
+            let name = format!("only/{item}/{}", if with { "with" } else { "without" });
+            run(&mut fb);
+            ledger.bench(c, &name, key, |iters| {
+                for _ in 0..iters {
+                    run(&mut fb);
+                }
+                black_box(fb.color());
+            });
+        };
+    for skip in [true, false] {
+        let (mut w, mut r) = (world(ShadingMode::Gouraud, (128, 64)), Renderer::new());
+        r.skip_depth_when_convex = skip;
+        pair(
+            ledger,
+            "depth",
+            skip,
+            Box::new(move |fb| drop(black_box(r.frame(&mut w, DT, fb)))),
+        );
+    }
+    for dirty_only in [true, false] {
+        let (mut w, mut r) = (world(ShadingMode::Gouraud, (128, 64)), Renderer::new());
+        pair(
+            ledger,
+            "clear",
+            dirty_only,
+            Box::new(move |fb| {
+                if !dirty_only {
+                    fb.clear(0);
+                }
+                drop(black_box(r.frame(&mut w, DT, fb)));
+            }),
+        );
+    }
+    for still in [true, false] {
+        let (mut w, mut r) = (world(ShadingMode::Gouraud, (128, 64)), Renderer::new());
+        let dt = if still { 0.0 } else { DT };
+        pair(
+            ledger,
+            "reuse",
+            still,
+            Box::new(move |fb| drop(black_box(r.frame(&mut w, dt, fb)))),
+        );
+    }
+    for ks0 in [true, false] {
+        let mut opts = SceneOptions {
+            mode: ShadingMode::Phong,
+            ..Default::default()
+        };
+        if ks0 {
+            opts.material.ks = 0.0;
+        }
+        let mut w = scene::seed(128, 64, &opts).expect("valid sphere").0;
+        let mut r = Renderer::new();
+        pair(
+            ledger,
+            "specular",
+            ks0,
+            Box::new(move |fb| drop(black_box(r.frame(&mut w, DT, fb)))),
+        );
+    }
+}
+
 /// `--sample-size N` from the command line, if given (criterion reads it too).
 fn sample_size_arg() -> usize {
     let args: Vec<String> = std::env::args().collect();
@@ -254,6 +348,8 @@ fn main() {
     };
     frames(&mut c, &mut ledger);
     stages(&mut c, &mut ledger);
+    only(&mut c, &mut ledger);
     c.final_summary();
     ledger.print_ratios();
+    ledger.print_pairs();
 }

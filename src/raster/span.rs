@@ -61,60 +61,55 @@ impl PixelShader<3> for GouraudShader {
 pub const CHUNK: usize = 4;
 
 /// Depth-tests and writes columns `i0..i1` of a row (`color` and `depth`: the whole
-/// row): `chunk` gives the colours of pixels `p..p + C`, and the depth of pixel `i` is
-/// `zr + dz·(i + ½ − x0)`. Whole chunks inside the row cover the span (the last one
-/// of a span near the row's right end moved left to fit); in each, the lanes of the
-/// span not yet handled pass the depth test by selection, not by branch, and the
-/// others keep what is there. A row narrower than a chunk goes through a padded copy.
+/// row): `chunk` gives the colours of pixels `p..p + C` (`C = 4`), and the depth of
+/// pixel `i` is `zr + dz·(i + ½ − x0)`. Whole chunks from `i0` cover the span but its
+/// last `r = n mod 4` pixels, which take one more chunk of colours and are tested one
+/// by one at offsets `0`, `r/2` and `r − 1` (every pixel for `r ≤ 3`; a pixel tested
+/// twice fails the second time, its depth being equal). Nothing outside the span is
+/// read or written, so no load waits on a neighbouring span's partly overlapping store.
 /// Returns the pixels written.
 #[inline(always)]
-pub fn depth_span<const C: usize, K: Chunk<C>>(
+pub fn depth_span<K: Chunk<4>>(
     color: &mut [u32],
     depth: &mut [f32],
     [i0, i1]: [usize; 2],
     chunk: &K,
     [zr, dz, x0]: [f32; 3],
 ) -> u32 {
-    let width = color.len();
-    debug_assert!(i0 <= i1 && i1 <= width && depth.len() == width);
-    let narrow = width < C;
-    let (mut pad_c, mut pad_d) = ([0u32; C], [f32::INFINITY; C]);
-    if narrow {
-        pad_c[..width].copy_from_slice(color);
-        pad_d[..width].copy_from_slice(depth);
-    }
+    const C: usize = 4;
+    debug_assert!(i0 < i1 && i1 <= color.len() && depth.len() == color.len());
+    let z_at = |p: usize, l: usize| zr + dz * ((p as f32 + 0.5) - x0 + LANE_INDEX[l] as f32);
     let mut written = 0;
-    let mut from = i0;
-    while from < i1 {
-        let p = if narrow { 0 } else { from.min(width - C) };
-        let m = lane_mask::<C>([(from - p) as i32, (i1 - p) as i32]);
-        let (dst, dd): (&mut [u32; C], &mut [f32; C]) = if narrow {
-            (&mut pad_c, &mut pad_d)
-        } else {
-            (
-                (&mut color[p..p + C]).try_into().unwrap(),
-                (&mut depth[p..p + C]).try_into().unwrap(),
-            )
-        };
+    let full = i0 + (i1 - i0) / C * C;
+    let mut p = i0;
+    while p < full {
+        let dst: &mut [u32; C] = (&mut color[p..p + C]).try_into().unwrap();
+        let dd: &mut [f32; C] = (&mut depth[p..p + C]).try_into().unwrap();
         let v = chunk.colors(p);
-        let bx = (p as f32 + 0.5) - x0;
         for l in 0..C {
-            let z = zr + dz * (bx + LANE_INDEX[l] as f32);
-            let pass = m[l] & ((z < dd[l]) as u32).wrapping_neg();
+            let z = z_at(p, l);
+            let pass = ((z < dd[l]) as u32).wrapping_neg();
             dd[l] = f32::from_bits(select(pass, z.to_bits(), dd[l].to_bits()));
             dst[l] = select(pass, v[l], dst[l]);
             written += pass & 1;
         }
-        from = p + C;
+        p += C;
     }
-    if narrow {
-        color.copy_from_slice(&pad_c[..width]);
-        depth.copy_from_slice(&pad_d[..width]);
+    let r = i1 - full;
+    if r > 0 {
+        let v = chunk.colors(full);
+        for k in [0, r / 2, r - 1] {
+            let (z, i) = (z_at(full, k), full + k);
+            let pass = z < depth[i];
+            depth[i] = if pass { z } else { depth[i] };
+            color[i] = if pass { v[k] } else { color[i] };
+            written += u32::from(pass);
+        }
     }
     written
 }
 
-/// Writes columns `i0..i1` of a row without reading it (no depth test): `chunk(p)` gives
+/// Writes columns `i0..i1` of a row without reading it (no depth test): `chunk` gives
 /// the colours of pixels `p..p + C`. Spans of at least `C` pixels are written in whole
 /// chunks inside the span, the last one moved left to end at `i1` (it rewrites a few
 /// pixels with the values they already have); a shorter span (`C = 4`: 1 to 3 pixels)
@@ -166,18 +161,8 @@ impl<const C: usize> Chunk<C> for Solid {
     }
 }
 
-/// Lane indices `0, 1, …` as integers, for the span masks.
+/// Lane indices `0, 1, …` (as integers, converted exactly to floats per lane).
 const LANE_INDEX: [i32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
-
-/// Which lanes of a `C`-wide chunk are in `lo..hi` (see [`for_chunks`]), as all-ones
-/// or all-zeros words: two compares per lane against a constant vector, no branch.
-#[inline(always)]
-pub fn lane_mask<const C: usize>([lo, hi]: [i32; 2]) -> [u32; C] {
-    std::array::from_fn(|l| {
-        let i = LANE_INDEX[l];
-        (((i >= lo) & (i < hi)) as u32).wrapping_neg()
-    })
-}
 
 /// `new` where `mask` is set, `old` elsewhere: bitwise, so it is one SIMD select.
 #[inline(always)]
@@ -258,7 +243,7 @@ pub fn flat_span<const DEPTH: bool>(
         return (span[1] - span[0]) as u32;
     }
     let zr = row_value(setup, setup.z, j as f32 + 0.5);
-    depth_span::<CHUNK, _>(color, depth, span, &Solid(value), [zr, setup.z[1], setup.x0])
+    depth_span(color, depth, span, &Solid(value), [zr, setup.z[1], setup.x0])
 }
 
 /// Gouraud span, pixels `i0..i1` of row `j` (`color`, `depth`: the whole row): colour
@@ -289,12 +274,17 @@ pub fn gouraud_span<const PERSP: bool, const DEPTH: bool>(
         dw,
         x0: setup.x0,
     };
+    let chunk = GouraudChunk::<PERSP> { rows: &rows, shader };
+    if DEPTH {
+        return depth_span(color, depth, span, &chunk, [rows.zr, rows.dz, rows.x0]);
+    }
     // Long spans (big triangles) in wider chunks: fewer per-chunk steps per pixel.
     if span[1] - span[0] >= 4 * CHUNK {
-        gouraud_lanes::<{ 2 * CHUNK }, PERSP, DEPTH>(&rows, span, color, depth, shader)
+        write_span::<{ 2 * CHUNK }, _>(color, span, &chunk);
     } else {
-        gouraud_lanes::<CHUNK, PERSP, DEPTH>(&rows, span, color, depth, shader)
+        write_span::<CHUNK, _>(color, span, &chunk);
     }
+    (span[1] - span[0]) as u32
 }
 
 /// One row's Gouraud planes: colour `ar + d·x`, depth `zr + dz·x`, `1/w` `wr + dw·x`,
@@ -307,23 +297,6 @@ struct RowPlanes {
     wr: f32,
     dw: f32,
     x0: f32,
-}
-
-/// [`gouraud_span`] in chunks of `C` lanes.
-#[inline(always)]
-fn gouraud_lanes<const C: usize, const PERSP: bool, const DEPTH: bool>(
-    rows: &RowPlanes,
-    span: [usize; 2],
-    color: &mut [u32],
-    depth: &mut [f32],
-    shader: &GouraudShader,
-) -> u32 {
-    let chunk = GouraudChunk::<PERSP> { rows, shader };
-    if !DEPTH {
-        write_span::<C, _>(color, span, &chunk);
-        return (span[1] - span[0]) as u32;
-    }
-    depth_span::<C, _>(color, depth, span, &chunk, [rows.zr, rows.dz, rows.x0])
 }
 
 /// A row's Gouraud colours, for [`write_span`] and [`depth_span`].

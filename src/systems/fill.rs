@@ -207,7 +207,7 @@ impl<P: Power> PhongOneLight<P> {
             return (span[1] - span[0]) as u32;
         }
         let zr = setup.z[0] + setup.z[2] * dy;
-        depth_span::<LANES, _>(color, depth, span, &row, [zr, setup.z[1], setup.x0])
+        depth_span(color, depth, span, &row, [zr, setup.z[1], setup.x0])
     }
 }
 
