@@ -14,8 +14,8 @@
 //! plane equations: once per row, `a_row = a₀ + ∂a/∂y·(y_c − y₀)`, then at pixel `i`
 //! `a_row + ∂a/∂x·(i + ½ − x₀)`: one multiply-add per attribute, a value that depends on
 //! the pixel alone (not on where its span starts), and no accumulated drift over long
-//! spans. The span writers work in fixed-width chunks of lanes inside the row, with a
-//! lane mask instead of a scalar tail loop (see [`span::write_span`] and [`span::depth_span`]).
+//! spans. The span writers work in fixed-width chunks of lanes inside the span, with no
+//! scalar tail loop (see [`span::write_span`] and [`span::depth_span`]).
 //!
 //! Fill rule (top-left): a pixel is covered when its centre is inside the triangle, or on
 //! a left edge, or on a horizontal top edge; centres on right or bottom edges belong to

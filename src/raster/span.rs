@@ -54,10 +54,10 @@ impl PixelShader<3> for GouraudShader {
 }
 
 /// How many pixels the span writers handle together: a fixed-width block of lanes,
-/// each an array the compiler maps to SIMD registers (two SSE registers, or one AVX
-/// register). A span is covered by whole chunks inside its row; lanes outside the span
-/// keep the pixel already there (a select, not a branch), so a short span costs one
-/// chunk and no scalar tail loop whose trip count changes from row to row.
+/// each an array the compiler maps to one SSE register. A span is covered by whole
+/// chunks inside it and its last 1–3 pixels by three single stores whose offsets
+/// depend on the count, not by a scalar tail loop whose trip count changes from row to
+/// row (see [`write_span`] and [`depth_span`]).
 pub const CHUNK: usize = 4;
 
 /// Depth-tests and writes columns `i0..i1` of a row (`color` and `depth`: the whole
@@ -80,30 +80,34 @@ pub fn depth_span<K: Chunk<4>>(
     debug_assert!(i0 < i1 && i1 <= color.len() && depth.len() == color.len());
     let z_at = |p: usize, l: usize| zr + dz * ((p as f32 + 0.5) - x0 + LANE_INDEX[l] as f32);
     let mut written = 0;
-    let full = i0 + (i1 - i0) / C * C;
     let mut p = i0;
-    while p < full {
-        let dst: &mut [u32; C] = (&mut color[p..p + C]).try_into().unwrap();
-        let dd: &mut [f32; C] = (&mut depth[p..p + C]).try_into().unwrap();
+    // One call of `chunk` in the loop (it is inlined, and may be large).
+    loop {
         let v = chunk.colors(p);
-        for l in 0..C {
-            let z = z_at(p, l);
-            let pass = ((z < dd[l]) as u32).wrapping_neg();
-            dd[l] = f32::from_bits(select(pass, z.to_bits(), dd[l].to_bits()));
-            dst[l] = select(pass, v[l], dst[l]);
-            written += pass & 1;
-        }
-        p += C;
-    }
-    let r = i1 - full;
-    if r > 0 {
-        let v = chunk.colors(full);
-        for k in [0, r / 2, r - 1] {
-            let (z, i) = (z_at(full, k), full + k);
-            let pass = z < depth[i];
-            depth[i] = if pass { z } else { depth[i] };
-            color[i] = if pass { v[k] } else { color[i] };
-            written += u32::from(pass);
+        if p + C <= i1 {
+            let dst: &mut [u32; C] = (&mut color[p..p + C]).try_into().unwrap();
+            let dd: &mut [f32; C] = (&mut depth[p..p + C]).try_into().unwrap();
+            for l in 0..C {
+                let z = z_at(p, l);
+                let pass = ((z < dd[l]) as u32).wrapping_neg();
+                dd[l] = f32::from_bits(select(pass, z.to_bits(), dd[l].to_bits()));
+                dst[l] = select(pass, v[l], dst[l]);
+                written += pass & 1;
+            }
+            p += C;
+            if p == i1 {
+                break;
+            }
+        } else {
+            let r = i1 - p;
+            for k in [0, r / 2, r - 1] {
+                let (z, i) = (z_at(p, k), p + k);
+                let pass = z < depth[i];
+                depth[i] = if pass { z } else { depth[i] };
+                color[i] = if pass { v[k] } else { color[i] };
+                written += u32::from(pass);
+            }
+            break;
         }
     }
     written
