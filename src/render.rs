@@ -233,7 +233,7 @@ fn balanced_bands(world: &World, height: usize, bands: usize, work: &mut Vec<u32
         for r in p.face_rows.iter().step_by(step) {
             let (r0, r1) = ((r[0] as usize).min(height), (r[1] as usize).min(height));
             if r0 < r1 {
-                work[r0] += 1;
+                work[r0] = work[r0].wrapping_add(1);
                 work[r1] = work[r1].wrapping_sub(1);
             }
         }
@@ -486,7 +486,9 @@ mod tests {
             vec![0, 25, 50, 75, 100],
             "no faces: even split"
         );
-        entity_with_rows(&mut world, &[[10, 20], [0, 100], [95, 100]]);
+        // Faces that start on the row where others end (a count that wraps below zero
+        // and back in the running sums).
+        entity_with_rows(&mut world, &[[10, 20], [20, 30], [0, 100], [95, 100], [50, 95]]);
         for bands in 1..=9 {
             let b = bands_of(&world, 100, bands);
             assert_eq!((b.len(), b[0], b[bands]), (bands + 1, 0, 100));
