@@ -11,8 +11,9 @@ pub trait PixelShader<const N: usize> {
     fn shade(&self, a: &[f32; N]) -> u32;
 }
 
-/// Interpolated colour (Gouraud), clamped per channel to the range of the triangle's
-/// vertex colours, so that no rounding on a thin or long triangle can leave it.
+/// A triangle's Gouraud colour bounds: [`gouraud_span`] clamps the interpolated colour
+/// per channel to the range of the vertex colours, so that no rounding on a thin or
+/// long triangle can leave it.
 #[derive(Debug, Clone, Copy)]
 pub struct GouraudShader {
     /// Per-channel lower bound in 8-bit steps: 255 × the smallest vertex value, clamped
@@ -30,26 +31,13 @@ impl GouraudShader {
     pub fn new(c: [[f32; 3]; 3]) -> Self {
         let mut lo = [0.0; 3];
         let mut hi = [0.0; 3];
-        // Compare-based min and max (`f32::min` and `max` spend extra instructions on
-        // NaN, which `clamp` maps to 0 anyway).
-        let (min, max) = (
-            |a: f32, b: f32| if b < a { b } else { a },
-            |a: f32, b: f32| if b > a { b } else { a },
-        );
+        // Compare-based (a NaN, which `clamp` maps to 0, needs no extra care here).
+        let (min, max) = (min_by_compare, max_by_compare);
         for k in 0..3 {
             lo[k] = clamp(min(min(c[0][k], c[1][k]), c[2][k]), 0.0, 255.0);
             hi[k] = clamp(max(max(c[0][k], c[1][k]), c[2][k]), 0.0, 255.0);
         }
         GouraudShader { lo, hi }
-    }
-}
-
-impl PixelShader<3> for GouraudShader {
-    /// `a`: the colour in 8-bit steps.
-    #[inline(always)]
-    fn shade(&self, a: &[f32; 3]) -> u32 {
-        let q = |k: usize| to_byte(clamp(a[k], self.lo[k], self.hi[k]));
-        (q(0) << 16) | (q(1) << 8) | q(2)
     }
 }
 
@@ -342,6 +330,27 @@ fn gouraud_chunk<const C: usize, const PERSP: bool>(
     let q: [[u32; C]; 3] =
         std::array::from_fn(|k| std::array::from_fn(|l| to_byte(clamp(a[k][l], clo[k], chi[k]))));
     std::array::from_fn(|l| (q[0][l] << 16) | (q[1][l] << 8) | q[2][l])
+}
+
+/// The smaller of `a` and `b` by one compare (`b` when `b < a`, else `a`, whatever a NaN
+/// does): a single `minss`, where `f32::min` spends more on NaN.
+#[inline(always)]
+pub fn min_by_compare(a: f32, b: f32) -> f32 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+/// The larger of `a` and `b` by one compare (see [`min_by_compare`]).
+#[inline(always)]
+pub fn max_by_compare(a: f32, b: f32) -> f32 {
+    if b > a {
+        b
+    } else {
+        a
+    }
 }
 
 /// `v` clamped to `[lo, hi]`, NaN to `lo`: plain compares, which map to single

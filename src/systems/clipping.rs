@@ -2,6 +2,7 @@
 
 use super::{classify, gather, FrameContext, FrameStats, Prepared, CUT};
 use crate::components::MeshRef;
+use crate::raster::span::{max_by_compare, min_by_compare};
 use crate::raster::{has_column_centre, row_range};
 use glam::Vec2;
 use hecs::World;
@@ -55,10 +56,7 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
                 });
                 let area = (p1 - p0).perp_dot(p2 - p0);
                 // Compare-based extremes (NaN makes the area NaN: degenerate below).
-                let (min, max) = (
-                    |a: f32, b: f32| if b < a { b } else { a },
-                    |a: f32, b: f32| if b > a { b } else { a },
-                );
+                let (min, max) = (min_by_compare, max_by_compare);
                 let lo = Vec2::new(min(min(p0.x, p1.x), p2.x), min(min(p0.y, p1.y), p2.y));
                 let hi = Vec2::new(max(max(p0.x, p1.x), p2.x), max(max(p0.y, p1.y), p2.y));
                 let r = row_range(lo.y, hi.y, height);
