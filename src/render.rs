@@ -180,14 +180,11 @@ impl Renderer {
             systems::clipping::run(world, &ctx, stats);
             systems::shading::run(world, &ctx);
         };
-        match &self.pool {
-            Some(pool) => pool.install(|| per_vertex(world, &mut stats)),
-            None => per_vertex(world, &mut stats),
-        }
         let (width, height) = (fb.width(), fb.height());
-        let (color, depth, clear) = fb.begin_frame_deferred(self.clear_color, ctx.depth_test);
         let touched = match &self.pool {
             None => {
+                per_vertex(world, &mut stats);
+                let (color, depth, clear) = fb.begin_frame_deferred(self.clear_color, ctx.depth_test);
                 let scissor = Scissor {
                     width,
                     row0: 0,
@@ -197,21 +194,20 @@ impl Renderer {
                 fill_band(world, &ctx, color, depth, scissor, &mut stats)
             }
             Some(pool) => {
-                // One band of rows per thread, split where the estimated work is
-                // halved (every band walks every front face, so few bands are best,
-                // and balance comes from the split, not from stealing).
-                balanced_bands(
-                    world,
-                    height,
-                    self.threads,
-                    &mut self.row_work,
-                    &mut self.band_rows,
-                );
-                let (world, ctx, bounds) = (&*world, &ctx, &self.band_rows[..]);
-                let (written, touched) =
-                    pool.install(|| fill_bands(world, ctx, color, depth, width, bounds, &clear));
-                stats.pixels_written += written;
-                touched
+                let (threads, clear_color) = (self.threads, self.clear_color);
+                let (row_work, band_rows) = (&mut self.row_work, &mut self.band_rows);
+                // One entry into the pool for the whole frame.
+                pool.install(|| {
+                    per_vertex(world, &mut stats);
+                    let (color, depth, clear) = fb.begin_frame_deferred(clear_color, ctx.depth_test);
+                    // One band of rows per thread, split where the estimated work is
+                    // halved (every band walks every front face, so few bands are best,
+                    // and balance comes from the split, not from stealing).
+                    balanced_bands(world, height, threads, row_work, band_rows);
+                    let (written, touched) = fill_bands(world, &ctx, color, depth, width, band_rows, &clear);
+                    stats.pixels_written += written;
+                    touched
+                })
             }
         };
         fb.end_frame(touched, ctx.depth_test);
