@@ -6,22 +6,35 @@ use phong_raster::framebuffer::Framebuffer;
 use phong_raster::render::Renderer;
 use phong_raster::scene::{self, SceneOptions};
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 struct Counting;
 
+/// Allocations on every thread.
 static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+thread_local! {
+    /// Allocations on this thread (a const-initialised cell: reading it never allocates).
+    static ON_THIS_THREAD: Cell<u64> = const { Cell::new(0) };
+}
+
+fn count() {
+    ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    // `try_with`: a thread being torn down may still allocate.
+    let _ = ON_THIS_THREAD.try_with(|c| c.set(c.get() + 1));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -29,7 +42,8 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn allocations_over_frames(mode: ShadingMode, threads: usize, slices: u32, stacks: u32) -> u64 {
+/// Allocations during 200 steady-state frames: `(on every thread, on this thread)`.
+fn allocations_over_frames(mode: ShadingMode, threads: usize, slices: u32, stacks: u32) -> (u64, u64) {
     let opts = SceneOptions {
         mode,
         ..Default::default()
@@ -40,11 +54,17 @@ fn allocations_over_frames(mode: ShadingMode, threads: usize, slices: u32, stack
     for _ in 0..20 {
         r.frame(&mut world, 1.0 / 60.0, &mut fb).unwrap();
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = (
+        ALLOCATIONS.load(Ordering::Relaxed),
+        ON_THIS_THREAD.with(Cell::get),
+    );
     for _ in 0..200 {
         r.frame(&mut world, 1.0 / 60.0, &mut fb).unwrap();
     }
-    ALLOCATIONS.load(Ordering::Relaxed) - before
+    (
+        ALLOCATIONS.load(Ordering::Relaxed) - before.0,
+        ON_THIS_THREAD.with(Cell::get) - before.1,
+    )
 }
 
 /// One test in this binary, so the test harness allocates nothing (no other test's
@@ -52,10 +72,13 @@ fn allocations_over_frames(mode: ShadingMode, threads: usize, slices: u32, stack
 #[test]
 fn steady_state_frames_allocate_nothing() {
     // Single-threaded first: a dropped thread pool's workers may still be winding down
-    // (and freeing) while the next measurement runs.
+    // (and freeing) while the next measurement runs. On one thread the renderer does
+    // all its work on this thread, so this thread's count is the renderer's; the count
+    // over all threads also holds the test harness's own thread, which can be setting
+    // up its wait for this test while the first frames run (seen once in CI: 4).
     for mode in ShadingMode::ALL {
         for (s, t) in [(32, 16), (128, 64)] {
-            let n = allocations_over_frames(mode, 1, s, t);
+            let (_, n) = allocations_over_frames(mode, 1, s, t);
             assert_eq!(n, 0, "{mode} {s}x{t}: {n} allocations in 200 frames");
         }
     }
@@ -65,7 +88,7 @@ fn steady_state_frames_allocate_nothing() {
         // now and then (measured: 6 allocations in 200 frames); what must not happen is
         // an allocation per frame or per band, which would give 200 or more.
         for (s, t) in [(32, 16), (256, 128)] {
-            let n = allocations_over_frames(mode, 2, s, t);
+            let (n, _) = allocations_over_frames(mode, 2, s, t);
             assert!(
                 n < 20,
                 "{mode} {s}x{t}: {n} allocations in 200 frames on 2 threads"
