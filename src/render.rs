@@ -275,7 +275,7 @@ fn fill_bands(
     clear: &crate::framebuffer::PendingClear,
 ) -> (u64, Rect) {
     if bounds.len() <= 2 {
-        let (row0, row1) = (bounds[0], *bounds.last().unwrap_or(&bounds[0]));
+        let (row0, row1) = (bounds[0], bounds[bounds.len() - 1]);
         let scissor = Scissor { width, row0, row1 };
         clear.apply(color, depth, width, row0, row1);
         let mut s = FrameStats::default();

@@ -30,6 +30,21 @@ impl<const N: usize> Setup<N> {
         q[0] + q[1] * (x - self.x0) + q[2] * (y - self.y0)
     }
 
+    /// Plane `q` on the centre line of row `j` (`y_c = j + ½`) at `x = x0`, so that its
+    /// value at pixel `i` is `row_plane(q, j) + dq/dx·(i + ½ − x0)` (the form every span
+    /// writer steps along a row).
+    #[inline(always)]
+    pub fn row_plane(&self, q: [f32; 3], j: usize) -> f32 {
+        q[0] + q[2] * ((j as f32 + 0.5) - self.y0)
+    }
+
+    /// [`Setup::row_plane`] of every attribute.
+    #[inline(always)]
+    pub fn row_attrs(&self, j: usize) -> [f32; N] {
+        let dy = (j as f32 + 0.5) - self.y0;
+        std::array::from_fn(|k| self.a0[k] + self.dady[k] * dy)
+    }
+
     /// All attributes at `(x, y)`.
     #[inline(always)]
     pub fn attrs_at(&self, x: f32, y: f32) -> [f32; N] {

@@ -162,13 +162,6 @@ pub fn select(mask: u32, new: u32, old: u32) -> u32 {
     (new & mask) | (old & !mask)
 }
 
-/// The values of a row's span planes at the start of a row: `q(x, y_c)` relative to
-/// `x = x0` of the set-up, so that a pixel's value is `row + dq/dx·(i + ½ − x0)`.
-#[inline(always)]
-fn row_value<const N: usize>(setup: &Setup<N>, q: [f32; 3], yc: f32) -> f32 {
-    q[0] + q[2] * (yc - setup.y0)
-}
-
 /// Depth-tests and shades pixels `i0..i1` of row `j` with any [`PixelShader`];
 /// `color` and `depth` are that whole row (`depth` empty without `DEPTH`). `PERSP`
 /// divides attributes by the interpolated `1/w`. Returns the number of pixels written.
@@ -184,10 +177,8 @@ pub fn shade_span<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixel
     depth: &mut [f32],
     shader: &S,
 ) -> u32 {
-    let yc = j as f32 + 0.5;
-    let zr = row_value(setup, setup.z, yc);
-    let wr = row_value(setup, setup.inv_w, yc);
-    let ar: [f32; N] = std::array::from_fn(|k| setup.a0[k] + setup.dady[k] * (yc - setup.y0));
+    let (zr, wr) = (setup.row_plane(setup.z, j), setup.row_plane(setup.inv_w, j));
+    let ar = setup.row_attrs(j);
     let attrs = |x: f32| {
         let mut a = ar;
         for n in 0..N {
@@ -234,15 +225,15 @@ pub fn flat_span<const DEPTH: bool>(
         write_span::<CHUNK, _>(color, span, &Solid(value));
         return (span[1] - span[0]) as u32;
     }
-    let zr = row_value(setup, setup.z, j as f32 + 0.5);
+    let zr = setup.row_plane(setup.z, j);
     depth_span(color, depth, span, &Solid(value), [zr, setup.z[1], setup.x0])
 }
 
 /// Gouraud span, pixels `i0..i1` of row `j` (`color`, `depth`: the whole row): colour
 /// interpolated linearly (orthographic) or perspective-correct (`PERSP`), clamped to the
 /// triangle's vertex-colour range, rounded to 8 bits. The set-up's attributes are in
-/// 8-bit steps (vertex colours × 255). Branch free per pixel: the colour of every lane
-/// is computed and selected by the span mask and the depth test, so the lanes are SIMD.
+/// 8-bit steps (vertex colours × 255). Branch free per pixel: the colours of a chunk's
+/// lanes are computed together (SIMD) and, with `DEPTH`, selected by the depth test.
 #[inline(always)]
 pub fn gouraud_span<const PERSP: bool, const DEPTH: bool>(
     setup: &Setup<3>,
@@ -252,18 +243,13 @@ pub fn gouraud_span<const PERSP: bool, const DEPTH: bool>(
     depth: &mut [f32],
     shader: &GouraudShader,
 ) -> u32 {
-    let yc = j as f32 + 0.5;
-    let (zr, dz) = (row_value(setup, setup.z, yc), setup.z[1]);
-    let (wr, dw) = (row_value(setup, setup.inv_w, yc), setup.inv_w[1]);
-    let dy = yc - setup.y0;
-    let ar: [f32; 3] = std::array::from_fn(|k| setup.a0[k] + setup.dady[k] * dy);
     let rows = RowPlanes {
-        ar,
+        ar: setup.row_attrs(j),
         d: setup.dadx,
-        zr,
-        dz,
-        wr,
-        dw,
+        zr: setup.row_plane(setup.z, j),
+        dz: setup.z[1],
+        wr: setup.row_plane(setup.inv_w, j),
+        dw: setup.inv_w[1],
         x0: setup.x0,
     };
     let chunk = GouraudChunk::<PERSP> { rows: &rows, shader };

@@ -195,10 +195,9 @@ impl<P: Power> PhongOneLight<P> {
         depth: &mut [f32],
     ) -> u32 {
         use crate::raster::span::{depth_span, write_span};
-        let dy = (j as f32 + 0.5) - setup.y0;
         let row = PhongRow {
             shader: self,
-            ar: std::array::from_fn(|k| setup.a0[k] + setup.dady[k] * dy),
+            ar: setup.row_attrs(j),
             d: setup.dadx,
             x0: setup.x0,
         };
@@ -206,7 +205,7 @@ impl<P: Power> PhongOneLight<P> {
             write_span::<LANES, _>(color, span, &row);
             return (span[1] - span[0]) as u32;
         }
-        let zr = setup.z[0] + setup.z[2] * dy;
+        let zr = setup.row_plane(setup.z, j);
         depth_span(color, depth, span, &row, [zr, setup.z[1], setup.x0])
     }
 }

@@ -67,7 +67,7 @@ pub struct FrameContext {
     pub parallel: bool,
 }
 
-/// Vertex marks that threads may set at once: `marks.get(v) == stamp` when vertex `v`
+/// Vertex marks that threads may set at once: `marks.view()[v] == stamp` when vertex `v`
 /// belongs to a front face this frame. Relaxed atomics (plain loads and stores on
 /// x86-64), because the faces around one vertex may be handled by different threads.
 #[derive(Debug, Default)]
@@ -101,12 +101,6 @@ impl Marks {
         for m in &mut self.0 {
             *m.get_mut() = 0;
         }
-    }
-
-    /// The mark of vertex `v`.
-    #[inline(always)]
-    pub fn get(&self, v: usize) -> u32 {
-        self.0[v].load(Relaxed)
     }
 
     /// The marks as plain integers, for the readers after the culling system: the
@@ -294,7 +288,7 @@ pub struct Prepared {
     /// The rows `[first, end)` each entry of `faces` can touch (all rows for a cut
     /// face), so that a band skips the faces outside it without reading their vertices.
     pub face_rows: Vec<[u32; 2]>,
-    /// `marks.get(v) == stamp` when vertex `v` belongs to a front face.
+    /// `marks.view()[v] == stamp` when vertex `v` belongs to a front face.
     pub marks: Marks,
     /// The current frame's mark.
     pub stamp: u32,
