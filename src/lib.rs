@@ -36,9 +36,6 @@
 // Attribute loops index several parallel fixed-size arrays at once.
 #![allow(clippy::needless_range_loop)]
 
-pub mod app;
-pub mod bench;
-pub mod cli;
 pub mod components;
 pub mod framebuffer;
 pub mod math;
@@ -50,7 +47,6 @@ pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod systems;
-pub mod trade;
 
 /// The README's examples, compiled and run as doc-tests.
 #[doc = include_str!("../README.md")]

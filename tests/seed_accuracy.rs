@@ -73,28 +73,3 @@ fn finer_tessellation_is_more_accurate() {
         assert!(fine.iou > coarse.iou, "{mode}");
     }
 }
-
-#[test]
-fn quality_presets_meet_their_documented_errors() {
-    use phong_raster::trade::Quality;
-    // The figures in `Quality`'s documentation (640x480, frame 0).
-    let mut last = f64::INFINITY;
-    for (q, documented) in [
-        (Quality::Draft, 2.37),
-        (Quality::Balanced, 0.288),
-        (Quality::Exact, 0.067),
-    ] {
-        let (mode, s, t) = q.settings();
-        let acc = accuracy(mode, 640, 480, s, t, 0.0);
-        assert!(
-            acc.rmse <= documented + 0.005,
-            "{q:?}: rmse {} above {documented}",
-            acc.rmse
-        );
-        assert!(
-            acc.rmse < last,
-            "{q:?} is not more accurate than the preset before it"
-        );
-        last = acc.rmse;
-    }
-}

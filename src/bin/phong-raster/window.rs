@@ -2,7 +2,7 @@
 //! with live controls for the shading mode, the tessellation and the light.
 //!
 //! `phong-raster` with no subcommand opens it. The sphere turns by real elapsed time
-//! (the [`Spin`](crate::components::Spin) rate × dt, π rad/s: one turn in two seconds),
+//! (the [`Spin`](phong_raster::components::Spin) rate × dt, π rad/s: one turn in two seconds),
 //! so its speed does not depend on the frame rate. The framebuffer follows the window
 //! when it is resized.
 //!
@@ -22,7 +22,7 @@
 //! | Esc / Q | quit |
 //!
 //! Presenting the frame (`update_with_buffer`) is kept apart from
-//! [`Renderer::render`](crate::render::Renderer::render), so the render time in the title
+//! [`Renderer::render`](phong_raster::render::Renderer::render), so the render time in the title
 //! measures the renderer alone; the frame time and fps include presenting and the
 //! frame-rate cap.
 //!
@@ -109,10 +109,10 @@ pub fn display_problem() -> Option<String> {
 mod imp {
     use super::{display_problem, WindowArgs, HELP};
     use crate::cli::SceneArgs;
-    use crate::components::{Light, LightKind, MeshRef, ShadingMode, Transform};
-    use crate::framebuffer::Framebuffer;
-    use crate::mesh::Mesh;
-    use crate::scene::{seed_light_direction, seed_rotation};
+    use phong_raster::components::{Light, LightKind, MeshRef, ShadingMode, Transform};
+    use phong_raster::framebuffer::Framebuffer;
+    use phong_raster::mesh::Mesh;
+    use phong_raster::scene::{seed_light_direction, seed_rotation};
     use glam::Quat;
     use hecs::{Entity, World};
     use minifb::{Key, KeyRepeat, Window, WindowOptions};
@@ -185,12 +185,12 @@ mod imp {
         pub(super) fn new(args: &SceneArgs, deterministic: bool) -> Result<Self, String> {
             let mesh = args.mesh()?;
             let triangles = mesh.triangles().len();
-            let opts = crate::scene::SceneOptions {
+            let opts = phong_raster::scene::SceneOptions {
                 mode: args.mode,
                 frame: 0.0,
                 material: args.material(),
             };
-            let (world, entity) = crate::scene::model(mesh, &opts);
+            let (world, entity) = phong_raster::scene::model(mesh, &opts);
             Ok(Viewer {
                 world,
                 entity,
@@ -310,7 +310,7 @@ mod imp {
                         t.rotation = seed_rotation(k as f64);
                     }
                 }
-                None if !self.paused => crate::systems::rotation::run(&mut self.world, dt),
+                None if !self.paused => phong_raster::systems::rotation::run(&mut self.world, dt),
                 None => {}
             }
         }

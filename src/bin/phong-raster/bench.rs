@@ -6,10 +6,10 @@
 //! loop ([`time_frames`]) are shared with the trade study ([`crate::trade`]).
 
 use crate::cli::SceneArgs;
-use crate::components::ShadingMode;
-use crate::framebuffer::Framebuffer;
-use crate::render::Renderer;
-use crate::systems::FrameStats;
+use phong_raster::components::ShadingMode;
+use phong_raster::framebuffer::Framebuffer;
+use phong_raster::render::Renderer;
+use phong_raster::systems::FrameStats;
 use clap::Args;
 use std::io::IsTerminal;
 use std::time::Instant;
@@ -474,7 +474,7 @@ mod tests {
 
     #[test]
     fn zero_frames_is_an_error_not_a_panic() {
-        let (mut world, _) = crate::scene::seed(8, 4, &Default::default()).unwrap();
+        let (mut world, _) = phong_raster::scene::seed(8, 4, &Default::default()).unwrap();
         let mut fb = Framebuffer::new(16, 12).unwrap();
         let err = time_frames(&mut world, &mut fb, &mut Renderer::new(), 0, 0, || {}).unwrap_err();
         assert!(err.contains("at least 1"), "{err}");
@@ -482,7 +482,7 @@ mod tests {
 
     #[test]
     fn the_floor_is_timed_after_every_frame_and_the_warm_up_is_dropped() {
-        let (mut world, _) = crate::scene::seed(8, 4, &Default::default()).unwrap();
+        let (mut world, _) = phong_raster::scene::seed(8, 4, &Default::default()).unwrap();
         let mut fb = Framebuffer::new(32, 24).unwrap();
         let mut floor = ClearBaseline::new(32 * 24, 3, 4);
         assert!(floor.median().is_nan());
@@ -506,7 +506,7 @@ mod tests {
 
     #[test]
     fn a_short_run_counts_the_work() {
-        let (mut world, _) = crate::scene::seed(16, 8, &Default::default()).unwrap();
+        let (mut world, _) = phong_raster::scene::seed(16, 8, &Default::default()).unwrap();
         let mut fb = Framebuffer::new(64, 48).unwrap();
         let mut ticks = 0;
         let (times, stats) =

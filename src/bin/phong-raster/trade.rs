@@ -2,7 +2,7 @@
 //!
 //! For every shading mode and sphere tessellation it measures the frame time (median over
 //! a few frames, the spin advancing) and the error against the exact answer
-//! ([`crate::reference`]): RMSE, maximum error, PSNR and silhouette IoU. It marks the
+//! ([`phong_raster::reference`]): RMSE, maximum error, PSNR and silhouette IoU. It marks the
 //! Pareto front (the configurations no other beats on both time and RMSE), prints the
 //! table and writes `trade.csv` and `trade.png` (RMSE against time, log–log).
 //!
@@ -15,11 +15,11 @@
 
 use crate::bench::{progress, tick, time_frames};
 use crate::cli::Size;
-use crate::components::ShadingMode;
-use crate::framebuffer::Framebuffer;
-use crate::reference::{compare_nonblack, ExactSphere};
-use crate::render::Renderer;
-use crate::scene::{self, SceneOptions};
+use phong_raster::components::ShadingMode;
+use phong_raster::framebuffer::Framebuffer;
+use phong_raster::reference::{compare_nonblack, ExactSphere};
+use phong_raster::render::Renderer;
+use phong_raster::scene::{self, SceneOptions};
 use clap::Args;
 use image::{Rgb, RgbImage};
 use std::path::PathBuf;
@@ -755,6 +755,35 @@ pub fn chart(rows: &[TradeRow], title: &str) -> RgbImage {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quality_presets_meet_their_documented_errors() {
+        // The figures in `Quality`'s documentation (640x480, frame 0).
+        let size = Size {
+            width: 640,
+            height: 480,
+        };
+        let mut last = f64::INFINITY;
+        for (q, documented) in [
+            (Quality::Draft, 2.37),
+            (Quality::Balanced, 0.288),
+            (Quality::Exact, 0.067),
+        ] {
+            let (mode, slices, stacks) = q.settings();
+            let tess = Tessellation { slices, stacks };
+            let row = measure(mode, tess, size, &mut Renderer::new(), 0, 1, || ()).unwrap();
+            assert!(
+                row.rmse <= documented + 0.005,
+                "{q:?}: rmse {} above {documented}",
+                row.rmse
+            );
+            assert!(
+                row.rmse < last,
+                "{q:?} is not more accurate than the preset before it"
+            );
+            last = row.rmse;
+        }
+    }
 
     fn row(mode: ShadingMode, slices: u32, ms: f64, rmse: f64) -> TradeRow {
         TradeRow {

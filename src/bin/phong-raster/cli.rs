@@ -1,11 +1,11 @@
 //! The command line: `render` for headless frames (and, with later subcommands, the
 //! window, benchmarks and the trade study).
 
-use crate::components::{Material, ShadingMode};
-use crate::framebuffer::Framebuffer;
-use crate::mesh::Mesh;
-use crate::render::Renderer;
-use crate::scene::{self, SceneOptions};
+use phong_raster::components::{Material, ShadingMode};
+use phong_raster::framebuffer::Framebuffer;
+use phong_raster::mesh::Mesh;
+use phong_raster::render::Renderer;
+use phong_raster::scene::{self, SceneOptions};
 use clap::{Args, Parser, Subcommand};
 use glam::Vec3;
 use std::path::PathBuf;
@@ -25,7 +25,7 @@ pub struct Cli {
     pub command: Option<Command>,
     /// Options of the window, when no subcommand is given.
     #[command(flatten)]
-    pub window: crate::app::WindowArgs,
+    pub window: crate::window::WindowArgs,
 }
 
 /// Subcommands.
@@ -42,7 +42,7 @@ pub enum Command {
 /// Runs the parsed command line; returns a message for the user on failure.
 pub fn run(cli: &Cli) -> Result<(), String> {
     match &cli.command {
-        None => crate::app::run(&cli.window),
+        None => crate::window::run(&cli.window),
         Some(Command::Render(args)) => render(args),
         Some(Command::Bench(args)) => crate::bench::run(args),
         Some(Command::Trade(args)) => crate::trade::run(args),
@@ -73,7 +73,7 @@ impl std::str::FromStr for Size {
             width: parse(w, "width")?,
             height: parse(h, "height")?,
         };
-        crate::framebuffer::check_size(size.width, size.height).map_err(|e| e.to_string())?;
+        phong_raster::framebuffer::check_size(size.width, size.height).map_err(|e| e.to_string())?;
         Ok(size)
     }
 }
@@ -189,7 +189,7 @@ impl SceneArgs {
     /// The mesh to draw: the sphere, or the model loaded and framed.
     pub fn mesh(&self) -> Result<Mesh, String> {
         match &self.obj {
-            Some(path) => Ok(crate::obj::load_obj(path)
+            Some(path) => Ok(phong_raster::obj::load_obj(path)
                 .map_err(|e| e.to_string())?
                 .normalized()),
             None => {

@@ -1,7 +1,16 @@
 //! The `phong-raster` binary: the window by default, `render`, `bench` and `trade`.
+//!
+//! It is one user of the library: every module here goes through `phong_raster`'s public
+//! API, and the library never imports any of them (a crate that depends on the library
+//! with `default-features = false` compiles neither clap, indicatif nor minifb).
+
+mod bench;
+mod cli;
+mod trade;
+mod window;
 
 use clap::Parser;
-use phong_raster::cli::{self, Cli};
+use cli::Cli;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
