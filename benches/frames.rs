@@ -36,11 +36,14 @@
 
 use criterion::Criterion;
 use phong_raster::components::ShadingMode;
-use phong_raster::framebuffer::{Framebuffer, Rect};
-use phong_raster::raster::Scissor;
-use phong_raster::render::{frame_context, Renderer};
+use phong_raster::framebuffer::Framebuffer;
+use phong_raster::internals::raster::Scissor;
+use phong_raster::internals::systems::{self, fill::Band};
+use phong_raster::internals::Rect;
+use phong_raster::internals::{buffers_mut, frame_context};
+use phong_raster::render::Renderer;
 use phong_raster::scene::{self, SceneOptions};
-use phong_raster::systems::{self, fill::Band, FrameStats};
+use phong_raster::FrameStats;
 use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -172,7 +175,7 @@ fn frames(c: &mut Criterion, ledger: &mut Ledger) {
             ledger.bench(c, &floor_name, key, |iters| {
                 for _ in 0..iters {
                     fb.clear(0);
-                    let (color, depth) = fb.buffers_mut();
+                    let (color, depth) = buffers_mut(&mut fb);
                     let mut left = pixels;
                     while left > 0 {
                         let m = left.min(color.len());
@@ -207,7 +210,7 @@ fn stages(c: &mut Criterion, ledger: &mut Ledger) {
         for mode in ShadingMode::ALL {
             let mut fb = Framebuffer::new(size.0, size.1).expect("size");
             let mut w = world(mode, sphere);
-            // One full frame attaches the working sets (`Prepared`) and fills them.
+            // One full frame attaches the working sets (`RenderCache`) and fills them.
             let tris = Renderer::new()
                 .render(&mut w, &mut fb)
                 .expect("render")
@@ -243,8 +246,8 @@ fn stages(c: &mut Criterion, ledger: &mut Ledger) {
                 for _ in 0..iters {
                     let mut stats = FrameStats::default();
                     fb.clear(0);
-                    let (width, height) = (fb.width(), fb.height());
-                    let (color, depth) = fb.buffers_mut();
+                    let (width, height) = (fb.width() as usize, fb.height() as usize);
+                    let (color, depth) = buffers_mut(&mut fb);
                     let mut band = Band {
                         color,
                         depth,
@@ -280,7 +283,7 @@ fn only(c: &mut Criterion, ledger: &mut Ledger) {
         };
     for skip in [true, false] {
         let (mut w, mut r) = (world(ShadingMode::Gouraud, (128, 64)), Renderer::new());
-        r.skip_depth_when_convex = skip;
+        r.set_skip_depth_when_convex(skip);
         pair(
             ledger,
             "depth",
@@ -356,20 +359,24 @@ fn steps(c: &mut Criterion, ledger: &mut Ledger) {
     ] {
         for with in [true, false] {
             let mut r = Renderer::new();
-            r.masked_rows = with;
+            r.set_masked_rows(with);
             pair(ledger, item, with, mode, &mut r, 1);
         }
     }
     // One renderer that joins this thread to its pool (a thread joins one pool only),
     // for both band-shares runs and the callers-thread run with it; 60 frames let the
     // shares settle (or be reset to even ones).
-    let mut joined = Renderer::with_threads_on_this_thread(2).expect("a thread pool");
+    let mut joined = Renderer::builder()
+        .threads(2)
+        .join_calling_thread(true)
+        .build()
+        .expect("a thread pool");
     for with in [true, false] {
-        joined.adaptive_bands = with;
+        joined.set_adaptive_bands(with);
         pair(ledger, "band-shares", with, ShadingMode::Gouraud, &mut joined, 60);
     }
-    joined.adaptive_bands = true;
-    let mut apart = Renderer::with_threads(2).expect("a thread pool");
+    joined.set_adaptive_bands(true);
+    let mut apart = Renderer::builder().threads(2).build().expect("a thread pool");
     pair(
         ledger,
         "callers-thread",

@@ -73,6 +73,15 @@ pub struct Spin {
     pub rate: f32,
 }
 
+impl Spin {
+    /// Turns every entity of `world` that has a [`Spin`] and a [`Transform`] by `dt`
+    /// seconds of its spin (the rotation system; [`Renderer::frame`](crate::Renderer::frame)
+    /// runs it before it renders).
+    pub fn advance(world: &mut hecs::World, dt: f32) {
+        crate::systems::rotation::run(world, dt);
+    }
+}
+
 /// How a drawable entity is shaded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum ShadingMode {
@@ -139,6 +148,23 @@ pub enum Projection {
 
 /// The camera: an eye at `position` looking along its local −Z with +Y up, rotated by
 /// `rotation`. Depth runs from `near` to `far` (both > 0, world units).
+///
+/// [`Default`] is the seed scene's camera: orthographic with half extent 1.25 (radius 1
+/// covers 80 % of the smaller image dimension), at `z = 10` looking down −Z, near 0.1,
+/// far 100. Other cameras start from [`Camera::orthographic`] or
+/// [`Camera::perspective`], which keep that placement, and are placed with
+/// [`Camera::look_at`]:
+///
+/// ```
+/// use phong_raster::prelude::*;
+/// let cam = Camera::perspective(60f32.to_radians())
+///     .look_at(DVec3::new(0.0, 2.0, 5.0), DVec3::ZERO)
+///     .with_depth(0.5, 50.0);
+/// assert_eq!(cam.position, DVec3::new(0.0, 2.0, 5.0));
+/// // The camera looks along its −Z: from the eye towards the target.
+/// let forward = cam.rotation * DVec3::NEG_Z;
+/// assert!((forward - DVec3::new(0.0, -2.0, -5.0).normalize()).length() < 1e-12);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Camera {
     /// Eye position in the world (f64, see [`Transform`]).
@@ -153,20 +179,48 @@ pub struct Camera {
     pub far: f32,
 }
 
+impl Default for Camera {
+    /// The seed scene's camera (see [`Camera`]).
+    fn default() -> Self {
+        Camera::orthographic(1.25)
+    }
+}
+
 impl Camera {
-    /// A camera at `eye` looking at `target`, `up` giving the roll (right-handed).
-    /// Degenerate input (target at the eye, up along the view) falls back to looking
-    /// down −Z / a perpendicular up, never NaN.
-    pub fn look_at(
-        eye: DVec3,
-        target: DVec3,
-        up: DVec3,
-        projection: Projection,
-        near: f32,
-        far: f32,
-    ) -> Self {
+    /// An orthographic camera: `half_extent` world units span half the smaller image
+    /// dimension. At `z = 10` looking down −Z, near 0.1, far 100, until placed.
+    pub fn orthographic(half_extent: f32) -> Self {
+        Camera::with_projection(Projection::Orthographic { half_extent })
+    }
+
+    /// A perspective camera: `fov` (radians) is the full angle across the smaller image
+    /// dimension. At `z = 10` looking down −Z, near 0.1, far 100, until placed.
+    pub fn perspective(fov: f32) -> Self {
+        Camera::with_projection(Projection::Perspective { fov })
+    }
+
+    fn with_projection(projection: Projection) -> Self {
+        Camera {
+            position: DVec3::new(0.0, 0.0, 10.0),
+            rotation: DQuat::IDENTITY,
+            projection,
+            near: 0.1,
+            far: 100.0,
+        }
+    }
+
+    /// This camera moved to `eye` and turned to look at `target`, with +Y up (see
+    /// [`Camera::look_at_with_up`]).
+    pub fn look_at(self, eye: DVec3, target: DVec3) -> Self {
+        self.look_at_with_up(eye, target, Vec3::Y)
+    }
+
+    /// This camera moved to `eye` and turned to look at `target`, `up` giving the roll
+    /// (right-handed). Degenerate input (target at the eye, up along the view) falls
+    /// back to looking down −Z / a perpendicular up, never NaN.
+    pub fn look_at_with_up(self, eye: DVec3, target: DVec3, up: Vec3) -> Self {
         let forward = (target - eye).try_normalize().unwrap_or(DVec3::NEG_Z);
-        let up = up.try_normalize().unwrap_or(DVec3::Y);
+        let up = up.as_dvec3().try_normalize().unwrap_or(DVec3::Y);
         let up = if forward.cross(up).length_squared() < 1e-12 {
             forward.any_orthonormal_vector()
         } else {
@@ -178,10 +232,14 @@ impl Camera {
         Camera {
             position: eye,
             rotation: DQuat::from_mat3(&basis).normalize(),
-            projection,
-            near,
-            far,
+            ..self
         }
+    }
+
+    /// This camera with its depth range from `near` to `far` (world units; the renderer
+    /// requires `0 < near < far < ∞`).
+    pub fn with_depth(self, near: f32, far: f32) -> Self {
+        Camera { near, far, ..self }
     }
 
     /// `view_from_world` in f64: the inverse of the camera's placement.
@@ -227,7 +285,8 @@ impl Light {
         }
     }
 
-    /// A white point light of intensity 1 at `position`.
+    /// A white point light of intensity 1 at `position` (a world position, so f64 like
+    /// every position in the world; see the crate's conventions).
     pub fn point(position: DVec3) -> Self {
         Light {
             kind: LightKind::Point { position },
@@ -235,8 +294,19 @@ impl Light {
             intensity: 1.0,
         }
     }
+
+    /// This light with colour `color` (linear RGB).
+    pub fn with_color(self, color: Vec3) -> Self {
+        Light { color, ..self }
+    }
+
+    /// This light with intensity `intensity`.
+    pub fn with_intensity(self, intensity: f32) -> Self {
+        Light { intensity, ..self }
+    }
 }
 
-/// The ambient light `A` of the scene (multiplies `C_s·k_a`). Absent means white, 1.
+/// The ambient light `A` of the scene (multiplies `C_s·k_a`), linear RGB. Absent means
+/// white, 1; several are summed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ambient(pub Vec3);

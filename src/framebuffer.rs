@@ -41,107 +41,116 @@ pub enum FramebufferError {
     },
 }
 
-/// A rectangle of pixels, columns `x0..x1` and rows `y0..y1` (empty when either range
-/// is).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Rect {
-    /// First column.
-    pub x0: usize,
-    /// First row.
-    pub y0: usize,
-    /// End column (exclusive).
-    pub x1: usize,
-    /// End row (exclusive).
-    pub y1: usize,
-}
+// The frame's bookkeeping of which pixels were written: the renderer's, public only
+// with the `internals` feature.
+#[cfg(feature = "internals")]
+pub use dirty::{PendingClear, Rect};
+#[cfg(not(feature = "internals"))]
+pub(crate) use dirty::{PendingClear, Rect};
 
-impl Rect {
-    /// The empty rectangle.
-    pub const EMPTY: Rect = Rect {
-        x0: usize::MAX,
-        y0: usize::MAX,
-        x1: 0,
-        y1: 0,
-    };
-
-    /// Whether it holds no pixel.
-    #[inline]
-    pub fn is_empty(&self) -> bool {
-        self.x0 >= self.x1 || self.y0 >= self.y1
+mod dirty {
+    /// A rectangle of pixels, columns `x0..x1` and rows `y0..y1` (empty when either range
+    /// is).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub struct Rect {
+        /// First column.
+        pub x0: usize,
+        /// First row.
+        pub y0: usize,
+        /// End column (exclusive).
+        pub x1: usize,
+        /// End row (exclusive).
+        pub y1: usize,
     }
 
-    /// The smallest rectangle holding both.
-    #[inline]
-    pub fn union(self, o: Rect) -> Rect {
-        Rect {
-            x0: self.x0.min(o.x0),
-            y0: self.y0.min(o.y0),
-            x1: self.x1.max(o.x1),
-            y1: self.y1.max(o.y1),
+    impl Rect {
+        /// The empty rectangle.
+        pub const EMPTY: Rect = Rect {
+            x0: usize::MAX,
+            y0: usize::MAX,
+            x1: 0,
+            y1: 0,
+        };
+
+        /// Whether it holds no pixel.
+        #[inline]
+        pub fn is_empty(&self) -> bool {
+            self.x0 >= self.x1 || self.y0 >= self.y1
         }
-    }
 
-    /// Grows to hold the span of row `y`, columns `x0..x1`.
-    #[inline(always)]
-    pub fn add_span(&mut self, y: usize, x0: usize, x1: usize) {
-        self.x0 = self.x0.min(x0);
-        self.x1 = self.x1.max(x1);
-        self.y0 = self.y0.min(y);
-        self.y1 = self.y1.max(y + 1);
-    }
-}
-
-/// What a frame must clear before drawing: the colour rectangle to `color`, the depth
-/// rectangle to +∞ (empty rectangles for nothing).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct PendingClear {
-    /// The background colour.
-    pub color: u32,
-    /// Pixels to set to `color`.
-    pub color_rect: Rect,
-    /// Depths to set to +∞.
-    pub depth_rect: Rect,
-}
-
-impl PendingClear {
-    /// Clears the part of the pending rectangles that lies in rows `row0..row1`, held by
-    /// `color` (and `depth`, unless it is empty) starting at row `row0`, `width` pixels
-    /// a row.
-    pub fn apply(&self, color: &mut [u32], depth: &mut [f32], width: usize, row0: usize, row1: usize) {
-        let rows = |r: Rect| (r.y0.max(row0), r.y1.min(row1));
-        let r = self.color_rect;
-        let (y0, y1) = rows(r);
-        if !r.is_empty() && y0 < y1 {
-            for row in color[(y0 - row0) * width..(y1 - row0) * width].chunks_exact_mut(width) {
-                fill_u32(&mut row[r.x0..r.x1], self.color);
+        /// The smallest rectangle holding both.
+        #[inline]
+        pub fn union(self, o: Rect) -> Rect {
+            Rect {
+                x0: self.x0.min(o.x0),
+                y0: self.y0.min(o.y0),
+                x1: self.x1.max(o.x1),
+                y1: self.y1.max(o.y1),
             }
         }
-        let r = self.depth_rect;
-        let (y0, y1) = rows(r);
-        if !r.is_empty() && y0 < y1 && !depth.is_empty() {
-            for row in depth[(y0 - row0) * width..(y1 - row0) * width].chunks_exact_mut(width) {
-                row[r.x0..r.x1].fill(f32::INFINITY);
+
+        /// Grows to hold the span of row `y`, columns `x0..x1`.
+        #[inline(always)]
+        pub fn add_span(&mut self, y: usize, x0: usize, x1: usize) {
+            self.x0 = self.x0.min(x0);
+            self.x1 = self.x1.max(x1);
+            self.y0 = self.y0.min(y);
+            self.y1 = self.y1.max(y + 1);
+        }
+    }
+
+    /// What a frame must clear before drawing: the colour rectangle to `color`, the depth
+    /// rectangle to +∞ (empty rectangles for nothing).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub struct PendingClear {
+        /// The background colour.
+        pub color: u32,
+        /// Pixels to set to `color`.
+        pub color_rect: Rect,
+        /// Depths to set to +∞.
+        pub depth_rect: Rect,
+    }
+
+    impl PendingClear {
+        /// Clears the part of the pending rectangles that lies in rows `row0..row1`, held by
+        /// `color` (and `depth`, unless it is empty) starting at row `row0`, `width` pixels
+        /// a row.
+        pub fn apply(&self, color: &mut [u32], depth: &mut [f32], width: usize, row0: usize, row1: usize) {
+            let rows = |r: Rect| (r.y0.max(row0), r.y1.min(row1));
+            let r = self.color_rect;
+            let (y0, y1) = rows(r);
+            if !r.is_empty() && y0 < y1 {
+                for row in color[(y0 - row0) * width..(y1 - row0) * width].chunks_exact_mut(width) {
+                    fill_u32(&mut row[r.x0..r.x1], self.color);
+                }
+            }
+            let r = self.depth_rect;
+            let (y0, y1) = rows(r);
+            if !r.is_empty() && y0 < y1 && !depth.is_empty() {
+                for row in depth[(y0 - row0) * width..(y1 - row0) * width].chunks_exact_mut(width) {
+                    row[r.x0..r.x1].fill(f32::INFINITY);
+                }
             }
         }
     }
-}
 
-/// `dst.fill(value)`, through `memset` when the four bytes of `value` are equal (black,
-/// white, any grey `0xGGGGGGGG`), which the C library does faster than a store loop.
-#[inline]
-fn fill_u32(dst: &mut [u32], value: u32) {
-    if value == value.rotate_left(8) {
-        // SAFETY: `dst` is valid for `dst.len()` u32, which are any bytes' worth.
-        unsafe { std::ptr::write_bytes(dst.as_mut_ptr(), value as u8, dst.len()) }
-    } else {
-        dst.fill(value);
+    /// `dst.fill(value)`, through `memset` when the four bytes of `value` are equal (black,
+    /// white, any grey `0xGGGGGGGG`), which the C library does faster than a store loop.
+    #[inline]
+    fn fill_u32(dst: &mut [u32], value: u32) {
+        if value == value.rotate_left(8) {
+            // SAFETY: `dst` is valid for `dst.len()` u32, which are any bytes' worth.
+            unsafe { std::ptr::write_bytes(dst.as_mut_ptr(), value as u8, dst.len()) }
+        } else {
+            dst.fill(value);
+        }
     }
 }
 
 /// Colour and depth buffers of one size.
 ///
 /// The framebuffer remembers which pixels the renderer wrote since its last clear, so
-/// the next frame clears only those rows and columns ([`Framebuffer::begin_frame`]);
+/// the next frame clears only those rows and columns;
 /// handing out the buffers mutably ([`Framebuffer::buffers_mut`]) forgets that, and the
 /// next clear is a full one.
 #[derive(Debug, Clone)]
@@ -215,7 +224,8 @@ impl Framebuffer {
     /// and, with `depth`, the depth buffer +∞ everywhere, writing only the pixels that
     /// the last frames changed. Returns the colour and depth buffers (the depth slice
     /// is empty when `depth` is false: a frame without depth test must not touch it).
-    pub fn begin_frame(&mut self, color: u32, depth: bool) -> (&mut [u32], &mut [f32]) {
+    #[cfg(test)]
+    pub(crate) fn begin_frame(&mut self, color: u32, depth: bool) -> (&mut [u32], &mut [f32]) {
         let width = self.width;
         let height = self.height;
         let (c, d, clear) = self.begin_frame_deferred(color, depth);
@@ -223,10 +233,10 @@ impl Framebuffer {
         (c, d)
     }
 
-    /// [`Framebuffer::begin_frame`] without the clearing: returns what must be cleared,
+    /// `begin_frame` without the clearing: returns what must be cleared,
     /// so that threads owning bands of rows can each clear their own
     /// ([`PendingClear::apply`]) before drawing into them.
-    pub fn begin_frame_deferred(
+    pub(crate) fn begin_frame_deferred(
         &mut self,
         color: u32,
         depth: bool,
@@ -257,7 +267,7 @@ impl Framebuffer {
 
     /// Records what a frame begun with [`Framebuffer::begin_frame`] wrote: the pixels
     /// in `written` (and, with `depth`, their depths).
-    pub fn end_frame(&mut self, written: Rect, depth: bool) {
+    pub(crate) fn end_frame(&mut self, written: Rect, depth: bool) {
         self.color_dirty = self.color_dirty.union(written);
         if depth {
             self.depth_dirty = self.depth_dirty.union(written);
@@ -266,14 +276,14 @@ impl Framebuffer {
 
     /// Width in pixels.
     #[inline]
-    pub fn width(&self) -> usize {
-        self.width
+    pub fn width(&self) -> u32 {
+        self.width as u32
     }
 
     /// Height in pixels.
     #[inline]
-    pub fn height(&self) -> usize {
-        self.height
+    pub fn height(&self) -> u32 {
+        self.height as u32
     }
 
     /// Sets every pixel to `color` and every depth to +∞ (all of them).
@@ -300,7 +310,7 @@ impl Framebuffer {
     /// Both buffers, mutably. Whatever is written through them, the next frame clears
     /// everything.
     #[inline]
-    pub fn buffers_mut(&mut self) -> (&mut [u32], &mut [f32]) {
+    pub(crate) fn buffers_mut(&mut self) -> (&mut [u32], &mut [f32]) {
         self.color_known = None;
         self.depth_dirty = self.full();
         (&mut self.color, &mut self.depth)
@@ -308,13 +318,14 @@ impl Framebuffer {
 
     /// The pixel at column `x`, row `y` (row 0 at the top), or `None` outside.
     #[inline]
-    pub fn pixel(&self, x: usize, y: usize) -> Option<u32> {
+    pub fn pixel(&self, x: u32, y: u32) -> Option<u32> {
+        let (x, y) = (x as usize, y as usize);
         (x < self.width && y < self.height).then(|| self.color[y * self.width + x])
     }
 
     /// The pixel at `(x, y)` as `[r, g, b]` bytes.
     #[inline]
-    pub fn rgb(&self, x: usize, y: usize) -> Option<[u8; 3]> {
+    pub fn rgb(&self, x: u32, y: u32) -> Option<[u8; 3]> {
         self.pixel(x, y).map(unpack)
     }
 
@@ -324,7 +335,7 @@ impl Framebuffer {
     }
 
     /// Writes the colour buffer as an 8-bit RGB PNG.
-    pub fn save_png(&self, path: &Path) -> Result<(), FramebufferError> {
+    pub fn save_png(&self, path: impl AsRef<Path>) -> Result<(), FramebufferError> {
         save_png(path, self.width as u32, self.height as u32, &self.color)
     }
 }
@@ -336,7 +347,13 @@ pub fn unpack(c: u32) -> [u8; 3] {
 }
 
 /// Writes `0x00RRGGBB` pixels (`width·height` of them) as an 8-bit RGB PNG.
-pub fn save_png(path: &Path, width: u32, height: u32, pixels: &[u32]) -> Result<(), FramebufferError> {
+pub fn save_png(
+    path: impl AsRef<Path>,
+    width: u32,
+    height: u32,
+    pixels: &[u32],
+) -> Result<(), FramebufferError> {
+    let path = path.as_ref();
     let bytes: Vec<u8> = pixels.iter().flat_map(|&c| unpack(c)).collect();
     image::save_buffer_with_format(
         path,

@@ -160,6 +160,22 @@ impl Mesh {
         })
     }
 
+    /// Loads an OBJ file as one mesh: [`crate::obj::load_obj`].
+    ///
+    /// ```no_run
+    /// let teapot = phong_raster::Mesh::from_obj_file("teapot.obj")?.normalized();
+    /// # Ok::<(), phong_raster::ObjError>(())
+    /// ```
+    pub fn from_obj_file(path: impl AsRef<std::path::Path>) -> Result<Mesh, crate::obj::ObjError> {
+        crate::obj::load_obj(path)
+    }
+
+    /// Parses OBJ text held in memory as one mesh, `name` standing for the file in error
+    /// messages: [`crate::obj::parse_obj`].
+    pub fn from_obj_str(text: &str, name: &str) -> Result<Mesh, crate::obj::ObjError> {
+        crate::obj::parse_obj(text, name)
+    }
+
     /// The UV sphere of the seed scene: radius 1 at the origin, `slices` segments around
     /// Y and `stacks` bands from pole to pole.
     ///

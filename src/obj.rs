@@ -191,7 +191,8 @@ fn out_of_range_message(element: &ObjElement, index: &i64, count: &usize) -> Str
 /// See the [module documentation](self) for how vertices, normals and polygons are
 /// handled. Fails with [`ObjError::Io`] if the file cannot be read and otherwise as
 /// [`parse_obj`] does, with the path in every message.
-pub fn load_obj(path: &Path) -> Result<Mesh, ObjError> {
+pub fn load_obj(path: impl AsRef<Path>) -> Result<Mesh, ObjError> {
+    let path = path.as_ref();
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|source| ObjError::Io {
         path: name.clone(),
@@ -937,7 +938,7 @@ mod tests {
 
     #[test]
     fn a_quad_gives_two_triangles_with_its_winding() {
-        let m = load_obj(&data("quad.obj")).unwrap_or_else(|e| panic!("{e}"));
+        let m = load_obj(data("quad.obj")).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(m.triangles().len(), 2);
         assert_eq!(m.positions().len(), 4);
         assert!((total_area(&m) - 1.0).abs() < 1e-6);
@@ -991,7 +992,7 @@ mod tests {
             }
         }
         // And through the loader.
-        let m = load_obj(&data("l_hexagon.obj")).unwrap_or_else(|e| panic!("{e}"));
+        let m = load_obj(data("l_hexagon.obj")).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(m.triangles().len(), 4);
         assert!((total_area(&m) - 3.0).abs() < 1e-5);
         for &t in m.triangles() {
@@ -1096,7 +1097,7 @@ mod tests {
 
     #[test]
     fn normals_given_by_the_file_are_kept_and_split_vertices() {
-        let m = load_obj(&data("cube_flat_normals.obj")).unwrap_or_else(|e| panic!("{e}"));
+        let m = load_obj(data("cube_flat_normals.obj")).unwrap_or_else(|e| panic!("{e}"));
         assert!(m.normals_given());
         assert_eq!(m.triangles().len(), 12);
         assert_eq!(m.positions().len(), 24);
@@ -1146,7 +1147,7 @@ mod tests {
 
     #[test]
     fn computed_normals_are_welded_across_objects_and_groups() {
-        let m = load_obj(&data("cube_groups.obj")).unwrap_or_else(|e| panic!("{e}"));
+        let m = load_obj(data("cube_groups.obj")).unwrap_or_else(|e| panic!("{e}"));
         assert!(!m.normals_given());
         assert_eq!(m.positions().len(), 8);
         assert_eq!(m.triangles().len(), 12);
@@ -1224,7 +1225,7 @@ mod tests {
         assert!(e.to_string().contains("no such file.obj"), "{e}");
         assert_eq!(e.line(), None);
         // A directory is not a file either.
-        assert!(matches!(load_obj(&data("")), Err(ObjError::Io { .. })));
+        assert!(matches!(load_obj(data("")), Err(ObjError::Io { .. })));
     }
 
     #[test]
@@ -1366,7 +1367,7 @@ mod tests {
 
     #[test]
     fn non_finite_coordinates_name_the_vertex_and_its_line() {
-        let e = load_obj(&data("nan_vertex.obj")).unwrap_err();
+        let e = load_obj(data("nan_vertex.obj")).unwrap_err();
         assert!(matches!(
             e,
             ObjError::NonFinite {

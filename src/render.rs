@@ -1,12 +1,12 @@
 //! The renderer: runs the systems over a world, in order, into a [`Framebuffer`].
 
-use crate::components::{
-    Ambient, Camera, Light, LightKind, Material, MeshRef, Projection, ShadingMode, Transform,
-};
+pub use crate::systems::{FrameStats, RenderCache};
+
+use crate::components::{Ambient, Camera, Light, LightKind, Material, MeshRef, Projection, Transform};
 use crate::framebuffer::{Framebuffer, Rect};
 use crate::optics::{DirectionalLight, LightRig, PointLight};
 use crate::raster::Scissor;
-use crate::systems::{self, fill::Band, FrameContext, FrameStats, Prepared};
+use crate::systems::{self, fill::Band, FrameContext};
 use glam::dcamera::rh::proj::directx;
 use glam::{DMat3, Vec3};
 use hecs::World;
@@ -21,6 +21,11 @@ pub enum RenderError {
     /// The world has no entity with a [`Camera`].
     #[error("the world has no camera: spawn an entity with a Camera component")]
     NoCamera,
+    /// The world has more than one [`Camera`]: which one draws would be a guess. Keep
+    /// one (a second view is a second world, or the camera component swapped between
+    /// frames).
+    #[error("the world has {0} cameras: keep exactly one Camera component")]
+    SeveralCameras(usize),
     /// The camera's numbers are unusable.
     #[error("bad camera: {0}")]
     BadCamera(String),
@@ -30,7 +35,23 @@ pub enum RenderError {
 }
 
 /// Renders worlds into framebuffers. Holds nothing per frame that allocates: the
-/// per-entity working sets live in each entity's [`Prepared`] component.
+/// per-entity working sets live in each entity's [`RenderCache`] component.
+///
+/// Made by [`Renderer::new`] (one thread, black background) or, for anything else,
+/// [`Renderer::builder`]:
+///
+/// ```
+/// use phong_raster::prelude::*;
+/// let mut renderer = Renderer::builder()
+///     .threads(2)
+///     .background(Vec3::new(0.1, 0.1, 0.2))
+///     .build()
+///     .unwrap();
+/// let (mut world, _) = scene::seed(32, 16, &SceneOptions::default()).unwrap();
+/// let mut fb = Framebuffer::new(64, 48).unwrap();
+/// renderer.render(&mut world, &mut fb).unwrap();
+/// assert_eq!(fb.rgb(0, 0), Some([26, 26, 51])); // round(255 · c) per channel
+/// ```
 ///
 /// With more than one thread the fill splits the image into bands of rows, one per
 /// thread, each with the share of the estimated work that made the bands of the last
@@ -40,18 +61,7 @@ pub enum RenderError {
 /// band it is in, so the image is identical at every thread count.
 #[derive(Debug, Clone)]
 pub struct Renderer {
-    /// The background colour, `0x00RRGGBB` (black by default).
-    pub clear_color: u32,
-    /// Skip the depth buffer when the frame is one convex mesh (on by default; the
-    /// image is the same either way, see [`FrameContext::depth_test`]).
-    pub skip_depth_when_convex: bool,
-    /// Write rows with masked SIMD stores where the CPU has them (AVX2; on by default).
-    /// The image is the same either way, see [`crate::raster::masked`].
-    pub masked_rows: bool,
-    /// Share the fill's work among the bands as the last frames' band times say (on by
-    /// default; off, every band gets an even share of the estimated work). The image is
-    /// the same either way (see [`Renderer`]).
-    pub adaptive_bands: bool,
+    options: Options,
     threads: usize,
     pool: Option<Arc<rayon::ThreadPool>>,
     last_rig: LightRig,
@@ -66,13 +76,118 @@ pub struct Renderer {
     band_shares: BandShares,
 }
 
-impl Default for Renderer {
+/// What a [`RendererBuilder`] sets besides the threads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Options {
+    /// The background, `0x00RRGGBB`.
+    background: u32,
+    skip_depth_when_convex: bool,
+    masked_rows: bool,
+    adaptive_bands: bool,
+}
+
+impl Default for Options {
     fn default() -> Self {
-        Renderer {
-            clear_color: 0,
+        Options {
+            background: 0,
             skip_depth_when_convex: true,
             masked_rows: true,
             adaptive_bands: true,
+        }
+    }
+}
+
+/// Sets up a [`Renderer`]: `Renderer::builder().threads(2).build()`. Every setting has
+/// a default, so `Renderer::builder().build()` is [`Renderer::new`].
+///
+/// The last three settings are optimisations that change no pixel (the project's tests
+/// hold each on and off to the same image); they are here to measure what they buy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[must_use = "a builder does nothing until `build` is called"]
+pub struct RendererBuilder {
+    options: Options,
+    threads: usize,
+    join_calling_thread: bool,
+}
+
+impl Default for RendererBuilder {
+    fn default() -> Self {
+        RendererBuilder {
+            options: Options::default(),
+            threads: 1,
+            join_calling_thread: false,
+        }
+    }
+}
+
+impl RendererBuilder {
+    /// How many threads draw a frame (1, the default: all work on the caller's thread;
+    /// `0`: one per available core). With more than one, the renderer owns a thread pool
+    /// of that size; the image is the same at every count.
+    pub fn threads(mut self, threads: usize) -> Self {
+        self.threads = threads;
+        self
+    }
+
+    /// Makes the calling thread one of the renderer's [`threads`](Self::threads)
+    /// (off by default): a frame rendered from it starts on it at once, instead of being
+    /// handed to a pool thread (which must be woken) while the caller sleeps until it is
+    /// done. Worth about 0.05 ms a frame at 1080p on two cores (see the README's speed
+    /// section).
+    ///
+    /// The cost: the thread joins the renderer's rayon pool for good (rayon's
+    /// `ThreadPoolBuilder::use_current_thread`; the pool's registry is leaked, and
+    /// rayon calls made later on this thread go to it, on one thread once the renderer
+    /// is dropped). So use it on a thread that does little other rayon work, such as
+    /// an application's main loop: the `phong-raster` commands do. On a thread that
+    /// already belongs to a pool it is ignored.
+    pub fn join_calling_thread(mut self, join: bool) -> Self {
+        self.join_calling_thread = join;
+        self
+    }
+
+    /// The background colour, linear RGB in `[0, 1]` (black by default), stored as
+    /// every other colour is: `round(255·c)` per channel after clamping.
+    pub fn background(mut self, color: Vec3) -> Self {
+        self.options.background = crate::optics::pack(color);
+        self
+    }
+
+    /// Whether a frame that is one convex mesh (the sphere) skips the depth buffer: its
+    /// front faces cannot overlap, so neither the test nor the clear changes a pixel (on
+    /// by default).
+    pub fn skip_depth_when_convex(mut self, skip: bool) -> Self {
+        self.options.skip_depth_when_convex = skip;
+        self
+    }
+
+    /// Whether rows are written with masked SIMD stores where the CPU has them (AVX2,
+    /// detected at run time; on by default). Off, the portable span loops write them.
+    pub fn masked_rows(mut self, masked: bool) -> Self {
+        self.options.masked_rows = masked;
+        self
+    }
+
+    /// Whether the fill's work is shared among the threads' bands of rows as the last
+    /// frames' band times say (on by default); off, every band gets an even share of
+    /// the estimated work.
+    pub fn adaptive_bands(mut self, adaptive: bool) -> Self {
+        self.options.adaptive_bands = adaptive;
+        self
+    }
+
+    /// The renderer; fails only when its thread pool cannot be started.
+    pub fn build(self) -> Result<Renderer, RenderError> {
+        let mut r = Renderer::with_pool(self.threads, self.join_calling_thread)?;
+        r.options = self.options;
+        Ok(r)
+    }
+}
+
+impl Default for Renderer {
+    fn default() -> Self {
+        Renderer {
+            options: Options::default(),
             threads: 1,
             pool: None,
             last_rig: LightRig::default(),
@@ -89,38 +204,22 @@ impl Default for Renderer {
 static RIG_GENERATION: AtomicU64 = AtomicU64::new(1);
 
 /// The number of threads `0` stands for: one per available core.
-pub fn default_threads() -> usize {
+fn default_threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 impl Renderer {
-    /// A single-threaded renderer with a black background.
+    /// A single-threaded renderer with a black background: `Renderer::builder().build()`.
     pub fn new() -> Self {
         Self::default()
     }
 
-    /// A renderer with `threads` threads of its own (`0`: one per core; `1`: none, all
-    /// work on the caller's thread).
-    pub fn with_threads(threads: usize) -> Result<Self, RenderError> {
-        Self::build(threads, false)
+    /// A [`RendererBuilder`] with every setting at its default.
+    pub fn builder() -> RendererBuilder {
+        RendererBuilder::default()
     }
 
-    /// Like [`Renderer::with_threads`], but the calling thread is one of the `threads`:
-    /// a frame rendered from it starts on it at once, instead of being handed to a
-    /// pool thread (which must be woken) while the caller sleeps until it is done. Worth
-    /// about 0.05 ms a frame at 1080p on two cores (see the README's speed section).
-    ///
-    /// The cost: the thread joins the renderer's rayon pool for good (rayon's
-    /// `ThreadPoolBuilder::use_current_thread`; the pool's registry is leaked, and
-    /// rayon calls made later on this thread go to it, on one thread once the renderer
-    /// is dropped). So use it on a thread that does little other rayon work, such as
-    /// an application's main loop: the `phong-raster` commands do. On a thread that
-    /// already belongs to a pool this is [`Renderer::with_threads`].
-    pub fn with_threads_on_this_thread(threads: usize) -> Result<Self, RenderError> {
-        Self::build(threads, true)
-    }
-
-    fn build(threads: usize, on_this_thread: bool) -> Result<Self, RenderError> {
+    fn with_pool(threads: usize, on_this_thread: bool) -> Result<Self, RenderError> {
         let threads = if threads == 0 { default_threads() } else { threads };
         let pool = if threads > 1 {
             let builder = || {
@@ -150,9 +249,36 @@ impl Renderer {
         })
     }
 
-    /// The number of threads the fill uses.
+    /// The number of threads a frame uses.
     pub fn threads(&self) -> usize {
         self.threads
+    }
+
+    /// The background, `0x00RRGGBB` as the framebuffer stores it.
+    pub fn background(&self) -> u32 {
+        self.options.background
+    }
+
+    /// [`RendererBuilder::skip_depth_when_convex`] on a built renderer (`internals`:
+    /// for benchmarks that compare both on one renderer).
+    #[cfg(feature = "internals")]
+    #[doc(hidden)]
+    pub fn set_skip_depth_when_convex(&mut self, skip: bool) {
+        self.options.skip_depth_when_convex = skip;
+    }
+
+    /// [`RendererBuilder::masked_rows`] on a built renderer (`internals`).
+    #[cfg(feature = "internals")]
+    #[doc(hidden)]
+    pub fn set_masked_rows(&mut self, masked: bool) {
+        self.options.masked_rows = masked;
+    }
+
+    /// [`RendererBuilder::adaptive_bands`] on a built renderer (`internals`).
+    #[cfg(feature = "internals")]
+    #[doc(hidden)]
+    pub fn set_adaptive_bands(&mut self, adaptive: bool) {
+        self.options.adaptive_bands = adaptive;
     }
 
     /// One whole frame: the rotation system by `dt` seconds, then [`Renderer::render`].
@@ -192,7 +318,7 @@ impl Renderer {
         let result = self.render(world, fb);
         scale(world, 2.0);
         result?;
-        let half = self.clear_color;
+        let half = self.options.background;
         Ok(fb
             .color()
             .iter()
@@ -202,9 +328,19 @@ impl Renderer {
 
     /// Renders the world as it is (no rotation) into `fb`: clears it, then runs the
     /// transform, culling, vertex, shading and fill systems.
+    ///
+    /// What the world needs: exactly one [`Camera`] (none or several is an error), any
+    /// number of [`Light`]s (none: only the ambient term shows) and [`Ambient`]s (summed;
+    /// none means white, 1). Drawn are the entities with a [`MeshRef`] and a
+    /// [`Transform`]; one without a [`Material`] or a [`ShadingMode`] is drawn with
+    /// their defaults (the lecture's cyan, Gouraud).
+    ///
+    /// What it writes into the world: a [`RenderCache`] on each drawable entity, the
+    /// first time it sees it (the entity's working set, reused frame after frame), and
+    /// nothing else.
     pub fn render(&mut self, world: &mut World, fb: &mut Framebuffer) -> Result<FrameStats, RenderError> {
         let scratch = std::mem::take(&mut self.scratch_rig);
-        let ctx = frame_context_reusing(world, fb.width() as u32, fb.height() as u32, scratch)?;
+        let ctx = frame_context_reusing(world, fb.width(), fb.height(), scratch)?;
         attach_working_sets(world);
         let mut stats = FrameStats::default();
         let mut ctx = ctx;
@@ -216,21 +352,21 @@ impl Renderer {
         }
         ctx.rig_generation = self.rig_generation;
         systems::transform::run(world, &ctx, &mut stats);
-        ctx.depth_test = !self.skip_depth_when_convex || needs_depth_test(world);
+        ctx.depth_test = !self.options.skip_depth_when_convex || needs_depth_test(world);
         stats.depth_test = ctx.depth_test;
         ctx.parallel = self.pool.is_some();
-        ctx.masked_rows = self.masked_rows;
+        ctx.masked_rows = self.options.masked_rows;
         let per_vertex = |world: &mut World, stats: &mut FrameStats| {
             systems::culling::run(world, ctx.parallel, stats);
             systems::vertices::run(world, &ctx);
             systems::clipping::run(world, &ctx, stats);
             systems::shading::run(world, &ctx);
         };
-        let (width, height) = (fb.width(), fb.height());
+        let (width, height) = (fb.width() as usize, fb.height() as usize);
         let touched = match &self.pool {
             None => {
                 per_vertex(world, &mut stats);
-                let (color, depth, clear) = fb.begin_frame_deferred(self.clear_color, ctx.depth_test);
+                let (color, depth, clear) = fb.begin_frame_deferred(self.options.background, ctx.depth_test);
                 let scissor = Scissor {
                     width,
                     row0: 0,
@@ -240,9 +376,9 @@ impl Renderer {
                 fill_band(world, &ctx, color, depth, scissor, &mut stats)
             }
             Some(pool) => {
-                let (threads, clear_color) = (self.threads, self.clear_color);
+                let (threads, clear_color) = (self.threads, self.options.background);
                 let (row_work, band_rows) = (&mut self.row_work, &mut self.band_rows);
-                let (shares, adaptive) = (&mut self.band_shares, self.adaptive_bands);
+                let (shares, adaptive) = (&mut self.band_shares, self.options.adaptive_bands);
                 // One entry into the pool for the whole frame.
                 pool.install(|| {
                     per_vertex(world, &mut stats);
@@ -274,14 +410,14 @@ impl Renderer {
 /// Band boundaries over `height` rows, one band per entry of `share` (fractions of the
 /// work that add up to 1), into `bounds` (`share.len() + 1` rows, from 0 to `height`):
 /// band `b` gets about `share[b]` of the face rows (a face's row range,
-/// [`Prepared::face_rows`], stands for one span per row, the unit of the fill's work).
+/// [`RenderCache::face_rows`], stands for one span per row, the unit of the fill's work).
 /// Faces are sampled (at most about 1024 per entity), so the cost does not grow with
 /// the mesh; without any face the rows are split by `share` too.
 fn balanced_bands(world: &World, height: usize, share: &[f64], work: &mut Vec<u32>, bounds: &mut Vec<usize>) {
     let bands = share.len().max(1);
     work.clear();
     work.resize(height + 1, 0);
-    for p in world.query::<&Prepared>().iter().filter(|p| p.visible) {
+    for p in world.query::<&RenderCache>().iter().filter(|p| p.visible) {
         let step = (p.face_rows.len() / 1024).max(1);
         for r in p.face_rows.iter().step_by(step) {
             let (r0, r1) = ((r[0] as usize).min(height), (r[1] as usize).min(height));
@@ -462,7 +598,7 @@ fn fill_band(
 fn needs_depth_test(world: &World) -> bool {
     let mut visible = 0;
     let mut convex = true;
-    for (mesh, prep) in world.query::<(&MeshRef, &Prepared)>().iter() {
+    for (mesh, prep) in world.query::<(&MeshRef, &RenderCache)>().iter() {
         if prep.visible {
             visible += 1;
             convex &= mesh.0.is_convex();
@@ -472,31 +608,23 @@ fn needs_depth_test(world: &World) -> bool {
 }
 
 /// Gives every drawable entity (one with a [`MeshRef`] and a [`Transform`]) its
-/// [`Prepared`] working set, and a default [`Material`] and [`ShadingMode`] when it has
-/// none. Allocates only when new entities appear.
+/// [`RenderCache`] working set. Allocates only when new entities appear.
 fn attach_working_sets(world: &mut World) {
     let fresh: Vec<hecs::Entity> = world
         .query::<hecs::Entity>()
         .with::<(&MeshRef, &Transform)>()
-        .without::<&Prepared>()
+        .without::<&RenderCache>()
         .iter()
         .collect();
     for e in fresh {
-        let has_material = world.get::<&Material>(e).is_ok();
-        let has_mode = world.get::<&ShadingMode>(e).is_ok();
         // The entity exists: it was just found by the query.
-        let _ = world.insert_one(e, Prepared::default());
-        if !has_material {
-            let _ = world.insert_one(e, Material::default());
-        }
-        if !has_mode {
-            let _ = world.insert_one(e, ShadingMode::default());
-        }
+        let _ = world.insert_one(e, RenderCache::default());
     }
 }
 
 /// The per-frame context: the camera's matrices and the lights in view space.
-pub fn frame_context(world: &World, width: u32, height: u32) -> Result<FrameContext, RenderError> {
+#[cfg_attr(not(feature = "internals"), allow(dead_code))]
+pub(crate) fn frame_context(world: &World, width: u32, height: u32) -> Result<FrameContext, RenderError> {
     frame_context_reusing(world, width, height, LightRig::default())
 }
 
@@ -510,7 +638,12 @@ fn frame_context_reusing(
 ) -> Result<FrameContext, RenderError> {
     let camera = {
         let mut q = world.query::<&Camera>();
-        let cam = q.iter().next().copied().ok_or(RenderError::NoCamera)?;
+        let mut cameras = q.iter();
+        let cam = cameras.next().copied().ok_or(RenderError::NoCamera)?;
+        let more = cameras.count();
+        if more > 0 {
+            return Err(RenderError::SeveralCameras(more + 1));
+        }
         cam
     };
     let (near, far) = (f64::from(camera.near), f64::from(camera.far));
@@ -551,12 +684,19 @@ fn frame_context_reusing(
     };
     let view_from_world = camera.view_from_world();
     let rot = DMat3::from_mat4(view_from_world);
-    rig.ambient = Vec3::ONE;
+    rig.ambient = Vec3::ZERO;
+    let mut ambients = 0;
     rig.directional.clear();
     rig.point.clear();
     rig.eye = perspective.then_some(Vec3::ZERO);
     for ambient in world.query::<&Ambient>().iter() {
-        rig.ambient = ambient.0;
+        if ambient.0.is_finite() {
+            rig.ambient += ambient.0;
+        }
+        ambients += 1;
+    }
+    if ambients == 0 {
+        rig.ambient = Vec3::ONE;
     }
     for light in world.query::<&Light>().iter() {
         let radiance = light.color * light.intensity;
@@ -601,10 +741,10 @@ mod tests {
     use super::*;
 
     fn entity_with_rows(world: &mut World, rows: &[[u32; 2]]) {
-        let prep = Prepared {
+        let prep = RenderCache {
             visible: true,
             face_rows: rows.to_vec(),
-            ..Prepared::default()
+            ..RenderCache::default()
         };
         world.spawn((prep,));
     }
@@ -730,7 +870,7 @@ mod tests {
             vec![0.9, 0.1],
             vec![0.2, 0.3, 0.5],
         ] {
-            let mut r = Renderer::with_threads(shares.len()).unwrap();
+            let mut r = Renderer::builder().threads(shares.len()).build().unwrap();
             assert_eq!(render(&mut r, Some(shares.clone())), want, "{shares:?}");
         }
     }

@@ -6,9 +6,9 @@
 //! covering `0.8 · min(W, H) / 2` pixels, one white directional light from
 //! `normalize(−1, 1, 1)`, the lecture's cyan material, black background.
 
-use crate::components::{Camera, Light, Material, MeshRef, Projection, ShadingMode, Spin, Transform};
+use crate::components::{Camera, Light, Material, MeshRef, ShadingMode, Spin, Transform};
 use crate::mesh::{Mesh, MeshError};
-use glam::{DQuat, DVec3, Quat, Vec3};
+use glam::{DQuat, Quat, Vec3};
 use hecs::{Entity, World};
 
 /// The tilt about X of the seed scene, in degrees.
@@ -34,17 +34,10 @@ pub fn seed_light_direction() -> Vec3 {
     Vec3::new(-1.0, 1.0, 1.0).normalize()
 }
 
-/// The seed scene's camera: orthographic, at `z = 10` looking down −Z, near 0.1, far 100.
+/// The seed scene's camera: orthographic, at `z = 10` looking down −Z, near 0.1, far 100
+/// (the [`Camera`] default).
 pub fn seed_camera() -> Camera {
-    Camera {
-        position: DVec3::new(0.0, 0.0, 10.0),
-        rotation: DQuat::IDENTITY,
-        projection: Projection::Orthographic {
-            half_extent: SEED_HALF_EXTENT,
-        },
-        near: 0.1,
-        far: 100.0,
-    }
+    Camera::orthographic(SEED_HALF_EXTENT)
 }
 
 /// What to draw and how, for [`seed`] and [`model`].

@@ -36,7 +36,7 @@ fn identical_images_at_every_thread_count() {
         ));
         let (reference, written) = frame(&mut world, &mut Renderer::new(), 333, 247);
         for threads in [2, 3, 4, 7] {
-            let mut r = Renderer::with_threads(threads).unwrap();
+            let mut r = Renderer::builder().threads(threads).build().unwrap();
             let (image, w) = frame(&mut world, &mut r, 333, 247);
             assert!(image == reference, "{mode}: {threads} threads differ");
             assert_eq!(w, written, "{mode}: {threads} threads");
@@ -53,8 +53,7 @@ fn skipping_the_depth_buffer_for_a_convex_mesh_changes_nothing() {
             ..Default::default()
         };
         let (mut world, _) = scene::seed(128, 64, &opts).unwrap();
-        let mut with = Renderer::new();
-        with.skip_depth_when_convex = false;
+        let mut with = Renderer::builder().skip_depth_when_convex(false).build().unwrap();
         let mut fb = Framebuffer::new(640, 480).unwrap();
         let a = with.render(&mut world, &mut fb).unwrap();
         let image = fb.color().to_vec();
@@ -136,7 +135,7 @@ fn identical_images_when_the_vertex_work_is_split_too() {
         let a = one.render(&mut world, &mut fb).unwrap();
         let reference = fb.color().to_vec();
         for threads in [2, 3] {
-            let mut r = Renderer::with_threads(threads).unwrap();
+            let mut r = Renderer::builder().threads(threads).build().unwrap();
             let mut fb2 = Framebuffer::new(320, 240).unwrap();
             let b = r.render(&mut world, &mut fb2).unwrap();
             assert!(fb2.color() == &reference[..], "{mode}: {threads} threads differ");
@@ -190,10 +189,13 @@ fn masked_row_writers_change_nothing() {
                         }
                     }
                     for threads in [1, 3] {
-                        let mut spans = Renderer::with_threads(threads).unwrap();
-                        spans.masked_rows = false;
+                        let mut spans = Renderer::builder()
+                            .threads(threads)
+                            .masked_rows(false)
+                            .build()
+                            .unwrap();
                         let (reference, written) = frame(&mut world, &mut spans, w, h);
-                        let mut masked = Renderer::with_threads(threads).unwrap();
+                        let mut masked = Renderer::builder().threads(threads).build().unwrap();
                         let (image, n) = frame(&mut world, &mut masked, w, h);
                         let case = format!(
                             "{mode} persp {persp} overlap {overlap} {slices}x{stacks} {w}x{h} threads {threads}"
@@ -215,8 +217,16 @@ fn a_renderer_that_joins_the_callers_thread_gives_the_same_frames() {
         let (mut world, _) = scene::seed(96, 48, &SceneOptions::default()).unwrap();
         let (reference, written) = frame(&mut world, &mut Renderer::new(), 211, 157);
         // The first joins this thread; the second finds it taken and starts its own.
-        let mut first = Renderer::with_threads_on_this_thread(2).unwrap();
-        let mut second = Renderer::with_threads_on_this_thread(3).unwrap();
+        let mut first = Renderer::builder()
+            .threads(2)
+            .join_calling_thread(true)
+            .build()
+            .unwrap();
+        let mut second = Renderer::builder()
+            .threads(3)
+            .join_calling_thread(true)
+            .build()
+            .unwrap();
         assert_eq!((first.threads(), second.threads()), (2, 3));
         for r in [&mut first, &mut second] {
             for _ in 0..3 {

@@ -1072,14 +1072,9 @@ fn triangles_crossing_the_near_plane() {
             vec![[0, 1, 2], [0, 2, 3]],
         );
         let mut world = hecs::World::new();
-        world.spawn((Camera::look_at(
-            DVec3::new(0.0, 0.5, 0.0),
-            DVec3::new(0.0, 0.0, -5.0),
-            DVec3::Y,
-            Projection::Perspective { fov: 1.2 },
-            0.1,
-            200.0,
-        ),));
+        world.spawn((Camera::perspective(1.2)
+            .look_at(DVec3::new(0.0, 0.5, 0.0), DVec3::new(0.0, 0.0, -5.0))
+            .with_depth(0.1, 200.0),));
         world.spawn((Light::directional(Vec3::Y),));
         world.spawn((
             MeshRef::new(mesh),
@@ -1115,7 +1110,7 @@ fn extreme_resolutions_render() {
         let min = w.min(h) as f64;
         if w % 2 == 1 && h % 2 == 1 || min >= 16.0 {
             // The pixel holding the image centre (1x1: the sphere's centre).
-            let centre = fb.pixel(w as usize / 2, h as usize / 2).unwrap();
+            let centre = fb.pixel(w / 2, h / 2).unwrap();
             assert_ne!(centre, 0, "{w}x{h}: centre pixel not drawn");
         } else {
             // 1 pixel wide: the sphere is 0.8 px across, centred on a row boundary, so it

@@ -49,7 +49,7 @@ fn allocations_over_frames(mode: ShadingMode, threads: usize, slices: u32, stack
         ..Default::default()
     };
     let (mut world, _) = scene::seed(slices, stacks, &opts).unwrap();
-    let mut r = Renderer::with_threads(threads).unwrap();
+    let mut r = Renderer::builder().threads(threads).build().unwrap();
     let mut fb = Framebuffer::new(320, 240).unwrap();
     for _ in 0..20 {
         r.frame(&mut world, 1.0 / 60.0, &mut fb).unwrap();

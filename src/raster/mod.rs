@@ -27,10 +27,14 @@ pub mod masked;
 pub mod scan;
 pub mod span;
 
+// The whole set is public with `internals` (property tests and benches reach it there).
+#[cfg_attr(not(feature = "internals"), allow(unused_imports))]
 pub use clip::{
     clip_to_screen_xy, clip_triangle, outcode, to_screen, ClipPolygon, ClipVertex, Clipped, GUARD_BAND,
 };
+#[cfg_attr(not(feature = "internals"), allow(unused_imports))]
 pub use scan::{begin_triangle, has_column_centre, row_range, scan_triangle, Scan, Setup, Walk};
+#[cfg_attr(not(feature = "internals"), allow(unused_imports))]
 pub use span::{
     depth_span, flat_span, gouraud_span, shade_span, write_span, Chunk, GouraudChunk, GouraudShader,
     PixelShader, Solid, CHUNK,

@@ -1,6 +1,6 @@
 //! The view-volume system: front faces against the view volume, once per frame.
 
-use super::{classify_chunks, gather, tally, FrameContext, FrameStats, Prepared, CUT};
+use super::{classify_chunks, gather, tally, FrameContext, FrameStats, RenderCache, CUT};
 use crate::components::MeshRef;
 use crate::raster::masked;
 use crate::raster::span::{max_by_compare, min_by_compare};
@@ -15,19 +15,19 @@ const OUTSIDE: u8 = 2;
 const DEGENERATE: u8 = 3;
 const EMPTY: u8 = 4;
 
-/// For every visible entity, drops from [`Prepared::faces`] the front faces that cannot
+/// For every visible entity, drops from [`RenderCache::faces`] the front faces that cannot
 /// draw: entirely outside one plane of the view volume (near, far or the guard band),
 /// of zero area on screen, or covering no pixel centre; counts them, and flags with [`CUT`] the faces that the
 /// fill will have to clip. Works from the per-vertex outcodes of the vertex system. Done once here rather than in each band of the fill, so the bands
 /// only scan and the counts are exact at any thread count.
 pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
     let (width, height) = (ctx.width as usize, ctx.height as usize);
-    for (mesh, prep) in world.query_mut::<(&MeshRef, &mut Prepared)>() {
+    for (mesh, prep) in world.query_mut::<(&MeshRef, &mut RenderCache)>() {
         if !prep.visible || prep.reuse {
             continue;
         }
         let tris = mesh.0.triangles();
-        let Prepared {
+        let RenderCache {
             faces,
             face_class,
             face_rows,

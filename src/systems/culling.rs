@@ -1,12 +1,12 @@
 //! The culling system: back faces per triangle.
 
-use super::{classify, gather, FrameStats, Prepared};
+use super::{classify, gather, FrameStats, RenderCache};
 use crate::components::MeshRef;
 use glam::Vec3;
 use hecs::World;
 
 /// For every visible entity, collects the front-facing triangles into
-/// [`Prepared::faces`] and marks their vertices. A face is front-facing when its outward
+/// [`RenderCache::faces`] and marks their vertices. A face is front-facing when its outward
 /// model-space normal points towards the eye: `N·(p₀ − eye) < 0` for a perspective eye,
 /// `N·d < 0` for an orthographic view direction `d` (the lecture's `N.z > 0` once in
 /// view space). The test is invariant under the model transform, non-uniform scale and
@@ -14,7 +14,7 @@ use hecs::World;
 /// exactly edge-on faces are dropped. With `parallel`, the per-face tests are split
 /// across the current rayon pool; the face list comes out in the same order.
 pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
-    for (mesh, prep) in world.query_mut::<(&MeshRef, &mut Prepared)>() {
+    for (mesh, prep) in world.query_mut::<(&MeshRef, &mut RenderCache)>() {
         if !prep.visible || prep.reuse {
             continue;
         }
@@ -36,7 +36,7 @@ pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
         let positions = mesh.positions();
         let ortho = eye.w == 0.0;
         let (tris, normals) = (mesh.triangles(), mesh.face_normals());
-        let Prepared {
+        let RenderCache {
             faces,
             face_front,
             marks,

@@ -5,7 +5,7 @@
 //! each combination runs its own monomorphized loop ([`draw_triangle`] with a concrete
 //! span writer), so nothing is dispatched per triangle or per pixel.
 
-use super::{FrameContext, FrameStats, Prepared, CUT};
+use super::{FrameContext, FrameStats, RenderCache, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::framebuffer::Rect;
 use crate::math::unit;
@@ -259,11 +259,15 @@ impl<P: Power> Chunk<LANES> for PhongRow<P> {
 
 /// Fills every visible entity into `band`.
 pub fn run(world: &World, ctx: &FrameContext, band: &mut Band<'_>, stats: &mut FrameStats) {
-    let mut query = world.query::<(&MeshRef, &ShadingMode, &Material, &Prepared)>();
+    let mut query = world.query::<(&MeshRef, Option<&ShadingMode>, Option<&Material>, &RenderCache)>();
     for (mesh, mode, material, prep) in query.iter() {
         if !prep.visible {
             continue;
         }
+        let (mode, material) = (
+            mode.copied().unwrap_or_default(),
+            &material.copied().unwrap_or_default(),
+        );
         let m = &mesh.0;
         match (mode, ctx.perspective, ctx.depth_test) {
             (ShadingMode::Flat, false, true) => fill_flat::<false, true>(m, prep, ctx, band, stats),
@@ -288,7 +292,7 @@ pub fn run(world: &World, ctx: &FrameContext, band: &mut Band<'_>, stats: &mut F
     }
 }
 
-/// Whether a face whose rows are `rows` (see [`Prepared::face_rows`]) misses the band:
+/// Whether a face whose rows are `rows` (see [`RenderCache::face_rows`]) misses the band:
 /// a test on a compact array, before any of the face's vertices are read.
 #[inline(always)]
 fn outside_band(rows: &[u32; 2], scissor: Scissor) -> bool {
@@ -296,11 +300,11 @@ fn outside_band(rows: &[u32; 2], scissor: Scissor) -> bool {
 }
 
 /// The front faces of `prep` that may touch the band: `(entry, vertex indices, cut)`,
-/// where `entry` indexes [`Prepared::faces`] (and the arrays parallel to it).
+/// where `entry` indexes [`RenderCache::faces`] (and the arrays parallel to it).
 #[inline(always)]
 fn faces_in_band<'a>(
     mesh: &'a crate::mesh::Mesh,
-    prep: &'a Prepared,
+    prep: &'a RenderCache,
     scissor: Scissor,
 ) -> impl Iterator<Item = (usize, [u32; 3], bool)> + 'a {
     let tris = mesh.triangles();
@@ -314,7 +318,7 @@ fn faces_in_band<'a>(
 
 fn fill_flat<const PERSP: bool, const DEPTH: bool>(
     mesh: &crate::mesh::Mesh,
-    prep: &Prepared,
+    prep: &RenderCache,
     ctx: &FrameContext,
     band: &mut Band<'_>,
     stats: &mut FrameStats,
@@ -343,7 +347,7 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
 
 fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
     mesh: &crate::mesh::Mesh,
-    prep: &Prepared,
+    prep: &RenderCache,
     ctx: &FrameContext,
     band: &mut Band<'_>,
     stats: &mut FrameStats,
@@ -375,7 +379,7 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
 
 fn fill_phong<const PERSP: bool, const DEPTH: bool>(
     mesh: &crate::mesh::Mesh,
-    prep: &Prepared,
+    prep: &RenderCache,
     ctx: &FrameContext,
     material: &Material,
     band: &mut Band<'_>,
@@ -404,7 +408,7 @@ fn fill_phong<const PERSP: bool, const DEPTH: bool>(
 
 fn fill_phong_one_light<const DEPTH: bool, P: Power>(
     mesh: &crate::mesh::Mesh,
-    prep: &Prepared,
+    prep: &RenderCache,
     ctx: &FrameContext,
     shader: &PhongOneLight<P>,
     band: &mut Band<'_>,
@@ -449,7 +453,7 @@ impl<P: Power> RowChunks<3, LANES> for PhongOneLight<P> {
 
 fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: PixelShader<N>>(
     mesh: &crate::mesh::Mesh,
-    prep: &Prepared,
+    prep: &RenderCache,
     ctx: &FrameContext,
     shader: &S,
     band: &mut Band<'_>,
@@ -481,12 +485,12 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
 /// Projects triangle `tri` of `prep` (with `attrs` at its corners) and fills it, calling
 /// `span(setup, row, [first, end], color, depth)` for each row span, with that row's
 /// slices (`depth` is empty when the frame has no depth test). A triangle inside the
-/// view volume takes its corners from [`Prepared::screen`]; one flagged `cut` is
+/// view volume takes its corners from [`RenderCache::screen`]; one flagged `cut` is
 /// clipped first and what is left is filled as a fan.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn draw_triangle<const N: usize, const PERSP: bool, F>(
-    prep: &Prepared,
+    prep: &RenderCache,
     tri: [u32; 3],
     attrs: [[f32; N]; 3],
     cut: bool,

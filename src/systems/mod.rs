@@ -21,7 +21,7 @@
 //! vertex; the result is the same because the back-face test needs only the model-space
 //! face normal and the eye.
 //!
-//! The systems keep their per-entity results in a [`Prepared`] component that the
+//! The systems keep their per-entity results in a [`RenderCache`] component that the
 //! renderer adds on first sight and reuses, so steady-state frames do not allocate.
 
 pub mod clipping;
@@ -36,7 +36,7 @@ use crate::optics::LightRig;
 use glam::{DMat4, Mat3, Mat4, Vec3, Vec4};
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
-/// The flag on an entry of [`Prepared::faces`] that says the triangle must be clipped;
+/// The flag on an entry of [`RenderCache::faces`] that says the triangle must be clipped;
 /// the rest of the entry is the triangle's index.
 pub const CUT: u32 = 1 << 31;
 
@@ -289,61 +289,70 @@ impl FrameContext {
     }
 }
 
-/// The renderer's per-entity working set, written by the systems each frame.
+/// The renderer's working set for one drawable entity: what the systems computed for it
+/// this frame (its matrices, front faces, transformed and shaded vertices, face row
+/// ranges), kept so that the next frame reuses the allocations, and the results when
+/// nothing changed.
+///
+/// [`Renderer::render`](crate::Renderer::render) attaches one to every entity that has a
+/// [`MeshRef`](crate::MeshRef) and a [`Transform`](crate::Transform) the first time it
+/// sees it; this is the only component the renderer adds to a world. It is opaque: its
+/// contents are the renderer's. Removing it (or despawning the entity) frees its memory;
+/// the next frame rebuilds it.
 #[derive(Debug, Clone, Default)]
-pub struct Prepared {
+pub struct RenderCache {
     /// Inside the view this frame (and with finite matrices).
-    pub visible: bool,
+    pub(crate) visible: bool,
     /// `clip_from_model`.
-    pub clip_from_model: Mat4,
+    pub(crate) clip_from_model: Mat4,
     /// `view_from_model`.
-    pub view_from_model: Mat4,
+    pub(crate) view_from_model: Mat4,
     /// The normal matrix: inverse transpose of the upper 3×3 of `view_from_model`.
-    pub normal_from_model: Mat3,
+    pub(crate) normal_from_model: Mat3,
     /// Model-space eye position (perspective) or view direction (orthographic, `w = 0`).
-    pub eye_model: Vec4,
+    pub(crate) eye_model: Vec4,
     /// Front-facing triangle indices; the clipping system sets [`CUT`] on those that
     /// cross the view volume's boundary and must be clipped.
-    pub faces: Vec<u32>,
+    pub(crate) faces: Vec<u32>,
     /// Per-vertex clip outcodes (valid where marked), see [`crate::raster::outcode`].
-    pub outcodes: Vec<u8>,
+    pub(crate) outcodes: Vec<u8>,
     /// Scratch of the culling system: 1 for each front-facing triangle.
-    pub face_front: Vec<u8>,
+    pub(crate) face_front: Vec<u8>,
     /// Scratch of the clipping system: one class and row range per front face.
-    pub face_class: Vec<(u8, [u32; 2])>,
+    pub(crate) face_class: Vec<(u8, [u32; 2])>,
     /// Scratch of the culling and clipping compactions: items kept per chunk.
-    pub kept_per_chunk: Vec<u32>,
+    pub(crate) kept_per_chunk: Vec<u32>,
     /// Scratch of the clipping system: the next face list.
-    pub faces_next: Vec<u32>,
+    pub(crate) faces_next: Vec<u32>,
     /// Scratch of the culling compaction (zero-sized: never allocates).
-    pub no_output: Vec<()>,
+    pub(crate) no_output: Vec<()>,
     /// The rows `[first, end)` each entry of `faces` can touch (all rows for a cut
     /// face), so that a band skips the faces outside it without reading their vertices.
-    pub face_rows: Vec<[u32; 2]>,
+    pub(crate) face_rows: Vec<[u32; 2]>,
     /// `marks.view()[v] == stamp` when vertex `v` belongs to a front face.
-    pub marks: Marks,
+    pub(crate) marks: Marks,
     /// The current frame's mark.
-    pub stamp: u32,
+    pub(crate) stamp: u32,
     /// Clip-space vertex positions (valid where marked).
-    pub clip: Vec<Vec4>,
+    pub(crate) clip: Vec<Vec4>,
     /// Screen `[x, y, z, 1/w]` of the marked vertices inside the view volume (outcode
     /// 0), computed once per vertex for every face that uses it (valid there only).
-    pub screen: Vec<[f32; 4]>,
+    pub(crate) screen: Vec<[f32; 4]>,
     /// View-space unit vertex normals (Phong; valid where marked).
-    pub normal_view: Vec<Vec3>,
+    pub(crate) normal_view: Vec<Vec3>,
     /// View-space vertex positions (when shading needs them; valid where marked).
-    pub pos_view: Vec<Vec3>,
+    pub(crate) pos_view: Vec<Vec3>,
     /// Vertex colours, unclamped (Gouraud; valid where marked).
-    pub vertex_color: Vec<[f32; 3]>,
+    pub(crate) vertex_color: Vec<[f32; 3]>,
     /// Packed face colours, parallel to `faces` (flat).
-    pub face_color: Vec<u32>,
+    pub(crate) face_color: Vec<u32>,
     /// What the working set was computed for; when this frame's is the same, the
     /// culling, vertex, clipping and shading systems keep last frame's results.
-    pub key: Option<EntityKey>,
+    pub(crate) key: Option<EntityKey>,
     /// Set by the transform system when `key` matched: nothing to recompute.
-    pub reuse: bool,
+    pub(crate) reuse: bool,
     /// This entity's share of the culling and clipping counts, re-added when reused.
-    pub counts: FrameStats,
+    pub(crate) counts: FrameStats,
 }
 
 /// Everything the per-entity results depend on: the matrices (which include the camera

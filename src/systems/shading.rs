@@ -1,6 +1,6 @@
 //! The shading system: the Phong model per face (flat) or per vertex (Gouraud).
 
-use super::{for_each_indexed, FrameContext, Prepared, CUT};
+use super::{for_each_indexed, FrameContext, RenderCache, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::math::unit;
 use crate::optics::pack;
@@ -10,9 +10,9 @@ use hecs::World;
 
 /// Evaluates the reflection model where the mode asks for it:
 /// - flat: once per front face, with its geometric normal `unit(M⁻ᵀ N_face)` and, when
-///   position matters, the face's centroid; stored packed in [`Prepared::face_color`];
+///   position matters, the face's centroid; stored packed in [`RenderCache::face_color`];
 /// - Gouraud: once per marked vertex with its transformed normal, into
-///   [`Prepared::vertex_color`], *unclamped*: the clamp to `[0, 1]` comes per pixel after
+///   [`RenderCache::vertex_color`], *unclamped*: the clamp to `[0, 1]` comes per pixel after
 ///   interpolation, as the model defines it. Clamping at the vertices instead (as
 ///   fixed-function OpenGL does) cuts the highlight's saturated plateau into polygons:
 ///   on the seed scene at 640x480 with 128x64 it measured RMSE 0.405 against 0.288 for
@@ -20,15 +20,22 @@ use hecs::World;
 /// - Phong: nothing here; the fill evaluates the model per pixel.
 pub fn run(world: &mut World, ctx: &FrameContext) {
     let needs_position = ctx.needs_position();
-    for (mesh, mode, material, prep) in
-        world.query_mut::<(&MeshRef, &ShadingMode, &Material, &mut Prepared)>()
-    {
+    for (mesh, mode, material, prep) in world.query_mut::<(
+        &MeshRef,
+        Option<&ShadingMode>,
+        Option<&Material>,
+        &mut RenderCache,
+    )>() {
+        let (mode, material) = (
+            &mode.copied().unwrap_or_default(),
+            &material.copied().unwrap_or_default(),
+        );
         if !prep.visible || prep.reuse {
             continue;
         }
         let mesh = &mesh.0;
         let par = ctx.parallel;
-        let Prepared {
+        let RenderCache {
             faces,
             face_color,
             vertex_color,

@@ -1,6 +1,6 @@
 //! The transform system: per-entity matrices and whole-entity culling.
 
-use super::{EntityKey, FrameContext, FrameStats, Prepared};
+use super::{EntityKey, FrameContext, FrameStats, RenderCache};
 use crate::components::{Material, MeshRef, ShadingMode, Transform};
 use glam::{DMat3, DMat4, DVec4};
 use hecs::World;
@@ -14,9 +14,17 @@ use hecs::World;
 /// frame is marked for reuse: the later systems skip it and its counts are re-added.
 pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
     let planes = frustum_planes(ctx.clip_from_view.as_dmat4());
-    for (mesh, transform, mode, material, prep) in
-        world.query_mut::<(&MeshRef, &Transform, &ShadingMode, &Material, &mut Prepared)>()
-    {
+    for (mesh, transform, mode, material, prep) in world.query_mut::<(
+        &MeshRef,
+        &Transform,
+        Option<&ShadingMode>,
+        Option<&Material>,
+        &mut RenderCache,
+    )>() {
+        let (mode, material) = (
+            &mode.copied().unwrap_or_default(),
+            &material.copied().unwrap_or_default(),
+        );
         stats.entities += 1;
         stats.triangles_in += mesh.0.triangles().len() as u64;
         prep.visible = false;

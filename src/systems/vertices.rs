@@ -1,6 +1,6 @@
 //! The vertex system: the normal transformation, for the vertices of front faces only.
 
-use super::{for_each_indexed, FrameContext, Prepared, CHUNK};
+use super::{for_each_indexed, FrameContext, RenderCache, CHUNK};
 use crate::components::{MeshRef, ShadingMode};
 use crate::math::unit;
 use crate::raster::{outcode, to_screen, ClipVertex};
@@ -13,7 +13,8 @@ use hecs::World;
 /// camera make shading depend on position. Flat shading needs no vertex normals.
 pub fn run(world: &mut World, ctx: &FrameContext) {
     let needs_position = ctx.needs_position();
-    for (mesh, mode, prep) in world.query_mut::<(&MeshRef, &ShadingMode, &mut Prepared)>() {
+    for (mesh, mode, prep) in world.query_mut::<(&MeshRef, Option<&ShadingMode>, &mut RenderCache)>() {
+        let mode = &mode.copied().unwrap_or_default();
         if !prep.visible || prep.reuse {
             continue;
         }
@@ -32,7 +33,7 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
         let stamp = prep.stamp;
         let (clip_from_model, view_from_model, normal_from_model) =
             (prep.clip_from_model, prep.view_from_model, prep.normal_from_model);
-        let Prepared {
+        let RenderCache {
             marks,
             clip,
             outcodes,

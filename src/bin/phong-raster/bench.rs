@@ -6,11 +6,11 @@
 //! loop ([`time_frames`]) are shared with the trade study ([`crate::trade`]).
 
 use crate::cli::SceneArgs;
+use clap::Args;
 use phong_raster::components::ShadingMode;
 use phong_raster::framebuffer::Framebuffer;
 use phong_raster::render::Renderer;
 use phong_raster::systems::FrameStats;
-use clap::Args;
 use std::io::IsTerminal;
 use std::time::Instant;
 
@@ -402,7 +402,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             warmup: args.warmup,
             times,
             stats,
-            covered: covered_pixels(fb.color(), renderer.clear_color),
+            covered: covered_pixels(fb.color(), renderer.background()),
             threads: renderer.threads(),
             clear_ms: floor.median(),
         };

@@ -4,6 +4,9 @@
 //! API, and the library never imports any of them (a crate that depends on the library
 //! with `default-features = false` compiles neither clap, indicatif nor minifb).
 
+// `!(d > 0.0)` is used on purpose: it is true for NaN, which `d <= 0.0` is not.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod bench;
 mod cli;
 mod trade;

@@ -15,13 +15,13 @@
 
 use crate::bench::{progress, tick, time_frames};
 use crate::cli::Size;
+use clap::Args;
+use image::{Rgb, RgbImage};
 use phong_raster::components::ShadingMode;
 use phong_raster::framebuffer::Framebuffer;
 use phong_raster::reference::{compare_nonblack, ExactSphere};
 use phong_raster::render::Renderer;
 use phong_raster::scene::{self, SceneOptions};
-use clap::Args;
-use image::{Rgb, RgbImage};
 use std::path::PathBuf;
 
 /// A named trade-off between speed and accuracy for the seed scene, chosen from the
@@ -319,8 +319,11 @@ pub fn run(args: &TradeArgs) -> Result<(), String> {
     }
     let per = u64::from(args.warmup) + u64::from(args.frames);
     let bar = progress(per * (ShadingMode::ALL.len() * args.tessellations.len()) as u64);
-    let mut renderer =
-        Renderer::with_threads_on_this_thread(usize::from(args.threads)).map_err(|e| e.to_string())?;
+    let mut renderer = Renderer::builder()
+        .threads(usize::from(args.threads))
+        .join_calling_thread(true)
+        .build()
+        .map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
     for mode in ShadingMode::ALL {
         for &tess in &args.tessellations {
@@ -401,8 +404,11 @@ fn growth(args: &TradeArgs) -> Result<(), String> {
         mode,
         ..Default::default()
     };
-    let mut renderer =
-        Renderer::with_threads_on_this_thread(usize::from(args.threads)).map_err(|e| e.to_string())?;
+    let mut renderer = Renderer::builder()
+        .threads(usize::from(args.threads))
+        .join_calling_thread(true)
+        .build()
+        .map_err(|e| e.to_string())?;
     say(format!(
         "cost growth, {mode}, {} thread(s), median of {} frames after {} warm-up",
         renderer.threads(),

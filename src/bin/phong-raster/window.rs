@@ -109,13 +109,13 @@ pub fn display_problem() -> Option<String> {
 mod imp {
     use super::{display_problem, WindowArgs, HELP};
     use crate::cli::SceneArgs;
+    use glam::Quat;
+    use hecs::{Entity, World};
+    use minifb::{Key, KeyRepeat, Window, WindowOptions};
     use phong_raster::components::{Light, LightKind, MeshRef, ShadingMode, Transform};
     use phong_raster::framebuffer::Framebuffer;
     use phong_raster::mesh::Mesh;
     use phong_raster::scene::{seed_light_direction, seed_rotation};
-    use glam::Quat;
-    use hecs::{Entity, World};
-    use minifb::{Key, KeyRepeat, Window, WindowOptions};
     use std::path::{Path, PathBuf};
     use std::time::{Duration, Instant};
 
@@ -310,7 +310,7 @@ mod imp {
                         t.rotation = seed_rotation(k as f64);
                     }
                 }
-                None if !self.paused => phong_raster::systems::rotation::run(&mut self.world, dt),
+                None if !self.paused => phong_raster::Spin::advance(&mut self.world, dt),
                 None => {}
             }
         }
@@ -502,7 +502,7 @@ mod imp {
             have_frame = true;
 
             window
-                .update_with_buffer(fb.color(), fb.width(), fb.height())
+                .update_with_buffer(fb.color(), fb.width() as usize, fb.height() as usize)
                 .map_err(|e| format!("cannot show the frame: {e}"))?;
             viewer.shown();
             shown += 1;
@@ -588,7 +588,7 @@ mod imp {
         /// Follows the window's size; reallocates only when it changed (and then keeps
         /// the allocation when it can).
         fn resize_if(&mut self, width: usize, height: usize) -> Result<(), String> {
-            if (width, height) == (self.width(), self.height()) {
+            if (width, height) == (self.width() as usize, self.height() as usize) {
                 return Ok(());
             }
             let (w, h) = (
