@@ -10,7 +10,7 @@ use clap::Args;
 use phong_raster::components::ShadingMode;
 use phong_raster::framebuffer::Framebuffer;
 use phong_raster::render::Renderer;
-use phong_raster::systems::FrameStats;
+use phong_raster::FrameStats;
 use std::io::IsTerminal;
 use std::time::Instant;
 
