@@ -1,5 +1,5 @@
 //! Plain-data components of the ECS world: what an entity *is*. Systems
-//! (see [`crate::systems`]) read these and write the renderer's per-entity caches.
+//! (run by [`Renderer`](crate::Renderer)) read these and write the renderer's per-entity caches.
 //!
 //! A drawable entity carries [`MeshRef`], [`Transform`], [`Material`] and [`ShadingMode`];
 //! a [`Spin`] makes it rotate. The camera is an entity with a [`Camera`]; each light an

@@ -151,7 +151,7 @@ mod dirty {
 ///
 /// The framebuffer remembers which pixels the renderer wrote since its last clear, so
 /// the next frame clears only those rows and columns;
-/// handing out the buffers mutably ([`Framebuffer::buffers_mut`]) forgets that, and the
+/// handing out the buffers mutably (to the renderer's internals) forgets that, and the
 /// next clear is a full one.
 #[derive(Debug, Clone)]
 pub struct Framebuffer {
