@@ -88,6 +88,8 @@ pub struct Mesh {
     id: u64,
     /// Set when the normals were given by the source (file, generator) rather than computed.
     normals_given: bool,
+    /// Set by [`Mesh::uv_sphere`]: a tessellation of the unit sphere at the origin.
+    unit_sphere: bool,
 }
 
 impl Mesh {
@@ -136,6 +138,7 @@ impl Mesh {
             convex,
             id: next_id(),
             normals_given: true,
+            unit_sphere: false,
         })
     }
 
@@ -157,6 +160,7 @@ impl Mesh {
             convex,
             id: next_id(),
             normals_given: false,
+            unit_sphere: false,
         })
     }
 
@@ -250,6 +254,7 @@ impl Mesh {
             convex: true,
             id: next_id(),
             normals_given: true,
+            unit_sphere: true,
         })
     }
 
@@ -298,6 +303,8 @@ impl Mesh {
             positions,
             bounds,
             id: next_id(),
+            // The unit sphere is already framed: its positions come back unchanged.
+            unit_sphere: self.unit_sphere && center == Vec3::ZERO && scale == 1.0,
             ..self.clone()
         }
     }
@@ -332,6 +339,24 @@ impl Mesh {
     #[inline]
     pub fn normals_given(&self) -> bool {
         self.normals_given
+    }
+
+    /// Whether this mesh is a tessellation of the unit sphere at the origin made by
+    /// [`Mesh::uv_sphere`] (of any slices and stacks). The exact references
+    /// ([`crate::reference::ExactScene`]) draw such a mesh as the true sphere it
+    /// approximates; a mesh built any other way, even with the same vertices, is not
+    /// one.
+    ///
+    /// ```
+    /// use phong_raster::Mesh;
+    /// let s = Mesh::uv_sphere(16, 8).unwrap();
+    /// assert!(s.is_unit_sphere() && s.normalized().is_unit_sphere());
+    /// let copy = Mesh::new(s.positions().to_vec(), s.normals().to_vec(), s.triangles().to_vec());
+    /// assert!(!copy.unwrap().is_unit_sphere());
+    /// ```
+    #[inline]
+    pub fn is_unit_sphere(&self) -> bool {
+        self.unit_sphere
     }
 }
 
