@@ -1,14 +1,9 @@
 //! The same frame, pixel for pixel, whatever the thread count and whether or not the
 //! depth buffer is skipped for a convex mesh.
 
-use glam::DVec3;
-use phong_raster::components::{Material, MeshRef, ShadingMode, Transform};
-use phong_raster::framebuffer::Framebuffer;
-use phong_raster::mesh::Mesh;
-use phong_raster::render::Renderer;
-use phong_raster::scene::{self, SceneOptions};
+use phong_raster::prelude::*;
 
-fn frame(world: &mut hecs::World, r: &mut Renderer, w: u32, h: u32) -> (Vec<u32>, u64) {
+fn frame(world: &mut World, r: &mut Renderer, w: u32, h: u32) -> (Vec<u32>, u64) {
     let mut fb = Framebuffer::new(w, h).unwrap();
     let stats = r.render(world, &mut fb).unwrap();
     (fb.color().to_vec(), stats.pixels_written)
@@ -28,7 +23,7 @@ fn identical_images_at_every_thread_count() {
             MeshRef::new(Mesh::uv_sphere(20, 10).unwrap()),
             Transform {
                 translation: DVec3::new(0.6, 0.3, 0.5),
-                scale: glam::Vec3::splat(0.5),
+                scale: Vec3::splat(0.5),
                 ..Default::default()
             },
             Material::default(),
@@ -74,7 +69,7 @@ fn reusing_a_framebuffer_gives_the_same_frames() {
     let mut reused = Framebuffer::new(200, 150).unwrap();
     for k in 0..6 {
         // Shrink the sphere over time so each frame covers less than the one before.
-        world.get::<&mut Transform>(e).unwrap().scale = glam::Vec3::splat(1.0 - 0.15 * k as f32);
+        world.get::<&mut Transform>(e).unwrap().scale = Vec3::splat(1.0 - 0.15 * k as f32);
         if k == 3 {
             *world.get::<&mut ShadingMode>(e).unwrap() = ShadingMode::Phong;
         }
@@ -87,7 +82,6 @@ fn reusing_a_framebuffer_gives_the_same_frames() {
 
 #[test]
 fn a_still_entity_is_not_recomputed_but_changes_are_seen() {
-    use phong_raster::components::Light;
     let (mut world, e) = scene::seed(32, 16, &SceneOptions::default()).unwrap();
     let mut r = Renderer::new();
     let mut fb = Framebuffer::new(160, 120).unwrap();
@@ -98,12 +92,12 @@ fn a_still_entity_is_not_recomputed_but_changes_are_seen() {
     assert_eq!(first, again);
     assert!(fb.color() == &image[..]);
     // Each kind of change shows in the next frame, exactly as a fresh render would.
-    let changes: [&dyn Fn(&mut hecs::World); 4] = [
+    let changes: [&dyn Fn(&mut World); 4] = [
         &|w| *w.get::<&mut ShadingMode>(e).unwrap() = ShadingMode::Flat,
-        &|w| w.get::<&mut Material>(e).unwrap().color = glam::Vec3::new(1.0, 0.2, 0.2),
+        &|w| w.get::<&mut Material>(e).unwrap().color = Vec3::new(1.0, 0.2, 0.2),
         &|w| {
             for l in w.query_mut::<&mut Light>() {
-                *l = Light::directional(glam::Vec3::new(1.0, 0.0, 1.0));
+                *l = Light::directional(Vec3::new(1.0, 0.0, 1.0));
             }
         },
         &|w| w.get::<&mut Transform>(e).unwrap().translation.x = 0.3,
@@ -151,7 +145,6 @@ fn masked_row_writers_change_nothing() {
     // buffer) and two overlapping ones (depth-tested), a mesh cut by the near plane and
     // the image edges, odd sizes, and several threads. On a CPU without AVX2 both
     // renderers take the span writers and the test still passes, proving nothing more.
-    use phong_raster::components::{Camera, Projection};
     for mode in ShadingMode::ALL {
         for persp in [false, true] {
             for (slices, stacks, w, h, dx) in [
@@ -172,7 +165,7 @@ fn masked_row_writers_change_nothing() {
                             MeshRef::new(Mesh::uv_sphere(24, 12).unwrap()),
                             Transform {
                                 translation: DVec3::new(0.4, 0.2, 0.6),
-                                scale: glam::Vec3::splat(0.6),
+                                scale: Vec3::splat(0.6),
                                 ..Default::default()
                             },
                             Material::default(),

@@ -1,10 +1,7 @@
 //! Steady-state frames allocate nothing: a counting global allocator around the
 //! renderer, after warm-up frames that size every buffer.
 
-use phong_raster::components::ShadingMode;
-use phong_raster::framebuffer::Framebuffer;
-use phong_raster::render::Renderer;
-use phong_raster::scene::{self, SceneOptions};
+use phong_raster::prelude::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};

@@ -4,23 +4,11 @@
 mod common;
 
 use common::Rng;
-
-use glam::{DVec3, Quat, Vec3};
-use phong_raster::components::{Material, MeshRef, ShadingMode, Transform};
-use phong_raster::framebuffer::Framebuffer;
-use phong_raster::mesh::Mesh;
-use phong_raster::raster::ScreenVertex;
-use phong_raster::render::Renderer;
-use phong_raster::scene::{self, SceneOptions};
+use phong_raster::internals::raster::ScreenVertex;
+use phong_raster::prelude::*;
 
 fn sv(x: f32, y: f32) -> ScreenVertex<0> {
-    ScreenVertex {
-        x,
-        y,
-        z: 0.5,
-        inv_w: 1.0,
-        attrs: [],
-    }
+    common::sv(x, y, 0.5, 1.0, [])
 }
 
 use common::coverage_counts as counts;
@@ -158,7 +146,7 @@ fn sphere_through_the_raster_has_no_double_writes_or_pinholes() {
     }
 }
 
-fn one_triangle_world(winding_ccw: bool) -> hecs::World {
+fn one_triangle_world(winding_ccw: bool) -> World {
     let p = if winding_ccw {
         vec![
             Vec3::new(-0.5, -0.5, 0.0),
@@ -267,7 +255,7 @@ fn non_uniform_scale_is_lit_as_the_exact_ellipsoid() {
             }
             if let (true, Some(col)) = (got, exact[k]) {
                 both += 1;
-                let rgb = phong_raster::framebuffer::unpack(px);
+                let rgb = fb.rgb(k as u32 % w, k as u32 / w).unwrap();
                 for ch in 0..3 {
                     let d = f64::from(rgb[ch]) - (255.0 * col[ch]).round();
                     sum += d * d;
@@ -288,10 +276,37 @@ fn non_uniform_scale_is_lit_as_the_exact_ellipsoid() {
     }
 }
 
+/// The shared models the README names: its commands load spot and suzanne, its speed
+/// section times the bunny and the teapot.
+const README_MODELS: [&str; 4] = ["spot.obj", "suzanne.obj", "stanford-bunny.obj", "teapot.obj"];
+
+/// The models of `../shared/models` the README's text names by path
+/// (`../shared/models/NAME.obj`), besides [`README_MODELS`].
+fn models_in_the_readme() -> Vec<String> {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let mut names: Vec<String> = readme
+        .split("shared/models/")
+        .skip(1)
+        .map(|rest| {
+            let end = rest.find(|c: char| !(c.is_ascii_alphanumeric() || "._-".contains(c)));
+            rest[..end.unwrap_or(rest.len())]
+                .trim_end_matches('.')
+                .to_string()
+        })
+        .filter(|name| name.ends_with(".obj"))
+        .chain(README_MODELS.map(String::from))
+        .collect();
+    names.sort();
+    names.dedup();
+    names
+}
+
+/// Every model of `../shared/models` loads, framed, and renders in every mode. Without the
+/// folder the test is skipped with a note, except in CI (`CI=true`) or with
+/// `PHONG_RASTER_REQUIRE_MODELS=1`, where it fails.
 #[test]
 fn every_shared_model_loads_and_renders_in_every_mode() {
-    let Some(dir) = common::models_dir() else {
-        eprintln!("skipped: ../shared/models is not there");
+    let Some(dir) = common::models_dir("every_shared_model_loads_and_renders_in_every_mode") else {
         return;
     };
     let mut files: Vec<_> = std::fs::read_dir(&dir)
@@ -305,9 +320,20 @@ fn every_shared_model_loads_and_renders_in_every_mode() {
         "expected the 7 shared models, found {}",
         files.len()
     );
+    let found: Vec<String> = files
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    for name in models_in_the_readme() {
+        assert!(
+            found.contains(&name),
+            "the README names {name}, which is not in {}: {found:?}",
+            dir.display()
+        );
+    }
     let mut fb = Framebuffer::new(160, 120).unwrap();
     for path in files {
-        let mesh = phong_raster::obj::load_obj(&path)
+        let mesh = Mesh::from_obj_file(&path)
             .unwrap_or_else(|e| panic!("{e}"))
             .normalized();
         let tris = mesh.triangles().len();
@@ -320,24 +346,6 @@ fn every_shared_model_loads_and_renders_in_every_mode() {
             assert!(lit > 500, "{} {mode}: only {lit} pixels", path.display());
             assert!(stats.triangles_front() > 0);
         }
-    }
-}
-
-#[test]
-fn malformed_obj_text_is_an_error_not_a_panic() {
-    for text in [
-        "",
-        "v 0 0 0\nv 1 0 0\n",
-        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n",
-        "v 0 0 zero\nf 1 2 3\n",
-        "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
-        "\u{0}\u{1}garbage\u{ff}",
-        "f 1 2 3\n",
-    ] {
-        let err = phong_raster::obj::parse_obj(text, "bad.obj");
-        assert!(err.is_err(), "accepted {text:?}");
-        let msg = err.unwrap_err().to_string();
-        assert!(msg.contains("bad.obj"), "{msg}");
     }
 }
 

@@ -2,11 +2,8 @@
 //! `phong_raster::reference`: RMSE and maximum error over the pixels both cover, in
 //! 8-bit steps, and the silhouette intersection-over-union.
 
-use phong_raster::components::ShadingMode;
-use phong_raster::framebuffer::Framebuffer;
+use phong_raster::prelude::*;
 use phong_raster::reference::{compare_nonblack, Accuracy, ExactSphere};
-use phong_raster::render::Renderer;
-use phong_raster::scene::{self, SceneOptions};
 
 fn accuracy(mode: ShadingMode, w: u32, h: u32, slices: u32, stacks: u32, frame: f64) -> Accuracy {
     let opts = SceneOptions {

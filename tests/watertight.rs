@@ -14,8 +14,8 @@
 //! guard band, perspective divide, fan triangulation of the cut polygons) as the fill
 //! system does, and checks coverage against the exact ray/plane intersection in f64.
 
-use glam::Vec4;
-use phong_raster::raster::{
+use phong_raster::glam::{self, Vec4};
+use phong_raster::internals::raster::{
     clip_triangle, scan_triangle, to_screen, ClipVertex, Clipped, Scissor, ScreenVertex,
 };
 use proptest::prelude::*;

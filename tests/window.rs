@@ -6,10 +6,7 @@
 //! unless `PHONG_RASTER_REQUIRE_DISPLAY=1` (CI sets it and runs Xvfb), when they fail.
 #![cfg(feature = "window")]
 
-use phong_raster::components::ShadingMode;
-use phong_raster::framebuffer::Framebuffer;
-use phong_raster::render::Renderer;
-use phong_raster::scene::{self, SceneOptions};
+use phong_raster::prelude::*;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -189,10 +186,7 @@ fn reused_state_gives_the_fresh_frame() {
         let mut fb = Framebuffer::new(w, h).expect("framebuffer");
         let mut renderer = Renderer::new();
         for k in 0..FRAMES {
-            world
-                .get::<&mut phong_raster::components::Transform>(e)
-                .expect("transform")
-                .rotation = scene::seed_rotation(k as f64);
+            world.get::<&mut Transform>(e).expect("transform").rotation = scene::seed_rotation(k as f64);
             renderer.render(&mut world, &mut fb).expect("render");
         }
         assert_eq!(

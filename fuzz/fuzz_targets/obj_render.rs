@@ -5,7 +5,7 @@
 //! `RUSTC_BOOTSTRAP=1 cargo fuzz run obj_render corpus/obj_render seeds/obj_render --
 //!  -max_total_time=600 -dict=obj.dict -artifact_prefix=regressions/`
 //! A crashing input lands in `fuzz/regressions/`; after the fix, copy it to
-//! `tests/data/fuzz-regressions/`, where `fuzz_regressions_replay` in `tests/extremes.rs`
+//! `tests/data/fuzz-regressions/`, where `fuzz_regressions_replay` in `tests/extremes_input.rs`
 //! replays it on every `cargo test`.
 //!
 //! Checks, besides "no panic": every parse error names the file, and the frame

@@ -1,8 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use phong_raster::framebuffer::Framebuffer;
-use phong_raster::raster::{scan_triangle, Scissor, ScreenVertex};
+use phong_raster::internals::raster::{scan_triangle, Scissor, ScreenVertex};
+use phong_raster::prelude::*;
 use std::path::PathBuf;
 
 /// Where a failing image test writes the actual image (printed in the failure message).
@@ -14,10 +14,26 @@ pub fn save_actual(fb: &Framebuffer, name: &str) -> PathBuf {
     path
 }
 
-/// `../shared/models`, if present.
-pub fn models_dir() -> Option<PathBuf> {
+/// `../shared/models`, the public test models beside the repository. When it is missing
+/// the test is skipped with a note (`None`), unless models are required: under CI
+/// (`CI=true`) or with `PHONG_RASTER_REQUIRE_MODELS=1`, a missing folder fails the test.
+pub fn models_dir(test: &str) -> Option<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models");
-    dir.is_dir().then_some(dir)
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    let env_is = |k: &str, v: &str| std::env::var(k).is_ok_and(|x| x.eq_ignore_ascii_case(v));
+    let required = env_is("CI", "true") || env_is("PHONG_RASTER_REQUIRE_MODELS", "1");
+    assert!(
+        !required,
+        "{test}: {} is missing, and CI=true or PHONG_RASTER_REQUIRE_MODELS=1 requires it",
+        dir.display()
+    );
+    eprintln!(
+        "{test}: skipped: {} is missing (set PHONG_RASTER_REQUIRE_MODELS=1 to require it)",
+        dir.display()
+    );
+    None
 }
 
 /// Deterministic pseudo-random numbers in `[0, 1)` (xorshift), so failures reproduce.
@@ -30,6 +46,17 @@ impl Rng {
         self.0 ^= self.0 >> 7;
         self.0 ^= self.0 << 17;
         (self.0 >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+/// A screen-space vertex at `(x, y)` with depth `z`, `1/w` and attributes.
+pub fn sv<const N: usize>(x: f32, y: f32, z: f32, inv_w: f32, attrs: [f32; N]) -> ScreenVertex<N> {
+    ScreenVertex {
+        x,
+        y,
+        z,
+        inv_w,
+        attrs,
     }
 }
 
@@ -50,4 +77,67 @@ pub fn coverage_counts(tris: &[[ScreenVertex<0>; 3]], w: usize, h: usize) -> Vec
         });
     }
     count
+}
+
+/// One frame of `world` at `w × h` from a fresh single-threaded renderer.
+pub fn render(world: &mut World, w: u32, h: u32) -> (Framebuffer, FrameStats) {
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    let stats = Renderer::new().render(world, &mut fb).unwrap();
+    (fb, stats)
+}
+
+/// `0x00RRGGBB` as `[r, g, b]`, signed for differences.
+pub fn channels(c: u32) -> [i32; 3] {
+    [(c >> 16) as i32 & 255, (c >> 8) as i32 & 255, c as i32 & 255]
+}
+
+/// The seed scene (a 64×32 sphere, frame 0) with `mode` and `material`.
+pub fn sphere_world(mode: ShadingMode, material: Material) -> World {
+    scene::seed(
+        64,
+        32,
+        &SceneOptions {
+            mode,
+            material,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+    .0
+}
+
+/// Only the specular term, white: the pixel's green channel is `255·max(R·V, 0)^n`.
+pub fn specular_only(shininess: f32) -> Material {
+    Material {
+        color: Vec3::ZERO,
+        ka: 0.0,
+        kd: 0.0,
+        ks: 1.0,
+        shininess,
+        specular: Vec3::ONE,
+    }
+}
+
+/// Shininess exponents from 0 to far beyond any real material.
+pub const SHININESS: [f32; 7] = [0.0, 1e-3, 1.0, 4.0, 200.0, 1e4, 1e6];
+
+/// A mesh of `tris` over `positions`, normals computed.
+pub fn tri_mesh(positions: Vec<Vec3>, tris: Vec<[u32; 3]>) -> Mesh {
+    Mesh::with_computed_normals(positions, tris).unwrap()
+}
+
+/// `mesh` in the seed scene's camera and light, untilted: it faces the camera as given.
+pub fn flat_world(mesh: Mesh, mode: ShadingMode) -> World {
+    let (mut world, _) = scene::model(
+        mesh,
+        &SceneOptions {
+            mode,
+            frame: 0.0,
+            material: Material::default(),
+        },
+    );
+    for t in world.query_mut::<&mut Transform>() {
+        t.rotation = Quat::IDENTITY;
+    }
+    world
 }
