@@ -238,10 +238,11 @@ fn saturation_clamps_per_channel() {
             saturated += 1;
         }
         assert_eq!(saturated as u64, stats.pixels_written, "{mode}");
-        let unclamped = optics::phong(&m, Vec3::Z, Vec3::Z, Vec3::Z);
-        assert!(optics::saturates(unclamped));
-        assert_eq!(optics::pack(unclamped), 0x00FF_FF40);
     }
+    // The model itself, once: above 1 in red and green, clamped when packed.
+    let unclamped = optics::phong(&m, Vec3::Z, Vec3::Z, Vec3::Z);
+    assert!(optics::saturates(unclamped));
+    assert_eq!(optics::pack(unclamped), 0x00FF_FF40);
 }
 
 /// `Renderer::saturated_pixels` counts what the exact model says saturates (within 3 %),

@@ -34,10 +34,12 @@ const LIMITS: [(ShadingMode, f64, f64); 3] = [
 fn seed_scene_640x480_128x64_meets_the_error_limits() {
     for (mode, limit, llvmpipe) in LIMITS {
         let acc = accuracy(mode, 640, 480, 128, 64, 0.0);
-        assert!(acc.rmse <= limit, "{mode}: rmse {} above {limit}", acc.rmse);
+        // llvmpipe's figure is below the limit in every mode, so matching it
+        // meets the limit too: one assertion, naming both.
+        assert!(llvmpipe <= limit);
         assert!(
             acc.rmse <= llvmpipe,
-            "{mode}: rmse {} worse than llvmpipe's {llvmpipe}",
+            "{mode}: rmse {} worse than llvmpipe's {llvmpipe} (the limit is {limit})",
             acc.rmse
         );
         assert!(acc.iou >= 0.999, "{mode}: iou {}", acc.iou);
