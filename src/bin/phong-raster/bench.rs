@@ -6,11 +6,12 @@
 //! loop ([`time_frames`]) are shared with the trade study ([`crate::trade`]).
 
 use crate::cli::SceneArgs;
+use clap::Args;
 use phong_raster::components::ShadingMode;
 use phong_raster::framebuffer::Framebuffer;
 use phong_raster::render::Renderer;
 use phong_raster::systems::FrameStats;
-use clap::Args;
+use serde::{Serialize, Serializer};
 use std::io::IsTerminal;
 use std::time::Instant;
 
@@ -249,34 +250,34 @@ impl BenchResult {
         }
     }
 
-    /// The result as one line of JSON.
+    /// The result as one line of JSON (see [`BenchJson`] for the fields).
     pub fn to_json(&self) -> String {
-        format!(
-            concat!(
-                "{{\"mode\":\"{}\",\"width\":{},\"height\":{},\"model\":{},\"triangles\":{},",
-                "\"triangles_front\":{},\"pixels_written\":{},\"pixels_covered\":{},\"overdraw\":{},",
-                "\"threads\":{},\"frames\":{},\"warmup\":{},\"ms_median\":{},\"ms_p95\":{},",
-                "\"ms_min\":{},\"ms_mean\":{},\"clear_ms\":{},\"ratio_to_clear\":{}}}"
-            ),
-            self.mode,
-            self.width,
-            self.height,
-            json_string(&self.model),
-            self.stats.triangles_in,
-            self.stats.triangles_front(),
-            self.stats.pixels_written,
-            self.covered,
-            json_number(self.overdraw()),
-            self.threads,
-            self.times.frames,
-            self.warmup,
-            json_number(self.times.median),
-            json_number(self.times.p95),
-            json_number(self.times.min),
-            json_number(self.times.mean),
-            json_number(self.clear_ms),
-            json_number(self.times.median / self.clear_ms),
-        )
+        // A struct of numbers and strings always serializes.
+        serde_json::to_string(&self.json_record()).expect("a BenchJson always serializes")
+    }
+
+    /// The record that [`BenchResult::to_json`] writes.
+    pub fn json_record(&self) -> BenchJson<'_> {
+        BenchJson {
+            mode: self.mode.name(),
+            width: self.width,
+            height: self.height,
+            model: &self.model,
+            triangles: self.stats.triangles_in,
+            triangles_front: self.stats.triangles_front(),
+            pixels_written: self.stats.pixels_written,
+            pixels_covered: self.covered,
+            overdraw: self.overdraw(),
+            threads: self.threads,
+            frames: self.times.frames,
+            warmup: self.warmup,
+            ms_median: self.times.median,
+            ms_p95: self.times.p95,
+            ms_min: self.times.min,
+            ms_mean: self.times.mean,
+            clear_ms: self.clear_ms,
+            ratio_to_clear: self.times.median / self.clear_ms,
+        }
     }
 
     /// The result as text for a person.
@@ -313,37 +314,69 @@ impl BenchResult {
     }
 }
 
-/// A JSON string literal.
-pub fn json_string(s: &str) -> String {
-    let mut out = String::with_capacity(s.len() + 2);
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\r' => out.push_str("\\r"),
-            '\t' => out.push_str("\\t"),
-            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
+/// One line of `bench --json`: the fields in this order. Every `f64` goes through
+/// [`json_number`]: rounded to 6 decimals, `null` when not finite.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BenchJson<'a> {
+    /// Shading mode: `flat`, `gouraud` or `phong`.
+    pub mode: &'static str,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// What was drawn: `sphere 128x64` or the OBJ path.
+    pub model: &'a str,
+    /// Triangles in (last timed frame).
+    pub triangles: u64,
+    /// Triangles left after culling.
+    pub triangles_front: u64,
+    /// Pixels written, overdraw included.
+    pub pixels_written: u64,
+    /// Non-background pixels of the final image.
+    pub pixels_covered: u64,
+    /// Pixels written per covered pixel (`null` when nothing is covered).
+    #[serde(serialize_with = "json_number")]
+    pub overdraw: f64,
+    /// Render threads.
+    pub threads: usize,
+    /// Timed frames.
+    pub frames: u32,
+    /// Warm-up frames.
+    pub warmup: u32,
+    /// Median frame time, ms.
+    #[serde(serialize_with = "json_number")]
+    pub ms_median: f64,
+    /// 95th-percentile frame time, ms.
+    #[serde(serialize_with = "json_number")]
+    pub ms_p95: f64,
+    /// Fastest frame, ms.
+    #[serde(serialize_with = "json_number")]
+    pub ms_min: f64,
+    /// Mean frame time, ms.
+    #[serde(serialize_with = "json_number")]
+    pub ms_mean: f64,
+    /// Median time to fill the colour buffer once, ms (the floor).
+    #[serde(serialize_with = "json_number")]
+    pub clear_ms: f64,
+    /// `ms_median / clear_ms`.
+    #[serde(serialize_with = "json_number")]
+    pub ratio_to_clear: f64,
 }
 
-/// A JSON number, rounded to 6 decimals; `null` for NaN and infinities (JSON has none).
-pub fn json_number(x: f64) -> String {
-    if x.is_finite() {
-        let s = format!("{x:.6}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        if s.is_empty() || s == "-" || s == "-0" {
-            "0".into()
-        } else {
-            s.into()
-        }
+/// Serializes `x` as a JSON number rounded to 6 decimals (a whole number without a
+/// fraction, as `2`), or `null` for NaN and infinities, which JSON has no numbers for.
+pub fn json_number<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    if !x.is_finite() {
+        return s.serialize_none();
+    }
+    let rounded = (x * 1e6).round() / 1e6;
+    // Far beyond 6 decimals (|x| > 1e302) the product overflows: keep x as it is.
+    // Adding 0 turns -0 into 0.
+    let v = if rounded.is_finite() { rounded + 0.0 } else { *x };
+    if v.fract() == 0.0 && v.abs() < 9.0e15 {
+        s.serialize_i64(v as i64)
     } else {
-        "null".into()
+        s.serialize_f64(v)
     }
 }
 
@@ -461,15 +494,93 @@ mod tests {
         assert_eq!(t.mean, 2.5);
     }
 
+    /// `v` through [`json_number`], as serde_json writes it.
+    fn number(v: f64) -> String {
+        let mut out = Vec::new();
+        json_number(&v, &mut serde_json::Serializer::new(&mut out)).unwrap();
+        String::from_utf8(out).unwrap()
+    }
+
     #[test]
-    fn json_helpers() {
-        assert_eq!(json_string("a\"b\\c\n"), "\"a\\\"b\\\\c\\n\"");
-        assert_eq!(json_number(1.5), "1.5");
-        assert_eq!(json_number(2.0), "2");
-        assert_eq!(json_number(0.0), "0");
-        assert_eq!(json_number(-0.0000001), "0");
-        assert_eq!(json_number(f64::NAN), "null");
-        assert_eq!(json_number(f64::INFINITY), "null");
+    fn json_numbers_are_rounded_and_never_nan() {
+        assert_eq!(number(1.5), "1.5");
+        assert_eq!(number(2.0), "2");
+        assert_eq!(number(0.0), "0");
+        assert_eq!(number(-0.0000001), "0");
+        assert_eq!(number(0.1234567), "0.123457");
+        assert_eq!(number(-3.25), "-3.25");
+        assert_eq!(number(0.00005), "0.00005");
+        // Beyond whole numbers an i64 holds: serde_json's shortest form, an exponent.
+        assert_eq!(number(1e300), "1e+300");
+        assert_eq!(number(f64::NAN), "null");
+        assert_eq!(number(f64::INFINITY), "null");
+        assert_eq!(number(f64::NEG_INFINITY), "null");
+    }
+
+    #[test]
+    fn the_json_line_parses_back_with_every_field_in_order() {
+        let result = BenchResult {
+            mode: ShadingMode::Phong,
+            width: 320,
+            height: 240,
+            model: "C:\\models\\\"teapot\".obj\n".into(),
+            warmup: 7,
+            times: FrameTimes {
+                frames: 11,
+                median: 1.25,
+                p95: 2.0000004,
+                min: 0.75,
+                mean: 1.3333333333,
+            },
+            stats: FrameStats {
+                triangles_in: 900,
+                triangles_back: 400,
+                pixels_written: 5000,
+                ..Default::default()
+            },
+            covered: 0,
+            threads: 2,
+            clear_ms: 0.5,
+        };
+        let line = result.to_json();
+        assert!(!line.contains('\n'), "{line}");
+        let v: serde_json::Value = serde_json::from_str(&line).unwrap();
+        let obj = v.as_object().unwrap();
+        let expected = [
+            ("mode", serde_json::json!("phong")),
+            ("width", serde_json::json!(320)),
+            ("height", serde_json::json!(240)),
+            ("model", serde_json::json!("C:\\models\\\"teapot\".obj\n")),
+            ("triangles", serde_json::json!(900)),
+            (
+                "triangles_front",
+                serde_json::json!(result.stats.triangles_front()),
+            ),
+            ("pixels_written", serde_json::json!(5000)),
+            ("pixels_covered", serde_json::json!(0)),
+            // Nothing covered: the overdraw is NaN, written as null.
+            ("overdraw", serde_json::Value::Null),
+            ("threads", serde_json::json!(2)),
+            ("frames", serde_json::json!(11)),
+            ("warmup", serde_json::json!(7)),
+            ("ms_median", serde_json::json!(1.25)),
+            ("ms_p95", serde_json::json!(2)),
+            ("ms_min", serde_json::json!(0.75)),
+            ("ms_mean", serde_json::json!(1.333333)),
+            ("clear_ms", serde_json::json!(0.5)),
+            ("ratio_to_clear", serde_json::json!(2.5)),
+        ];
+        assert_eq!(obj.len(), expected.len(), "{line}");
+        for (key, value) in &expected {
+            assert_eq!(obj.get(*key), Some(value), "{key} in {line}");
+        }
+        // The keys come in the documented order.
+        let at: Vec<usize> = expected
+            .iter()
+            .map(|(key, _)| line.find(&format!("\"{key}\":")).unwrap())
+            .collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "{line}");
+        assert_eq!(obj["triangles_front"], 500, "{line}");
     }
 
     #[test]

@@ -1,13 +1,13 @@
 //! The command line: `render` for headless frames (and, with later subcommands, the
 //! window, benchmarks and the trade study).
 
+use clap::{Args, Parser, Subcommand};
+use glam::Vec3;
 use phong_raster::components::{Material, ShadingMode};
 use phong_raster::framebuffer::Framebuffer;
 use phong_raster::mesh::Mesh;
 use phong_raster::render::Renderer;
 use phong_raster::scene::{self, SceneOptions};
-use clap::{Args, Parser, Subcommand};
-use glam::Vec3;
 use std::path::PathBuf;
 
 /// Top-level command line. Without a subcommand it opens the window with the

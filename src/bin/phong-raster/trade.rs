@@ -6,6 +6,10 @@
 //! Pareto front (the configurations no other beats on both time and RMSE), prints the
 //! table and writes `trade.csv` and `trade.png` (RMSE against time, log–log).
 //!
+//! The chart is drawn by plotters, pure Rust (its bitmap backend, no system libraries):
+//! its text is DejaVu Sans, bundled in `assets/fonts/` and rasterized by ab_glyph, with
+//! the glyphs placed by [`Chart`] since plotters' own `ab_glyph` text misplaces them.
+//!
 //! `trade --growth` measures instead how the cost grows: frame time against triangles
 //! (640×480, Gouraud, 16 to over a million triangles) and against pixels (320×240 to
 //! 3840×2160, sphere 128×64), with the cost per triangle and per pixel fitted by least
@@ -15,14 +19,20 @@
 
 use crate::bench::{progress, tick, time_frames};
 use crate::cli::Size;
+use ab_glyph::{Font, FontRef, ScaleFont};
+use clap::Args;
+use image::RgbImage;
 use phong_raster::components::ShadingMode;
 use phong_raster::framebuffer::Framebuffer;
 use phong_raster::reference::{compare_nonblack, ExactSphere};
 use phong_raster::render::Renderer;
 use phong_raster::scene::{self, SceneOptions};
-use clap::Args;
-use image::{Rgb, RgbImage};
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::{register_font, FontStyle};
+use plotters_backend::{BackendColor, BackendCoord, BackendTextStyle, DrawingErrorKind};
 use std::path::PathBuf;
+use std::sync::OnceLock;
 
 /// A named trade-off between speed and accuracy for the seed scene, chosen from the
 /// Pareto front measured by `phong-raster trade` (640×480, one thread, 2-core Intel Xeon
@@ -255,7 +265,7 @@ pub fn fit_line(points: &[(f64, f64)]) -> Option<LineFit> {
     let sxx: f64 = points.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
     let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
     let syy: f64 = points.iter().map(|p| (p.1 - my) * (p.1 - my)).sum();
-    if !(sxx > 0.0) {
+    if sxx.is_nan() || sxx <= 0.0 {
         return None;
     }
     let b = sxy / sxx;
@@ -349,10 +359,10 @@ pub fn run(args: &TradeArgs) -> Result<(), String> {
         .map_err(|e| format!("cannot write {}: {e}", csv_path.display()))?;
     let png_path = args.out_dir.join("trade.png");
     let title = format!(
-        "SEED SCENE {}X{}: RMSE VS FRAME TIME (MEDIAN OF {})",
+        "Seed scene {}x{}: RMSE against frame time (median of {} frames)",
         args.size.width, args.size.height, args.frames
     );
-    chart(&rows, &title)
+    chart(&rows, &title)?
         .save(&png_path)
         .map_err(|e| format!("cannot write {}: {e}", png_path.display()))?;
     println!(
@@ -465,140 +475,196 @@ fn growth(args: &TradeArgs) -> Result<(), String> {
     Ok(())
 }
 
-// ---- the chart: drawn with `image` only, text from a built-in 3×5 pixel font ----------
+// ---- the chart: plotters on a pixel buffer, text in the bundled DejaVu Sans ----------
+
+/// DejaVu Sans 2.37 (`assets/fonts/`, its licence beside it). Plotters' `ab_glyph` text
+/// draws only fonts registered by hand; its other text backend (`ttf`, font-kit) would
+/// look the system's fonts up through fontconfig and FreeType.
+const FONT: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/assets/fonts/DejaVuSans.ttf"
+));
+
+/// The font family of the chart's text.
+const FAMILY: &str = "sans-serif";
+
+/// Registers [`FONT`] as [`FAMILY`], once per process.
+fn register_chart_font() -> Result<(), String> {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    let ok = *REGISTERED.get_or_init(|| register_font(FAMILY, FontStyle::Normal, FONT).is_ok());
+    if ok {
+        Ok(())
+    } else {
+        Err("the bundled font (DejaVu Sans) does not load".into())
+    }
+}
+
+/// The chart's size in pixels.
+pub const CHART_SIZE: (u32, u32) = (900, 620);
 
 /// Colour of each mode in the chart.
-pub fn mode_color(mode: ShadingMode) -> Rgb<u8> {
+pub fn mode_color(mode: ShadingMode) -> RGBColor {
     match mode {
-        ShadingMode::Flat => Rgb([228, 26, 28]),
-        ShadingMode::Gouraud => Rgb([40, 110, 200]),
-        ShadingMode::Phong => Rgb([30, 160, 60]),
+        ShadingMode::Flat => RGBColor(228, 26, 28),
+        ShadingMode::Gouraud => RGBColor(40, 110, 200),
+        ShadingMode::Phong => RGBColor(30, 160, 60),
     }
 }
 
-/// A 3×5 glyph: five rows of three bits, the top row first, the high bit on the left.
-fn glyph(c: char) -> [u8; 5] {
-    match c.to_ascii_uppercase() {
-        '0' => [7, 5, 5, 5, 7],
-        '1' => [2, 6, 2, 2, 7],
-        '2' => [7, 1, 7, 4, 7],
-        '3' => [7, 1, 7, 1, 7],
-        '4' => [5, 5, 7, 1, 1],
-        '5' => [7, 4, 7, 1, 7],
-        '6' => [7, 4, 7, 5, 7],
-        '7' => [7, 1, 1, 1, 1],
-        '8' => [7, 5, 7, 5, 7],
-        '9' => [7, 5, 7, 1, 7],
-        'A' => [2, 5, 7, 5, 5],
-        'B' => [6, 5, 6, 5, 6],
-        'C' => [3, 4, 4, 4, 3],
-        'D' => [6, 5, 5, 5, 6],
-        'E' => [7, 4, 6, 4, 7],
-        'F' => [7, 4, 6, 4, 4],
-        'G' => [3, 4, 5, 5, 3],
-        'H' => [5, 5, 7, 5, 5],
-        'I' => [7, 2, 2, 2, 7],
-        'J' => [1, 1, 1, 5, 2],
-        'K' => [5, 5, 6, 5, 5],
-        'L' => [4, 4, 4, 4, 7],
-        'M' => [5, 7, 7, 5, 5],
-        'N' => [6, 5, 5, 5, 5],
-        'O' => [2, 5, 5, 5, 2],
-        'P' => [6, 5, 6, 4, 4],
-        'Q' => [2, 5, 5, 6, 3],
-        'R' => [6, 5, 6, 5, 5],
-        'S' => [3, 4, 2, 1, 6],
-        'T' => [7, 2, 2, 2, 2],
-        'U' => [5, 5, 5, 5, 7],
-        'V' => [5, 5, 5, 5, 2],
-        'W' => [5, 5, 7, 7, 5],
-        'X' => [5, 5, 2, 5, 5],
-        'Y' => [5, 5, 2, 2, 2],
-        'Z' => [7, 1, 2, 4, 7],
-        '.' => [0, 0, 0, 0, 2],
-        ',' => [0, 0, 0, 2, 4],
-        '-' => [0, 0, 7, 0, 0],
-        '+' => [0, 2, 7, 2, 0],
-        '(' => [1, 2, 2, 2, 1],
-        ')' => [4, 2, 2, 2, 4],
-        '/' => [1, 1, 2, 4, 4],
-        ':' => [0, 2, 0, 2, 0],
-        '=' => [0, 7, 0, 7, 0],
-        '*' => [0, 5, 2, 5, 0],
-        _ => [0; 5],
+/// Plotters' bitmap backend with the text drawn right. Plotters 0.3.7's `ab_glyph` text
+/// (the same on its main branch) puts each glyph at the pen without its side bearing, so
+/// that letters bunch and gape ("fl at"), and sits the text a few pixels above the box it
+/// laid it out in (ticks, legend keys). This draws every glyph where ab_glyph places it,
+/// capitals and digits centred in plotters' box; the layout stays plotters' own.
+/// (`plotters_backend::BackendStyle` is not imported: in scope, its `stroke_width` would
+/// clash with `Color`'s.)
+struct Chart<'a> {
+    bitmap: BitMapBackend<'a>,
+    font: FontRef<'static>,
+}
+
+type BackendError<'a> = DrawingErrorKind<<BitMapBackend<'a> as DrawingBackend>::ErrorType>;
+
+impl<'a> DrawingBackend for Chart<'a> {
+    type ErrorType = <BitMapBackend<'a> as DrawingBackend>::ErrorType;
+
+    fn get_size(&self) -> (u32, u32) {
+        self.bitmap.get_size()
     }
-}
 
-struct Canvas {
-    img: RgbImage,
-}
+    fn ensure_prepared(&mut self) -> Result<(), BackendError<'a>> {
+        self.bitmap.ensure_prepared()
+    }
 
-impl Canvas {
-    fn put(&mut self, x: i64, y: i64, c: Rgb<u8>) {
-        if x >= 0 && y >= 0 && (x as u32) < self.img.width() && (y as u32) < self.img.height() {
-            self.img.put_pixel(x as u32, y as u32, c);
+    fn present(&mut self) -> Result<(), BackendError<'a>> {
+        self.bitmap.present()
+    }
+
+    fn draw_pixel(&mut self, at: BackendCoord, color: BackendColor) -> Result<(), BackendError<'a>> {
+        self.bitmap.draw_pixel(at, color)
+    }
+
+    fn draw_line<S: plotters_backend::BackendStyle>(
+        &mut self,
+        from: BackendCoord,
+        to: BackendCoord,
+        style: &S,
+    ) -> Result<(), BackendError<'a>> {
+        self.bitmap.draw_line(from, to, style)
+    }
+
+    fn draw_rect<S: plotters_backend::BackendStyle>(
+        &mut self,
+        upper_left: BackendCoord,
+        bottom_right: BackendCoord,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), BackendError<'a>> {
+        self.bitmap.draw_rect(upper_left, bottom_right, style, fill)
+    }
+
+    fn draw_path<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        style: &S,
+    ) -> Result<(), BackendError<'a>> {
+        self.bitmap.draw_path(path, style)
+    }
+
+    fn draw_circle<S: plotters_backend::BackendStyle>(
+        &mut self,
+        center: BackendCoord,
+        radius: u32,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), BackendError<'a>> {
+        self.bitmap.draw_circle(center, radius, style, fill)
+    }
+
+    fn fill_polygon<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        vert: I,
+        style: &S,
+    ) -> Result<(), BackendError<'a>> {
+        self.bitmap.fill_polygon(vert, style)
+    }
+
+    fn blit_bitmap(
+        &mut self,
+        at: BackendCoord,
+        size: (u32, u32),
+        src: &[u8],
+    ) -> Result<(), BackendError<'a>> {
+        self.bitmap.blit_bitmap(at, size, src)
+    }
+
+    fn draw_text<S: BackendTextStyle>(
+        &mut self,
+        text: &str,
+        style: &S,
+        at: BackendCoord,
+    ) -> Result<(), BackendError<'a>> {
+        let color = style.color();
+        if color.alpha == 0.0 {
+            return Ok(());
         }
-    }
-
-    fn rect(&mut self, x0: i64, y0: i64, x1: i64, y1: i64, c: Rgb<u8>) {
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                self.put(x, y, c);
+        // The box plotters laid the text out in, and its anchor, as its own draw_text.
+        let ((x0, y0), (x1, y1)) = style
+            .layout_box(text)
+            .map_err(|e| DrawingErrorKind::FontError(Box::new(e)))?;
+        let (w, h) = (x1 - x0, y1 - y0);
+        let dx = match style.anchor().h_pos {
+            HPos::Left => 0,
+            HPos::Center => -w / 2,
+            HPos::Right => -w,
+        };
+        let dy = match style.anchor().v_pos {
+            VPos::Top => 0,
+            VPos::Center => -h / 2,
+            VPos::Bottom => -h,
+        };
+        // The same pixel scale as plotters' ab_glyph text, so its widths fit the glyphs.
+        let font = self.font.as_scaled(style.size() as f32);
+        let cap = font
+            .outline_glyph(font.scaled_glyph('H'))
+            .map_or(0.7 * font.ascent(), |g| -g.px_bounds().min.y);
+        let baseline = (h as f32 + cap) / 2.0;
+        let turn = style.transform();
+        let (width, height) = self.get_size();
+        let mut pixels = Vec::new();
+        let (mut pen, mut prev) = (0.0f32, None);
+        for c in text.chars() {
+            let id = font.glyph_id(c);
+            if let Some(p) = prev {
+                pen += font.kern(p, id);
             }
-        }
-    }
-
-    /// A line `thick` pixels wide (a square brush), by stepping along the longer axis.
-    fn line(&mut self, (x0, y0): (f64, f64), (x1, y1): (f64, f64), thick: i64, c: Rgb<u8>) {
-        let n = (x1 - x0).abs().max((y1 - y0).abs()).ceil().max(1.0) as i64;
-        let r0 = -(thick - 1) / 2;
-        for k in 0..=n {
-            let t = k as f64 / n as f64;
-            let (x, y) = (
-                (x0 + t * (x1 - x0)).round() as i64,
-                (y0 + t * (y1 - y0)).round() as i64,
-            );
-            self.rect(x + r0, y + r0, x + r0 + thick - 1, y + r0 + thick - 1, c);
-        }
-    }
-
-    fn disc(&mut self, (cx, cy): (f64, f64), r: f64, c: Rgb<u8>) {
-        self.ring((cx, cy), -1.0, r, c);
-    }
-
-    fn ring(&mut self, (cx, cy): (f64, f64), r0: f64, r1: f64, c: Rgb<u8>) {
-        let (x0, x1) = ((cx - r1).floor() as i64, (cx + r1).ceil() as i64);
-        let (y0, y1) = ((cy - r1).floor() as i64, (cy + r1).ceil() as i64);
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                let d = ((x as f64 + 0.5 - cx).powi(2) + (y as f64 + 0.5 - cy).powi(2)).sqrt();
-                if d <= r1 && d > r0 {
-                    self.put(x, y, c);
-                }
-            }
-        }
-    }
-
-    /// Text with its top-left corner at `(x, y)`, each font pixel `scale` pixels.
-    fn text(&mut self, x: i64, y: i64, s: &str, scale: i64, c: Rgb<u8>) {
-        for (k, ch) in s.chars().enumerate() {
-            let g = glyph(ch);
-            let gx = x + k as i64 * 4 * scale;
-            for (row, bits) in g.iter().enumerate() {
-                for col in 0..3 {
-                    if bits >> (2 - col) & 1 == 1 {
-                        let (px, py) = (gx + col * scale, y + row as i64 * scale);
-                        self.rect(px, py, px + scale - 1, py + scale - 1, c);
+            prev = Some(id);
+            let glyph = id.with_scale_and_position(font.scale(), ab_glyph::point(pen, baseline));
+            if let Some(outline) = font.outline_glyph(glyph) {
+                let b = outline.px_bounds();
+                outline.draw(|gx, gy, coverage| {
+                    let (x, y) =
+                        turn.transform(b.min.x as i32 + gx as i32 + dx, b.min.y as i32 + gy as i32 + dy);
+                    let (x, y) = (at.0 + x, at.1 + y);
+                    if coverage > 0.0 && x >= 0 && y >= 0 && x < width as i32 && y < height as i32 {
+                        pixels.push(((x, y), coverage));
                     }
-                }
+                });
             }
+            pen += font.h_advance(id);
         }
+        for (p, coverage) in pixels {
+            let alpha = color.alpha * f64::from(coverage.min(1.0));
+            self.bitmap.draw_pixel(
+                p,
+                BackendColor {
+                    alpha,
+                    rgb: color.rgb,
+                },
+            )?;
+        }
+        Ok(())
     }
-}
-
-/// Width in pixels of `s` drawn by [`Canvas::text`] at `scale`.
-fn text_width(s: &str, scale: i64) -> i64 {
-    (s.chars().count() as i64 * 4 - 1).max(0) * scale
 }
 
 /// A tick label for a power of ten or a multiple of one: `0.01`, `2`, `500`.
@@ -626,130 +692,140 @@ fn decades(values: impl Iterator<Item = f64>) -> (i32, i32) {
     (a, if b > a { b } else { a + 1 })
 }
 
-/// The study's chart: RMSE against frame time, both on log scales, one colour per mode,
-/// each mode's tessellations joined in order, the Pareto front ringed in black and joined
-/// by a dashed black line, a colour key with labels.
-pub fn chart(rows: &[TradeRow], title: &str) -> RgbImage {
-    const W: u32 = 900;
-    const H: u32 = 620;
-    let (left, right, top, bottom) = (80.0, W as f64 - 30.0, 60.0, H as f64 - 70.0);
-    let mut cv = Canvas {
-        img: RgbImage::from_pixel(W, H, Rgb([255, 255, 255])),
-    };
-    let black = Rgb([0, 0, 0]);
-    let grid = Rgb([225, 225, 225]);
-    let minor = Rgb([242, 242, 242]);
-    // Zero errors cannot be drawn on a log scale: they sit at the bottom edge.
-    let (xa, xb) = decades(rows.iter().map(|r| r.ms));
-    let (ya, yb) = decades(rows.iter().map(|r| r.rmse));
-    let sx = |v: f64| left + (v.log10() - f64::from(xa)) / f64::from(xb - xa) * (right - left);
-    let sy = |v: f64| {
-        let v = v.max(10f64.powi(ya));
-        bottom - (v.log10() - f64::from(ya)) / f64::from(yb - ya) * (bottom - top)
-    };
-    // Grid: minor lines at 2..9 times each decade, major lines and labels at decades
-    // (and at 2 and 5 when there are few decades).
-    for (a, b, vertical) in [(xa, xb, true), (ya, yb, false)] {
-        let few = b - a <= 2;
-        for d in a..=b {
-            for m in 1..=9 {
-                let v = f64::from(m) * 10f64.powi(d);
-                if d == b && m > 1 {
-                    break;
-                }
-                let major = m == 1;
-                let labelled = major || (few && (m == 2 || m == 5));
-                let colour = if major { grid } else { minor };
-                if vertical {
-                    let x = sx(v);
-                    cv.line((x, top), (x, bottom), 1, colour);
-                    cv.line((x, bottom), (x, bottom + if major { 6.0 } else { 3.0 }), 1, black);
-                    if labelled {
-                        let s = tick_label(v);
-                        cv.text(x as i64 - text_width(&s, 2) / 2, bottom as i64 + 10, &s, 2, black);
-                    }
-                } else {
-                    let y = sy(v);
-                    cv.line((left, y), (right, y), 1, colour);
-                    cv.line((left - if major { 6.0 } else { 3.0 }, y), (left, y), 1, black);
-                    if labelled {
-                        let s = tick_label(v);
-                        cv.text(left as i64 - 10 - text_width(&s, 2), y as i64 - 5, &s, 2, black);
-                    }
-                }
+/// The ticks of a log axis over the decades `10^a ..= 10^b`: the labelled ones (every
+/// decade, and 2 and 5 times each when the axis spans at most two decades) and the minor
+/// grid lines (1 to 9 times each decade).
+fn log_ticks(a: i32, b: i32) -> (Vec<f64>, Vec<f64>) {
+    let few = b - a <= 2;
+    let (mut labelled, mut minor) = (Vec::new(), Vec::new());
+    for d in a..=b {
+        for m in 1..=9 {
+            if d == b && m > 1 {
+                break;
+            }
+            let v = f64::from(m) * 10f64.powi(d);
+            minor.push(v);
+            if m == 1 || (few && (m == 2 || m == 5)) {
+                labelled.push(v);
             }
         }
     }
-    cv.line((left, top), (left, bottom), 1, black);
-    cv.line((left, bottom), (right, bottom), 1, black);
-    cv.line((left, top), (right, top), 1, black);
-    cv.line((right, top), (right, bottom), 1, black);
-    cv.text(left as i64, 14, title, 2, black);
-    cv.text(left as i64, 38, "RMSE (8-BIT STEPS, LOG)", 2, black);
-    let xl = "FRAME TIME, MS (LOG)";
-    cv.text(
-        ((left + right) / 2.0) as i64 - text_width(xl, 2) / 2,
-        H as i64 - 28,
-        xl,
-        2,
-        black,
-    );
-    // Pareto front: a dashed line through the front in time order.
-    let mut front: Vec<(f64, f64)> = rows
-        .iter()
-        .filter(|r| r.pareto)
-        .map(|r| (sx(r.ms), sy(r.rmse)))
-        .collect();
-    front.sort_by(|a, b| a.0.total_cmp(&b.0));
-    for w in front.windows(2) {
-        let (p, q) = (w[0], w[1]);
-        let n = 12;
-        for k in (0..n).step_by(2) {
-            let t0 = k as f64 / n as f64;
-            let t1 = (k + 1) as f64 / n as f64;
-            let lerp = |t: f64| (p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1));
-            cv.line(lerp(t0), lerp(t1), 1, black);
-        }
+    (labelled, minor)
+}
+
+/// The study's chart: RMSE against frame time, both on log scales, one colour per mode,
+/// each mode's tessellations joined in order and labelled with their slices, the Pareto
+/// front ringed in black and joined by a dashed black line, a legend.
+pub fn chart(rows: &[TradeRow], title: &str) -> Result<RgbImage, String> {
+    register_chart_font()?;
+    let (w, h) = CHART_SIZE;
+    let mut buf = vec![255u8; w as usize * h as usize * 3];
+    draw_chart(&mut buf, rows, title).map_err(|e| format!("cannot draw the chart: {e}"))?;
+    RgbImage::from_raw(w, h, buf).ok_or_else(|| "the chart's buffer has the wrong size".into())
+}
+
+fn draw_chart(buf: &mut [u8], rows: &[TradeRow], title: &str) -> Result<(), Box<dyn std::error::Error>> {
+    let font = FontRef::try_from_slice(FONT)?;
+    let root = Chart {
+        bitmap: BitMapBackend::with_buffer(buf, CHART_SIZE),
+        font,
     }
+    .into_drawing_area();
+    root.fill(&WHITE)?;
+    // Zero errors cannot be drawn on a log scale: they sit at the bottom edge.
+    let (xa, xb) = decades(rows.iter().map(|r| r.ms));
+    let (ya, yb) = decades(rows.iter().map(|r| r.rmse));
+    let (x_labelled, x_minor) = log_ticks(xa, xb);
+    let (y_labelled, y_minor) = log_ticks(ya, yb);
+    let y_floor = 10f64.powi(ya);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FAMILY, 20))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d(
+            (10f64.powi(xa)..10f64.powi(xb))
+                .log_scale()
+                .with_key_points(x_labelled)
+                .with_light_points(x_minor),
+            (y_floor..10f64.powi(yb))
+                .log_scale()
+                .with_key_points(y_labelled)
+                .with_light_points(y_minor),
+        )?;
+    chart
+        .configure_mesh()
+        .x_desc("frame time, ms (log scale)")
+        .y_desc("RMSE against the exact image, 8-bit steps (log scale)")
+        .x_label_formatter(&|v| tick_label(*v))
+        .y_label_formatter(&|v| tick_label(*v))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .light_line_style(RGBColor(242, 242, 242))
+        .label_style((FAMILY, 15))
+        .axis_desc_style((FAMILY, 16))
+        .draw()?;
+    let drawn = |r: &&TradeRow| r.ms > 0.0 && !r.rmse.is_nan();
+    let at = |r: &TradeRow| (r.ms, r.rmse.max(y_floor));
+    // The Pareto front: a dashed line through it in time order.
+    let mut front: Vec<(f64, f64)> = rows.iter().filter(|r| r.pareto).filter(drawn).map(at).collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    chart.draw_series(DashedLineSeries::new(front, 6, 5, BLACK.stroke_width(1)))?;
     for mode in ShadingMode::ALL {
         let c = mode_color(mode);
         let pts: Vec<(f64, f64)> = rows
             .iter()
-            .filter(|r| r.mode == mode && r.ms > 0.0 && !r.rmse.is_nan())
-            .map(|r| (sx(r.ms), sy(r.rmse)))
+            .filter(|r| r.mode == mode)
+            .filter(drawn)
+            .map(at)
             .collect();
-        for w in pts.windows(2) {
-            cv.line(w[0], w[1], 2, c);
-        }
+        chart.draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?;
+        chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, 5, c.filled())))?
+            .label(mode.name())
+            .legend(move |(x, y)| Circle::new((x + 8, y), 5, c.filled()));
     }
-    for r in rows.iter().filter(|r| r.ms > 0.0 && !r.rmse.is_nan()) {
-        let p = (sx(r.ms), sy(r.rmse));
-        if r.pareto {
-            cv.ring(p, 6.0, 8.5, black);
-        }
-        cv.disc(p, 5.0, mode_color(r.mode));
-        let label = r.tess.slices.to_string();
-        cv.text(p.0 as i64 + 9, p.1 as i64 - 13, &label, 1, Rgb([90, 90, 90]));
-    }
-    // The key, top right inside the plot.
-    let (kx, mut ky) = (right as i64 - 190, top as i64 + 12);
-    cv.rect(
-        kx - 10,
-        ky - 8,
-        right as i64 - 8,
-        ky + 4 * 22 + 18,
-        Rgb([255, 255, 255]),
-    );
-    for mode in ShadingMode::ALL {
-        cv.disc((kx as f64 + 5.0, ky as f64 + 5.0), 5.0, mode_color(mode));
-        cv.text(kx + 18, ky, mode.name(), 2, black);
-        ky += 22;
-    }
-    cv.ring((kx as f64 + 5.0, ky as f64 + 5.0), 6.0, 8.5, black);
-    cv.text(kx + 18, ky, "PARETO FRONT", 2, black);
-    ky += 22;
-    cv.text(kx, ky, "SMALL NUMBERS: SLICES", 1, Rgb([90, 90, 90]));
-    cv.img
+    let ring = BLACK.stroke_width(2);
+    chart
+        .draw_series(
+            rows.iter()
+                .filter(|r| r.pareto)
+                .filter(drawn)
+                .map(|r| Circle::new(at(r), 8, ring)),
+        )?
+        .label("Pareto front (time, RMSE)")
+        .legend(move |(x, y)| Circle::new((x + 8, y), 8, ring));
+    let grey = RGBColor(90, 90, 90);
+    let small = (FAMILY, 12).into_font().color(&grey);
+    let legend_small = small.clone();
+    // Each point's slices above it, to its right, or to its left near the right edge.
+    let near_right = |ms: f64| (ms.log10() - f64::from(xa)) / f64::from(xb - xa) > 0.94;
+    chart
+        .draw_series(rows.iter().filter(drawn).map(|r| {
+            let (dx, h) = if near_right(r.ms) {
+                (-8, HPos::Right)
+            } else {
+                (8, HPos::Left)
+            };
+            let style = small.pos(Pos::new(h, VPos::Bottom));
+            EmptyElement::at(at(r)) + Text::new(r.tess.slices.to_string(), (dx, -6), style)
+        }))?
+        .label("sphere slices")
+        .legend(move |(x, y)| {
+            Text::new(
+                "64",
+                (x + 8, y),
+                legend_small.pos(Pos::new(HPos::Center, VPos::Center)),
+            )
+        });
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font((FAMILY, 15))
+        .draw()?;
+    root.present()?;
+    Ok(())
 }
 
 #[cfg(test)]
@@ -941,11 +1017,12 @@ mod tests {
             assert!(r.iou > 0.8 && r.iou <= 1.0, "{r:?}");
             assert!(r.ms >= 0.0);
         }
-        let img = chart(&rows, "TEST");
-        assert_eq!(img.dimensions(), (900, 620));
+        let img = chart(&rows, "Test").unwrap();
+        assert_eq!(img.dimensions(), CHART_SIZE);
         // The mode colours are drawn.
         for mode in [ShadingMode::Flat, ShadingMode::Phong] {
-            assert!(img.pixels().any(|p| *p == mode_color(mode)), "{mode}");
+            let RGBColor(r, g, b) = mode_color(mode);
+            assert!(img.pixels().any(|p| p.0 == [r, g, b]), "{mode}");
         }
     }
 

@@ -109,13 +109,13 @@ pub fn display_problem() -> Option<String> {
 mod imp {
     use super::{display_problem, WindowArgs, HELP};
     use crate::cli::SceneArgs;
+    use glam::Quat;
+    use hecs::{Entity, World};
+    use minifb::{Key, KeyRepeat, Window, WindowOptions};
     use phong_raster::components::{Light, LightKind, MeshRef, ShadingMode, Transform};
     use phong_raster::framebuffer::Framebuffer;
     use phong_raster::mesh::Mesh;
     use phong_raster::scene::{seed_light_direction, seed_rotation};
-    use glam::Quat;
-    use hecs::{Entity, World};
-    use minifb::{Key, KeyRepeat, Window, WindowOptions};
     use std::path::{Path, PathBuf};
     use std::time::{Duration, Instant};
 
