@@ -16,6 +16,9 @@
 //! - `cli` and `window` (default): the `phong-raster` binary (its command line, `bench`,
 //!   `trade` and the minifb window). The library itself needs neither: depend on it with
 //!   `default-features = false` and clap, indicatif and minifb are not compiled.
+//! - `testing` (also enabled by `cli`): [`testing`], headless frame tests for users: golden
+//!   images with readable failures and blessing, diff images, comparison figures and
+//!   tolerances, the exact references.
 //! - `internals`: the systems, raster loops and per-frame caches, public for the
 //!   project's own benchmarks and property tests. Not a stable API.
 //!
@@ -85,6 +88,8 @@ pub mod optics;
 pub mod reference;
 pub mod render;
 pub mod scene;
+#[cfg(feature = "testing")]
+pub mod testing;
 
 #[cfg(feature = "internals")]
 #[doc(hidden)]

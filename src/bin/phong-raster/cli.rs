@@ -37,6 +37,8 @@ pub enum Command {
     Bench(crate::bench::BenchArgs),
     /// The speed/accuracy study of the seed scene: trade.csv, trade.png and a table.
     Trade(crate::trade::TradeArgs),
+    /// Compare two PNG images: RMSE, max, PSNR, IoU; exit 1 beyond the tolerance.
+    Compare(crate::compare::CompareArgs),
 }
 
 /// Runs the parsed command line; returns a message for the user on failure.
@@ -46,6 +48,7 @@ pub fn run(cli: &Cli) -> Result<(), String> {
         Some(Command::Render(args)) => render(args),
         Some(Command::Bench(args)) => crate::bench::run(args),
         Some(Command::Trade(args)) => crate::trade::run(args),
+        Some(Command::Compare(args)) => crate::compare::run(args),
     }
 }
 

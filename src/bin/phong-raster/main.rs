@@ -9,6 +9,7 @@
 
 mod bench;
 mod cli;
+mod compare;
 mod trade;
 mod window;
 
