@@ -457,6 +457,32 @@ fn frames_are_held_to_the_exact_answer() {
 }
 
 #[test]
+fn a_reference_frame_in_memory_fails_with_three_images() {
+    let dir = scratch("in_memory");
+    let gouraud = render(&mut seed(ShadingMode::Gouraud, 0.0), 120, 90);
+    let phong = render(&mut seed(ShadingMode::Phong, 0.0), 120, 90);
+    let at = dir.join("out").join("modes.png");
+    let failure = phong_raster::testing::check_frame(&phong, &gouraud, &Tolerance::exact(), &at).unwrap_err();
+    assert_eq!(failure.kind(), FailureKind::Mismatch);
+    for (p, fb) in [("modes.actual.png", &phong), ("modes.expected.png", &gouraud)] {
+        assert_eq!(
+            load_png(dir.join("out").join(p)).unwrap().color(),
+            fb.color(),
+            "{p}"
+        );
+    }
+    assert!(dir.join("out/modes.diff.png").exists());
+    let msg = failure.to_string();
+    assert!(
+        msg.starts_with("reference frame (artefacts") && msg.contains("expected:"),
+        "{msg}"
+    );
+    // Passing clears them.
+    assert!(phong_raster::testing::check_frame(&phong, &phong, &Tolerance::exact(), &at).is_ok());
+    assert!(!dir.join("out/modes.actual.png").exists() && !dir.join("out/modes.expected.png").exists());
+}
+
+#[test]
 fn tolerances_read_and_write_as_text() {
     for t in [
         Tolerance::exact(),
@@ -625,8 +651,17 @@ fn scenes() -> Vec<(String, World)> {
 
 const SIZE: (u32, u32) = (333, 247);
 
+/// `a` and `b` bit for bit; on failure the actual, expected and diff images are written
+/// under the target directory and named in the message.
 fn assert_identical(a: &Framebuffer, b: &Framebuffer, case: &str) {
-    let f = compare(a, b, &Tolerance::exact()).unwrap();
+    let name: String = case
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    let at = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("testing_api/determinism")
+        .join(format!("{name}.png"));
+    let f = phong_raster::testing::assert_frame(a, b, &Tolerance::exact(), at);
     assert!(f.identical(), "{case}: {f}");
 }
 

@@ -106,6 +106,10 @@ pub enum FailureKind {
     Write,
 }
 
+const GOLDEN: &str = "golden image";
+const EXACT: &str = "exact reference";
+const FRAME: &str = "reference frame";
+
 /// A failed check: what failed, the figures, and where the actual and diff images were
 /// written. Its `Display` is the message [`Golden::assert`] and [`assert_exact`] panic with.
 #[derive(Debug)]
@@ -115,9 +119,10 @@ pub struct Failure(Box<Inner>);
 #[derive(Debug)]
 struct Inner {
     kind: FailureKind,
-    /// The stored reference, or the artefact path of an exact check.
+    /// The stored reference, or the artefact path of a check against an in-memory reference.
     subject: PathBuf,
-    exact: bool,
+    /// What the reference is: "golden image", "exact reference" or "reference frame".
+    label: &'static str,
     figures: Option<Figures>,
     violations: Vec<String>,
     tolerance: Tolerance,
@@ -168,10 +173,10 @@ impl Failure {
 
 impl fmt::Display for Inner {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let what = if self.exact {
-            format!("exact reference (artefacts {})", self.subject.display())
+        let what = if self.label == GOLDEN {
+            format!("{GOLDEN} {}", self.subject.display())
         } else {
-            format!("golden image {}", self.subject.display())
+            format!("{} (artefacts {})", self.label, self.subject.display())
         };
         match (&self.kind, &self.error) {
             (FailureKind::Mismatch, _) => write!(f, "{what} does not match: {}", self.violations.join("; "))?,
@@ -196,7 +201,12 @@ impl fmt::Display for Inner {
             write!(f, "\n  actual:    {}", p.display())?;
         }
         if let Some(p) = &self.expected {
-            write!(f, "\n  exact:     {}", p.display())?;
+            let name = if self.label == EXACT {
+                "exact:"
+            } else {
+                "expected:"
+            };
+            write!(f, "\n  {name:<10} {}", p.display())?;
         }
         if let Some(p) = &self.diff {
             write!(f, "\n  diff:      {} ({DIFF_LEGEND})", p.display())?;
@@ -379,7 +389,7 @@ impl Golden {
         Inner {
             kind,
             subject: self.reference.clone(),
-            exact: false,
+            label: GOLDEN,
             figures: None,
             violations: Vec::new(),
             tolerance: self.tolerance,
@@ -547,11 +557,38 @@ fn check_exact_inner(
     tolerance: &Tolerance,
     at: &Path,
 ) -> Result<Figures, Inner> {
-    let paths = [sibling(at, "actual"), sibling(at, "exact"), sibling(at, "diff")];
+    check_in_memory(
+        actual,
+        compare_exact(actual, exact, tolerance),
+        tolerance,
+        at,
+        EXACT,
+        || {
+            let (pixels, _) = exact.image();
+            Framebuffer::from_pixels(exact.width(), exact.height(), &pixels)
+                .map(|fb| (fb, exact.background()))
+        },
+    )
+}
+
+/// The body of [`check_exact`] and [`check_frame`]: `figures` held to `tolerance`; on failure
+/// the actual frame, the reference (made by `reference`, with its background) and the diff
+/// written at `at`'s siblings `actual`, `exact` or `expected`, and `diff`.
+#[allow(clippy::result_large_err)]
+fn check_in_memory(
+    actual: &Framebuffer,
+    figures: Result<Figures, TestingError>,
+    tolerance: &Tolerance,
+    at: &Path,
+    label: &'static str,
+    reference: impl FnOnce() -> Result<(Framebuffer, u32), TestingError>,
+) -> Result<Figures, Inner> {
+    let name = if label == EXACT { "exact" } else { "expected" };
+    let paths = [sibling(at, "actual"), sibling(at, name), sibling(at, "diff")];
     let mut f = Inner {
         kind: FailureKind::Mismatch,
         subject: at.to_path_buf(),
-        exact: true,
+        label,
         figures: None,
         violations: Vec::new(),
         tolerance: *tolerance,
@@ -562,7 +599,7 @@ fn check_exact_inner(
         notes: Vec::new(),
         hint: None,
     };
-    match compare_exact(actual, exact, tolerance) {
+    match figures {
         Ok(figures) => {
             let violations = tolerance.violations(&figures);
             if violations.is_empty() {
@@ -579,17 +616,65 @@ fn check_exact_inner(
             f.error = Some(e);
         }
     }
-    let (pixels, _) = exact.image();
-    match Framebuffer::from_pixels(exact.width(), exact.height(), &pixels) {
-        Ok(image) => {
+    match reference() {
+        Ok((image, background)) => {
             f.expected = write_artefact(&image, &paths[1], true, &mut f.notes);
-            let d = diff_image(actual, &image, exact.background());
+            let d = diff_image(actual, &image, background);
             f.diff = write_artefact(&d, &paths[2], true, &mut f.notes);
         }
-        Err(e) => f.notes.push(format!("no exact image: {e}")),
+        Err(e) => f.notes.push(format!("no {name} image: {e}")),
     }
     f.actual = write_artefact(actual, &paths[0], true, &mut f.notes);
     Err(f)
+}
+
+/// Compares `actual` with a reference frame held in memory ([`compare`]: rendered another
+/// way, or computed by the test) held to `tolerance`. On failure writes, at `artefacts` (say
+/// `target/failures/threads.png`, its directory made), `threads.actual.png`,
+/// `threads.expected.png` (the reference) and `threads.diff.png`, and names them in the
+/// [`Failure`]; on success removes those an earlier failure left.
+///
+/// ```
+/// use phong_raster::prelude::*;
+/// use phong_raster::testing::{check_frame, Tolerance};
+///
+/// let (mut world, _) = scene::seed(32, 16, &SceneOptions::default()).unwrap();
+/// let mut one = Framebuffer::new(80, 60).unwrap();
+/// Renderer::new().render(&mut world, &mut one).unwrap();
+/// let mut two = Framebuffer::new(80, 60).unwrap();
+/// Renderer::builder().threads(2).build().unwrap().render(&mut world, &mut two).unwrap();
+/// let at = std::env::temp_dir().join(format!("frame-doc-{}/threads.png", std::process::id()));
+/// assert!(check_frame(&two, &one, &Tolerance::exact(), &at).unwrap().identical());
+/// ```
+pub fn check_frame(
+    actual: &Framebuffer,
+    reference: &Framebuffer,
+    tolerance: &Tolerance,
+    artefacts: impl AsRef<Path>,
+) -> Result<Figures, Failure> {
+    check_in_memory(
+        actual,
+        compare(actual, reference, tolerance),
+        tolerance,
+        artefacts.as_ref(),
+        FRAME,
+        || Ok((reference.clone(), tolerance.background)),
+    )
+    .map_err(|i| Failure(Box::new(i)))
+}
+
+/// [`check_frame`], panicking with the [`Failure`]'s message; returns the figures otherwise.
+#[track_caller]
+pub fn assert_frame(
+    actual: &Framebuffer,
+    reference: &Framebuffer,
+    tolerance: &Tolerance,
+    artefacts: impl AsRef<Path>,
+) -> Figures {
+    match check_frame(actual, reference, tolerance, artefacts) {
+        Ok(figures) => figures,
+        Err(failure) => panic!("{failure}"),
+    }
 }
 
 /// [`check_exact`], panicking with the [`Failure`]'s message; returns the figures otherwise.

@@ -60,7 +60,8 @@
 //! under any camera and any lights, ray-traced per pixel in `f64`: the image every shading
 //! mode approaches as the tessellation grows. [`assert_exact`] and [`check_exact`] hold a
 //! frame to it and write the actual, exact and diff images on failure; there is nothing to
-//! bless.
+//! bless. A reference frame held in memory (rendered another way, computed by the test) is
+//! checked the same way by [`assert_frame`] and [`check_frame`].
 //!
 //! # Bad input
 //! A reference of another size, a colour type with no exact 8-bit RGB equivalent (see
@@ -121,7 +122,8 @@ pub use compare::{compare, compare_exact, Figures, Tolerance};
 pub use diff::{diff_image, DIFF_LEGEND};
 pub use error::TestingError;
 pub use golden::{
-    assert_exact, assert_golden, check_exact, Bless, Failure, FailureKind, Golden, Outcome, BLESS_VAR,
+    assert_exact, assert_frame, assert_golden, check_exact, check_frame, Bless, Failure, FailureKind, Golden,
+    Outcome, BLESS_VAR,
 };
 pub use image_io::load_png;
 
