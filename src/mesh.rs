@@ -282,6 +282,48 @@ impl Mesh {
     /// sphere at the origin (how a loaded model is framed). Normals are unchanged.
     pub fn normalized(&self) -> Mesh {
         let BoundingSphere { center, radius } = self.bounds;
+        self.framed(center, radius)
+    }
+
+    /// The mesh of the triangles `triangles` (indices into [`Mesh::triangles`]), in that
+    /// order, with the vertices they use in order of first use: positions and normals
+    /// copied bit for bit (how a model is cut into one mesh per material).
+    pub(crate) fn submesh(&self, triangles: &[usize]) -> Mesh {
+        let mut index: Vec<u32> = vec![u32::MAX; self.positions.len()];
+        let (mut positions, mut normals) = (Vec::new(), Vec::new());
+        let mut tris = Vec::with_capacity(triangles.len());
+        for &t in triangles {
+            let mut out = [0u32; 3];
+            for (slot, &v) in out.iter_mut().zip(&self.triangles[t]) {
+                let v = v as usize;
+                if index[v] == u32::MAX {
+                    index[v] = positions.len() as u32;
+                    positions.push(self.positions[v]);
+                    normals.push(self.normals[v]);
+                }
+                *slot = index[v];
+            }
+            tris.push(out);
+        }
+        let bounds = bounding_sphere(&positions);
+        let face_normals = face_normals(&positions, &tris);
+        let convex = is_convex(&positions, &tris, &face_normals, bounds.radius);
+        Mesh {
+            positions,
+            normals,
+            triangles: tris,
+            face_normals,
+            bounds,
+            convex,
+            id: next_id(),
+            normals_given: self.normals_given,
+        }
+    }
+
+    /// The same mesh moved by `−center` and scaled by `1 / radius` (by 1 if `radius` is
+    /// not positive), as [`Mesh::normalized`] does with the mesh's own bounds (the parts
+    /// of a model are framed by the whole model's).
+    pub(crate) fn framed(&self, center: Vec3, radius: f32) -> Mesh {
         let scale = if radius > 0.0 {
             1.0 / f64::from(radius)
         } else {

@@ -1,8 +1,12 @@
-//! Loading Wavefront OBJ files into a [`Mesh`].
+//! Loading Wavefront OBJ files into a [`Mesh`], or with their materials into an
+//! [`ObjModel`].
 //!
 //! [`load_obj`] reads a file and [`parse_obj`] parses text already in memory. Parsing is
 //! done by [`tobj`] (positions, normals, faces and the grouping into models, with
-//! `mtllib` ignored); every model of the file is merged into one mesh. Alongside it runs a
+//! `mtllib` ignored); every model of the file is merged into one mesh. [`load_obj_model`]
+//! and [`parse_obj_model`] read the file's MTL libraries as well (our own parser,
+//! [`parse_mtl`], with `file:line` errors) and split the mesh into one part per
+//! material used (see [below](#models-with-their-materials)). Alongside it runs a
 //! light scan of the text, one pass over its lines, that does three things tobj cannot:
 //!
 //! * **It names the line of an error.** tobj's errors carry no position, so the scan
@@ -41,6 +45,25 @@
 //! counter-clockwise). If no ear can be found (a self-intersecting polygon), or the
 //! polygon is degenerate (zero Newell normal) or has more than 10 000 vertices, the rest
 //! is cut as a fan from its first vertex instead.
+//!
+//! # Models with their materials
+//!
+//! An OBJ file's `mtllib` statements name material libraries, relative to the OBJ file,
+//! and its `usemtl` statements give each face one of their materials. The renderer
+//! draws one material per entity, so [`load_obj_model`] cuts the one mesh above into
+//! [`ModelPart`]s, one per material used, that [`ObjModel::spawn`] spawns as a group of
+//! entities with one transform. Normals are those of the whole mesh, so material
+//! boundaries do not split computed normals. Only the materials the faces use are kept.
+//! A library that cannot be read, or a `usemtl` that names no material of the
+//! libraries, is an [`ObjWarning`] (the faces are drawn in the default material); a
+//! malformed library line is an [`ObjError::Parse`] naming the library and the line.
+//! How `Ka`, `Kd`, `Ks`, `Ns` and `illum` map onto the Phong model: [`mtl_to_phong`].
+
+mod model;
+mod mtl;
+
+pub use model::{load_obj_model, parse_obj_model, ModelPart, ObjModel};
+pub use mtl::{mtl_to_phong, parse_mtl, MtlLibrary, MtlMaterial};
 
 use crate::mesh::{smooth_normals, Mesh, MeshError};
 use glam::{DVec2, DVec3, Vec3};
@@ -176,6 +199,29 @@ impl ObjError {
     }
 }
 
+/// Something in an OBJ or MTL file that was skipped or could not be found, but does
+/// not stop the model loading: a material library that cannot be read, a material no
+/// library defines, an MTL statement that is not supported. Displayed as
+/// `file:line: message` (or `file: message`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ObjWarning {
+    /// The file (the OBJ, or the MTL library) as named in messages.
+    pub path: String,
+    /// The line, when the warning is about one.
+    pub line: Option<usize>,
+    /// What was skipped, and what is done instead.
+    pub message: String,
+}
+
+impl fmt::Display for ObjWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(line) => write!(f, "{}:{line}: {}", self.path, self.message),
+            None => write!(f, "{}: {}", self.path, self.message),
+        }
+    }
+}
+
 fn out_of_range_message(element: &ObjElement, index: &i64, count: &usize) -> String {
     let defined = match count {
         0 => format!("no {} are defined", element.plural()),
@@ -194,25 +240,32 @@ fn out_of_range_message(element: &ObjElement, index: &i64, count: &usize) -> Str
 pub fn load_obj(path: impl AsRef<Path>) -> Result<Mesh, ObjError> {
     let path = path.as_ref();
     let name = path.display().to_string();
+    let text = read_text(path, &name)?;
+    parse_obj(&text, &name)
+}
+
+/// The file at `path` as UTF-8 text; `name` stands for it in errors.
+fn read_text(path: &Path, name: &str) -> Result<String, ObjError> {
     let bytes = std::fs::read(path).map_err(|source| ObjError::Io {
-        path: name.clone(),
+        path: name.to_owned(),
         source,
     })?;
-    match std::str::from_utf8(&bytes) {
-        Ok(text) => parse_obj(text, &name),
-        Err(e) => {
-            let good = bytes.get(..e.valid_up_to()).unwrap_or_default();
-            let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
-            Err(ObjError::Parse {
-                path: name,
-                line,
-                message: format!(
-                    "not UTF-8 text (bad byte at offset {}); is this a binary file?",
-                    e.valid_up_to()
-                ),
-            })
+    utf8(bytes, name)
+}
+
+/// `bytes` as UTF-8 text, or an error naming the line of the first bad byte.
+fn utf8(bytes: Vec<u8>, name: &str) -> Result<String, ObjError> {
+    String::from_utf8(bytes).map_err(|e| {
+        let valid = e.utf8_error().valid_up_to();
+        let bytes = e.into_bytes();
+        let good = bytes.get(..valid).unwrap_or_default();
+        let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+        ObjError::Parse {
+            path: name.to_owned(),
+            line,
+            message: format!("not UTF-8 text (bad byte at offset {valid}); is this a binary file?"),
         }
-    }
+    })
 }
 
 /// Parses OBJ text held in memory as one [`Mesh`]; `name` stands for the file's path in
@@ -227,6 +280,18 @@ pub fn load_obj(path: impl AsRef<Path>) -> Result<Mesh, ObjError> {
 /// assert_eq!(e.to_string(), "bad.obj:2: face refers to vertex 2, but only 1 vertex is defined before this line");
 /// ```
 pub fn parse_obj(text: &str, name: &str) -> Result<Mesh, ObjError> {
+    parse_whole(text, name).map(|whole| whole.mesh)
+}
+
+/// A whole OBJ file parsed: the scan, the mesh of all its faces and each triangle's
+/// material.
+struct Whole {
+    scan: Scan,
+    mesh: Mesh,
+    tri_material: Vec<Option<u32>>,
+}
+
+fn parse_whole(text: &str, name: &str) -> Result<Whole, ObjError> {
     // A byte-order mark would hide the first line's keyword from tobj.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let scan = scan(text, name)?;
@@ -247,7 +312,13 @@ pub fn parse_obj(text: &str, name: &str) -> Result<Mesh, ObjError> {
 
     let (positions, normals) = gather(&models, &scan, name)?;
     check_finite(text, name, &scan, &positions, &normals)?;
-    build(&scan, &positions, &normals, name)
+    let mut tri_material = Vec::new();
+    let mesh = build(&scan, &positions, &normals, name, &mut tri_material)?;
+    Ok(Whole {
+        scan,
+        mesh,
+        tri_material,
+    })
 }
 
 // ---------------------------------------------------------------------------------------
@@ -266,12 +337,19 @@ struct Scan {
     faces: Vec<ScanFace>,
     /// The corners of all faces, in order.
     corners: Vec<Corner>,
+    /// The material names given by `usemtl`, in order of first use, each with the line
+    /// of its first `usemtl`.
+    materials: Vec<(String, usize)>,
+    /// The `mtllib` statements: the rest of the line and its line number.
+    libraries: Vec<(String, usize)>,
 }
 
 struct ScanFace {
     first: usize,
     len: usize,
     polyline: bool,
+    /// Index into [`Scan::materials`] of the `usemtl` in force, if any.
+    material: Option<u32>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -321,7 +399,11 @@ fn scan(text: &str, path: &str) -> Result<Scan, ObjError> {
         normal_lines: Vec::new(),
         faces: Vec::new(),
         corners: Vec::new(),
+        materials: Vec::new(),
+        libraries: Vec::new(),
     };
+    let mut material: Option<u32> = None;
+    let mut material_ids: HashMap<String, u32> = HashMap::new();
     let mut texcoords = 0usize;
     // Whether the first vertex had a colour, and its line: tobj cannot load a file that
     // mixes coloured and uncoloured vertices (its colour array no longer lines up).
@@ -414,7 +496,12 @@ fn scan(text: &str, path: &str) -> Result<Scan, ObjError> {
                     ));
                 }
                 if len == 0 || len >= 3 {
-                    scan.faces.push(ScanFace { first, len, polyline });
+                    scan.faces.push(ScanFace {
+                        first,
+                        len,
+                        polyline,
+                        material,
+                    });
                 } else {
                     // tobj ignores one- and two-vertex lines (ignore_lines).
                     scan.corners.truncate(first);
@@ -423,6 +510,21 @@ fn scan(text: &str, path: &str) -> Result<Scan, ObjError> {
             // The same test tobj makes (it splits at the first space).
             "usemtl" if raw.split_once(' ').unwrap_or_default().1.trim().is_empty() => {
                 return Err(parse_error(path, line, "usemtl needs a material name".to_owned()));
+            }
+            "usemtl" => {
+                let name = raw.split_once(' ').unwrap_or_default().1.trim();
+                let next = u32::try_from(scan.materials.len()).unwrap_or(u32::MAX);
+                let id = *material_ids.entry(name.to_owned()).or_insert_with(|| {
+                    scan.materials.push((name.to_owned(), line));
+                    next
+                });
+                material = Some(id);
+            }
+            "mtllib" => {
+                let rest = raw.trim_start().strip_prefix("mtllib").unwrap_or_default().trim();
+                if !rest.is_empty() {
+                    scan.libraries.push((rest.to_owned(), line));
+                }
             }
             _ => {}
         }
@@ -637,11 +739,14 @@ fn check_finite(
 // Building the mesh
 // ---------------------------------------------------------------------------------------
 
+/// The mesh of every face of the file; `tri_material` receives, per triangle of the
+/// mesh and in its order, the face's material (an index into [`Scan::materials`]).
 fn build(
     scan: &Scan,
     positions: &[Option<Vec3>],
     normals: &[Option<Vec3>],
     path: &str,
+    tri_material: &mut Vec<Option<u32>>,
 ) -> Result<Mesh, ObjError> {
     let too_many = || ObjError::Load {
         path: path.to_owned(),
@@ -689,6 +794,7 @@ fn build(
         for [a, b, c] in triangulate(&points) {
             pos_triangles.push([ids[a], ids[b], ids[c]]);
             corner_triangles.push([face.first + a, face.first + b, face.first + c]);
+            tri_material.push(face.material);
         }
     }
     if pos_triangles.is_empty() {

@@ -1,5 +1,6 @@
 //! Built-in scenes: the seed scene of `SEED_SCENE.md`, and a loaded model framed and lit
-//! the same way.
+//! the same way; and, with the `scene-file` feature, scenes of one's own written down in
+//! a TOML file ([`file`]).
 //!
 //! The seed scene: a unit UV sphere at the origin, `world = RotX(20°) · RotY(f · 3°)` at
 //! frame `f` (120 frames a turn), an orthographic camera looking down −Z with radius 1
@@ -8,8 +9,12 @@
 
 use crate::components::{Camera, Light, Material, MeshRef, ShadingMode, Spin, Transform};
 use crate::mesh::{Mesh, MeshError};
+use crate::obj::ObjModel;
 use glam::{DQuat, Quat, Vec3};
 use hecs::{Entity, World};
+
+#[cfg(feature = "scene-file")]
+pub mod file;
 
 /// The tilt about X of the seed scene, in degrees.
 pub const SEED_TILT_DEG: f64 = 20.0;
@@ -98,4 +103,94 @@ pub fn model(mesh: Mesh, opts: &SceneOptions) -> (World, Entity) {
         },
     ));
     (world, e)
+}
+
+/// A model loaded with its materials ([`crate::obj::load_obj_model`]) in the seed scene's
+/// place: the world of [`model`], with one entity per part of the model, all with the
+/// seed's rotation and spin. Each part is drawn in its own material with `overrides`
+/// applied, or in `opts.material` where it has none. The model is drawn as given: frame
+/// it first with [`ObjModel::normalized`].
+pub fn obj_model(
+    model: &ObjModel,
+    opts: &SceneOptions,
+    overrides: &MaterialOverride,
+) -> (World, Vec<Entity>) {
+    let mut world = World::new();
+    world.spawn((seed_camera(),));
+    world.spawn((Light::directional(seed_light_direction()),));
+    let transform = Transform {
+        rotation: seed_rotation(opts.frame),
+        ..Default::default()
+    };
+    let spin = Spin {
+        axis: Vec3::Y,
+        rate: SEED_SPIN_RATE,
+    };
+    let entities = model.spawn(
+        &mut world,
+        transform,
+        opts.mode,
+        Some(spin),
+        opts.material,
+        overrides,
+    );
+    (world, entities)
+}
+
+/// Material fields to set on top of other materials, field by field: what the command
+/// line's `--color`, `--ka`, … and a scene file's `material` table do to a model's own
+/// materials. `None` keeps the field.
+///
+/// ```
+/// use phong_raster::prelude::*;
+/// use phong_raster::scene::MaterialOverride;
+/// let shiny = MaterialOverride { ks: Some(1.0), shininess: Some(64.0), ..Default::default() };
+/// let m = shiny.apply(Material::default());
+/// assert_eq!((m.ks, m.shininess, m.kd), (1.0, 64.0, Material::default().kd));
+/// ```
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MaterialOverride {
+    /// Surface colour.
+    pub color: Option<Vec3>,
+    /// Ambient coefficient.
+    pub ka: Option<f32>,
+    /// Diffuse coefficient.
+    pub kd: Option<f32>,
+    /// Specular coefficient.
+    pub ks: Option<f32>,
+    /// Shininess exponent.
+    pub shininess: Option<f32>,
+    /// Specular colour.
+    pub specular: Option<Vec3>,
+}
+
+impl MaterialOverride {
+    /// `base` with every field that is set here replaced.
+    pub fn apply(&self, base: Material) -> Material {
+        Material {
+            color: self.color.unwrap_or(base.color),
+            ka: self.ka.unwrap_or(base.ka),
+            kd: self.kd.unwrap_or(base.kd),
+            ks: self.ks.unwrap_or(base.ks),
+            shininess: self.shininess.unwrap_or(base.shininess),
+            specular: self.specular.unwrap_or(base.specular),
+        }
+    }
+
+    /// Whether no field is set.
+    pub fn is_empty(&self) -> bool {
+        *self == MaterialOverride::default()
+    }
+
+    /// These overrides, then `later`'s on top.
+    pub fn then(&self, later: &MaterialOverride) -> MaterialOverride {
+        MaterialOverride {
+            color: later.color.or(self.color),
+            ka: later.ka.or(self.ka),
+            kd: later.kd.or(self.kd),
+            ks: later.ks.or(self.ks),
+            shininess: later.shininess.or(self.shininess),
+            specular: later.specular.or(self.specular),
+        }
+    }
 }
