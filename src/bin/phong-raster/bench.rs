@@ -9,8 +9,8 @@ use crate::cli::SceneArgs;
 use clap::Args;
 use phong_raster::components::ShadingMode;
 use phong_raster::framebuffer::Framebuffer;
+use phong_raster::render::FrameStats;
 use phong_raster::render::Renderer;
-use phong_raster::systems::FrameStats;
 use std::io::IsTerminal;
 use std::time::Instant;
 
@@ -348,6 +348,9 @@ pub fn json_number(x: f64) -> String {
 }
 
 fn model_name(scene: &SceneArgs) -> String {
+    if let Some(p) = &scene.scene_file {
+        return p.display().to_string();
+    }
     match &scene.obj {
         Some(p) => p.display().to_string(),
         None => format!("sphere {}x{}", scene.slices, scene.stacks),

@@ -2,13 +2,14 @@
 //! window, benchmarks and the trade study).
 
 use clap::{Args, Parser, Subcommand};
-use glam::Vec3;
-use phong_raster::components::{Material, ShadingMode};
+use glam::{DVec3, Vec3};
+use phong_raster::components::{Ambient, Light, Material, Projection, ShadingMode};
 use phong_raster::framebuffer::Framebuffer;
-use phong_raster::mesh::Mesh;
 use phong_raster::render::Renderer;
-use phong_raster::scene::{self, SceneOptions};
+use phong_raster::scene::file::Scene;
+use phong_raster::scene::{MaterialOverride, SceneOptions};
 use std::path::PathBuf;
+use std::time::Instant;
 
 /// Top-level command line. Without a subcommand it opens the window with the
 /// rotating sphere; the window's options are then given directly.
@@ -109,6 +110,42 @@ pub fn parse_color(s: &str) -> Result<Vec3, String> {
     Ok(Vec3::from_array(c))
 }
 
+/// A vector given as `x,y,z`.
+pub fn parse_vec3(s: &str) -> Result<DVec3, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "'{s}' is not a vector: expected x,y,z, for example -1,1,1"
+        ));
+    }
+    let mut v = [0.0f64; 3];
+    for (k, p) in parts.iter().enumerate() {
+        v[k] = p
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("'{s}': '{p}' is not a finite number"))?;
+    }
+    Ok(DVec3::from_array(v))
+}
+
+fn field_of_view(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v > 0.0 && v < 180.0 => Ok(v),
+        _ => Err(format!(
+            "'{s}' is not a field of view: expected degrees, more than 0 and less than 180"
+        )),
+    }
+}
+
+fn positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("'{s}' is not a finite number > 0")),
+    }
+}
+
 fn non_negative(s: &str) -> Result<f32, String> {
     let v: f32 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
     if v.is_finite() && v >= 0.0 {
@@ -118,15 +155,22 @@ fn non_negative(s: &str) -> Result<f32, String> {
     }
 }
 
-/// What to draw: the seed scene or a model, its tessellation, mode and material.
+/// What to draw: the seed scene, a model or a scene file, its tessellation, mode and
+/// material, the camera and the lights.
 #[derive(Debug, Clone, Args)]
 pub struct SceneArgs {
     /// Built-in scene (only `seed`: the rotating cyan sphere).
     #[arg(long, default_value = "seed", value_parser = ["seed"], conflicts_with = "obj")]
     pub scene: String,
-    /// An OBJ model to draw instead of the sphere, framed to fit the view.
+    /// An OBJ model to draw instead of the sphere, framed to fit the view, in its own
+    /// materials (its `mtllib` files) where it has them.
     #[arg(long)]
     pub obj: Option<PathBuf>,
+    /// A scene file (TOML: camera, lights, entities) to draw instead of the seed scene.
+    /// --mode, --size, --slices/--stacks (every sphere), --quality and the material,
+    /// camera and light options override what it says.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["obj", "scene"])]
+    pub scene_file: Option<PathBuf>,
     /// Shading mode: flat, gouraud or phong.
     #[arg(long, default_value = "gouraud")]
     pub mode: ShadingMode,
@@ -154,6 +198,12 @@ pub struct SceneArgs {
     /// Shininess exponent n (default 4).
     #[arg(long, value_parser = non_negative)]
     pub shininess: Option<f32>,
+    /// Specular (highlight) colour, r,g,b in [0, 1] or #RRGGBB (default white).
+    #[arg(long, value_parser = parse_color)]
+    pub specular: Option<Vec3>,
+    /// The camera and the lights.
+    #[command(flatten)]
+    pub view: ViewArgs,
     /// A preset from the measured speed/accuracy front (draft: Gouraud 32x16; balanced:
     /// Gouraud 128x64; exact: Phong 256x128). Overrides --mode, --slices and --stacks.
     #[arg(long, value_enum)]
@@ -162,19 +212,178 @@ pub struct SceneArgs {
     /// The image is the same at every count.
     #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=256))]
     pub threads: u16,
+    /// Which of the options with defaults were given on the command line (set by
+    /// [`note_given`]): only those override a scene file.
+    #[arg(skip)]
+    pub given: Given,
+}
+
+/// Which options with default values were given on the command line.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Given {
+    /// `--mode`.
+    pub mode: bool,
+    /// `--size`.
+    pub size: bool,
+    /// `--slices` or `--stacks`.
+    pub tessellation: bool,
+}
+
+/// The camera and the lights (for the seed scene, a model and a scene file alike).
+#[derive(Debug, Clone, Default, Args)]
+pub struct ViewArgs {
+    /// A perspective camera with this field of view, in degrees across the smaller image
+    /// dimension (the seed's camera is orthographic).
+    #[arg(long, value_name = "FOV", value_parser = field_of_view, conflicts_with = "orthographic")]
+    pub perspective: Option<f64>,
+    /// An orthographic camera showing this many world units across half the smaller image
+    /// dimension (the seed's is 1.25).
+    #[arg(long, value_name = "HALF_EXTENT", value_parser = positive)]
+    pub orthographic: Option<f64>,
+    /// The camera's eye, x,y,z (the seed's is 0,0,10). It looks at --target.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub eye: Option<DVec3>,
+    /// The point the camera looks at, x,y,z (default: the scene's centre when --eye or
+    /// --up is given).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub target: Option<DVec3>,
+    /// The camera's up direction, x,y,z (default 0,1,0).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub up: Option<DVec3>,
+    /// A white directional light from this direction (towards the light), x,y,z. May be
+    /// given several times; the lights given replace the scene's.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub light: Vec<DVec3>,
+    /// A white point light at this position, x,y,z. May be given several times; the
+    /// lights given replace the scene's.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub point_light: Vec<DVec3>,
+    /// The ambient light, r,g,b in [0, 1] or #RRGGBB (default white).
+    #[arg(long, value_parser = parse_color)]
+    pub ambient: Option<Vec3>,
+    /// The background colour, r,g,b in [0, 1] or #RRGGBB (default black).
+    #[arg(long, value_parser = parse_color)]
+    pub background: Option<Vec3>,
+}
+
+impl ViewArgs {
+    /// Applies the options to `scene`: its camera, lights, ambient and background.
+    pub fn apply(&self, scene: &mut Scene) -> Result<(), String> {
+        let mut camera = scene.camera;
+        if let Some(fov) = self.perspective {
+            camera.projection = Projection::Perspective {
+                fov: fov.to_radians() as f32,
+            };
+        }
+        if let Some(h) = self.orthographic {
+            camera.projection = Projection::Orthographic {
+                half_extent: h as f32,
+            };
+        }
+        if self.eye.is_some() || self.target.is_some() || self.up.is_some() {
+            let eye = self.eye.unwrap_or(camera.position);
+            let target = self.target.unwrap_or(scene.bounds.0);
+            let up = self.up.unwrap_or(DVec3::Y);
+            let forward = (target - eye).try_normalize().ok_or_else(|| {
+                format!("--eye {eye} and --target {target} are the same point: the camera needs a direction")
+            })?;
+            if up
+                .try_normalize()
+                .is_none_or(|u| forward.cross(u).length() < 1e-9)
+            {
+                return Err(format!(
+                    "--up {up} is zero or along the view direction: expected an up direction across it"
+                ));
+            }
+            camera = camera.look_at_with_up(eye, target, up.as_vec3());
+        }
+        if camera != scene.camera {
+            scene.set_camera(camera);
+            if let Some(i) = scene.camera_inside_sphere() {
+                return Err(format!(
+                    "the camera (eye at {}) is inside a sphere of the scene (entity {}), which would show nothing of it: move --eye out",
+                    camera.position,
+                    scene.entities[i].table + 1
+                ));
+            }
+        }
+        if !self.light.is_empty() || !self.point_light.is_empty() {
+            let old: Vec<hecs::Entity> = scene
+                .world
+                .query::<(hecs::Entity, &Light)>()
+                .iter()
+                .map(|(e, _)| e)
+                .collect();
+            for e in old {
+                let _ = scene.world.despawn(e);
+            }
+            for &d in &self.light {
+                let towards = d.as_vec3();
+                if towards.try_normalize().is_none() {
+                    return Err(format!("--light {d}: a light's direction must not be zero"));
+                }
+                scene.world.spawn((Light::directional(towards.normalize()),));
+            }
+            for &p in &self.point_light {
+                scene.world.spawn((Light::point(p),));
+            }
+        }
+        if let Some(a) = self.ambient {
+            let old: Vec<hecs::Entity> = scene
+                .world
+                .query::<(hecs::Entity, &Ambient)>()
+                .iter()
+                .map(|(e, _)| e)
+                .collect();
+            for e in old {
+                let _ = scene.world.despawn(e);
+            }
+            scene.world.spawn((Ambient(a),));
+        }
+        if let Some(b) = self.background {
+            scene.background = b;
+        }
+        Ok(())
+    }
+}
+
+/// Records in `cli` which options with defaults were given on the command line (clap's
+/// derive cannot tell a default from a given value).
+pub fn note_given(cli: &mut Cli, matches: &clap::ArgMatches) {
+    fn given(m: &clap::ArgMatches, id: &str) -> bool {
+        m.try_get_raw(id).is_ok() && m.value_source(id) == Some(clap::parser::ValueSource::CommandLine)
+    }
+    let note = |args: &mut SceneArgs, m: &clap::ArgMatches| {
+        args.given = Given {
+            mode: given(m, "mode"),
+            size: given(m, "size"),
+            tessellation: given(m, "slices") || given(m, "stacks"),
+        };
+    };
+    match (&mut cli.command, matches.subcommand()) {
+        (None, _) => note(&mut cli.window.scene, matches),
+        (Some(Command::Render(args)), Some((_, m))) => note(&mut args.scene, m),
+        (Some(Command::Bench(args)), Some((_, m))) => note(&mut args.scene, m),
+        _ => {}
+    }
 }
 
 impl SceneArgs {
     /// The material: the lecture's, with the overrides applied.
     pub fn material(&self) -> Material {
-        let d = Material::default();
-        Material {
-            color: self.color.unwrap_or(d.color),
-            ka: self.ka.unwrap_or(d.ka),
-            kd: self.kd.unwrap_or(d.kd),
-            ks: self.ks.unwrap_or(d.ks),
-            shininess: self.shininess.unwrap_or(d.shininess),
-            specular: d.specular,
+        self.overrides().apply(Material::default())
+    }
+
+    /// The material options given (`--color`, `--ka`, `--kd`, `--ks`, `--shininess`,
+    /// `--specular`), to set on every material.
+    pub fn overrides(&self) -> MaterialOverride {
+        MaterialOverride {
+            color: self.color,
+            ka: self.ka,
+            kd: self.kd,
+            ks: self.ks,
+            shininess: self.shininess,
+            specular: self.specular,
         }
     }
 
@@ -186,50 +395,109 @@ impl SceneArgs {
             .unwrap_or((self.mode, self.slices, self.stacks))
     }
 
-    /// The mesh to draw: the sphere, or the model loaded and framed.
-    pub fn mesh(&self) -> Result<Mesh, String> {
-        match &self.obj {
-            Some(path) => Ok(phong_raster::obj::load_obj(path)
-                .map_err(|e| e.to_string())?
-                .normalized()),
-            None => {
-                let (_, slices, stacks) = self.effective();
-                Mesh::uv_sphere(slices, stacks).map_err(|e| e.to_string())
+    /// The scene at `frame`: the seed scene, the `--obj` model in its place, or the
+    /// `--scene-file`, with every option applied. Warnings (a missing MTL file, a scene
+    /// without lights) are printed to stderr.
+    pub fn scene(&self, frame: f64) -> Result<Scene, String> {
+        let (mode, slices, stacks) = self.effective();
+        let opts = SceneOptions {
+            mode,
+            frame,
+            material: self.material(),
+        };
+        let mut scene = match (&self.scene_file, &self.obj) {
+            (Some(path), _) => {
+                let mut scene = phong_raster::scene::file::load(path).map_err(|e| e.to_string())?;
+                if self.given.mode || self.quality.is_some() {
+                    scene.set_mode(mode);
+                }
+                if self.given.tessellation || self.quality.is_some() {
+                    scene
+                        .set_sphere_tessellation(slices, stacks)
+                        .map_err(|e| e.to_string())?;
+                }
+                scene.override_materials(&self.overrides());
+                scene
             }
+            (None, Some(path)) => {
+                let model = phong_raster::obj::load_obj_model(path).map_err(|e| e.to_string())?;
+                for w in &model.warnings {
+                    eprintln!("warning: {w}");
+                }
+                Scene::model(&model.normalized(), &opts, &self.overrides())
+            }
+            (None, None) => Scene::seed(slices, stacks, &opts).map_err(|e| e.to_string())?,
+        };
+        for w in &scene.warnings {
+            eprintln!("warning: {w}");
+        }
+        self.view.apply(&mut scene)?;
+        scene.set_frame(frame);
+        Ok(scene)
+    }
+
+    /// The image size: `--size` if given, else the scene file's, else the default.
+    pub fn size_of(&self, scene: &Scene) -> Size {
+        match scene.size {
+            Some((width, height)) if !self.given.size => Size { width, height },
+            _ => self.size,
         }
     }
 
-    /// A renderer with `--threads` threads, the caller's among them (the commands own
-    /// their main thread: [`Renderer::with_threads_on_this_thread`]).
-    pub fn renderer(&self) -> Result<Renderer, String> {
-        Renderer::builder()
+    /// A renderer for `scene`: [`SceneArgs::renderer`] with the scene's background.
+    pub fn renderer_for(&self, scene: &Scene) -> Result<Renderer, String> {
+        scene
+            .renderer_builder()
             .threads(usize::from(self.threads))
             .join_calling_thread(true)
             .build()
             .map_err(|e| e.to_string())
     }
 
-    /// The world at `frame`.
+    /// A renderer with `--threads` threads, the caller's among them (the commands own
+    /// their main thread: [`Renderer::with_threads_on_this_thread`]).
+    pub fn renderer(&self) -> Result<Renderer, String> {
+        Renderer::builder()
+            .background(self.view.background.unwrap_or(Vec3::ZERO))
+            .threads(usize::from(self.threads))
+            .join_calling_thread(true)
+            .build()
+            .map_err(|e| e.to_string())
+    }
+
+    /// The world at `frame` ([`SceneArgs::scene`]) and its first drawable entity.
     pub fn world(&self, frame: f64) -> Result<(hecs::World, hecs::Entity), String> {
-        let opts = SceneOptions {
-            mode: self.effective().0,
-            frame,
-            material: self.material(),
-        };
-        Ok(scene::model(self.mesh()?, &opts))
+        let scene = self.scene(frame)?;
+        let first = scene
+            .entities
+            .first()
+            .map(|e| e.entity)
+            .ok_or("the scene has no entities")?;
+        Ok((scene.world, first))
     }
 }
 
-/// `render`: one frame to a PNG.
+/// `render`: one frame to a PNG, or an animation.
 #[derive(Debug, Clone, Args)]
 pub struct RenderArgs {
     /// The scene.
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Frame index of the seed animation: the model is turned RotY(frame · 3°).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = finite)]
+    /// Frame index of the animation (60 frames a second): the seed's model is turned
+    /// RotY(frame · 3°), a scene file's spins turn by rate · frame / 60.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = finite, conflicts_with = "frames")]
     pub frame: f64,
-    /// Output PNG file.
+    /// Render the frames A..B (B excluded; A..=B includes it) as an animation: --out
+    /// spin.gif writes an animated GIF, spin.png (or .apng) an animated PNG, and a folder
+    /// (an existing one, a path ending in /, or one without an extension) one
+    /// frame-NNNN.png per frame.
+    #[arg(long, value_name = "A..B", value_parser = crate::animate::parse_frames, allow_hyphen_values = true)]
+    pub frames: Option<std::ops::Range<i64>>,
+    /// Playback rate of an animation, frames per second (a GIF's delays are whole
+    /// hundredths of a second, so it plays at 100/round(100/fps)).
+    #[arg(long, default_value_t = 50.0, value_parser = positive)]
+    pub fps: f64,
+    /// Output file (PNG; with --frames a GIF, an animated PNG or a folder).
     #[arg(long, default_value = "frame.png")]
     pub out: PathBuf,
 }
@@ -243,24 +511,40 @@ fn finite(s: &str) -> Result<f64, String> {
 
 /// Runs `render`; returns a message for the user on failure.
 pub fn render(args: &RenderArgs) -> Result<(), String> {
-    let (mut world, _) = args.scene.world(args.frame)?;
-    let size = args.scene.size;
+    let t0 = Instant::now();
+    let mut scene = args.scene.scene(args.frame)?;
+    let loaded = t0.elapsed();
+    let size = args.scene.size_of(&scene);
     let mut fb = Framebuffer::new(size.width, size.height).map_err(|e| e.to_string())?;
-    let stats = args
-        .scene
-        .renderer()?
-        .render(&mut world, &mut fb)
+    let mut renderer = args.scene.renderer_for(&scene)?;
+    if let Some(frames) = &args.frames {
+        return crate::animate::run(&mut scene, &mut renderer, &mut fb, frames.clone(), args);
+    }
+    let t1 = Instant::now();
+    let stats = renderer
+        .render(&mut scene.world, &mut fb)
         .map_err(|e| e.to_string())?;
+    let rendered = t1.elapsed();
     fb.save_png(&args.out).map_err(|e| e.to_string())?;
     eprintln!(
-        "wrote {} ({}x{}, {}): {} triangles, {} after culling, {} pixels written",
+        "wrote {} ({}x{}, {}): {} triangles, {} after culling, {} pixels written; loaded in {:.1} ms, rendered in {:.1} ms",
         args.out.display(),
         size.width,
         size.height,
-        args.scene.effective().0,
+        describe(&args.scene, &scene),
         stats.triangles_in,
         stats.triangles_front(),
-        stats.pixels_written
+        stats.pixels_written,
+        loaded.as_secs_f64() * 1e3,
+        rendered.as_secs_f64() * 1e3,
     );
     Ok(())
+}
+
+/// What is drawn, for messages: the mode, or a scene file's summary.
+pub fn describe(args: &SceneArgs, scene: &Scene) -> String {
+    match &args.scene_file {
+        Some(_) => scene.summary.to_string(),
+        None => args.effective().0.to_string(),
+    }
 }

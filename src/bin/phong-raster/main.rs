@@ -7,17 +7,20 @@
 // `!(d > 0.0)` is used on purpose: it is true for NaN, which `d <= 0.0` is not.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod animate;
 mod bench;
 mod cli;
 mod trade;
 mod window;
 
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches};
 use cli::Cli;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let matches = Cli::command().get_matches();
+    let mut cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    cli::note_given(&mut cli, &matches);
     match cli::run(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(msg) => {

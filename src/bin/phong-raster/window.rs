@@ -1,5 +1,6 @@
-//! The window: the seed scene's sphere (or an `--obj` model) turning in a minifb window,
-//! with live controls for the shading mode, the tessellation and the light.
+//! The window: the seed scene's sphere (or an `--obj` model, or a `--scene-file`)
+//! turning in a minifb window, with live controls for the shading mode, the
+//! tessellation, the light and the camera: a model viewer.
 //!
 //! `phong-raster` with no subcommand opens it. The sphere turns by real elapsed time
 //! (the [`Spin`](phong_raster::components::Spin) rate × dt, π rad/s: one turn in two seconds),
@@ -8,14 +9,18 @@
 //!
 //! For scripts and tests, `--frames N --screenshot out.png` shows `N` frames, saves the
 //! last one and exits. In that mode the animation is deterministic: shown frame `k`
-//! (counting from 0) is seed frame `k`, so the saved image equals
+//! (counting from 0) is frame `k` of the scene's animation, so the saved image equals
 //! `phong-raster render --frame N-1` of the same size and options, pixel for pixel.
 //!
 //! | key | does |
 //! | --- | --- |
-//! | F / G / P | flat / Gouraud / Phong shading |
-//! | + / − (or Up / Down) | finer / coarser sphere (twice / half the slices and stacks) |
-//! | L or Right / Left | orbit the light by +15° / −15° about the vertical axis |
+//! | F / G / P | flat / Gouraud / Phong shading, for every entity |
+//! | + / − (or Up / Down) | finer / coarser spheres (twice / half the slices and stacks) |
+//! | L or Right / Left | orbit the directional lights by +15° / −15° about the vertical axis |
+//! | mouse drag (left button) | orbit the camera about the scene's centre |
+//! | mouse wheel, or PageUp / PageDown | zoom in / out |
+//! | O | toggle perspective and orthographic |
+//! | R | reset the view (the scene's own camera) |
 //! | Space | pause / resume the rotation |
 //! | S | save the current frame as `phong-raster-NNNN.png` in the current directory |
 //! | H | print the controls |
@@ -36,9 +41,13 @@ use std::path::PathBuf;
 /// The controls, as printed on H and when the window opens.
 pub const HELP: &str = "\
 controls:
-  F / G / P        flat / Gouraud / Phong shading
-  + / - , Up/Down  finer / coarser sphere (slices and stacks x2 / /2)
-  L, Right / Left  orbit the light by +15 / -15 degrees
+  F / G / P        flat / Gouraud / Phong shading (every entity)
+  + / - , Up/Down  finer / coarser spheres (slices and stacks x2 / /2)
+  L, Right / Left  orbit the directional lights by +15 / -15 degrees
+  mouse drag       orbit the camera about the scene's centre
+  wheel, PgUp/PgDn zoom in / out
+  O                toggle perspective / orthographic
+  R                reset the view
   Space            pause / resume the rotation
   S                save the frame as phong-raster-NNNN.png in the current directory
   H                print these controls
@@ -54,9 +63,9 @@ pub struct WindowArgs {
     #[arg(long, default_value_t = 60)]
     pub fps: u32,
     /// Show N frames, then exit (for scripts and tests). The animation is then
-    /// deterministic instead of following the clock: shown frame k (from 0) is seed frame
-    /// k, one 3° turn per shown frame whatever the frame rate, so the last of N frames
-    /// equals `render --frame N-1` of the same size and options.
+    /// deterministic instead of following the clock: shown frame k (from 0) is frame k of
+    /// the animation (the seed's: one 3° turn per shown frame) whatever the frame rate,
+    /// so the last of N frames equals `render --frame N-1` of the same size and options.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     pub frames: Option<u64>,
     /// With --frames: save the last frame shown to this PNG file.
@@ -109,13 +118,12 @@ pub fn display_problem() -> Option<String> {
 mod imp {
     use super::{display_problem, WindowArgs, HELP};
     use crate::cli::SceneArgs;
-    use glam::Quat;
-    use hecs::{Entity, World};
-    use minifb::{Key, KeyRepeat, Window, WindowOptions};
-    use phong_raster::components::{Light, LightKind, MeshRef, ShadingMode, Transform};
+    use glam::{DQuat, DVec3, Quat};
+    use hecs::Entity;
+    use minifb::{Key, KeyRepeat, MouseButton, MouseMode, Window, WindowOptions};
+    use phong_raster::components::{Camera, Light, LightKind, Projection, ShadingMode};
     use phong_raster::framebuffer::Framebuffer;
-    use phong_raster::mesh::Mesh;
-    use phong_raster::scene::{seed_light_direction, seed_rotation};
+    use phong_raster::scene::file::Scene;
     use std::path::{Path, PathBuf};
     use std::time::{Duration, Instant};
 
@@ -133,15 +141,31 @@ mod imp {
     /// Longest step of the clock-driven animation (after a stall the sphere jumps at most
     /// this far).
     const MAX_DT: f32 = 0.5;
+    /// The camera's turn per pixel of mouse drag, radians.
+    const ORBIT_PER_PIXEL: f64 = 0.01;
+    /// How far the orbit may tilt the view up or down, degrees from the horizon.
+    const MAX_ELEVATION_DEG: f64 = 89.0;
+    /// One step of the wheel brings the camera this much closer (or the view this much
+    /// narrower).
+    const ZOOM_STEP: f64 = 0.9;
+    /// The field of view the O key switches an orthographic camera to, unless the scene's
+    /// own camera was perspective.
+    const DEFAULT_FOV_DEG: f64 = 40.0;
 
-    /// What a key does.
-    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    /// What a key (or the mouse) does.
+    #[derive(Debug, Clone, Copy, PartialEq)]
     pub(super) enum Action {
         Mode(ShadingMode),
         Finer,
         Coarser,
         /// Orbit the light by this many steps.
         Light(i32),
+        /// Orbit the camera by a mouse drag of this many pixels.
+        Orbit(f64, f64),
+        /// Zoom in by this many wheel steps (negative: out).
+        Zoom(f64),
+        ToggleProjection,
+        ResetView,
         Pause,
         Save,
         Help,
@@ -158,6 +182,10 @@ mod imp {
             Key::Minus | Key::NumPadMinus | Key::Down => Action::Coarser,
             Key::L | Key::Right => Action::Light(1),
             Key::Left => Action::Light(-1),
+            Key::PageUp => Action::Zoom(1.0),
+            Key::PageDown => Action::Zoom(-1.0),
+            Key::O => Action::ToggleProjection,
+            Key::R => Action::ResetView,
             Key::Space => Action::Pause,
             Key::S => Action::Save,
             Key::H => Action::Help,
@@ -168,48 +196,62 @@ mod imp {
 
     /// The scene shown and the state the keys change; knows nothing of the window.
     pub(super) struct Viewer {
-        pub(super) world: World,
-        entity: Entity,
-        /// The sphere's tessellation; `None` for an `--obj` model.
+        pub(super) scene: Scene,
+        /// The spheres' tessellation; `None` when the scene has no sphere.
         sphere: Option<(u32, u32)>,
-        triangles: usize,
+        triangles: u64,
+        /// The directional lights as the scene gives them.
+        lights: Vec<(Entity, Light)>,
         light_steps: i32,
+        /// The scene's own camera (R restores it) and the field of view O switches to.
+        home: Camera,
+        fov: f32,
         paused: bool,
-        /// `Some(k)`: deterministic, the next shown frame is seed frame `k`.
-        seed_frame: Option<u64>,
+        /// `Some(k)`: deterministic, the next shown frame is frame `k`.
+        frame: Option<u64>,
     }
 
     impl Viewer {
-        /// The scene of `args` at seed frame 0; deterministic (one seed frame per shown
-        /// frame) or driven by the clock.
+        /// The scene of `args` at frame 0; deterministic (one frame per shown frame) or
+        /// driven by the clock.
         pub(super) fn new(args: &SceneArgs, deterministic: bool) -> Result<Self, String> {
-            let mesh = args.mesh()?;
-            let triangles = mesh.triangles().len();
-            let opts = phong_raster::scene::SceneOptions {
-                mode: args.mode,
-                frame: 0.0,
-                material: args.material(),
+            let scene = args.scene(0.0)?;
+            let sphere = scene.entities.iter().find_map(|e| e.sphere);
+            let lights = scene
+                .world
+                .query::<(Entity, &Light)>()
+                .iter()
+                .filter(|(_, l)| matches!(l.kind, LightKind::Directional { .. }))
+                .map(|(e, l)| (e, *l))
+                .collect();
+            let home = scene.camera;
+            let fov = match home.projection {
+                Projection::Perspective { fov } => fov,
+                Projection::Orthographic { .. } => (DEFAULT_FOV_DEG as f32).to_radians(),
             };
-            let (world, entity) = phong_raster::scene::model(mesh, &opts);
             Ok(Viewer {
-                world,
-                entity,
-                sphere: args.obj.is_none().then_some((args.slices, args.stacks)),
-                triangles,
+                triangles: scene.summary.triangles,
+                scene,
+                sphere,
+                lights,
                 light_steps: 0,
+                home,
+                fov,
                 paused: false,
-                seed_frame: deterministic.then_some(0),
+                frame: deterministic.then_some(0),
             })
         }
 
+        /// The mode of the first entity (they all have one after a mode key).
         pub(super) fn mode(&self) -> ShadingMode {
-            self.world
-                .get::<&ShadingMode>(self.entity)
-                .map(|m| *m)
+            self.scene
+                .entities
+                .first()
+                .and_then(|e| self.scene.world.get::<&ShadingMode>(e.entity).ok().map(|m| *m))
                 .unwrap_or_default()
         }
 
-        pub(super) fn triangles(&self) -> usize {
+        pub(super) fn triangles(&self) -> u64 {
             self.triangles
         }
 
@@ -217,9 +259,14 @@ mod imp {
             self.paused
         }
 
-        /// The seed frame of the next shown frame, in deterministic mode.
+        /// The frame of the next shown frame, in deterministic mode.
         pub(super) fn seed_frame(&self) -> Option<u64> {
-            self.seed_frame
+            self.frame
+        }
+
+        /// The camera as it is now.
+        pub(super) fn camera(&self) -> Camera {
+            self.scene.camera
         }
 
         /// Applies an action other than Save, Help and Quit; returns what happened, for
@@ -227,25 +274,42 @@ mod imp {
         pub(super) fn apply(&mut self, action: Action) -> Result<String, String> {
             match action {
                 Action::Mode(mode) => {
-                    if let Ok(mut m) = self.world.get::<&mut ShadingMode>(self.entity) {
-                        *m = mode;
-                    }
+                    self.scene.set_mode(mode);
                     Ok(format!("{mode} shading"))
                 }
                 Action::Finer | Action::Coarser => self.retessellate(action == Action::Finer),
                 Action::Light(steps) => {
+                    if self.lights.is_empty() {
+                        return Ok("the scene has no directional light to orbit".into());
+                    }
                     self.light_steps = (self.light_steps + steps).rem_euclid(360 / LIGHT_STEP_DEG as i32);
                     let deg = self.light_steps as f32 * LIGHT_STEP_DEG;
-                    let towards = Quat::from_rotation_y(deg.to_radians()) * seed_light_direction();
-                    for light in self.world.query_mut::<&mut Light>() {
-                        if let LightKind::Directional { .. } = light.kind {
-                            light.kind = LightKind::Directional { towards };
+                    let turn = Quat::from_rotation_y(deg.to_radians());
+                    let mut first = None;
+                    for (e, original) in &self.lights {
+                        if let LightKind::Directional { towards } = original.kind {
+                            let towards = turn * towards;
+                            first.get_or_insert(towards);
+                            if let Ok(mut l) = self.scene.world.get::<&mut Light>(*e) {
+                                l.kind = LightKind::Directional { towards };
+                            }
                         }
                     }
+                    let t = first.unwrap_or_default();
                     Ok(format!(
                         "light orbited to {deg:.0} deg, towards ({:.2}, {:.2}, {:.2})",
-                        towards.x, towards.y, towards.z
+                        t.x, t.y, t.z
                     ))
+                }
+                Action::Orbit(dx, dy) => {
+                    self.orbit(dx, dy);
+                    Ok(String::new())
+                }
+                Action::Zoom(steps) => self.zoom(steps),
+                Action::ToggleProjection => Ok(self.toggle_projection()),
+                Action::ResetView => {
+                    self.scene.set_camera(self.home);
+                    Ok("view reset".into())
                 }
                 Action::Pause => {
                     self.paused = !self.paused;
@@ -255,9 +319,97 @@ mod imp {
             }
         }
 
+        /// The scene's centre and radius.
+        fn centre(&self) -> (DVec3, f64) {
+            self.scene.bounds
+        }
+
+        /// Turns the camera rigidly about the scene's centre: about the vertical axis by
+        /// the horizontal drag, about its own right axis by the vertical one (the horizon
+        /// stays level; the view stops short of straight up or down).
+        fn orbit(&mut self, dx: f64, dy: f64) {
+            let mut cam = self.scene.camera;
+            let (c, _) = self.centre();
+            let forward = cam.rotation * DVec3::NEG_Z;
+            let right = cam.rotation * DVec3::X;
+            let elevation = forward.y.clamp(-1.0, 1.0).asin();
+            let limit = MAX_ELEVATION_DEG.to_radians();
+            // Dragging down tilts the view down: the camera rises.
+            let pitch = (-dy * ORBIT_PER_PIXEL).clamp(-limit - elevation, limit - elevation);
+            let yaw = -dx * ORBIT_PER_PIXEL;
+            let turn = DQuat::from_rotation_y(yaw) * DQuat::from_axis_angle(right.normalize(), pitch);
+            cam.position = c + turn * (cam.position - c);
+            cam.rotation = (turn * cam.rotation).normalize();
+            self.scene.set_camera(cam);
+        }
+
+        /// Zooms by `steps` wheel steps: a perspective camera moves towards the centre, an
+        /// orthographic one narrows its view.
+        fn zoom(&mut self, steps: f64) -> Result<String, String> {
+            let mut cam = self.scene.camera;
+            let factor = ZOOM_STEP.powf(steps);
+            let (c, _) = self.centre();
+            match &mut cam.projection {
+                Projection::Orthographic { half_extent } => {
+                    *half_extent = (f64::from(*half_extent) * factor).clamp(1e-6, 1e9) as f32;
+                }
+                Projection::Perspective { .. } => {
+                    let offset = cam.position - c;
+                    let distance = offset.length() * factor;
+                    if distance < 2.0 * f64::from(cam.near) || distance > 0.5 * f64::from(cam.far) {
+                        return Ok("cannot zoom further".into());
+                    }
+                    cam.position = c + offset.normalize_or(DVec3::Z) * distance;
+                }
+            }
+            let before = self.scene.camera;
+            self.scene.set_camera(cam);
+            if self.scene.camera_inside_sphere().is_some() {
+                self.scene.set_camera(before);
+                return Ok("cannot zoom into a sphere".into());
+            }
+            Ok(String::new())
+        }
+
+        /// Switches between perspective and orthographic, keeping the size of the
+        /// scene's centre on screen.
+        fn toggle_projection(&mut self) -> String {
+            let mut cam = self.scene.camera;
+            let (c, radius) = self.centre();
+            let offset = cam.position - c;
+            let dir = offset.normalize_or(DVec3::Z);
+            let distance = offset.length().max(1e-9);
+            let msg = match cam.projection {
+                Projection::Orthographic { half_extent } => {
+                    let tan = (f64::from(self.fov) * 0.5).tan();
+                    let d = (f64::from(half_extent) / tan)
+                        .clamp(2.0 * f64::from(cam.near), 0.5 * f64::from(cam.far));
+                    cam.projection = Projection::Perspective { fov: self.fov };
+                    cam.position = c + dir * d;
+                    format!("perspective, {:.0} deg", self.fov.to_degrees())
+                }
+                Projection::Perspective { fov } => {
+                    self.fov = fov;
+                    let h = distance * (f64::from(fov) * 0.5).tan();
+                    cam.projection = Projection::Orthographic {
+                        half_extent: h as f32,
+                    };
+                    // Back out of the scene: an orthographic view shows only what is in
+                    // front of the eye, whatever the distance.
+                    let d = distance.max(radius * 1.5 + 2.0 * f64::from(cam.near));
+                    if d + radius < f64::from(cam.far) {
+                        cam.position = c + dir * d;
+                    }
+                    format!("orthographic, half extent {h:.2}")
+                }
+            };
+            self.scene.set_camera(cam);
+            msg
+        }
+
         fn retessellate(&mut self, finer: bool) -> Result<String, String> {
             let Some((slices, stacks)) = self.sphere else {
-                return Ok("the tessellation keys do nothing for an --obj model".into());
+                return Ok("the tessellation keys do nothing for a scene without spheres".into());
             };
             let (s, t) = if finer {
                 (
@@ -292,37 +444,46 @@ mod imp {
                     if finer { "finest" } else { "coarsest" }
                 ));
             }
-            let mesh = Mesh::uv_sphere(s, t).map_err(|e| e.to_string())?;
-            self.triangles = mesh.triangles().len();
-            self.world
-                .insert_one(self.entity, MeshRef::new(mesh))
+            self.scene
+                .set_sphere_tessellation(s, t)
                 .map_err(|e| e.to_string())?;
+            self.triangles = self
+                .scene
+                .world
+                .query::<&phong_raster::MeshRef>()
+                .iter()
+                .map(|m| m.0.triangles().len() as u64)
+                .sum();
             self.sphere = Some((s, t));
             Ok(format!("sphere {s}x{t}, {} triangles", self.triangles))
         }
 
-        /// Moves the animation on before a frame is rendered: by the seed frame in
+        /// Moves the animation on before a frame is rendered: to the next frame in
         /// deterministic mode, else by `dt` seconds of spin (nothing while paused).
         pub(super) fn advance(&mut self, dt: f32) {
-            match self.seed_frame {
-                Some(k) => {
-                    if let Ok(mut t) = self.world.get::<&mut Transform>(self.entity) {
-                        t.rotation = seed_rotation(k as f64);
-                    }
-                }
-                None if !self.paused => phong_raster::Spin::advance(&mut self.world, dt),
+            match self.frame {
+                Some(k) => self.scene.set_frame(k as f64),
+                None if !self.paused => phong_raster::Spin::advance(&mut self.scene.world, dt),
                 None => {}
             }
         }
 
-        /// Marks the frame as shown: in deterministic mode the next one is the next seed
-        /// frame (unless paused).
+        /// Marks the frame as shown: in deterministic mode the next one is the next frame
+        /// (unless paused).
         pub(super) fn shown(&mut self) {
-            if let Some(k) = &mut self.seed_frame {
+            if let Some(k) = &mut self.frame {
                 if !self.paused {
                     *k += 1;
                 }
             }
+        }
+    }
+
+    /// The projection, for the title.
+    fn projection_name(camera: &Camera) -> String {
+        match camera.projection {
+            Projection::Perspective { fov } => format!("perspective {:.0} deg", fov.to_degrees()),
+            Projection::Orthographic { .. } => "orthographic".into(),
         }
     }
 
@@ -426,8 +587,8 @@ mod imp {
         if let Some(problem) = display_problem() {
             return Err(problem);
         }
-        let size = args.scene.size;
         let mut viewer = Viewer::new(&args.scene, args.frames.is_some())?;
+        let size = args.scene.size_of(&viewer.scene);
         let mut fb = Framebuffer::new(size.width, size.height).map_err(|e| e.to_string())?;
         let mut window = open_window(
             size.width as usize,
@@ -445,7 +606,8 @@ mod imp {
             );
         }
 
-        let mut renderer = args.scene.renderer()?;
+        let mut renderer = args.scene.renderer_for(&viewer.scene)?;
+        let mut drag: Option<(f32, f32)> = None;
         let mut shown: u64 = 0;
         let mut last = Instant::now();
         let mut meter = Meter::new(last);
@@ -475,10 +637,37 @@ mod imp {
                     }
                     other => viewer.apply(other).unwrap_or_else(|e| format!("error: {e}")),
                 };
-                println!("{msg}");
+                if !msg.is_empty() {
+                    println!("{msg}");
+                }
                 // "paused" is shown in the title anyway.
                 note = (!viewer.paused() || a != Action::Pause).then(|| (msg, Instant::now()));
                 refresh_title = true;
+            }
+
+            // The mouse: a drag with the left button orbits, the wheel zooms.
+            if window.get_mouse_down(MouseButton::Left) {
+                if let Some((x, y)) = window.get_mouse_pos(MouseMode::Pass) {
+                    if let Some((x0, y0)) = drag {
+                        if (x, y) != (x0, y0) {
+                            let _ = viewer.apply(Action::Orbit(f64::from(x - x0), f64::from(y - y0)));
+                        }
+                    }
+                    drag = Some((x, y));
+                }
+            } else {
+                drag = None;
+            }
+            if let Some((_, wheel)) = window.get_scroll_wheel() {
+                if wheel != 0.0 {
+                    let steps = f64::from(wheel.signum()) * f64::from(wheel.abs()).clamp(0.25, 3.0);
+                    if let Ok(msg) = viewer.apply(Action::Zoom(steps)) {
+                        if !msg.is_empty() {
+                            note = Some((msg, Instant::now()));
+                            refresh_title = true;
+                        }
+                    }
+                }
             }
 
             let now = Instant::now();
@@ -496,7 +685,7 @@ mod imp {
             viewer.advance(dt);
             let t0 = Instant::now();
             let stats = renderer
-                .render(&mut viewer.world, &mut fb)
+                .render(&mut viewer.scene.world, &mut fb)
                 .map_err(|e| e.to_string())?;
             let render_time = t0.elapsed();
             have_frame = true;
@@ -519,8 +708,9 @@ mod imp {
                 let secs = elapsed.as_secs_f64().max(1e-9);
                 let n = f64::from(meter.frames.max(1));
                 let mut title = format!(
-                    "phong-raster | {} | {} tris ({} front) | render {:.2} ms | frame {:.1} ms, {:.1} fps | {}x{}, {} thread{}",
+                    "phong-raster | {} | {} | {} tris ({} front) | render {:.2} ms | frame {:.1} ms, {:.1} fps | {}x{}, {} thread{}",
                     viewer.mode(),
+                    projection_name(&viewer.camera()),
                     stats.triangles_in,
                     stats.triangles_front(),
                     meter.render.as_secs_f64() * 1e3 / n,
@@ -539,7 +729,7 @@ mod imp {
                         title.push_str(" | ");
                         title.push_str(msg);
                     }
-                    None => title.push_str(" | H: help"),
+                    None => title.push_str(" | drag: orbit, wheel: zoom, O: persp/ortho, R: reset, H: help"),
                 }
                 window.set_title(&title);
                 refresh_title = false;
@@ -604,11 +794,17 @@ mod imp {
         use super::*;
         use crate::cli::Cli;
         use clap::Parser;
+        use phong_raster::components::{MeshRef, Transform};
+        use phong_raster::scene::seed_rotation;
 
         fn scene(extra: &[&str]) -> SceneArgs {
             let mut argv = vec!["phong-raster"];
             argv.extend_from_slice(extra);
             Cli::try_parse_from(argv).unwrap().window.scene
+        }
+
+        fn first(v: &Viewer) -> Entity {
+            v.scene.entities[0].entity
         }
 
         #[test]
@@ -617,6 +813,9 @@ mod imp {
             assert_eq!(action(Key::Equal), Some(Action::Finer));
             assert_eq!(action(Key::Down), Some(Action::Coarser));
             assert_eq!(action(Key::Left), Some(Action::Light(-1)));
+            assert_eq!(action(Key::O), Some(Action::ToggleProjection));
+            assert_eq!(action(Key::R), Some(Action::ResetView));
+            assert_eq!(action(Key::PageUp), Some(Action::Zoom(1.0)));
             assert_eq!(action(Key::Escape), Some(Action::Quit));
             assert_eq!(action(Key::Z), None);
         }
@@ -630,7 +829,14 @@ mod imp {
             let msg = v.apply(Action::Finer).unwrap();
             assert!(msg.contains("16x8"), "{msg}");
             assert_eq!(v.triangles(), 2 * 16 * 7);
-            let mesh_tris = v.world.get::<&MeshRef>(v.entity).unwrap().0.triangles().len();
+            let mesh_tris = v
+                .scene
+                .world
+                .get::<&MeshRef>(first(&v))
+                .unwrap()
+                .0
+                .triangles()
+                .len() as u64;
             assert_eq!(mesh_tris, v.triangles());
             for _ in 0..10 {
                 v.apply(Action::Coarser).unwrap();
@@ -638,14 +844,14 @@ mod imp {
             assert_eq!(v.sphere, Some((MIN_SLICES, MIN_STACKS)));
             assert!(v.apply(Action::Coarser).unwrap().contains("coarsest"));
 
-            let before = *v.world.query_mut::<&Light>().into_iter().next().unwrap();
+            let before = *v.scene.world.query_mut::<&Light>().into_iter().next().unwrap();
             v.apply(Action::Light(1)).unwrap();
-            let after = *v.world.query_mut::<&Light>().into_iter().next().unwrap();
+            let after = *v.scene.world.query_mut::<&Light>().into_iter().next().unwrap();
             assert_ne!(before, after);
             for _ in 0..23 {
                 v.apply(Action::Light(1)).unwrap();
             }
-            let back = *v.world.query_mut::<&Light>().into_iter().next().unwrap();
+            let back = *v.scene.world.query_mut::<&Light>().into_iter().next().unwrap();
             assert_eq!(back, before, "24 steps of 15 degrees are a full turn");
         }
 
@@ -657,7 +863,7 @@ mod imp {
             std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
             let mut v = Viewer::new(&scene(&["--obj", path.to_str().unwrap()]), false).unwrap();
             let msg = v.apply(Action::Finer).unwrap();
-            assert!(msg.contains("--obj"), "{msg}");
+            assert!(msg.contains("without spheres"), "{msg}");
             assert_eq!(v.triangles(), 1);
             std::fs::remove_dir_all(&dir).ok();
         }
@@ -667,7 +873,7 @@ mod imp {
             let mut v = Viewer::new(&scene(&[]), true).unwrap();
             for k in 0..5u64 {
                 v.advance(123.0); // the clock is ignored
-                let r = v.world.get::<&Transform>(v.entity).unwrap().rotation;
+                let r = v.scene.world.get::<&Transform>(first(&v)).unwrap().rotation;
                 assert_eq!(r, seed_rotation(k as f64));
                 v.shown();
             }
@@ -683,11 +889,92 @@ mod imp {
             for _ in 0..10 {
                 v.advance(0.05);
             }
-            let r = v.world.get::<&Transform>(v.entity).unwrap().rotation;
+            let r = v.scene.world.get::<&Transform>(first(&v)).unwrap().rotation;
             assert!(r.abs_diff_eq(seed_rotation(30.0), 1e-5), "{r:?}");
             v.apply(Action::Pause).unwrap();
             v.advance(1.0);
-            assert_eq!(v.world.get::<&Transform>(v.entity).unwrap().rotation, r);
+            assert_eq!(v.scene.world.get::<&Transform>(first(&v)).unwrap().rotation, r);
+        }
+
+        fn modes_scene() -> String {
+            format!("{}/assets/scenes/modes.toml", env!("CARGO_MANIFEST_DIR"))
+        }
+
+        #[test]
+        fn mode_keys_apply_to_every_entity() {
+            let mut v = Viewer::new(&scene(&["--scene-file", &modes_scene()]), false).unwrap();
+            let modes = |v: &Viewer| -> Vec<ShadingMode> {
+                v.scene
+                    .entities
+                    .iter()
+                    .map(|e| *v.scene.world.get::<&ShadingMode>(e.entity).unwrap())
+                    .collect()
+            };
+            assert_eq!(modes(&v), ShadingMode::ALL.to_vec(), "the file's own modes");
+            v.apply(Action::Mode(ShadingMode::Phong)).unwrap();
+            assert_eq!(modes(&v), vec![ShadingMode::Phong; 3]);
+            // The tessellation keys retessellate every sphere alike.
+            v.apply(Action::Coarser).unwrap();
+            let meshes: Vec<u64> = v
+                .scene
+                .entities
+                .iter()
+                .map(|e| v.scene.world.get::<&MeshRef>(e.entity).unwrap().0.id())
+                .collect();
+            assert!(meshes.iter().all(|&m| m == meshes[0]), "one shared mesh");
+        }
+
+        #[test]
+        fn orbit_zoom_projection_and_reset() {
+            let mut v = Viewer::new(&scene(&[]), false).unwrap();
+            let home = v.camera();
+            let (c, _) = v.scene.bounds;
+            let distance = |cam: &Camera| (cam.position - c).length();
+            // A drag to the right turns the camera about the vertical axis, at the same
+            // distance, still looking at the centre.
+            v.apply(Action::Orbit(100.0, 0.0)).unwrap();
+            let cam = v.camera();
+            assert!((distance(&cam) - distance(&home)).abs() < 1e-9);
+            assert!((cam.position.y - home.position.y).abs() < 1e-9);
+            assert!(cam.position.x < -1.0, "{:?}", cam.position);
+            let towards_centre = (c - cam.position).normalize();
+            assert!((cam.rotation * DVec3::NEG_Z - towards_centre).length() < 1e-9);
+            // Up and down stop short of the poles; the horizon stays level.
+            v.apply(Action::Orbit(0.0, 100_000.0)).unwrap(); // dragged down: the camera rises
+            let forward = v.camera().rotation * DVec3::NEG_Z;
+            assert!(forward.y < 0.0 && forward.y.asin().to_degrees() > -MAX_ELEVATION_DEG - 1e-6);
+            assert!((v.camera().rotation * DVec3::X).y.abs() < 1e-9);
+            // The wheel narrows an orthographic view.
+            let half = |cam: &Camera| match cam.projection {
+                Projection::Orthographic { half_extent } => half_extent,
+                Projection::Perspective { .. } => panic!("not orthographic"),
+            };
+            v.apply(Action::Zoom(2.0)).unwrap();
+            assert!((half(&v.camera()) - 1.25 * 0.81).abs() < 1e-5);
+            // O: perspective at 40 degrees, the centre as large on screen.
+            v.apply(Action::ResetView).unwrap();
+            assert_eq!(v.camera(), home);
+            let msg = v.apply(Action::ToggleProjection).unwrap();
+            assert!(msg.starts_with("perspective"), "{msg}");
+            let cam = v.camera();
+            let Projection::Perspective { fov } = cam.projection else {
+                panic!()
+            };
+            let seen = distance(&cam) * f64::from(fov * 0.5).tan();
+            assert!((seen - 1.25).abs() < 1e-5, "{seen}");
+            // Zooming in a perspective view moves the eye closer, never into the sphere.
+            for _ in 0..100 {
+                v.apply(Action::Zoom(1.0)).unwrap();
+            }
+            assert!(distance(&v.camera()) > 1.0);
+            assert!(v.scene.camera_inside_sphere().is_none());
+            // And back to orthographic; R restores the scene's camera.
+            assert!(v
+                .apply(Action::ToggleProjection)
+                .unwrap()
+                .starts_with("orthographic"));
+            v.apply(Action::ResetView).unwrap();
+            assert_eq!(v.camera(), home);
         }
     }
 }
