@@ -2,11 +2,8 @@
 //! `phong_raster::reference`: RMSE and maximum error over the pixels both cover, in
 //! 8-bit steps, and the silhouette intersection-over-union.
 
-use phong_raster::components::ShadingMode;
-use phong_raster::framebuffer::Framebuffer;
+use phong_raster::prelude::*;
 use phong_raster::reference::{compare_nonblack, Accuracy, ExactSphere};
-use phong_raster::render::Renderer;
-use phong_raster::scene::{self, SceneOptions};
 
 fn accuracy(mode: ShadingMode, w: u32, h: u32, slices: u32, stacks: u32, frame: f64) -> Accuracy {
     let opts = SceneOptions {
@@ -37,10 +34,12 @@ const LIMITS: [(ShadingMode, f64, f64); 3] = [
 fn seed_scene_640x480_128x64_meets_the_error_limits() {
     for (mode, limit, llvmpipe) in LIMITS {
         let acc = accuracy(mode, 640, 480, 128, 64, 0.0);
-        assert!(acc.rmse <= limit, "{mode}: rmse {} above {limit}", acc.rmse);
+        // llvmpipe's figure is below the limit in every mode, so matching it
+        // meets the limit too: one assertion, naming both.
+        assert!(llvmpipe <= limit);
         assert!(
             acc.rmse <= llvmpipe,
-            "{mode}: rmse {} worse than llvmpipe's {llvmpipe}",
+            "{mode}: rmse {} worse than llvmpipe's {llvmpipe} (the limit is {limit})",
             acc.rmse
         );
         assert!(acc.iou >= 0.999, "{mode}: iou {}", acc.iou);

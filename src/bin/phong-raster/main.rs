@@ -10,6 +10,7 @@
 mod animate;
 mod bench;
 mod cli;
+mod compare;
 mod trade;
 mod window;
 
