@@ -16,6 +16,10 @@
 //! - `cli` and `window` (default): the `phong-raster` binary (its command line, `bench`,
 //!   `trade` and the minifb window). The library itself needs neither: depend on it with
 //!   `default-features = false` and clap, indicatif and minifb are not compiled.
+//! - `scene-file` (also enabled by `cli`): `scene::file`, whole scenes (camera, lights,
+//!   meshes, materials, entities, animation) written down in TOML and loaded into a world,
+//!   with errors naming `file:line:column`. Through serde and toml, which the library
+//!   does not compile without it.
 //! - `testing` (also enabled by `cli`): [`testing`], headless frame tests for users: golden
 //!   images with readable failures and blessing, diff images, comparison figures and
 //!   tolerances, the exact references.

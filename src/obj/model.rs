@@ -149,7 +149,8 @@ impl ObjModel {
 }
 
 /// Loads the OBJ file at `path` with its materials: the `mtllib` files are read
-/// relative to the OBJ file's folder. See the [module documentation](self).
+/// relative to the OBJ file's folder. See [models with their
+/// materials](crate::obj#models-with-their-materials).
 ///
 /// Fails as [`load_obj`](super::load_obj) does, and with [`ObjError::Parse`] naming the
 /// library and line where a material library is malformed.

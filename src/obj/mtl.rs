@@ -1,30 +1,5 @@
-//! Wavefront MTL material libraries, mapped onto the Phong model.
-//!
-//! Read are `newmtl`, `Ka`, `Kd`, `Ks`, `Ns` and `illum`; the rest of the format
-//! (textures, transparency, refraction, emission, the PBR extension) cannot be drawn by
-//! this renderer and is skipped without a word, and a statement the format does not
-//! know is a warning. A malformed line (a number that does not parse, a negative or
-//! non-finite value, a wrong number of fields) is an error naming `file:line`.
-//!
-//! # From MTL to the Phong model
-//!
-//! The Phong model here has one surface colour `C_s` for the ambient and diffuse terms
-//! and a specular colour `C_spec`, each with a coefficient ([`Material`]). An MTL
-//! material has three colours. They are mapped so that the diffuse and the specular
-//! terms are exactly the file's:
-//!
-//! | MTL | Phong |
-//! |---|---|
-//! | `Kd` | `color = Kd / max(Kd)`, `kd = max(Kd)`: `color·kd = Kd` |
-//! | `Ks` | `specular = Ks / max(Ks)`, `ks = max(Ks)`: `specular·ks = Ks` |
-//! | `Ka` | `ka = max(Ka)`: the ambient term takes `Kd`'s hue at `Ka`'s brightest channel |
-//! | `Ns` | `shininess = Ns` |
-//! | `illum 0` or `illum 1` | `ks = 0` (the format's "no highlights") |
-//!
-//! A statement a material lacks keeps the default material's term (the lecture's:
-//! `Kd` absent is cyan with `kd = 0.6`, `Ka` absent is `ka = 0.4`, `Ks` absent is white
-//! with `ks = 0.7`, `Ns` absent is 4). A black `Kd` keeps `kd = 0` and takes its colour
-//! from `Ka` (so the ambient term still shows it).
+//! Wavefront MTL material libraries, mapped onto the Phong model: [`parse_mtl`] and
+//! [`mtl_to_phong`] (re-exported by [`crate::obj`], where their documentation is).
 
 use super::{ObjError, ObjWarning};
 use crate::optics::Material;
@@ -37,7 +12,7 @@ pub struct MtlMaterial {
     pub name: String,
     /// The line of its `newmtl`.
     pub line: usize,
-    /// The material mapped onto the Phong model (see the [module documentation](self)).
+    /// The material mapped onto the Phong model ([`mtl_to_phong`]).
     pub material: Material,
 }
 
@@ -68,7 +43,25 @@ struct Statements {
     illum: Option<u32>,
 }
 
-/// The Phong material of an MTL material's colours (see the [module documentation](self)).
+/// The Phong material of an MTL material's statements.
+///
+/// The Phong model here has one surface colour `C_s` for the ambient and diffuse terms
+/// and a specular colour `C_spec`, each with a coefficient ([`Material`]). An MTL
+/// material has three colours. They are mapped so that the diffuse and the specular
+/// terms are exactly the file's:
+///
+/// | MTL | Phong |
+/// |---|---|
+/// | `Kd` | `color = Kd / max(Kd)`, `kd = max(Kd)`: `color·kd = Kd` |
+/// | `Ks` | `specular = Ks / max(Ks)`, `ks = max(Ks)`: `specular·ks = Ks` |
+/// | `Ka` | `ka = max(Ka)`: the ambient term takes `Kd`'s hue at `Ka`'s brightest channel |
+/// | `Ns` | `shininess = Ns` |
+/// | `illum 0` or `illum 1` | `ks = 0` (the format's "no highlights") |
+///
+/// A statement a material lacks keeps the default material's term (the lecture's: `Kd`
+/// absent is cyan with `kd = 0.6`, `Ka` absent is `ka = 0.4`, `Ks` absent is white with
+/// `ks = 0.7`, `Ns` absent is 4). A black `Kd` keeps `kd = 0` and takes its colour from
+/// `Ka` (so the ambient term still shows it).
 ///
 /// ```
 /// use phong_raster::glam::Vec3;
@@ -141,6 +134,15 @@ fn known_but_skipped(keyword: &str) -> bool {
 }
 
 /// Parses the MTL text `text`; `name` stands for the file in errors and warnings.
+///
+/// Read are `newmtl`, `Ka`, `Kd`, `Ks`, `Ns` and `illum` ([`mtl_to_phong`]); the rest of
+/// the format (textures, transparency, refraction, emission, the PBR extension) cannot be
+/// drawn by this renderer and is skipped without a word, and a statement the format does
+/// not know is a warning (once per keyword), as are `Ka spectral`/`xyz` colours, a
+/// statement before any `newmtl` and a material defined twice (the first is used). A
+/// malformed line (a number that does not parse, a negative or non-finite value, a wrong
+/// number of fields, `illum` outside 0..=10, `newmtl` without a name) is an
+/// [`ObjError::Parse`] naming `file:line`. `#` starts a comment.
 ///
 /// ```
 /// use phong_raster::obj::parse_mtl;

@@ -1531,3 +1531,80 @@ fn scene_bounds(world: &World) -> (DVec3, f64) {
         .fold(0.0, f64::max);
     (centre, radius.max(1e-9))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The example of the module documentation is a valid scene (its `teapot` mesh is
+    /// unused, so it is not loaded and the missing file is no error).
+    #[test]
+    fn the_documented_example_parses() {
+        let source = include_str!("file.rs");
+        let start = source.find("//! ```toml\n").unwrap() + "//! ```toml\n".len();
+        let end = start + source[start..].find("//! ```\n").unwrap();
+        let text: String = source[start..end]
+            .lines()
+            .map(|l| l.strip_prefix("//! ").or(l.strip_prefix("//!")).unwrap_or(l))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let scene =
+            parse(&text, "doc.toml", Path::new("/nonexistent")).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        assert_eq!(scene.summary.entities, 100, "the grid of 10 x 1 x 10");
+        assert_eq!(scene.summary.lights, 2);
+        assert_eq!(scene.size, Some((640, 480)));
+        let w: Vec<String> = scene.warnings.iter().map(|w| w.to_string()).collect();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(
+            w[0].contains("mesh \"teapot\" is defined but no entity uses it"),
+            "{w:?}"
+        );
+    }
+
+    #[test]
+    fn positions_are_lines_and_columns_in_characters() {
+        let text = "a = 1\n# é\nbé = [1, nan]\n";
+        let loc = Locator { text, path: "x" };
+        assert_eq!(loc.at(0), (1, 1));
+        assert_eq!(loc.at(6), (2, 1));
+        let nan = text.find("nan").unwrap();
+        assert_eq!(loc.at(nan), (3, 10));
+        assert_eq!(loc.at(text.len() + 10), (4, 1));
+    }
+
+    #[test]
+    fn rotations_are_about_x_then_y_then_z() {
+        let q = euler_degrees(DVec3::new(90.0, 90.0, 0.0));
+        // +Y turned about X by 90 degrees is +Z, then about Y by 90 degrees is +X.
+        assert!((q * DVec3::Y - DVec3::X).length() < 1e-12);
+        let seed = crate::scene::seed_rotation(0.0);
+        assert_eq!(euler_degrees(DVec3::new(20.0, 0.0, 0.0)).as_quat(), seed);
+    }
+
+    #[test]
+    fn grids_are_centred_on_the_translation() {
+        let text = "[[entity]]\nmesh = { sphere = [8, 4] }\ntranslation = [10, 0, 0]\n\
+                    grid = { count = [3, 1, 2], spacing = [2, 5, 4] }\n";
+        let scene = parse(text, "g.toml", Path::new(".")).unwrap();
+        let mut xs: Vec<(f64, f64)> = scene
+            .entities
+            .iter()
+            .map(|e| {
+                let t = scene.world.get::<&Transform>(e.entity).unwrap();
+                (t.translation.x, t.translation.z)
+            })
+            .collect();
+        xs.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert_eq!(
+            xs,
+            [
+                (8.0, -2.0),
+                (8.0, 2.0),
+                (10.0, -2.0),
+                (10.0, 2.0),
+                (12.0, -2.0),
+                (12.0, 2.0)
+            ]
+        );
+    }
+}

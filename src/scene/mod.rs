@@ -1,6 +1,6 @@
 //! Built-in scenes: the seed scene of `SEED_SCENE.md`, and a loaded model framed and lit
 //! the same way; and, with the `scene-file` feature, scenes of one's own written down in
-//! a TOML file ([`file`]).
+//! a TOML file (the module `file`).
 //!
 //! The seed scene: a unit UV sphere at the origin, `world = RotX(20°) · RotY(f · 3°)` at
 //! frame `f` (120 frames a turn), an orthographic camera looking down −Z with radius 1

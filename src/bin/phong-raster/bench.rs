@@ -412,6 +412,12 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             slices,
             stacks,
             quality: None,
+            // A scene file keeps its own modes and spheres unless they are asked for.
+            given: crate::cli::Given {
+                mode: args.all_modes || args.scene.given.mode || args.scene.quality.is_some(),
+                tessellation: args.scene.given.tessellation || args.scene.quality.is_some(),
+                ..args.scene.given
+            },
             ..args.scene.clone()
         };
         let (mut world, _) = scene.world(0.0)?;
