@@ -9,8 +9,8 @@ use crate::cli::SceneArgs;
 use clap::Args;
 use phong_raster::components::ShadingMode;
 use phong_raster::framebuffer::Framebuffer;
+use phong_raster::render::FrameStats;
 use phong_raster::render::Renderer;
-use phong_raster::FrameStats;
 use serde::{Serialize, Serializer};
 use std::io::IsTerminal;
 use std::time::Instant;
@@ -381,6 +381,9 @@ pub fn json_number<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
 }
 
 fn model_name(scene: &SceneArgs) -> String {
+    if let Some(p) = &scene.scene_file {
+        return p.display().to_string();
+    }
     match &scene.obj {
         Some(p) => p.display().to_string(),
         None => format!("sphere {}x{}", scene.slices, scene.stacks),
@@ -409,6 +412,12 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             slices,
             stacks,
             quality: None,
+            // A scene file keeps its own modes and spheres unless they are asked for.
+            given: crate::cli::Given {
+                mode: args.all_modes || args.scene.given.mode || args.scene.quality.is_some(),
+                tessellation: args.scene.given.tessellation || args.scene.quality.is_some(),
+                ..args.scene.given
+            },
             ..args.scene.clone()
         };
         let (mut world, _) = scene.world(0.0)?;
