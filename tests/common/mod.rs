@@ -3,6 +3,7 @@
 
 use phong_raster::internals::raster::{scan_triangle, Scissor, ScreenVertex};
 use phong_raster::prelude::*;
+use phong_raster::testing::{check_frame, compare, Tolerance};
 use std::path::PathBuf;
 
 /// Where a failing image test writes the actual image (printed in the failure message).
@@ -12,6 +13,55 @@ pub fn save_actual(fb: &Framebuffer, name: &str) -> PathBuf {
     let path = dir.join(format!("{name}.png"));
     let _ = fb.save_png(&path);
     path
+}
+
+/// Where a failing image test of `test` (the test file) writes its images:
+/// `$CARGO_TARGET_TMPDIR/failures/TEST/NAME.png`, beside which `phong_raster::testing`'s
+/// `assert_frame` and `assert_exact` write `NAME.actual.png`, `NAME.expected.png` (or
+/// `NAME.exact.png`) and `NAME.diff.png`, naming them in the panic. Characters other than
+/// ASCII letters, digits, `.`, `-` and `_` in `name` become `-`.
+pub fn artefacts(test: &str, name: &str) -> PathBuf {
+    let name: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._-".contains(c) {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("failures")
+        .join(test)
+        .join(format!("{name}.png"))
+}
+
+/// `actual` equal to `reference`, pixel for pixel: `check_frame` with `Tolerance::exact()`,
+/// which on failure writes the actual, expected and diff images at [`artefacts`]`(test,
+/// name)`; the panic gives `context`, the figures and those paths. `Tolerance::exact()`
+/// compares the 24 colour bits of each pixel; the whole `u32`s are compared too, so that a
+/// difference in the top byte (which no frame should hold: the colour buffer is
+/// `0x00RRGGBB`) still fails, as `actual.color() == reference.color()` did.
+#[track_caller]
+pub fn assert_identical(
+    actual: &Framebuffer,
+    reference: &Framebuffer,
+    (test, name): (&str, &str),
+    context: impl std::fmt::Display,
+) {
+    if let Err(failure) = check_frame(actual, reference, &Tolerance::exact(), artefacts(test, name)) {
+        panic!("{context}: {failure}");
+    }
+    assert!(
+        actual.color() == reference.color(),
+        "{context}: the frames differ in the top byte of a pixel (the colour bits are equal)"
+    );
+}
+
+/// Whether `a` and `b` differ in some pixel (their colour bits: `testing::compare`).
+pub fn frames_differ(a: &Framebuffer, b: &Framebuffer) -> bool {
+    !compare(a, b, &Tolerance::exact()).unwrap().identical()
 }
 
 /// `../shared/models`, the public test models beside the repository. When it is missing
