@@ -6,6 +6,7 @@ mod common;
 use common::Rng;
 use phong_raster::internals::raster::ScreenVertex;
 use phong_raster::prelude::*;
+use phong_raster::testing::{assert_frame, Tolerance};
 
 fn sv(x: f32, y: f32) -> ScreenVertex<0> {
     common::sv(x, y, 0.5, 1.0, [])
@@ -194,13 +195,14 @@ fn back_faces_write_nothing() {
 }
 
 /// The exact image of the ellipsoid `x²/a² + y²/b² + z²/c² = 1` turned by `angle` about
-/// Z, seen by the seed camera, Phong-lit in f64 with the seed material and light.
-fn exact_ellipsoid(w: u32, h: u32, axes: DVec3, angle: f64) -> (Vec<Option<[f64; 3]>>, usize) {
+/// Z, seen by the seed camera, Phong-lit in f64 with the seed material and light: each
+/// covered pixel `round(255·c)`, the rest black (a covered pixel is never black: the
+/// ambient term alone is 0.4 on green and blue).
+fn exact_ellipsoid(w: u32, h: u32, axes: DVec3, angle: f64) -> Framebuffer {
     let r = 0.8 * f64::from(w.min(h)) / 2.0;
     let l = DVec3::new(-1.0, 1.0, 1.0).normalize();
     let (s, c) = angle.sin_cos();
-    let mut out = vec![None; (w * h) as usize];
-    let mut covered = 0;
+    let mut out = vec![0u32; (w * h) as usize];
     for j in 0..h {
         for i in 0..w {
             let x = (f64::from(i) + 0.5 - f64::from(w) / 2.0) / r;
@@ -211,7 +213,6 @@ fn exact_ellipsoid(w: u32, h: u32, axes: DVec3, angle: f64) -> (Vec<Option<[f64;
             if q <= 0.0 {
                 continue;
             }
-            covered += 1;
             let mz = axes.z * q.sqrt();
             let nm = DVec3::new(mx / axes.x.powi(2), my / axes.y.powi(2), mz / axes.z.powi(2));
             let n = DVec3::new(c * nm.x - s * nm.y, s * nm.x + c * nm.y, nm.z).normalize();
@@ -219,11 +220,12 @@ fn exact_ellipsoid(w: u32, h: u32, axes: DVec3, angle: f64) -> (Vec<Option<[f64;
             let rv = (2.0 * nl * n - l).z;
             let spec = if nl > 0.0 { rv.clamp(0.0, 1.0).powi(4) } else { 0.0 };
             let d = 0.6 * nl.max(0.0) + 0.4;
-            let col = [0.7 * spec, d + 0.7 * spec, d + 0.7 * spec].map(|v| v.clamp(0.0, 1.0));
-            out[(j * w + i) as usize] = Some(col);
+            let [r8, g8, b8] = [0.7 * spec, d + 0.7 * spec, d + 0.7 * spec]
+                .map(|v| (255.0 * v.clamp(0.0, 1.0)).round() as u32);
+            out[(j * w + i) as usize] = (r8 << 16) | (g8 << 8) | b8;
         }
     }
-    (out, covered)
+    Framebuffer::from_pixels(w, h, &out).unwrap()
 }
 
 #[test]
@@ -231,7 +233,7 @@ fn non_uniform_scale_is_lit_as_the_exact_ellipsoid() {
     let (w, h) = (400u32, 400u32);
     let axes = DVec3::new(1.2, 0.6, 0.9);
     let angle = 30f64.to_radians();
-    let (exact, _) = exact_ellipsoid(w, h, axes, angle);
+    let exact = exact_ellipsoid(w, h, axes, angle);
     for (mode, limit) in [(ShadingMode::Phong, 0.15), (ShadingMode::Gouraud, 0.3)] {
         let (mut world, e) = scene::model(
             Mesh::uv_sphere(256, 128).unwrap(),
@@ -247,32 +249,14 @@ fn non_uniform_scale_is_lit_as_the_exact_ellipsoid() {
         };
         let mut fb = Framebuffer::new(w, h).unwrap();
         Renderer::new().render(&mut world, &mut fb).unwrap();
-        let (mut sum, mut n, mut both, mut either) = (0.0f64, 0usize, 0usize, 0usize);
-        for (k, &px) in fb.color().iter().enumerate() {
-            let got = px != 0;
-            if got || exact[k].is_some() {
-                either += 1;
-            }
-            if let (true, Some(col)) = (got, exact[k]) {
-                both += 1;
-                let rgb = fb.rgb(k as u32 % w, k as u32 / w).unwrap();
-                for ch in 0..3 {
-                    let d = f64::from(rgb[ch]) - (255.0 * col[ch]).round();
-                    sum += d * d;
-                    n += 1;
-                }
-            }
-        }
-        let rmse = (sum / n as f64).sqrt();
-        let iou = both as f64 / either as f64;
-        eprintln!("ellipsoid {mode}: rmse {rmse:.3}, iou {iou:.5}");
-        if rmse > limit || iou < 0.998 {
-            let path = common::save_actual(&fb, &format!("ellipsoid-{mode}"));
-            panic!(
-                "{mode}: rmse {rmse} (limit {limit}), iou {iou}; actual image at {}",
-                path.display()
-            );
-        }
+        // RMSE over the pixels both cover, IoU of the covered (non-black) pixels.
+        let f = assert_frame(
+            &fb,
+            &exact,
+            &Tolerance::new().rmse(limit).iou(0.998),
+            common::artefacts("render_frames", &format!("ellipsoid-{mode}")),
+        );
+        eprintln!("ellipsoid {mode}: rmse {:.3}, iou {:.5}", f.rmse, f.iou);
     }
 }
 

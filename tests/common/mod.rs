@@ -6,15 +6,6 @@ use phong_raster::prelude::*;
 use phong_raster::testing::{check_frame, compare, Tolerance};
 use std::path::PathBuf;
 
-/// Where a failing image test writes the actual image (printed in the failure message).
-pub fn save_actual(fb: &Framebuffer, name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("actual");
-    let _ = std::fs::create_dir_all(&dir);
-    let path = dir.join(format!("{name}.png"));
-    let _ = fb.save_png(&path);
-    path
-}
-
 /// Where a failing image test of `test` (the test file) writes its images:
 /// `$CARGO_TARGET_TMPDIR/failures/TEST/NAME.png`, beside which `phong_raster::testing`'s
 /// `assert_frame` and `assert_exact` write `NAME.actual.png`, `NAME.expected.png` (or
