@@ -39,10 +39,11 @@ fn degenerate_triangles_draw_nothing_and_are_counted() {
         let (fb, stats) = render(&mut flat_world(mesh, mode), 64, 64);
         let alone = Mesh::new(p.clone(), zero_normals.clone(), vec![valid]).unwrap();
         let (fb_alone, stats_alone) = render(&mut flat_world(alone, mode), 64, 64);
-        assert_eq!(
-            fb.color(),
-            fb_alone.color(),
-            "{mode}: degenerate triangles changed the image"
+        common::assert_identical(
+            &fb,
+            &fb_alone,
+            ("extremes_input", &format!("degenerate-{mode}")),
+            format_args!("{mode}: degenerate triangles changed the image"),
         );
         assert_eq!(stats.pixels_written, stats_alone.pixels_written, "{mode}");
         assert_eq!(stats.triangles_degenerate, 3, "{mode}: {stats:?}");
@@ -143,20 +144,28 @@ fn non_finite_input_is_rejected_or_skipped() {
         }
         render(&mut w, 32, 32)
     };
-    for l in [
+    for (k, l) in [
         Light::directional(Vec3::new(f32::NAN, 1.0, 1.0)),
         Light {
             intensity: f32::INFINITY,
             ..Light::directional(Vec3::Z)
         },
         Light::point(DVec3::new(0.0, f64::INFINITY, 0.0)),
-    ] {
+    ]
+    .into_iter()
+    .enumerate()
+    {
         let mut w = sphere_world(ShadingMode::Phong, Material::default());
         for x in w.query_mut::<&mut Light>() {
             *x = l;
         }
         let (fb, _) = render(&mut w, 32, 32);
-        assert_eq!(fb.color(), dark.color(), "{l:?}");
+        common::assert_identical(
+            &fb,
+            &dark,
+            ("extremes_input", &format!("non-finite-light-{k}")),
+            format_args!("{l:?}"),
+        );
     }
 }
 

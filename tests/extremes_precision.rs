@@ -13,36 +13,8 @@ use phong_raster::internals::raster::{
     gouraud_span, scan_triangle, shade_span, GouraudShader, PixelShader, Scissor, ScreenVertex,
 };
 use phong_raster::prelude::*;
+use phong_raster::testing::{check_frame, Tolerance};
 use std::cell::RefCell;
-
-/// Pixels covered in one image and not the other, and the largest channel difference
-/// over the pixels both cover.
-fn image_diff(a: &[u32], b: &[u32]) -> (usize, i32, usize, usize) {
-    let mut coverage = 0;
-    let mut off = 0;
-    let mut max = 0;
-    let mut at = 0;
-    for (k, (&x, &y)) in a.iter().zip(b).enumerate() {
-        if (x == 0) != (y == 0) {
-            coverage += 1;
-        } else {
-            let d = channels(x)
-                .iter()
-                .zip(channels(y))
-                .map(|(p, q)| (p - q).abs())
-                .max()
-                .unwrap();
-            off += (d > 2) as usize;
-            for (p, q) in channels(x).iter().zip(channels(y)) {
-                if (p - q).abs() > max {
-                    max = (p - q).abs();
-                    at = k;
-                }
-            }
-        }
-    }
-    (coverage, max, at, off)
-}
 
 /// A shader that records the interpolated attributes of each pixel.
 struct Recorder<const N: usize>(RefCell<Vec<[f32; N]>>);
@@ -278,14 +250,16 @@ fn scaled_sphere_world(s: f32, mode: ShadingMode, offset: DVec3, persp: bool) ->
 
 /// Spheres of radius 1e-6 and 1e6, each framed by its camera, and a unit sphere 1e6
 /// units from the origin with the camera beside it, match the unit sphere at the origin:
-/// at most 0.5 % of the covered pixels differ in coverage, and at most 0.1 % by more
-/// than 2 steps in colour where both cover (a pixel centre within ~1e-5 px of an edge
-/// between two flat faces may land on the other face: rounding the scaled vertices
-/// moves edges by that much).
+/// at most 0.5 % of the pixels both cover differ in coverage (IoU ≥ 200/201), and at most
+/// 0.1 % of them by more than 2 steps in colour (a pixel centre within ~1e-5 px of an edge
+/// between two flat faces may land on the other face: rounding the scaled vertices moves
+/// edges by that much).
 #[test]
 fn tiny_huge_and_distant_scenes_match_the_origin() {
     let (w, h) = (160, 120);
-    let mut worst = (0usize, 0usize, 0i32);
+    // IoU = both / (both + changed) ≥ 200/201 exactly when changed ≤ both / 200.
+    let tolerance = Tolerance::new().iou(200.0 / 201.0).over(2, 0.001);
+    let mut worst = (0usize, 0usize, 0u8);
     for persp in [false, true] {
         for mode in ShadingMode::ALL {
             let (reference, stats) = render(&mut scaled_sphere_world(1.0, mode, DVec3::ZERO, persp), w, h);
@@ -298,27 +272,15 @@ fn tiny_huge_and_distant_scenes_match_the_origin() {
                 ("radius 1e6 at 1e6", 1e6, DVec3::splat(1e6)),
             ] {
                 let (fb, _) = render(&mut scaled_sphere_world(s, mode, offset, persp), w, h);
-                let (cov, max, at, off) = image_diff(reference.color(), fb.color());
-                if max > 0 {
-                    eprintln!(
-                        "  worst at pixel {at}: {:06x} vs {:06x}",
-                        reference.color()[at],
-                        fb.color()[at]
-                    );
-                }
+                let at = common::artefacts("extremes_precision", &format!("{name}-{mode}-persp-{persp}"));
+                let f = check_frame(&fb, &reference, &tolerance, at)
+                    .unwrap_or_else(|failure| panic!("{name}, {mode}, persp {persp}: {failure}"));
+                let (cov, off, max) = (f.actual_only + f.reference_only, f.over, f.max);
                 eprintln!(
                     "{name:>20} {mode:>8} persp {persp:>5}: coverage {cov:>3} px of {covered}, \
                      {off} px off by > 2 steps, max {max} steps"
                 );
                 worst = (worst.0.max(cov), worst.1.max(off), worst.2.max(max));
-                assert!(
-                    cov * 200 <= covered,
-                    "{name}, {mode}, persp {persp}: {cov} of {covered} pixels differ in coverage"
-                );
-                assert!(
-                    off * 1000 <= covered,
-                    "{name}, {mode}, persp {persp}: {off} pixels differ by more than 2 steps (max {max})"
-                );
             }
         }
     }
