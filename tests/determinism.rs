@@ -1,12 +1,18 @@
 //! The same frame, pixel for pixel, whatever the thread count and whether or not the
-//! depth buffer is skipped for a convex mesh.
+//! depth buffer is skipped for a convex mesh. A frame that differs writes the actual,
+//! expected and diff images (named in the failure).
 
+mod common;
+
+use common::{assert_identical, frames_differ};
 use phong_raster::prelude::*;
 
-fn frame(world: &mut World, r: &mut Renderer, w: u32, h: u32) -> (Vec<u32>, u64) {
+const TEST: &str = "determinism";
+
+fn frame(world: &mut World, r: &mut Renderer, w: u32, h: u32) -> (Framebuffer, u64) {
     let mut fb = Framebuffer::new(w, h).unwrap();
     let stats = r.render(world, &mut fb).unwrap();
-    (fb.color().to_vec(), stats.pixels_written)
+    (fb, stats.pixels_written)
 }
 
 #[test]
@@ -33,7 +39,12 @@ fn identical_images_at_every_thread_count() {
         for threads in [2, 3, 4, 7] {
             let mut r = Renderer::builder().threads(threads).build().unwrap();
             let (image, w) = frame(&mut world, &mut r, 333, 247);
-            assert!(image == reference, "{mode}: {threads} threads differ");
+            assert_identical(
+                &image,
+                &reference,
+                (TEST, &format!("threads-{mode}-{threads}")),
+                format_args!("{mode}: {threads} threads differ"),
+            );
             assert_eq!(w, written, "{mode}: {threads} threads");
         }
     }
@@ -51,10 +62,10 @@ fn skipping_the_depth_buffer_for_a_convex_mesh_changes_nothing() {
         let mut with = Renderer::builder().skip_depth_when_convex(false).build().unwrap();
         let mut fb = Framebuffer::new(640, 480).unwrap();
         let a = with.render(&mut world, &mut fb).unwrap();
-        let image = fb.color().to_vec();
+        let image = fb.clone();
         let b = Renderer::new().render(&mut world, &mut fb).unwrap();
         assert!(a.depth_test && !b.depth_test);
-        assert!(fb.color() == &image[..], "{mode}");
+        assert_identical(&fb, &image, (TEST, &format!("skip-depth-{mode}")), mode);
         assert_eq!(a.pixels_written, b.pixels_written);
     }
 }
@@ -76,7 +87,12 @@ fn reusing_a_framebuffer_gives_the_same_frames() {
         r.frame(&mut world, 0.05, &mut reused).unwrap();
         let mut fresh = Framebuffer::new(200, 150).unwrap();
         Renderer::new().render(&mut world, &mut fresh).unwrap();
-        assert!(reused.color() == fresh.color(), "frame {k}");
+        assert_identical(
+            &reused,
+            &fresh,
+            (TEST, &format!("reused-frame-{k}")),
+            format_args!("frame {k}"),
+        );
     }
 }
 
@@ -86,11 +102,11 @@ fn a_still_entity_is_not_recomputed_but_changes_are_seen() {
     let mut r = Renderer::new();
     let mut fb = Framebuffer::new(160, 120).unwrap();
     let first = r.render(&mut world, &mut fb).unwrap();
-    let image = fb.color().to_vec();
+    let image = fb.clone();
     // Nothing moved: same image, same counts.
     let again = r.render(&mut world, &mut fb).unwrap();
     assert_eq!(first, again);
-    assert!(fb.color() == &image[..]);
+    assert_identical(&fb, &image, (TEST, "still"), "nothing moved");
     // Each kind of change shows in the next frame, exactly as a fresh render would.
     let changes: [&dyn Fn(&mut World); 4] = [
         &|w| *w.get::<&mut ShadingMode>(e).unwrap() = ShadingMode::Flat,
@@ -104,12 +120,17 @@ fn a_still_entity_is_not_recomputed_but_changes_are_seen() {
     ];
     for (k, change) in changes.iter().enumerate() {
         change(&mut world);
-        let before = fb.color().to_vec();
+        let before = fb.clone();
         r.render(&mut world, &mut fb).unwrap();
         let mut fresh = Framebuffer::new(160, 120).unwrap();
         Renderer::new().render(&mut world, &mut fresh).unwrap();
-        assert!(fb.color() == fresh.color(), "change {k} rendered stale");
-        assert!(fb.color() != &before[..], "change {k} did nothing");
+        assert_identical(
+            &fb,
+            &fresh,
+            (TEST, &format!("change-{k}")),
+            format_args!("change {k} rendered stale"),
+        );
+        assert!(frames_differ(&fb, &before), "change {k} did nothing");
     }
 }
 
@@ -127,12 +148,16 @@ fn identical_images_when_the_vertex_work_is_split_too() {
         let mut one = Renderer::new();
         let mut fb = Framebuffer::new(320, 240).unwrap();
         let a = one.render(&mut world, &mut fb).unwrap();
-        let reference = fb.color().to_vec();
         for threads in [2, 3] {
             let mut r = Renderer::builder().threads(threads).build().unwrap();
             let mut fb2 = Framebuffer::new(320, 240).unwrap();
             let b = r.render(&mut world, &mut fb2).unwrap();
-            assert!(fb2.color() == &reference[..], "{mode}: {threads} threads differ");
+            assert_identical(
+                &fb2,
+                &fb,
+                (TEST, &format!("vertex-split-{mode}-{threads}")),
+                format_args!("{mode}: {threads} threads differ"),
+            );
             assert_eq!(a, b, "{mode}: {threads} threads count differently");
         }
     }
@@ -195,7 +220,12 @@ fn masked_row_writers_change_nothing() {
                         );
                         assert!(written > 0, "{case}: nothing drawn");
                         assert_eq!(n, written, "{case}");
-                        assert!(image == reference, "{case}: images differ");
+                        assert_identical(
+                            &image,
+                            &reference,
+                            (TEST, &format!("masked-{case}")),
+                            format_args!("{case}: images differ"),
+                        );
                     }
                 }
             }
@@ -224,14 +254,25 @@ fn a_renderer_that_joins_the_callers_thread_gives_the_same_frames() {
         for r in [&mut first, &mut second] {
             for _ in 0..3 {
                 let (image, n) = frame(&mut world, r, 211, 157);
-                assert!(image == reference);
+                let threads = r.threads();
+                assert_identical(
+                    &image,
+                    &reference,
+                    (TEST, &format!("joined-{threads}-threads")),
+                    format_args!("joined, {threads} threads"),
+                );
                 assert_eq!(n, written);
             }
         }
         drop(first);
         // Still usable once the pool it joined is gone.
         let (image, _) = frame(&mut world, &mut second, 211, 157);
-        assert!(image == reference);
+        assert_identical(
+            &image,
+            &reference,
+            (TEST, "joined-pool-gone"),
+            "once the joined pool is gone",
+        );
     })
     .join()
     .unwrap();

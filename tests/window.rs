@@ -4,9 +4,14 @@
 //!
 //! Needs an X server: without `DISPLAY` the display tests print a skip note and pass,
 //! unless `PHONG_RASTER_REQUIRE_DISPLAY=1` (CI sets it and runs Xvfb), when they fail.
+//!
+//! A frame that differs writes the actual, expected and diff images (named in the failure).
 #![cfg(feature = "window")]
 
+mod common;
+
 use phong_raster::prelude::*;
+use phong_raster::testing::{check_frame, load_png, Tolerance};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -59,7 +64,7 @@ fn temp_png(name: &str) -> PathBuf {
 }
 
 /// The seed frame rendered headlessly through the library.
-fn headless(mode: ShadingMode, width: u32, height: u32, frame: f64) -> Vec<u8> {
+fn headless(mode: ShadingMode, width: u32, height: u32, frame: f64) -> Framebuffer {
     let opts = SceneOptions {
         mode,
         frame,
@@ -68,31 +73,22 @@ fn headless(mode: ShadingMode, width: u32, height: u32, frame: f64) -> Vec<u8> {
     let (mut world, _) = scene::seed(128, 64, &opts).expect("seed scene");
     let mut fb = Framebuffer::new(width, height).expect("framebuffer");
     Renderer::new().render(&mut world, &mut fb).expect("render");
-    fb.to_rgb8()
+    fb
 }
 
-fn assert_same(png: &Path, expect: &[u8], width: u32, height: u32, log: &str) {
-    let img = image::open(png)
-        .unwrap_or_else(|e| panic!("{}: {e}", png.display()))
-        .to_rgb8();
-    assert_eq!(img.dimensions(), (width, height), "{}", png.display());
-    let got = img.as_raw();
-    let differ: Vec<usize> = (0..got.len() / 3)
-        .filter(|&i| got[3 * i..3 * i + 3] != expect[3 * i..3 * i + 3])
-        .collect();
-    if let Some(&i) = differ.first() {
-        let (x, y) = (i as u32 % width, i as u32 / width);
+/// The PNG the window saved equals `expect`, pixel for pixel (of the same size, an opaque
+/// 8-bit image); on failure the actual, expected and diff images are written (`name`).
+fn assert_same(png: &Path, expect: &Framebuffer, name: &str, log: &str) {
+    let got = load_png(png).unwrap_or_else(|e| panic!("{e}; the window printed: {log}"));
+    let at = common::artefacts("window", name);
+    if let Err(failure) = check_frame(&got, expect, &Tolerance::exact(), at) {
         panic!(
-            "{}: {} pixels differ from the headless render; first at ({x}, {y}): {:?} vs {:?}; the \
-             window printed: {log}",
-            png.display(),
-            differ.len(),
-            &got[3 * i..3 * i + 3],
-            &expect[3 * i..3 * i + 3]
+            "{}: differs from the headless render: {failure}\nthe window printed: {log}",
+            png.display()
         );
     }
     // The frame is not trivially empty: the sphere is there.
-    assert!(expect.iter().any(|&b| b != 0));
+    assert!(expect.color().iter().any(|&c| c & 0x00ff_ffff != 0));
 }
 
 fn screenshot_matches_headless(mode: ShadingMode) {
@@ -119,9 +115,12 @@ fn screenshot_matches_headless(mode: ShadingMode) {
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
     let expect = headless(mode, w, h, SAVED_SEED_FRAME);
-    assert_same(&png, &expect, w, h, &stdout);
+    assert_same(&png, &expect, &format!("screenshot-{mode}"), &stdout);
     // And not the frame after it: the window counts frames from seed frame 0.
-    assert_ne!(expect, headless(mode, w, h, SAVED_SEED_FRAME + 1.0));
+    assert!(common::frames_differ(
+        &expect,
+        &headless(mode, w, h, SAVED_SEED_FRAME + 1.0)
+    ));
     std::fs::remove_file(&png).ok();
 }
 
@@ -189,10 +188,10 @@ fn reused_state_gives_the_fresh_frame() {
             world.get::<&mut Transform>(e).expect("transform").rotation = scene::seed_rotation(k as f64);
             renderer.render(&mut world, &mut fb).expect("render");
         }
-        assert_eq!(
-            fb.to_rgb8(),
-            headless(mode, w, h, SAVED_SEED_FRAME),
-            "{mode}: frame {SAVED_SEED_FRAME} after {FRAMES} frames differs from a fresh render"
-        );
+        let at = common::artefacts("window", &format!("reused-{mode}"));
+        let fresh = headless(mode, w, h, SAVED_SEED_FRAME);
+        if let Err(failure) = check_frame(&fb, &fresh, &Tolerance::exact(), at) {
+            panic!("{mode}: frame {SAVED_SEED_FRAME} after {FRAMES} frames differs from a fresh render: {failure}");
+        }
     }
 }
