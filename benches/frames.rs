@@ -228,13 +228,13 @@ fn stages(c: &mut Criterion, ledger: &mut Ledger) {
             ledger.bench(c, &format!("{base}/culling"), key, |iters| {
                 for _ in 0..iters {
                     let mut stats = FrameStats::default();
-                    systems::culling::run(&mut w, false, &mut stats);
+                    systems::back_faces::run(&mut w, false, &mut stats);
                     black_box(stats);
                 }
             });
             ledger.bench(c, &format!("{base}/vertices"), key, |iters| {
                 for _ in 0..iters {
-                    systems::vertices::run(&mut w, &ctx);
+                    systems::normals::run(&mut w, &ctx);
                 }
             });
             ledger.bench(c, &format!("{base}/shading"), key, |iters| {

@@ -357,9 +357,9 @@ impl Renderer {
         ctx.parallel = self.pool.is_some();
         ctx.masked_rows = self.options.masked_rows;
         let per_vertex = |world: &mut World, stats: &mut FrameStats| {
-            systems::culling::run(world, ctx.parallel, stats);
-            systems::vertices::run(world, &ctx);
-            systems::clipping::run(world, &ctx, stats);
+            systems::back_faces::run(world, ctx.parallel, stats);
+            systems::normals::run(world, &ctx);
+            systems::view_volume::run(world, &ctx, stats);
             systems::shading::run(world, &ctx);
         };
         let (width, height) = (fb.width() as usize, fb.height() as usize);

@@ -533,7 +533,7 @@ pub fn draw_triangle<const N: usize, const PERSP: bool, F>(
             let s = t.map(|v| to_screen::<N, PERSP>(&v, hw, hh));
             fill(&s, band, stats);
         }
-        // Counted once per frame by the clipping system, not here in every band.
+        // Counted once per frame by the view-volume system, not here in every band.
         Clipped::Outside => {}
         Clipped::Cut(poly) => {
             let v = poly.vertices();

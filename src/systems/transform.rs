@@ -1,19 +1,26 @@
-//! The transform system: per-entity matrices and whole-entity culling.
+//! The transform system: the matrices of every drawable entity, composed in f64
+//! (camera-relative, so precision does not depend on the distance from the world
+//! origin), and, in the same loop, the whole-entity culling of [`super::entity_culling`].
+//! It also decides, per entity, whether last frame's results can be reused: the later
+//! systems skip an entity whose matrices, mesh, mode, material and lights did not change
+//! ([`EntityKey`]), and re-add its counts.
 
+use super::entity_culling::{Culled, Frustum};
 use super::{EntityKey, FrameContext, FrameStats, RenderCache};
 use crate::components::{Material, MeshRef, ShadingMode, Transform};
-use glam::{DMat3, DMat4, DVec4};
+use glam::{DMat3, DVec4};
 use hecs::World;
 
 /// For every drawable entity: composes `view_from_model = view_from_world ·
 /// world_from_model` and `clip_from_model` in f64 (camera-relative, so precision does
 /// not depend on the distance from the world origin), the normal matrix
 /// `(M₃ₓ₃⁻¹)ᵀ`, and the model-space eye; marks the entity invisible when its transform
-/// is not finite or invertible, or its bounding sphere lies outside a frustum plane.
+/// is not finite or invertible, or its bounding sphere lies outside a frustum plane
+/// ([`Frustum::cull`]).
 /// An entity whose matrices, mesh, mode, material and lights are those of its last
 /// frame is marked for reuse: the later systems skip it and its counts are re-added.
 pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
-    let planes = frustum_planes(ctx.clip_from_view.as_dmat4());
+    let frustum = Frustum::new(ctx.clip_from_view.as_dmat4());
     for (mesh, transform, mode, material, prep) in world.query_mut::<(
         &MeshRef,
         &Transform,
@@ -30,20 +37,9 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
         prep.visible = false;
         prep.reuse = false;
         let view_from_model = ctx.view_from_world * transform.world_from_model();
-        let m3 = DMat3::from_mat4(view_from_model);
-        let det = m3.determinant();
-        if !(view_from_model.is_finite() && det.is_finite() && det != 0.0) {
+        if let Some(why) = frustum.cull(&view_from_model, mesh.0.bounds()) {
             stats.entities_culled += 1;
-            stats.entities_nonfinite += 1;
-            stats.triangles_skipped += mesh.0.triangles().len() as u64;
-            continue;
-        }
-        let b = mesh.0.bounds();
-        let center = view_from_model.transform_point3(b.center.as_dvec3());
-        let max_scale = m3.x_axis.length().max(m3.y_axis.length()).max(m3.z_axis.length());
-        let radius = f64::from(b.radius) * max_scale;
-        if planes.iter().any(|p| p.truncate().dot(center) + p.w < -radius) {
-            stats.entities_culled += 1;
+            stats.entities_nonfinite += u32::from(why == Culled::NonFinite);
             stats.triangles_skipped += mesh.0.triangles().len() as u64;
             continue;
         }
@@ -71,22 +67,8 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
         if prep.reuse {
             stats.add(&prep.counts);
         }
+        let m3 = DMat3::from_mat4(view_from_model);
         prep.normal_from_model = m3.inverse().transpose().as_mat3();
         prep.eye_model = eye.as_vec4();
     }
-}
-
-/// The six frustum planes `(n, d)` in view space, normalized so that `n·p + d` is the
-/// signed distance (positive inside), from the rows of `clip_from_view`
-/// (Gribb–Hartmann; depth `0 ≤ z ≤ w`).
-fn frustum_planes(p: DMat4) -> [DVec4; 6] {
-    let (r0, r1, r2, r3) = (p.row(0), p.row(1), p.row(2), p.row(3));
-    [r3 + r0, r3 - r0, r3 + r1, r3 - r1, r2, r3 - r2].map(|pl| {
-        let len = pl.truncate().length();
-        if len > 0.0 {
-            pl / len
-        } else {
-            pl
-        }
-    })
 }

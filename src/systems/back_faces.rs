@@ -1,4 +1,14 @@
-//! The culling system: back faces per triangle.
+//! The back-face culling system: per triangle, in model space, before any vertex is
+//! transformed; it collects the front faces and marks their vertices, so that the
+//! normal transformation and the shading touch only those.
+//!
+//! Design: culling comes before the per-vertex normal transformation (rather than after
+//! it, as the lecture orders them) so that the back-facing half of a mesh costs nothing
+//! per vertex; the result is the same because the test needs only the model-space face
+//! normal and the eye (the transform system gives the eye in model space). The test per
+//! face is independent, so it runs in parallel chunks into one byte per face, and a
+//! stable compaction (parallel too) builds the face list in face order (5dc45c9,
+//! 9f241b3).
 
 use super::{classify, gather, FrameStats, RenderCache};
 use crate::components::MeshRef;

@@ -1,4 +1,14 @@
-//! The vertex system: the normal transformation, for the vertices of front faces only.
+//! The normal transformation of the design card (this file was `vertices.rs`): for the
+//! vertices of front faces only (those the back-face culling marked), the clip-space
+//! position, its outcode against the view volume and, inside it, the screen position,
+//! depth and `1/w`; for Gouraud and Phong the view-space unit normal `unit(M⁻ᵀ n)`; and
+//! the view-space position when the lights or the camera make shading depend on it.
+//!
+//! Design: the positions go with the normals in this one system, because both are
+//! per-vertex work over the same marked vertices; clip position, outcode and screen
+//! position are one pass (ce32848), and a vertex is projected to the screen once per
+//! frame here, not once per face that uses it in the view-volume system and the fill
+//! (c96adf1). Flat shading transforms no vertex normals.
 
 use super::{for_each_indexed, FrameContext, RenderCache, CHUNK};
 use crate::components::{MeshRef, ShadingMode};

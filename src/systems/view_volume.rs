@@ -1,0 +1,261 @@
+//! The view-volume system: classifies the front faces against the view volume, once per
+//! frame; it clips nothing. A face is kept, flagged [`CUT`] (it crosses the near or far
+//! plane or the guard band: the fill clips it, with [`crate::raster::clip_triangle`], in
+//! each band it reaches), or dropped and counted: outside one plane, of zero area on
+//! screen, or covering no pixel centre. A kept face carries the rows it can touch
+//! ([`RenderCache::face_rows`]), so that a band skips it without reading its vertices.
+//!
+//! Design: done once here, from the per-vertex outcodes and screen positions of the
+//! normal transformation ([`super::normals`]), rather than in each band of the fill, so
+//! that the bands only scan and the counts are exact at any thread count; dropping the
+//! faces that cover no pixel centre here pays on fine meshes (a third of the triangles
+//! of a 512x256 sphere at 640x480 cover none). The clipping itself stays in the fill:
+//! only the cut faces need it, and few are. The classes are computed in parallel chunks
+//! and compacted stably ([`super::classify_chunks`], [`super::gather`]); where the CPU
+//! has AVX2, eight faces at a time by the kernel in [`avx2`], whose specification is the
+//! scalar [`Faces::class`].
+
+use super::{classify_chunks, gather, tally, FrameContext, FrameStats, RenderCache, CUT};
+use crate::components::MeshRef;
+use crate::raster::masked;
+use crate::raster::span::{max_by_compare, min_by_compare};
+use crate::raster::{has_column_centre, row_range};
+use glam::Vec2;
+use hecs::World;
+
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
+// Classes of a front face, as this system finds them.
+const KEEP: u8 = 0;
+const CUT_FLAG: u8 = 1;
+const OUTSIDE: u8 = 2;
+const DEGENERATE: u8 = 3;
+const EMPTY: u8 = 4;
+
+/// For every visible entity, drops from [`RenderCache::faces`] the front faces that
+/// cannot draw: entirely outside one plane of the view volume (near, far or the guard
+/// band), of zero area on screen, or covering no pixel centre; counts them, and flags
+/// with [`CUT`] the faces that the fill will have to clip. Works from the per-vertex
+/// outcodes and screen positions of the normal transformation.
+pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
+    let (width, height) = (ctx.width as usize, ctx.height as usize);
+    for (mesh, prep) in world.query_mut::<(&MeshRef, &mut RenderCache)>() {
+        if !prep.visible || prep.reuse {
+            continue;
+        }
+        let tris = mesh.0.triangles();
+        let RenderCache {
+            faces,
+            face_class,
+            face_rows,
+            screen,
+            outcodes,
+            kept_per_chunk,
+            faces_next,
+            ..
+        } = prep;
+        // Classify in parallel (pure per face), then compact, in parallel too.
+        face_class.resize(faces.len(), (KEEP, [0, 0]));
+        let input = Faces {
+            faces,
+            tris,
+            outcodes,
+            screen,
+            width,
+            height,
+        };
+        // The masked row writers' check: AVX2, detected once.
+        let simd = masked::available();
+        let hist = classify_chunks(ctx.parallel, face_class, kept_per_chunk, |first, out| {
+            input.chunk(first, out, simd)
+        });
+        // A stable compaction of the kept faces, in parallel like the classes.
+        let (face_class, faces_ro) = (&*face_class, &*faces);
+        gather(
+            ctx.parallel,
+            faces_ro.len(),
+            kept_per_chunk,
+            faces_next,
+            face_rows,
+            |k| {
+                let (flag, rows) = face_class[k];
+                match flag {
+                    KEEP => Some((faces_ro[k], rows)),
+                    CUT_FLAG => Some((faces_ro[k] | CUT, rows)),
+                    _ => None,
+                }
+            },
+        );
+        std::mem::swap(faces, faces_next);
+        let counts = FrameStats {
+            triangles_clipped: hist[usize::from(CUT_FLAG)],
+            triangles_outside: hist[usize::from(OUTSIDE)],
+            triangles_degenerate_screen: hist[usize::from(DEGENERATE)],
+            triangles_empty: hist[usize::from(EMPTY)],
+            ..FrameStats::default()
+        };
+        stats.add(&counts);
+        prep.counts.add(&counts);
+    }
+}
+
+/// What the classification of one entity's front faces reads.
+#[derive(Debug, Clone, Copy)]
+struct Faces<'a> {
+    /// The front faces: triangle indices.
+    faces: &'a [u32],
+    /// The mesh's triangles: vertex indices.
+    tris: &'a [[u32; 3]],
+    /// Per-vertex outcodes.
+    outcodes: &'a [u8],
+    /// Per-vertex screen `[x, y, z, 1/w]`, valid where the outcode is 0.
+    screen: &'a [[f32; 4]],
+    width: usize,
+    height: usize,
+}
+
+impl Faces<'_> {
+    /// The class of front face `k` and the rows it can touch (all rows unless
+    /// [`KEEP`]): [`OUTSIDE`] when its three outcodes share a plane (`c₀ & c₁ & c₂ ≠
+    /// 0`), [`CUT_FLAG`] when one is set; else, from the screen positions, [`DEGENERATE`]
+    /// when the signed area `(p₁ − p₀) ⊥· (p₂ − p₀)` is zero or not finite, [`EMPTY`]
+    /// when its extent holds no row centre or no column centre, [`KEEP`] with its
+    /// [`row_range`] otherwise. The specification of [`avx2::chunk`].
+    #[inline(always)]
+    fn class(&self, k: usize) -> (u8, [u32; 2]) {
+        let (width, height) = (self.width, self.height);
+        let all_rows = [0, height as u32];
+        let tri = self.tris[self.faces[k] as usize];
+        let [c0, c1, c2] = tri.map(|v| self.outcodes[v as usize]);
+        if c0 & c1 & c2 != 0 {
+            (OUTSIDE, all_rows)
+        } else if c0 | c1 | c2 != 0 {
+            (CUT_FLAG, all_rows)
+        } else {
+            // Inside the view volume: the normal transformation computed the screen positions.
+            let [p0, p1, p2] = tri.map(|v| {
+                let s = self.screen[v as usize];
+                Vec2::new(s[0], s[1])
+            });
+            let area = (p1 - p0).perp_dot(p2 - p0);
+            // Compare-based extremes (NaN makes the area NaN: degenerate below).
+            let (min, max) = (min_by_compare, max_by_compare);
+            let lo = Vec2::new(min(min(p0.x, p1.x), p2.x), min(min(p0.y, p1.y), p2.y));
+            let hi = Vec2::new(max(max(p0.x, p1.x), p2.x), max(max(p0.y, p1.y), p2.y));
+            let r = row_range(lo.y, hi.y, height);
+            if !(area.abs() > 0.0 && area.is_finite()) {
+                (DEGENERATE, all_rows)
+            } else if r[0] >= r[1] || !has_column_centre(lo.x, hi.x, width) {
+                // Covers no pixel centre (most triangles of a mesh finer than the
+                // pixels): nothing for any band to do.
+                (EMPTY, all_rows)
+            } else {
+                (KEEP, r)
+            }
+        }
+    }
+
+    /// Classifies faces `first..first + out.len()` into `out` (see [`Faces::class`]):
+    /// the chunk function of [`classify_chunks`]. With `simd` (which says the CPU has
+    /// AVX2), eight faces at a time by [`avx2::chunk`].
+    #[inline]
+    fn chunk(&self, first: usize, out: &mut [(u8, [u32; 2])], simd: bool) -> ([u64; 8], u32) {
+        #[cfg(target_arch = "x86_64")]
+        if simd && avx2::fits(self) {
+            // SAFETY: `simd` says that the CPU has AVX2, and the arrays fit.
+            return unsafe { avx2::chunk(self, first, out) };
+        }
+        let _ = simd;
+        self.chunk_scalar(first, out)
+    }
+
+    /// [`Faces::chunk`], one face at a time.
+    fn chunk_scalar(&self, first: usize, out: &mut [(u8, [u32; 2])]) -> ([u64; 8], u32) {
+        tally(first, out, |k, item| {
+            *item = self.class(k);
+            (item.0, matches!(item.0, KEEP | CUT_FLAG))
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::systems::CHUNK;
+
+    /// Through `classify_chunks` over several chunks, in parallel: the same classes and
+    /// counts with and without the kernel, and an index out of bounds panics in both.
+    #[test]
+    fn chunked_classification_is_the_same_with_and_without_avx2() {
+        let (width, height) = (640, 480);
+        let mut r = 12345u64;
+        let mut next = move || {
+            r = r
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (r >> 33) as u32
+        };
+        // A jittered grid of vertices on a quarter-pixel lattice, some outside the view;
+        // triangles over neighbouring indices, so mostly small, as in a fine mesh.
+        let nv = 5000;
+        let screen: Vec<[f32; 4]> = (0..nv)
+            .map(|v| {
+                let x = (v % 100) as f32 * 7.0 - 20.0 + (next() % 16) as f32 * 0.25;
+                let y = (v / 100) as f32 * 10.0 - 20.0 + (next() % 16) as f32 * 0.25;
+                [x, y, 0.5, 1.0]
+            })
+            .collect();
+        let outcodes: Vec<u8> = (0..nv)
+            .map(|_| if next() % 8 == 0 { next() as u8 % 64 } else { 0 })
+            .collect();
+        let tris: Vec<[u32; 3]> = (0..3 * CHUNK as u32)
+            .map(|_| {
+                let a = next() % nv;
+                [a, (a + next() % 3) % nv, (a + 100 + next() % 2) % nv]
+            })
+            .collect();
+        let faces: Vec<u32> = (0..2 * CHUNK as u32 + 13)
+            .map(|_| next() % tris.len() as u32)
+            .collect();
+        let input = Faces {
+            faces: &faces,
+            tris: &tris,
+            outcodes: &outcodes,
+            screen: &screen,
+            width,
+            height,
+        };
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let run = |simd: bool| {
+            let (mut out, mut kept) = (vec![(0, [0, 0]); faces.len()], vec![]);
+            let hist = pool.install(|| {
+                classify_chunks(true, &mut out, &mut kept, |first, out| {
+                    input.chunk(first, out, simd)
+                })
+            });
+            (out, kept, hist)
+        };
+        let (want, want_kept, want_hist) = run(false);
+        assert!(want_hist[..5].iter().all(|&n| n > 0), "{want_hist:?}");
+        let (got, got_kept, got_hist) = run(masked::available());
+        for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+            assert_eq!(g, w, "face {k}");
+        }
+        assert_eq!((got_kept, got_hist), (want_kept, want_hist));
+        // A vertex index past the outcodes panics on either path.
+        let bad = [[0, 1, nv]];
+        let faces = [0u32; 9];
+        for simd in [false, true] {
+            let input = Faces {
+                faces: &faces,
+                tris: &bad,
+                ..input
+            };
+            let mut out = [(0, [0, 0]); 9];
+            let caught =
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| input.chunk(0, &mut out, simd)));
+            assert!(caught.is_err(), "simd {simd}");
+        }
+    }
+}
