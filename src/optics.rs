@@ -24,9 +24,33 @@
 //!   where `R·V > 0` (the lecture's formula alone would allow one);
 //! - colours are clamped per channel to `[0, 1]` only at the end ([`pack`]), after all
 //!   lights are summed; a NaN channel (impossible from finite input) would pack as 0.
+//!
+//! The renderer's fast paths evaluate the same model in the submodules (public only with
+//! the `internals` feature): `one_light`, the model folded for one directional light and
+//! a viewer at infinity (flat face colours, Gouraud vertex colours and per-pixel Phong
+//! rows, 4 pixels at a time), `power`, its specular power chosen once per entity, and
+//! `per_pixel`, the general per-pixel shader over the whole [`LightRig`]. The shading
+//! system and the fill both take their lighting from here.
 
 use crate::math::{reflect, unit};
 use glam::Vec3;
+
+// The lighting internals of the renderer (public only with `internals`, like the systems).
+#[cfg(feature = "internals")]
+#[doc(hidden)]
+pub mod one_light;
+#[cfg(not(feature = "internals"))]
+pub(crate) mod one_light;
+#[cfg(feature = "internals")]
+#[doc(hidden)]
+pub mod per_pixel;
+#[cfg(not(feature = "internals"))]
+pub(crate) mod per_pixel;
+#[cfg(feature = "internals")]
+#[doc(hidden)]
+pub mod power;
+#[cfg(not(feature = "internals"))]
+pub(crate) mod power;
 
 /// Surface properties of the Phong model. [`Default`] is the lecture's: cyan,
 /// `ka = 0.4`, `kd = 0.6`, `ks = 0.7`, `n = 4`, white highlights.

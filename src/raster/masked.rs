@@ -8,6 +8,11 @@
 //!
 //! The colours are the same functions of the pixel as in [`super::span`], computed by
 //! the same [`Chunk`] code, so both paths give identical images; only the stores differ.
+//! The scalar counterparts are the span writers of [`super::span`] (flat, Gouraud) and
+//! the one-light Phong span writer of [`crate::optics::one_light`]; the proptests below
+//! hold each row type to its counterpart, bit for bit. This file holds only the AVX2
+//! path (and the trait its rows implement); the choice between the two is the fill's,
+//! once per frame (`masked_rows`: allowed by the renderer and [`available`]).
 
 use super::scan::{begin, Scan};
 use super::span::Chunk;
@@ -228,8 +233,13 @@ unsafe fn store_masked<const W: usize>(dst: *mut u32, n: i32, v: [u32; W]) {
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
+    use crate::math::unit;
+    use crate::optics::one_light::{PhongOneLight, LANES};
+    use crate::optics::power::{IntPower, NoSpecular, Power, RealPower};
+    use crate::optics::{DirectionalLight, LightRig, Material};
     use crate::raster::span::{flat_span, gouraud_span, GouraudChunk, GouraudShader, Solid};
     use crate::raster::{scan_triangle, Scissor};
+    use glam::Vec3;
     use proptest::prelude::*;
 
     struct Gouraud(GouraudShader);
@@ -375,6 +385,91 @@ mod tests {
                 depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
                 spans_depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
             );
+        }
+    }
+
+    /// Per-pixel Phong under one light (4 lanes) through the masked writers and through
+    /// its scalar span writer, [`PhongOneLight::span`], on the same triangle: the
+    /// buffers, the count and the rectangle as in [`masked_rows_equal_the_span_writers`].
+    fn phong_rows_equal_the_span_writer<P: Power>(
+        v: &[ScreenVertex<3>; 3],
+        s: Scissor,
+        shader: &PhongOneLight<P>,
+        z: Option<&[f32]>,
+    ) -> Result<(), TestCaseError> {
+        let (mut expected, mut expected_depth) = buffers(s, z);
+        let mut count = 0u64;
+        scan_triangle(v, s, |setup, j, i0, i1| {
+            let at = (j - s.row0) * s.width;
+            let row = &mut expected[at..at + s.width];
+            count += u64::from(if z.is_some() {
+                shader.span::<true>(setup, j, [i0, i1], row, &mut expected_depth[at..at + s.width])
+            } else {
+                shader.span::<false>(setup, j, [i0, i1], row, &mut [])
+            });
+        });
+        let (mut color, mut depth) = buffers(s, z);
+        // SAFETY: the caller checked that AVX2 is available.
+        let written = unsafe {
+            if z.is_some() {
+                fill_triangle::<3, LANES, true, _>(v, &mut color, &mut depth, s, shader)
+            } else {
+                fill_triangle::<3, LANES, false, _>(v, &mut color, &mut depth, s, shader)
+            }
+        }
+        .unwrap();
+        prop_assert_eq!(&color, &expected);
+        prop_assert_eq!(
+            depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
+            expected_depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
+        );
+        prop_assert_eq!(written.pixels, count);
+        let [x0, x1, y0, y1] = written.rect;
+        for (k, &px) in color.iter().enumerate() {
+            let (i, j) = (k % s.width, s.row0 + k / s.width);
+            if px != SENTINEL {
+                prop_assert!((x0..x1).contains(&i) && (y0..y1).contains(&j));
+            }
+        }
+        Ok(())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// The 4-lane per-pixel Phong writer (the masked writers with the one-light rows)
+        /// against the scalar Phong span writer, with every specular power, with and
+        /// without a depth test: the same pixels, colours and depths bit for bit (both
+        /// compute a pixel's colour by the same [`Chunk`] code; only the stores differ).
+        /// Triangles as above; normals at the corners of any length and direction (the
+        /// rows renormalize them), any light direction and material.
+        #[test]
+        fn masked_phong_rows_equal_the_phong_span_writer(
+            p in prop::collection::vec((-30.0f32..90.0, -30.0f32..70.0, 0.0f32..1.0), 3),
+            n in prop::collection::vec((-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0), 3),
+            (w, h) in (1usize..70, 1usize..50),
+            band in (0.0f64..1.0, 0.0f64..1.0),
+            z in prop::collection::vec(0.0f32..1.0, 1..40),
+            depth_test in any::<bool>(),
+            l in (-1.0f32..1.0, -1.0f32..1.0, 0.05f32..1.0),
+            (kd, ks, int_shininess, real_shininess) in (0.0f32..1.0, 0.0f32..1.0, 0u32..=1024, 0.0f32..200.0),
+        ) {
+            prop_assume!(available());
+            let v: [ScreenVertex<3>; 3] = std::array::from_fn(|k| vertex(p[k].0, p[k].1, p[k].2, [n[k].0, n[k].1, n[k].2]));
+            let (a, b) = ((band.0 * h as f64) as usize, (band.1 * h as f64) as usize);
+            let s = Scissor { width: w, row0: a.min(b), row1: a.max(b).max(a.min(b) + 1).min(h) };
+            prop_assume!(s.row0 < s.row1);
+            let z = depth_test.then_some(&z[..]);
+            let m = Material { kd, ks, ..Material::default() };
+            let rig = LightRig {
+                ambient: Vec3::new(0.2, 0.3, 0.4),
+                directional: vec![DirectionalLight { to_light: unit(Vec3::from(l)), radiance: Vec3::new(1.0, 0.9, 1.2) }],
+                point: vec![],
+                eye: None,
+            };
+            phong_rows_equal_the_span_writer(&v, s, &PhongOneLight::new(&m, &rig, NoSpecular), z)?;
+            phong_rows_equal_the_span_writer(&v, s, &PhongOneLight::new(&m, &rig, IntPower(int_shininess)), z)?;
+            phong_rows_equal_the_span_writer(&v, s, &PhongOneLight::new(&m, &rig, RealPower(real_shininess)), z)?;
         }
     }
 

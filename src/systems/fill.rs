@@ -1,22 +1,28 @@
-//! The fill system: every front face of every visible entity through clipping, set-up
-//! and the scanline walk into a band of the framebuffer.
+//! The fill system: every front face of every visible entity through clipping (the
+//! faces the view-volume system flagged, by [`crate::raster::clip_triangle`]), set-up
+//! and the scanline walk into a band of the framebuffer. The colours come from the
+//! shading system (flat, Gouraud) or, per pixel, from the model of [`crate::optics`]
+//! (the one-light rows of [`crate::optics::one_light`], or the general
+//! [`PhongShader`] over the whole light rig); this file holds no lighting maths.
 //!
 //! The shading mode, the projection and the depth test are matched once per *entity*;
 //! each combination runs its own monomorphized loop ([`draw_triangle`] with a concrete
-//! span writer), so nothing is dispatched per triangle or per pixel.
+//! span writer), so nothing is dispatched per triangle or per pixel. Rows are written
+//! by the masked AVX2 writers ([`crate::raster::masked`]) where the CPU has them and
+//! the renderer allows them, by the portable span writers of [`crate::raster::span`]
+//! otherwise: the same pixels and colours either way (proptests in `raster::masked`).
 
 use super::{FrameContext, FrameStats, RenderCache, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::framebuffer::Rect;
-use crate::math::unit;
-use crate::optics::{pack, LightRig};
+use crate::optics::one_light::{self, with_one_light, PhongOneLight, LANES};
+use crate::optics::per_pixel::PhongShader;
+use crate::optics::power::Power;
 use crate::raster::masked::{self, RowChunks, WIDE};
-use crate::raster::span::Chunk;
 use crate::raster::{
     begin_triangle, clip_triangle, flat_span, gouraud_span, shade_span, to_screen, ClipVertex, Clipped,
     GouraudChunk, GouraudShader, PixelShader, Scan, Scissor, ScreenVertex, Setup, Solid,
 };
-use glam::Vec3;
 use hecs::World;
 
 /// The rows of the framebuffer that one fill may write: `color` and `depth` hold rows
@@ -31,230 +37,6 @@ pub struct Band<'a> {
     pub scissor: Scissor,
     /// The pixels written so far (grown per span).
     pub touched: Rect,
-}
-
-/// Per-pixel Phong shading: the interpolated normal renormalized and the model
-/// evaluated with every light. Attributes: normal (3), then the view-space position (3)
-/// when shading depends on it (`N = 6`; with `N = 3` the position is not interpolated).
-#[derive(Debug, Clone, Copy)]
-pub struct PhongShader<'a> {
-    /// The surface.
-    pub material: &'a Material,
-    /// The lights.
-    pub rig: &'a LightRig,
-}
-
-impl<const N: usize> PixelShader<N> for PhongShader<'_> {
-    #[inline(always)]
-    fn shade(&self, a: &[f32; N]) -> u32 {
-        let n = unit(Vec3::new(a[0], a[1], a[2]));
-        let p = if N >= 6 {
-            Vec3::new(a[3], a[4], a[5])
-        } else {
-            Vec3::ZERO
-        };
-        pack(self.rig.shade(self.material, n, p))
-    }
-}
-
-/// `clamp(x, 0, 1)^n`, the specular power, chosen once per entity.
-pub trait Power: Copy {
-    /// The power of `x` clamped to `[0, 1]` (NaN counts as 0).
-    fn pow(self, x: f32) -> f32;
-
-    /// [`Power::pow`] of each lane, in place.
-    #[inline(always)]
-    fn pow_lanes(self, x: &mut [f32; LANES]) {
-        for v in x.iter_mut() {
-            *v = self.pow(*v);
-        }
-    }
-}
-
-/// How many pixels the Phong span shades together (a width the compiler turns into
-/// SIMD registers).
-pub const LANES: usize = 4;
-
-/// An integer exponent by repeated squaring: `⌈log₂ n⌉` multiplications instead of a
-/// `powf` call, within a few ulp of it.
-#[derive(Debug, Clone, Copy)]
-pub struct IntPower(pub u32);
-
-impl Power for IntPower {
-    /// The exponent's bits drive the loop, the same for every lane, so each step is one
-    /// multiply across all lanes.
-    #[inline(always)]
-    fn pow_lanes(self, x: &mut [f32; LANES]) {
-        let mut base = x.map(|v| crate::raster::span::clamp(v, 0.0, 1.0));
-        let mut r = [1.0f32; LANES];
-        let mut e = self.0;
-        while e > 0 {
-            if e & 1 == 1 {
-                for (r, b) in r.iter_mut().zip(&base) {
-                    *r *= *b;
-                }
-            }
-            for b in base.iter_mut() {
-                *b *= *b;
-            }
-            e >>= 1;
-        }
-        *x = r;
-    }
-
-    #[inline(always)]
-    fn pow(self, x: f32) -> f32 {
-        let mut base = crate::raster::span::clamp(x, 0.0, 1.0);
-        let mut e = self.0;
-        let mut r = 1.0f32;
-        while e > 0 {
-            if e & 1 == 1 {
-                r *= base;
-            }
-            base *= base;
-            e >>= 1;
-        }
-        r
-    }
-}
-
-/// No specular term at all (`k_s = 0`): the power is never computed.
-#[derive(Debug, Clone, Copy)]
-pub struct NoSpecular;
-
-impl Power for NoSpecular {
-    #[inline(always)]
-    fn pow(self, _: f32) -> f32 {
-        0.0
-    }
-}
-
-/// Any real exponent, through `powf`.
-#[derive(Debug, Clone, Copy)]
-pub struct RealPower(pub f32);
-
-impl Power for RealPower {
-    #[inline(always)]
-    fn pow(self, x: f32) -> f32 {
-        crate::optics::spec_power(x, self.0)
-    }
-}
-
-/// Per-pixel Phong for the common case: one directional light and a viewer at
-/// infinity (`V = +Z` in view space), so `R·V = 2(N·L)N_z − L_z` and every product of
-/// colours is folded per frame:
-/// `C = C_s·k_a·A + [N·L > 0]·(C_s·k_d·E·(N·L) + C_spec·k_s·E·clamp(R·V)^n)`.
-#[derive(Debug, Clone, Copy)]
-pub struct PhongOneLight<P: Power> {
-    l: Vec3,
-    base: Vec3,
-    diffuse: Vec3,
-    specular: Vec3,
-    power: P,
-}
-
-impl<P: Power> PhongOneLight<P> {
-    /// The folded constants for `material` under the rig's single directional light.
-    pub fn new(material: &Material, rig: &LightRig, power: P) -> Self {
-        let light = rig.directional[0];
-        PhongOneLight {
-            l: light.to_light,
-            base: material.color * material.ka * rig.ambient,
-            diffuse: material.color * material.kd * light.radiance,
-            specular: material.specular * material.ks * light.radiance,
-            power,
-        }
-    }
-}
-
-impl<P: Power> PhongOneLight<P> {
-    /// The unclamped colour at unit normal `n` (a Gouraud vertex colour): the model of
-    /// [`LightRig::shade`] with the folded constants, `N·L` capped at 1 and
-    /// `R·V = 2(N·L)N_z − L_z`.
-    #[inline(always)]
-    pub fn color(&self, n: Vec3) -> Vec3 {
-        let nl = n.dot(self.l);
-        if !(nl > 0.0) {
-            return self.base;
-        }
-        let l = if nl < 1.0 { nl } else { 1.0 };
-        let rv = 2.0 * l * n.z - self.l.z;
-        self.base + self.diffuse * l + self.specular * self.power.pow(rv)
-    }
-
-    /// Shades and writes pixels `i0..i1` of row `j` (orthographic; `color` and `depth`
-    /// are the whole row), [`LANES`] at a time and branch-free, so the lane loops become
-    /// SIMD; with `DEPTH` each pixel is also depth-tested (by selection). Returns the
-    /// pixels written.
-    #[inline(always)]
-    pub fn span<const DEPTH: bool>(
-        &self,
-        setup: &Setup<3>,
-        j: usize,
-        span: [usize; 2],
-        color: &mut [u32],
-        depth: &mut [f32],
-    ) -> u32 {
-        use crate::raster::span::{depth_span, write_span};
-        let row = PhongRow {
-            shader: *self,
-            ar: setup.row_attrs(j),
-            d: setup.dadx,
-            x0: setup.x0,
-        };
-        if !DEPTH {
-            write_span::<LANES, _>(color, span, &row);
-            return (span[1] - span[0]) as u32;
-        }
-        let zr = setup.row_plane(setup.z, j);
-        depth_span(color, depth, span, &row, [zr, setup.z[1], setup.x0])
-    }
-}
-
-/// One row of a [`PhongOneLight`] span: the normal `ar + d·(i + ½ − x0)` at pixel `i`.
-#[derive(Debug, Clone, Copy)]
-pub struct PhongRow<P: Power> {
-    shader: PhongOneLight<P>,
-    ar: [f32; 3],
-    d: [f32; 3],
-    x0: f32,
-}
-
-impl<P: Power> Chunk<LANES> for PhongRow<P> {
-    /// The model at [`LANES`] pixels at once, as plain arrays of scalars (structure of
-    /// arrays), so each loop below is one SIMD loop.
-    #[inline(always)]
-    fn colors(&self, p: usize) -> [u32; LANES] {
-        use crate::raster::span::{clamp, to_byte};
-        let s = &self.shader;
-        let (ar, d) = (self.ar, self.d);
-        let [lx, ly, lz] = s.l.to_array();
-        let (base, dif, spe) = (s.base.to_array(), s.diffuse.to_array(), s.specular.to_array());
-        let xs = crate::raster::span::pixel_offsets::<LANES>(p, self.x0);
-        let mut nl = [0.0f32; LANES];
-        let mut rv = [0.0f32; LANES];
-        for k in 0..LANES {
-            let x = xs[k];
-            let (nx, ny, nz) = (ar[0] + d[0] * x, ar[1] + d[1] * x, ar[2] + d[2] * x);
-            let len2 = nx * nx + ny * ny + nz * nz;
-            let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
-            let l = (nx * lx + ny * ly + nz * lz) * inv;
-            let l = if l < 1.0 { l } else { 1.0 };
-            nl[k] = l;
-            rv[k] = 2.0 * l * (nz * inv) - lz;
-        }
-        s.power.pow_lanes(&mut rv);
-        // A plain loop: `array::from_fn` with this body is not always inlined.
-        let mut out = [0u32; LANES];
-        for k in 0..LANES {
-            let lit = nl[k] > 0.0;
-            let dn = if lit { nl[k] } else { 0.0 };
-            let sp = if lit { rv[k] } else { 0.0 };
-            let q = |ch: usize| to_byte(clamp(base[ch] + dif[ch] * dn + spe[ch] * sp, 0.0, 1.0) * 255.0);
-            out[k] = (q(0) << 16) | (q(1) << 8) | q(2);
-        }
-        out
-    }
 }
 
 /// Fills every visible entity into `band`.
@@ -386,17 +168,10 @@ fn fill_phong<const PERSP: bool, const DEPTH: bool>(
     stats: &mut FrameStats,
 ) {
     let rig = &ctx.rig;
-    let one_light = !PERSP && rig.eye.is_none() && rig.point.is_empty() && rig.directional.len() == 1;
-    let n = material.shininess;
-    if one_light && material.ks == 0.0 {
-        let shader = PhongOneLight::new(material, rig, NoSpecular);
-        fill_phong_one_light::<DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
-    } else if one_light && n.fract() == 0.0 && (0.0..=1024.0).contains(&n) {
-        let shader = PhongOneLight::new(material, rig, IntPower(n as u32));
-        fill_phong_one_light::<DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
-    } else if one_light {
-        let shader = PhongOneLight::new(material, rig, RealPower(n));
-        fill_phong_one_light::<DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
+    if !PERSP && one_light::applies(rig) {
+        with_one_light!(material, rig, |shader| {
+            fill_phong_one_light::<DEPTH, _>(mesh, prep, ctx, shader, band, stats);
+        });
     } else if ctx.needs_position() {
         let shader = PhongShader { material, rig };
         fill_phong_with::<6, PERSP, DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
@@ -432,21 +207,6 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
                 stats,
                 by_spans(|setup, j, span, c, d| shader.span::<DEPTH>(setup, j, span, c, d)),
             );
-        }
-    }
-}
-
-/// Rows of per-pixel Phong under one light, for the masked writers, in chunks of
-/// [`LANES`] (a pixel costs enough that wider chunks lose on short spans).
-impl<P: Power> RowChunks<3, LANES> for PhongOneLight<P> {
-    type Row = PhongRow<P>;
-    #[inline(always)]
-    fn row(&self, setup: &Setup<3>, j: usize) -> PhongRow<P> {
-        PhongRow {
-            shader: *self,
-            ar: setup.row_attrs(j),
-            d: setup.dadx,
-            x0: setup.x0,
         }
     }
 }

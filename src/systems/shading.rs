@@ -1,10 +1,13 @@
-//! The shading system: the Phong model per face (flat) or per vertex (Gouraud).
+//! The shading system: the Phong model of [`crate::optics`] per front face (flat) or per
+//! marked vertex (Gouraud), before the fill; per-pixel Phong is evaluated in the fill.
+//! Under one directional light seen from infinity both go through the folded model
+//! ([`crate::optics::one_light`]), otherwise through [`LightRig::shade`](crate::optics::LightRig::shade).
 
 use super::{for_each_indexed, FrameContext, RenderCache, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::math::unit;
+use crate::optics::one_light::{self, with_one_light};
 use crate::optics::pack;
-use crate::systems::fill::{IntPower, NoSpecular, PhongOneLight, RealPower};
 use glam::Vec3;
 use hecs::World;
 
@@ -105,30 +108,7 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
 }
 
 /// Whether the frame is lit by one directional light seen from infinity (the seed
-/// scene): then the model folds into [`PhongOneLight`].
+/// scene): then the model folds into [`PhongOneLight`](one_light::PhongOneLight).
 fn one_directional_light(ctx: &FrameContext) -> bool {
-    let rig = &ctx.rig;
-    rig.eye.is_none() && rig.point.is_empty() && rig.directional.len() == 1
+    one_light::applies(&ctx.rig)
 }
-
-/// Runs `$body` with `$one` bound to the one-light model of `$material` (see
-/// [`one_directional_light`]), its colour products folded once and its specular power
-/// chosen once: none when `ks = 0`, repeated squaring for an integer exponent, `powf`
-/// otherwise. (A macro, because a closure cannot be generic over the power.)
-macro_rules! with_one_light {
-    ($material:expr, $rig:expr, |$one:ident| $body:block) => {{
-        let (material, rig) = ($material, $rig);
-        let n = material.shininess;
-        if material.ks == 0.0 {
-            let $one = &PhongOneLight::new(material, rig, NoSpecular);
-            $body
-        } else if n.fract() == 0.0 && (0.0..=1024.0).contains(&n) {
-            let $one = &PhongOneLight::new(material, rig, IntPower(n as u32));
-            $body
-        } else {
-            let $one = &PhongOneLight::new(material, rig, RealPower(n));
-            $body
-        }
-    }};
-}
-use with_one_light;
