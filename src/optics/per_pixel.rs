@@ -1,7 +1,7 @@
 //! The general per-pixel Phong shader: the interpolated normal renormalized and
 //! [`LightRig::shade`] with every light, as a [`PixelShader`] for the raster's span
 //! writers ([`crate::raster::shade_span`]). Any number of lights, any viewer; the fill
-//! uses it where the one-light model ([`super::one_light`]) does not apply.
+//! uses it where the one-light model (`one_light`) does not apply.
 
 use super::{pack, LightRig, Material};
 use crate::math::unit;

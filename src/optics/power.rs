@@ -1,5 +1,5 @@
 //! The specular power `clamp(x, 0, 1)^n` of the one-light model
-//! ([`super::one_light`]), chosen once per entity: none when `k_s = 0` ([`NoSpecular`]),
+//! (`one_light`), chosen once per entity: none when `k_s = 0` ([`NoSpecular`]),
 //! repeated squaring for an integer exponent ([`IntPower`]), and `powf` otherwise
 //! ([`RealPower`], the lecture's [`spec_power`](super::spec_power)).
 //!

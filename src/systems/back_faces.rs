@@ -16,7 +16,7 @@ use glam::Vec3;
 use hecs::World;
 
 /// For every visible entity, collects the front-facing triangles into
-/// [`RenderCache::faces`] and marks their vertices. A face is front-facing when its outward
+/// `RenderCache::faces` and marks their vertices. A face is front-facing when its outward
 /// model-space normal points towards the eye: `N·(p₀ − eye) < 0` for a perspective eye,
 /// `N·d < 0` for an orthographic view direction `d` (the lecture's `N.z > 0` once in
 /// view space). The test is invariant under the model transform, non-uniform scale and

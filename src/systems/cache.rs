@@ -11,7 +11,7 @@ use super::FrameStats;
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
-/// The flag on an entry of [`RenderCache::faces`] that says the triangle must be clipped;
+/// The flag on an entry of `RenderCache::faces` that says the triangle must be clipped;
 /// the rest of the entry is the triangle's index.
 pub const CUT: u32 = 1 << 31;
 
@@ -149,7 +149,7 @@ pub struct EntityKey {
     pub mode: crate::components::ShadingMode,
     /// The material.
     pub material: crate::components::Material,
-    /// [`FrameContext::rig_generation`].
+    /// [`FrameContext::rig_generation`](super::FrameContext::rig_generation).
     pub rig_generation: u64,
     /// The image size.
     pub size: (u32, u32),

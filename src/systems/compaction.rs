@@ -1,6 +1,6 @@
 //! Parallel passes over per-face and per-vertex arrays: the two passes of a stable
 //! compaction ([`classify`] or [`classify_chunks`], then [`gather`]) and a parallel
-//! for-each ([`for_each_indexed`]), in chunks of [`CHUNK`] items on the renderer's
+//! for-each ([`for_each_indexed`]), in chunks of `CHUNK` (4096) items on the renderer's
 //! rayon pool.
 //!
 //! Design: the first pass counts per chunk, the second lets each chunk write its own

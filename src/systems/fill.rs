@@ -31,7 +31,10 @@ use hecs::World;
 pub struct Band<'a> {
     /// Colour rows.
     pub color: &'a mut [u32],
-    /// Depth rows.
+    /// Depth rows, or none: the fill depth-tests exactly when the band has them. The
+    /// renderer gives them only when the frame needs the test (not when one convex mesh
+    /// is drawn, see [`FrameStats::depth_test`]), a decision that comes after the
+    /// transform system and so is not in the [`FrameContext`].
     pub depth: &'a mut [f32],
     /// Which rows (and the width).
     pub scissor: Scissor,
@@ -51,7 +54,7 @@ pub fn run(world: &World, ctx: &FrameContext, band: &mut Band<'_>, stats: &mut F
             &material.copied().unwrap_or_default(),
         );
         let m = &mesh.0;
-        match (mode, ctx.perspective, ctx.depth_test) {
+        match (mode, ctx.perspective, !band.depth.is_empty()) {
             (ShadingMode::Flat, false, true) => fill_flat::<false, true>(m, prep, ctx, band, stats),
             (ShadingMode::Flat, false, false) => fill_flat::<false, false>(m, prep, ctx, band, stats),
             (ShadingMode::Flat, true, true) => fill_flat::<true, true>(m, prep, ctx, band, stats),
@@ -74,7 +77,7 @@ pub fn run(world: &World, ctx: &FrameContext, band: &mut Band<'_>, stats: &mut F
     }
 }
 
-/// Whether a face whose rows are `rows` (see [`RenderCache::face_rows`]) misses the band:
+/// Whether a face whose rows are `rows` (see `RenderCache::face_rows`) misses the band:
 /// a test on a compact array, before any of the face's vertices are read.
 #[inline(always)]
 fn outside_band(rows: &[u32; 2], scissor: Scissor) -> bool {
@@ -82,7 +85,7 @@ fn outside_band(rows: &[u32; 2], scissor: Scissor) -> bool {
 }
 
 /// The front faces of `prep` that may touch the band: `(entry, vertex indices, cut)`,
-/// where `entry` indexes [`RenderCache::faces`] (and the arrays parallel to it).
+/// where `entry` indexes `RenderCache::faces` (and the arrays parallel to it).
 #[inline(always)]
 fn faces_in_band<'a>(
     mesh: &'a crate::mesh::Mesh,
@@ -245,7 +248,7 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
 /// Projects triangle `tri` of `prep` (with `attrs` at its corners) and fills it, calling
 /// `span(setup, row, [first, end], color, depth)` for each row span, with that row's
 /// slices (`depth` is empty when the frame has no depth test). A triangle inside the
-/// view volume takes its corners from [`RenderCache::screen`]; one flagged `cut` is
+/// view volume takes its corners from `RenderCache::screen`; one flagged `cut` is
 /// clipped first and what is left is filled as a fan.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]

@@ -78,50 +78,6 @@ pub use normals as vertices;
 #[doc(hidden)]
 pub use view_volume as clipping;
 
-use crate::optics::LightRig;
-use glam::{DMat4, Mat4};
-
-/// Per-frame state shared by the systems: camera matrices, the light rig in view space
-/// and the image size.
-#[derive(Debug, Clone)]
-pub struct FrameContext {
-    /// Image width in pixels.
-    pub width: u32,
-    /// Image height in pixels.
-    pub height: u32,
-    /// The camera's `view_from_world`, f64.
-    pub view_from_world: DMat4,
-    /// The projection `clip_from_view` (depth to `[0, 1]`).
-    pub clip_from_view: Mat4,
-    /// Whether the projection is perspective.
-    pub perspective: bool,
-    /// Every light, in view space.
-    pub rig: LightRig,
-    /// Whether the fill depth-tests. Off when the frame draws one convex mesh with back
-    /// faces culled: its front faces cannot overlap, so the test (and clearing the depth
-    /// buffer) would change nothing.
-    pub depth_test: bool,
-    /// Changes whenever the light rig changes (kept by the renderer).
-    pub rig_generation: u64,
-    /// Whether per-vertex and per-face work may be split across the renderer's
-    /// threads.
-    pub parallel: bool,
-    /// Whether the fill may write rows with masked SIMD stores
-    /// ([`crate::raster::masked`]) on a CPU that has them.
-    pub masked_rows: bool,
-}
-
-impl FrameContext {
-    /// Half the image width and height: the screen mapping's scale.
-    #[inline]
-    pub fn half_size(&self) -> (f32, f32) {
-        (self.width as f32 * 0.5, self.height as f32 * 0.5)
-    }
-
-    /// Whether shading needs the surface position (point lights, or a viewer at a
-    /// finite distance).
-    #[inline]
-    pub fn needs_position(&self) -> bool {
-        self.perspective || !self.rig.point.is_empty()
-    }
-}
+/// The frame context the systems read, built by the renderer ([`crate::render`]'s
+/// `context` module).
+pub use crate::render::context::FrameContext;

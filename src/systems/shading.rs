@@ -13,9 +13,9 @@ use hecs::World;
 
 /// Evaluates the reflection model where the mode asks for it:
 /// - flat: once per front face, with its geometric normal `unit(M⁻ᵀ N_face)` and, when
-///   position matters, the face's centroid; stored packed in [`RenderCache::face_color`];
+///   position matters, the face's centroid; stored packed in `RenderCache::face_color`;
 /// - Gouraud: once per marked vertex with its transformed normal, into
-///   [`RenderCache::vertex_color`], *unclamped*: the clamp to `[0, 1]` comes per pixel after
+///   `RenderCache::vertex_color`, *unclamped*: the clamp to `[0, 1]` comes per pixel after
 ///   interpolation, as the model defines it. Clamping at the vertices instead (as
 ///   fixed-function OpenGL does) cuts the highlight's saturated plateau into polygons:
 ///   on the seed scene at 640x480 with 128x64 it measured RMSE 0.405 against 0.288 for

@@ -30,7 +30,11 @@ pub struct FrameStats {
     pub triangles_empty: u64,
     /// Pixels written (passed the depth test).
     pub pixels_written: u64,
-    /// Whether the frame used the depth buffer (see [`FrameContext::depth_test`]).
+    /// Whether the frame used the depth buffer: off when the frame draws one convex mesh
+    /// with back faces culled (its front faces cannot overlap, so the test, and clearing
+    /// the depth buffer, would change nothing), unless
+    /// [`RendererBuilder::skip_depth_when_convex`](crate::RendererBuilder::skip_depth_when_convex)
+    /// is off.
     pub depth_test: bool,
 }
 

@@ -3,7 +3,7 @@
 //! plane or the guard band: the fill clips it, with [`crate::raster::clip_triangle`], in
 //! each band it reaches), or dropped and counted: outside one plane, of zero area on
 //! screen, or covering no pixel centre. A kept face carries the rows it can touch
-//! ([`RenderCache::face_rows`]), so that a band skips it without reading its vertices.
+//! (`RenderCache::face_rows`), so that a band skips it without reading its vertices.
 //!
 //! Design: done once here, from the per-vertex outcodes and screen positions of the
 //! normal transformation ([`super::normals`]), rather than in each band of the fill, so
@@ -12,8 +12,8 @@
 //! of a 512x256 sphere at 640x480 cover none). The clipping itself stays in the fill:
 //! only the cut faces need it, and few are. The classes are computed in parallel chunks
 //! and compacted stably ([`super::classify_chunks`], [`super::gather`]); where the CPU
-//! has AVX2, eight faces at a time by the kernel in [`avx2`], whose specification is the
-//! scalar [`Faces::class`].
+//! has AVX2, eight faces at a time by the kernel in `view_volume/avx2.rs`, whose
+//! specification is the scalar `Faces::class`.
 
 use super::{classify_chunks, gather, tally, FrameContext, FrameStats, RenderCache, CUT};
 use crate::components::MeshRef;
@@ -33,7 +33,7 @@ const OUTSIDE: u8 = 2;
 const DEGENERATE: u8 = 3;
 const EMPTY: u8 = 4;
 
-/// For every visible entity, drops from [`RenderCache::faces`] the front faces that
+/// For every visible entity, drops from `RenderCache::faces` the front faces that
 /// cannot draw: entirely outside one plane of the view volume (near, far or the guard
 /// band), of zero area on screen, or covering no pixel centre; counts them, and flags
 /// with [`CUT`] the faces that the fill will have to clip. Works from the per-vertex
