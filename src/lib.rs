@@ -4,9 +4,13 @@
 //! three shading methods of the lecture it grew from: flat, Gouraud and per-pixel
 //! Phong. Scenes are [`hecs`] worlds of plain components ([`Camera`], [`Light`],
 //! [`MeshRef`], [`Transform`], [`Material`], [`ShadingMode`], [`Spin`]); a [`Renderer`]
-//! runs its systems over them (rotation, normal transformation, culling, clipping,
-//! Phong evaluation, scanline fill) and draws the frame into an offscreen
-//! [`Framebuffer`], on as many threads as it is given.
+//! runs its systems over them, in this order: rotation, the entities' matrices (whole
+//! entities outside the view skipped), back-face culling, the normal transformation,
+//! the view-volume classification, Phong evaluation ([`optics`]: per face or vertex
+//! here, per pixel in the fill) and the scanline fill (clipping the faces that cross the
+//! view volume), and draws the frame into an offscreen [`Framebuffer`], on as many
+//! threads as it is given. Back faces are culled before the normal transformation, not
+//! after it as the lecture orders them, so that they cost nothing per vertex.
 //!
 //! Everything a scene needs comes with `use phong_raster::prelude::*;`, and the exact
 //! versions of the two crates the API speaks are re-exported as [`phong_raster::hecs`](hecs)
@@ -98,11 +102,14 @@ pub mod systems;
 mod systems;
 
 /// The renderer's insides, for the project's own benchmarks and property tests: the
-/// systems, the raster loops and the per-frame bookkeeping. Only with the `internals`
+/// systems (in frame order, see their module doc), the raster loops, the lighting
+/// internals of [`optics`] (the folded one-light model, the specular powers, the
+/// general per-pixel shader) and the per-frame bookkeeping. Only with the `internals`
 /// feature; not a stable API.
 #[cfg(feature = "internals")]
 pub mod internals {
     pub use crate::framebuffer::{PendingClear, Rect};
+    pub use crate::optics::{one_light, per_pixel, power};
     pub use crate::raster;
     pub use crate::systems;
 

@@ -217,7 +217,13 @@ mod tests {
             6 => (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0)
                 .prop_filter("a direction", |v| Vec3::from(*v).length() > 1e-3)
                 .prop_map(|v| unit(Vec3::from(v))),
-            1 => prop::sample::select(vec![Vec3::X, Vec3::Y, Vec3::Z, -Vec3::Z, unit(Vec3::new(-1.0, 1.0, 1.0))]),
+            1 => prop::sample::select(vec![
+                Vec3::X,
+                Vec3::Y,
+                Vec3::Z,
+                -Vec3::Z,
+                unit(Vec3::new(-1.0, 1.0, 1.0)),
+            ]),
         ]
     }
 
@@ -233,7 +239,11 @@ mod tests {
             0.0f32..1.0,
             0.0f32..1.0,
             prop_oneof![1 => Just(0.0f32), 3 => 0.0f32..1.0],
-            prop_oneof![1 => (0u32..=1024).prop_map(|n| n as f32), 1 => (0u32..64).prop_map(|n| n as f32), 2 => 0.0f32..300.0],
+            prop_oneof![
+                1 => (0u32..=1024).prop_map(|n| n as f32),
+                1 => (0u32..64).prop_map(|n| n as f32),
+                2 => 0.0f32..300.0,
+            ],
             color(1.0),
         )
             .prop_map(|(color, ka, kd, ks, shininess, specular)| Material {

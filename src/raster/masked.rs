@@ -455,7 +455,8 @@ mod tests {
             (kd, ks, int_shininess, real_shininess) in (0.0f32..1.0, 0.0f32..1.0, 0u32..=1024, 0.0f32..200.0),
         ) {
             prop_assume!(available());
-            let v: [ScreenVertex<3>; 3] = std::array::from_fn(|k| vertex(p[k].0, p[k].1, p[k].2, [n[k].0, n[k].1, n[k].2]));
+            let v: [ScreenVertex<3>; 3] =
+                std::array::from_fn(|k| vertex(p[k].0, p[k].1, p[k].2, [n[k].0, n[k].1, n[k].2]));
             let (a, b) = ((band.0 * h as f64) as usize, (band.1 * h as f64) as usize);
             let s = Scissor { width: w, row0: a.min(b), row1: a.max(b).max(a.min(b) + 1).min(h) };
             prop_assume!(s.row0 < s.row1);
@@ -463,13 +464,17 @@ mod tests {
             let m = Material { kd, ks, ..Material::default() };
             let rig = LightRig {
                 ambient: Vec3::new(0.2, 0.3, 0.4),
-                directional: vec![DirectionalLight { to_light: unit(Vec3::from(l)), radiance: Vec3::new(1.0, 0.9, 1.2) }],
+                directional: vec![DirectionalLight {
+                    to_light: unit(Vec3::from(l)),
+                    radiance: Vec3::new(1.0, 0.9, 1.2),
+                }],
                 point: vec![],
                 eye: None,
             };
+            let (int, real) = (IntPower(int_shininess), RealPower(real_shininess));
             phong_rows_equal_the_span_writer(&v, s, &PhongOneLight::new(&m, &rig, NoSpecular), z)?;
-            phong_rows_equal_the_span_writer(&v, s, &PhongOneLight::new(&m, &rig, IntPower(int_shininess)), z)?;
-            phong_rows_equal_the_span_writer(&v, s, &PhongOneLight::new(&m, &rig, RealPower(real_shininess)), z)?;
+            phong_rows_equal_the_span_writer(&v, s, &PhongOneLight::new(&m, &rig, int), z)?;
+            phong_rows_equal_the_span_writer(&v, s, &PhongOneLight::new(&m, &rig, real), z)?;
         }
     }
 

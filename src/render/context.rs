@@ -10,9 +10,12 @@
 //! culling left one convex mesh), depends on the transform system's results, so it is
 //! not in the context: the renderer gives the fill's bands depth rows only when the
 //! frame needs the test, and the fill tests exactly when its band has them
-//! ([`Band::depth`](crate::systems::fill::Band::depth)). The light lists are reused
-//! from frame to frame ([`RigGenerations::recycle`]), so that a steady-state frame
-//! allocates nothing (a9c4f99).
+//! ([`Band::depth`](crate::systems::fill::Band::depth)). The alternatives lost: a
+//! `depth_test` field set after the transform system is a context built with a
+//! placeholder and patched (what this replaced), and deciding before the entity culling
+//! would depth-test every frame of a convex mesh drawn beside entities outside the view.
+//! The light lists are reused from frame to frame ([`RigGenerations::recycle`]), so that
+//! a steady-state frame allocates nothing (a9c4f99).
 
 use super::RenderError;
 use crate::components::{Ambient, Camera, Light, LightKind, Projection};

@@ -18,8 +18,6 @@ mod pool;
 #[cfg(feature = "internals")]
 pub(crate) use context::frame_context;
 
-#[allow(unused_imports)] // The docs' links.
-use crate::components::{Ambient, Camera, Light, ShadingMode};
 use crate::components::{Material, MeshRef, Transform};
 use crate::framebuffer::Framebuffer;
 use crate::raster::Scissor;
@@ -34,12 +32,12 @@ use std::sync::Arc;
 /// non-finite triangle draws nothing and is counted in [`FrameStats`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RenderError {
-    /// The world has no entity with a [`Camera`].
+    /// The world has no entity with a [`Camera`](crate::Camera).
     #[error("the world has no camera: spawn an entity with a Camera component")]
     NoCamera,
-    /// The world has more than one [`Camera`]: which one draws would be a guess. Keep
-    /// one (a second view is a second world, or the camera component swapped between
-    /// frames).
+    /// The world has more than one [`Camera`](crate::Camera): which one draws would be
+    /// a guess. Keep one (a second view is a second world, or the camera component
+    /// swapped between frames).
     #[error("the world has {0} cameras: keep exactly one Camera component")]
     SeveralCameras(usize),
     /// The camera's numbers are unusable.
@@ -309,7 +307,8 @@ impl Renderer {
     }
 
     /// Renders the world as it is (no rotation) into `fb`: clears it, then runs the
-    /// transform, culling, vertex, shading and fill systems.
+    /// transform (with the whole-entity culling), back-face culling, normal
+    /// transformation, view-volume, shading and fill systems.
     ///
     /// What the world needs: exactly one [`Camera`] (none or several is an error), any
     /// number of [`Light`]s (none: only the ambient term shows) and [`Ambient`]s (summed;
@@ -320,6 +319,11 @@ impl Renderer {
     /// What it writes into the world: a [`RenderCache`] on each drawable entity, the
     /// first time it sees it (the entity's working set, reused frame after frame), and
     /// nothing else.
+    ///
+    /// [`Camera`]: crate::Camera
+    /// [`Light`]: crate::Light
+    /// [`Ambient`]: crate::Ambient
+    /// [`ShadingMode`]: crate::ShadingMode
     pub fn render(&mut self, world: &mut World, fb: &mut Framebuffer) -> Result<FrameStats, RenderError> {
         let settings = Settings {
             parallel: self.pool.is_some(),

@@ -1,7 +1,8 @@
 //! The shading system: the Phong model of [`crate::optics`] per front face (flat) or per
 //! marked vertex (Gouraud), before the fill; per-pixel Phong is evaluated in the fill.
 //! Under one directional light seen from infinity both go through the folded model
-//! ([`crate::optics::one_light`]), otherwise through [`LightRig::shade`](crate::optics::LightRig::shade).
+//! ([`crate::optics::one_light`]), otherwise through
+//! [`LightRig::shade`](crate::optics::LightRig::shade).
 
 use super::{for_each_indexed, FrameContext, RenderCache, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
