@@ -121,7 +121,8 @@ impl FrameContext {
 }
 
 /// The context of `world` as a new single-threaded renderer would build it (its own
-/// rig generation), for the `internals` feature's benchmarks.
+/// rig generation): for the `internals` feature's benchmarks, and for the exact
+/// references, which refuse the cameras the renderer refuses.
 pub(crate) fn frame_context(world: &World, width: u32, height: u32) -> Result<FrameContext, RenderError> {
     FrameContext::new(
         world,

@@ -15,7 +15,6 @@ mod bands;
 pub(crate) mod context;
 mod pool;
 
-#[cfg(feature = "internals")]
 pub(crate) use context::frame_context;
 
 use crate::components::{Material, MeshRef, Transform};
