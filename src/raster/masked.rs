@@ -13,6 +13,23 @@
 //! hold each row type to its counterpart, bit for bit. This file holds only the AVX2
 //! path (and the trait its rows implement); the choice between the two is the fill's,
 //! once per frame (`masked_rows`: allowed by the renderer and [`available`]).
+//!
+//! ## Design notes
+//! Each step measured with `bench` (Gouraud, sphere 128x64, 1920x1080, one thread, medians
+//! of runs interleaved with the build before it):
+//! - the masked row writers themselves: 2.52 → 2.30 ms; the triangle set-up inside the
+//!   same function, with the rounding instruction for its `⌈x − ½⌉`: 2.30 → 2.21; the
+//!   rectangle a triangle touches taken as its walk's bounds rather than tracked per row:
+//!   2.20 → 2.08; the spans of a triangle's next four rows computed before the current
+//!   four are written (so they do not wait behind those rows' mispredicted branches):
+//!   1.90 → 1.65;
+//! - the masked depth test: with the steps above, the depth-tested meshes went from the
+//!   build before them (8a6a1f9) to the bunny in Gouraud at 1080p 7.2 → 4.9 ms and the
+//!   teapot in Phong 2.07 → 1.5 ms (one thread).
+//! - Lost: always two masked chunks per row for narrow triangles (1.87 → 2.83 ms, the
+//!   colours went through the stack); beginning the next triangle before writing the
+//!   current one (1.65 → 2.0 ms as a call, 1.71 inlined); eager plane set-up (no
+//!   difference).
 
 use super::scan::{begin, Scan};
 use super::span::Chunk;

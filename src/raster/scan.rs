@@ -1,5 +1,12 @@
 //! Triangle set-up and the scanline walk (see the module doc of [`crate::raster`] for the
 //! fill rule and why edges are evaluated per row).
+//!
+//! ## Design notes
+//! - Chosen: the walk computes four rows' edge crossings per step (Gouraud 1080p, one
+//!   thread, 3.54 → 3.28 ms), and a triangle's plane equations only once it has a span: a
+//!   third of the triangles of a 512x256 sphere at 640x480 (1.66 M of 5 M `raster` calls)
+//!   cover no pixel centre, so their set-up was wasted (159.4 against 166.1 M
+//!   instructions a frame).
 
 use super::{Scissor, ScreenVertex};
 

@@ -1,6 +1,19 @@
 //! Span writers: the per-pixel loop. One span is a run of pixels on one row; the
 //! shader is a type parameter, so each shading mode gets its own loop with the shading
 //! inlined and no branch on the mode inside it.
+//!
+//! ## Design notes
+//! - Chosen: the span loops are branch-free and vectorize on baseline x86-64 (no
+//!   `target-cpu`): a span is filled in chunks of 4 lanes (8 on Gouraud spans of 16 pixels
+//!   or more) inside it, and its last 1–3 pixels by three single stores, with no scalar
+//!   tail loop; the colours of a chunk come from an always-inlined trait ([`Chunk`]).
+//!   Gouraud 1080p on one thread 3.79 → 3.45 ms for the 4-lane chunks, 1.33 → 1.22 ms
+//!   (32x16 sphere) for the 8 lanes; the trait instead of closures took Gouraud 1080p from
+//!   39.7 to 33.4 M instructions a frame (3.24 → 2.83 ms).
+//! - Lost: chunks that reach past the span (masked afterwards) made depth-tested frames
+//!   up to 1.8× slower, as a load waited on a neighbouring span's partly overlapping
+//!   store: nothing outside the span is read or written now. 8 lanes everywhere (4.23
+//!   against 3.69 ms), chunks aligned to 4 columns (3.67 against 3.42 ms).
 
 use super::Setup;
 
