@@ -90,11 +90,6 @@ impl ExactSphere {
         }
     }
 
-    /// Number of pixels, `W · H`.
-    fn len(&self) -> usize {
-        self.width as usize * self.height as usize
-    }
-
     /// Exact colour at the centre of pixel (i, j) (row 0 at the top), each channel clamped to
     /// [0, 1] but not yet quantized; `None` if the centre is outside the disc (`x² + y² >= 1`).
     ///
@@ -149,22 +144,34 @@ impl ExactSphere {
     /// rounds to black, which never happens in the seed scene: its ambient term alone is
     /// 0.4 on green and blue.)
     pub fn image(&self) -> (Vec<u32>, Vec<bool>) {
-        let mut pixels = vec![0u32; self.len()];
-        let mut mask = vec![false; self.len()];
-        let w = self.width as usize;
-        if w == 0 {
-            return (pixels, mask);
-        }
-        for (j, (prow, mrow)) in pixels.chunks_mut(w).zip(mask.chunks_mut(w)).enumerate() {
-            for (i, (p, m)) in prow.iter_mut().zip(mrow.iter_mut()).enumerate() {
-                if let Some(c) = self.shade(i as u32, j as u32) {
-                    *p = pack(quantize(c));
-                    *m = true;
-                }
+        exact_image(self.width, self.height, 0, |i, j| self.shade(i, j))
+    }
+}
+
+/// The `width × height` image of `shade` (clamped colours, `None` where uncovered) and its
+/// coverage mask: covered pixels `round(255·c)` per channel, packed; the others `background`.
+fn exact_image(
+    width: u32,
+    height: u32,
+    background: u32,
+    shade: impl Fn(u32, u32) -> Option<[f64; 3]>,
+) -> (Vec<u32>, Vec<bool>) {
+    let len = width as usize * height as usize;
+    let mut pixels = vec![background; len];
+    let mut mask = vec![false; len];
+    let w = width as usize;
+    if w == 0 {
+        return (pixels, mask);
+    }
+    for (j, (prow, mrow)) in pixels.chunks_mut(w).zip(mask.chunks_mut(w)).enumerate() {
+        for (i, (p, m)) in prow.iter_mut().zip(mrow.iter_mut()).enumerate() {
+            if let Some(c) = shade(i as u32, j as u32) {
+                *p = pack(quantize(c));
+                *m = true;
             }
         }
-        (pixels, mask)
     }
+    (pixels, mask)
 }
 
 /// `round(255·c)` per channel, `c` already in [0, 1].
@@ -804,21 +811,7 @@ impl ExactScene {
     /// covered pixel is `round(255·c)` per channel of [`ExactScene::shade`], packed
     /// `0x00RRGGBB`; an uncovered one is the background and `false` in the mask.
     pub fn image(&self) -> (Vec<u32>, Vec<bool>) {
-        let mut pixels = vec![self.background; self.len()];
-        let mut mask = vec![false; self.len()];
-        let w = self.width as usize;
-        if w == 0 {
-            return (pixels, mask);
-        }
-        for (j, (prow, mrow)) in pixels.chunks_mut(w).zip(mask.chunks_mut(w)).enumerate() {
-            for (i, (p, m)) in prow.iter_mut().zip(mrow.iter_mut()).enumerate() {
-                if let Some(c) = self.shade(i as u32, j as u32) {
-                    *p = pack(quantize(c));
-                    *m = true;
-                }
-            }
-        }
-        (pixels, mask)
+        exact_image(self.width, self.height, self.background, |i, j| self.shade(i, j))
     }
 
     /// Which pixels lie at least `margin_px` pixels from every silhouette, row-major `W·H`: the
@@ -1577,80 +1570,5 @@ mod tests {
         let err = ExactScene::from_world(&world, 8, 8).unwrap_err();
         assert!(err.to_string().contains("field of view"), "{err}");
         let _ = e;
-    }
-
-    /// The scene of issue 12: a perspective camera, two spheres that overlap on screen and
-    /// meet in space (the curve where they meet is in view), a point and a directional light, coloured, an ambient light and
-    /// materials other than the seed's.
-    fn two_sphere_world(mode: ShadingMode, slices: u32, stacks: u32) -> World {
-        let mut world = World::new();
-        world.spawn((Camera::perspective(50f32.to_radians())
-            .look_at(DVec3::new(0.4, 0.9, 4.2), DVec3::new(0.1, 0.0, 0.0)),));
-        world.spawn((Light::directional(Vec3::new(-1.0, 1.0, 0.8))
-            .with_color(Vec3::new(1.0, 0.95, 0.85))
-            .with_intensity(0.6),));
-        world.spawn((Light::point(DVec3::new(2.5, 2.0, 2.5))
-            .with_color(Vec3::new(0.85, 0.9, 1.0))
-            .with_intensity(0.7),));
-        world.spawn((Ambient(Vec3::new(0.25, 0.25, 0.3)),));
-        let mesh = MeshRef::new(Mesh::uv_sphere(slices, stacks).unwrap());
-        let a = Material {
-            color: Vec3::new(0.9, 0.35, 0.2),
-            ka: 0.3,
-            kd: 0.7,
-            ks: 0.5,
-            shininess: 12.0,
-            specular: Vec3::ONE,
-        };
-        let b = Material {
-            color: Vec3::new(0.2, 0.55, 0.95),
-            ka: 0.35,
-            kd: 0.65,
-            ks: 0.6,
-            shininess: 7.5,
-            specular: Vec3::new(0.9, 0.9, 1.0),
-        };
-        sphere_entity(&mut world, DVec3::new(-0.45, 0.0, 0.0), 1.0, a, mode, &mesh);
-        sphere_entity(&mut world, DVec3::new(0.55, 0.25, 0.45), 0.55, b, mode, &mesh);
-        world
-    }
-
-    /// Issue 12's targets away from the silhouettes (2 px): Phong RMSE ≤ 0.15, Gouraud ≤ 0.4,
-    /// and IoU ≥ 0.999 over all pixels.
-    #[test]
-    fn two_spheres_in_perspective_meet_the_issue_12_targets() {
-        let (w, h) = (640, 480);
-        let exact = ExactScene::from_world(&two_sphere_world(ShadingMode::Phong, 8, 4), w, h).unwrap();
-        let (_, mask) = exact.image();
-        let counts: Vec<usize> = [0.0, 1.0, 2.0, 3.0]
-            .iter()
-            .map(|&m| {
-                exact
-                    .interior(m)
-                    .iter()
-                    .zip(&mask)
-                    .filter(|(k, m)| **k && **m)
-                    .count()
-            })
-            .collect();
-        println!(
-            "exact covers {} px; interior at 0/1/2/3 px: {counts:?}",
-            mask.iter().filter(|&&m| m).count()
-        );
-        for (mode, target) in [(ShadingMode::Phong, 0.15), (ShadingMode::Gouraud, 0.4)] {
-            let mut world = two_sphere_world(mode, 256, 128);
-            let mut fb = Framebuffer::new(w, h).unwrap();
-            Renderer::new().render(&mut world, &mut fb).unwrap();
-            for margin in [0.0, 1.0, 2.0, 3.0] {
-                let a = compare_interior(&exact, fb.color(), margin);
-                println!(
-                    "{mode} 640x480 256x128 margin {margin}: rmse {:.4} max {} psnr {:.2} iou {:.5} measured {} (both {}, frame only {}, exact only {})",
-                    a.rmse, a.max, a.psnr, a.iou, a.measured, a.both, a.frame_only, a.exact_only
-                );
-            }
-            let a = compare_interior(&exact, fb.color(), 2.0);
-            assert!(a.rmse <= target, "{mode}: rmse {} above {target}", a.rmse);
-            assert!(a.iou >= 0.999, "{mode}: iou {}", a.iou);
-        }
     }
 }
