@@ -16,6 +16,17 @@ pub use crate::optics::Material;
 
 /// A shared handle to an immutable mesh: cloning it copies a pointer, so many entities
 /// can draw one mesh.
+///
+/// ```
+/// use phong_raster::prelude::*;
+/// let ball = MeshRef::new(Mesh::uv_sphere(32, 16).unwrap());
+/// let mut world = World::new();
+/// for x in [-1.0, 1.0] {
+///     let at = Transform { translation: DVec3::new(x, 0.0, 0.0), ..Default::default() };
+///     world.spawn((ball.clone(), at)); // one mesh in memory, drawn twice
+/// }
+/// assert_eq!(std::sync::Arc::strong_count(&ball.0), 3);
+/// ```
 #[derive(Debug, Clone)]
 pub struct MeshRef(pub Arc<Mesh>);
 
@@ -31,6 +42,18 @@ impl MeshRef {
 /// The translation is f64 so that a scene far from the origin keeps its precision; the
 /// renderer composes `view_from_model` in f64 and only then rounds to f32
 /// (camera-relative rendering).
+///
+/// ```
+/// use phong_raster::prelude::*;
+/// let t = Transform {
+///     translation: DVec3::new(2.0, 0.0, 0.0),
+///     rotation: Quat::from_rotation_y(std::f32::consts::FRAC_PI_2),
+///     scale: Vec3::splat(0.5),
+/// };
+/// // The model's +X axis, halved, turned to −Z, moved to x = 2.
+/// let p = t.world_from_model().transform_point3(DVec3::X);
+/// assert!((p - DVec3::new(2.0, 0.0, -0.5)).length() < 1e-6);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transform {
     /// Position of the model origin in the world.
@@ -65,6 +88,15 @@ impl Transform {
 
 /// Rotation over time: the entity turns about `axis` (in its own model space) at `rate`
 /// radians per second, `rotation ← rotation · R(axis, rate·dt)`.
+///
+/// ```
+/// use phong_raster::prelude::*;
+/// let mut world = World::new();
+/// let e = world.spawn((Transform::default(), Spin { axis: Vec3::Y, rate: std::f32::consts::PI }));
+/// Spin::advance(&mut world, 0.5); // half a second at π rad/s: a quarter turn
+/// let q = world.get::<&Transform>(e).unwrap().rotation;
+/// assert!(q.angle_between(Quat::from_rotation_y(std::f32::consts::FRAC_PI_2)) < 1e-6);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Spin {
     /// Rotation axis in model space (normalized when applied; a zero axis does nothing).
@@ -83,6 +115,13 @@ impl Spin {
 }
 
 /// How a drawable entity is shaded.
+///
+/// ```
+/// use phong_raster::prelude::*;
+/// assert_eq!("Phong".parse::<ShadingMode>(), Ok(ShadingMode::Phong));
+/// assert_eq!(ShadingMode::default(), ShadingMode::Gouraud);
+/// assert!("toon".parse::<ShadingMode>().is_err());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum ShadingMode {
     /// One colour per triangle, from its geometric normal.
@@ -265,6 +304,18 @@ pub enum LightKind {
 }
 
 /// A light source: its kind, colour and intensity (radiance = colour × intensity).
+///
+/// ```
+/// use phong_raster::prelude::*;
+/// let key = Light::directional(Vec3::new(-1.0, 1.0, 1.0)); // white, intensity 1
+/// let fill = Light::point(DVec3::new(0.0, 3.0, 2.0))
+///     .with_color(Vec3::new(1.0, 0.9, 0.8))
+///     .with_intensity(0.5);
+/// let mut world = World::new();
+/// world.spawn((key,));
+/// world.spawn((fill,));
+/// assert!(matches!(fill.kind, LightKind::Point { .. }));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Light {
     /// Directional or point.
@@ -308,5 +359,14 @@ impl Light {
 
 /// The ambient light `A` of the scene (multiplies `C_s·k_a`), linear RGB. Absent means
 /// white, 1; several are summed.
+///
+/// ```
+/// use phong_raster::prelude::*;
+/// let (mut world, _) = scene::seed(32, 16, &SceneOptions::default()).unwrap();
+/// world.spawn((Ambient(Vec3::ZERO),)); // no ambient term: the unlit side goes black
+/// let mut fb = Framebuffer::new(64, 64).unwrap();
+/// Renderer::new().render(&mut world, &mut fb).unwrap();
+/// assert_eq!(fb.rgb(50, 44), Some([0, 0, 0])); // lower right: facing away from the light
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ambient(pub Vec3);

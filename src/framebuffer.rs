@@ -153,6 +153,17 @@ mod dirty {
 /// the next frame clears only those rows and columns;
 /// handing out the buffers mutably (to the renderer's internals) forgets that, and the
 /// next clear is a full one.
+///
+/// ```
+/// use phong_raster::prelude::*;
+/// let mut fb = Framebuffer::new(4, 2).unwrap();
+/// assert_eq!((fb.width(), fb.height(), fb.color().len()), (4, 2, 8));
+/// fb.clear(0x00_ff_80_00);
+/// assert_eq!(fb.pixel(3, 1), Some(0x00_ff_80_00));
+/// assert_eq!(fb.rgb(3, 1), Some([255, 128, 0]));
+/// assert_eq!(fb.pixel(4, 0), None); // outside
+/// assert!(Framebuffer::new(0, 10).is_err()); // empty sizes are an error
+/// ```
 #[derive(Debug, Clone)]
 pub struct Framebuffer {
     width: usize,

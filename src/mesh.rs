@@ -76,6 +76,16 @@ pub struct BoundingSphere {
 ///
 /// Triangles are counter-clockwise when seen from outside (right-handed, front faces
 /// CCW), the same convention as OBJ files.
+///
+/// ```
+/// use phong_raster::prelude::*;
+/// // A quad in the z = 0 plane, facing +Z; normals computed from the faces.
+/// let positions = vec![Vec3::new(0.0, 0.0, 0.0), Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y];
+/// let quad = Mesh::with_computed_normals(positions, vec![[0, 1, 2], [0, 2, 3]]).unwrap();
+/// assert_eq!(quad.normals()[2], Vec3::Z);
+/// // Bad input is an error, not a silent wrong picture.
+/// assert!(Mesh::with_computed_normals(vec![Vec3::NAN; 3], vec![[0, 1, 2]]).is_err());
+/// ```
 #[derive(Debug, Clone)]
 pub struct Mesh {
     positions: Vec<Vec3>,

@@ -54,6 +54,18 @@ pub(crate) mod power;
 
 /// Surface properties of the Phong model. [`Default`] is the lecture's: cyan,
 /// `ka = 0.4`, `kd = 0.6`, `ks = 0.7`, `n = 4`, white highlights.
+///
+/// ```
+/// use phong_raster::prelude::*;
+/// use phong_raster::optics::phong;
+/// let m = Material::default();
+/// // Facing the light and the viewer: C = Cs·(kd + ka) + ks·1 = (0.7, 1.7, 1.7).
+/// let c = phong(&m, Vec3::Z, Vec3::Z, Vec3::Z);
+/// assert!((c - Vec3::new(0.7, 1.7, 1.7)).length() < 1e-6);
+/// let plastic = Material { color: Vec3::new(1.0, 0.2, 0.2), shininess: 64.0, ..m };
+/// assert!(plastic.validate().is_ok());
+/// assert!(Material { ka: -1.0, ..m }.validate().is_err());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Material {
     /// Surface colour `C_s`, linear RGB in `[0, 1]`.
