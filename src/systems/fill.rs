@@ -49,10 +49,7 @@ pub fn run(world: &World, ctx: &FrameContext, band: &mut Band<'_>, stats: &mut F
         if !prep.visible {
             continue;
         }
-        let (mode, material) = (
-            mode.copied().unwrap_or_default(),
-            &material.copied().unwrap_or_default(),
-        );
+        let (mode, material) = &super::surface(mode, material);
         let m = &mesh.0;
         match (mode, ctx.perspective, !band.depth.is_empty()) {
             (ShadingMode::Flat, false, true) => fill_flat::<false, true>(m, prep, ctx, band, stats),

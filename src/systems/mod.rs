@@ -81,3 +81,17 @@ pub use view_volume as clipping;
 /// The frame context the systems read, built by the renderer ([`crate::render`]'s
 /// `context` module).
 pub use crate::render::context::FrameContext;
+
+/// An entity's shading mode and material as the systems read them: its own components, or
+/// the defaults (Gouraud, the lecture's material) where it has none. The renderer adds
+/// neither to the world (see [`crate::Renderer::render`]).
+#[inline]
+pub(crate) fn surface(
+    mode: Option<&crate::ShadingMode>,
+    material: Option<&crate::Material>,
+) -> (crate::ShadingMode, crate::Material) {
+    (
+        mode.copied().unwrap_or_default(),
+        material.copied().unwrap_or_default(),
+    )
+}

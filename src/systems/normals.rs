@@ -24,7 +24,7 @@ use hecs::World;
 pub fn run(world: &mut World, ctx: &FrameContext) {
     let needs_position = ctx.needs_position();
     for (mesh, mode, prep) in world.query_mut::<(&MeshRef, Option<&ShadingMode>, &mut RenderCache)>() {
-        let mode = &mode.copied().unwrap_or_default();
+        let mode = &super::surface(mode, None).0;
         if !prep.visible || prep.reuse {
             continue;
         }

@@ -30,10 +30,7 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
         Option<&Material>,
         &mut RenderCache,
     )>() {
-        let (mode, material) = (
-            &mode.copied().unwrap_or_default(),
-            &material.copied().unwrap_or_default(),
-        );
+        let (mode, material) = &super::surface(mode, material);
         if !prep.visible || prep.reuse {
             continue;
         }

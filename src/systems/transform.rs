@@ -28,10 +28,7 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
         Option<&Material>,
         &mut RenderCache,
     )>() {
-        let (mode, material) = (
-            &mode.copied().unwrap_or_default(),
-            &material.copied().unwrap_or_default(),
-        );
+        let (mode, material) = &super::surface(mode, material);
         stats.entities += 1;
         stats.triangles_in += mesh.0.triangles().len() as u64;
         prep.visible = false;
