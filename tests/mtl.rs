@@ -15,6 +15,16 @@ fn data(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// The warnings of `m` other than the one about a colour texture (`map_Kd`), which the
+/// test libraries all have.
+fn other_warnings(m: &ObjModel) -> Vec<String> {
+    m.warnings
+        .iter()
+        .map(|w| w.to_string())
+        .filter(|w| !w.contains("map_Kd"))
+        .collect()
+}
+
 fn model(name: &str) -> ObjModel {
     load_obj_model(data(name)).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -54,7 +64,19 @@ fn dominant(c: [u8; 3]) -> usize {
 #[test]
 fn one_part_per_material_used_in_order_of_first_use() {
     let m = model("cube.obj");
-    assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+    // Its library has a colour texture, which is not drawn: the one warning, naming it.
+    assert_eq!(other_warnings(&m), Vec::<String>::new());
+    let textures: Vec<String> = m
+        .warnings
+        .iter()
+        .map(|w| w.to_string())
+        .filter(|w| w.contains("map_Kd"))
+        .collect();
+    assert_eq!(textures.len(), 1, "{textures:?}");
+    assert!(
+        textures[0].contains("cube.mtl:21: map_Kd (a colour texture) is not drawn"),
+        "{textures:?}"
+    );
     let names: Vec<Option<&str>> = m.parts.iter().map(|p| p.name.as_deref()).collect();
     assert_eq!(
         names,
@@ -179,8 +201,9 @@ fn a_malformed_library_line_is_an_error_naming_file_and_line() {
 #[test]
 fn an_unknown_material_is_a_warning_and_the_default_material() {
     let m = model("unknown_material.obj");
-    assert_eq!(m.warnings.len(), 1, "{:?}", m.warnings);
-    let w = m.warnings[0].to_string();
+    let others = other_warnings(&m);
+    assert_eq!(others.len(), 1, "{others:?}");
+    let w = &others[0];
     assert!(
         w.contains("unknown_material.obj:20: usemtl \"purple\": no material library defines it"),
         "{w}"
@@ -196,7 +219,7 @@ fn libraries_are_read_only_when_used_and_may_have_spaces_or_be_several() {
     assert!(m.warnings.is_empty(), "the library is not read: {:?}", m.warnings);
     assert_eq!(m.parts.len(), 1);
     let spaced = load_obj_model(data("with space/cube.obj")).unwrap();
-    assert!(spaced.warnings.is_empty(), "{:?}", spaced.warnings);
+    assert_eq!(other_warnings(&spaced), Vec::<String>::new());
     assert_eq!(spaced.parts.len(), 3);
     let two = model("two_libraries.obj");
     assert!(two.warnings.is_empty(), "{:?}", two.warnings);

@@ -205,12 +205,20 @@ pub fn parse_mtl(text: &str, name: &str) -> Result<MtlLibrary, ObjError> {
         let is_colour = matches!(keyword, "Ka" | "Kd" | "Ks");
         let is_known = is_colour || matches!(keyword, "Ns" | "illum");
         if !is_known {
-            if !known_but_skipped(keyword) && !warned_keywords.iter().any(|k| k == keyword) {
+            // A colour texture changes the picture most: say so (once), where the other
+            // valid statements this renderer does not draw pass silently.
+            let texture = keyword == "map_Kd";
+            if (texture || !known_but_skipped(keyword)) && !warned_keywords.iter().any(|k| k == keyword) {
                 warned_keywords.push(keyword.to_owned());
+                let message = if texture {
+                    "map_Kd (a colour texture) is not drawn: the surfaces use their Kd colour (and any later map_Kd)".to_owned()
+                } else {
+                    format!("unknown statement {keyword:?} skipped (and any later ones)")
+                };
                 lib.warnings.push(ObjWarning {
                     path: name.to_owned(),
                     line: Some(line),
-                    message: format!("unknown statement {keyword:?} skipped (and any later ones)"),
+                    message,
                 });
             }
             continue;
@@ -371,6 +379,7 @@ mod tests {
             w,
             [
                 "m.mtl:1: Kd before any newmtl is skipped",
+                "m.mtl:3: map_Kd (a colour texture) is not drawn: the surfaces use their Kd colour (and any later map_Kd)",
                 "m.mtl:8: unknown statement \"foo\" skipped (and any later ones)",
                 "m.mtl:10: Ka spectral is not supported; the default material's term is used",
                 "m.mtl:11: material \"m\" is defined again (first on line 2); the first definition is used",
