@@ -9,7 +9,9 @@
 //!   with a uniform scale), under any camera (orthographic or perspective) and any lights
 //!   (directional and point, coloured, summed, with the ambient light), read from a [`hecs::World`]
 //!   exactly as the renderer reads it. [`compare_interior`] measures a frame against it away from
-//!   the silhouettes.
+//!   the silhouettes; [`ExactScene::area_image`] averages it over each pixel's area (an `n × n`
+//!   box filter, [`AreaImage`]) and [`compare_area`] measures a frame against that over every
+//!   pixel and at the silhouettes ([`EdgeAccuracy`]): the measure of anti-aliasing.
 //!
 //! "Exact" is the true sphere shaded per pixel: the image that every shading mode approaches as the
 //! tessellation grows (flat, Gouraud and Phong shading all converge to it). For the seed scene the
@@ -1024,6 +1026,220 @@ pub fn compare_interior(exact: &ExactScene, frame: &[u32], margin_px: f64) -> Ac
     )
 }
 
+/// The exact image averaged over each pixel's area: an `n × n` box filter of the exact
+/// colours, made by [`ExactScene::area_image`] and measured against by [`compare_area`].
+///
+/// Pixel (i, j) (row 0 at the top) is sampled at the centres of its `n × n` sub-squares, the
+/// screen points `(i + (a + ½)/n, j + (b + ½)/n)` for `a, b ∈ 0..n`. With `c(a, b)` the
+/// **clamped** exact colour there ([`ExactScene::shade`]'s rule at that point: the nearest
+/// visible sphere, its Phong colour, each channel clamped to [0, 1]) where the ray meets a
+/// sphere, and the background `β` (the reference's
+/// [background](ExactScene::with_background) as linear `byte / 255`) where it misses:
+///
+/// * `color[p] = (1/n²) · Σ_{a,b} (c(a, b) or β)`, linear RGB in [0, 1];
+/// * `coverage[p] = (number of samples that meet a sphere) / n²`, in [0, 1].
+///
+/// As `n` grows this tends to the colour of a perfect box-filtered (anti-aliased) render;
+/// `n = 16` is the reference of issue 14.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AreaImage {
+    width: u32,
+    height: u32,
+    n: u32,
+    background: u32,
+    color: Vec<[f64; 3]>,
+    coverage: Vec<f64>,
+}
+
+impl AreaImage {
+    /// Image width W in pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Image height H in pixels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The samples per pixel along each axis, `n` (`n²` per pixel).
+    pub fn samples(&self) -> u32 {
+        self.n
+    }
+
+    /// The background, `0x00RRGGBB`, as in the [`ExactScene`] it was made from.
+    pub fn background(&self) -> u32 {
+        self.background
+    }
+
+    /// The area-averaged linear colours, row-major `W·H`, each channel in [0, 1].
+    pub fn color(&self) -> &[[f64; 3]] {
+        &self.color
+    }
+
+    /// The covered fraction of each pixel, row-major `W·H`, in [0, 1] (a multiple of `1/n²`).
+    pub fn coverage(&self) -> &[f64] {
+        &self.coverage
+    }
+
+    /// The image as an 8-bit frame, `round(255·c)` per channel packed `0x00RRGGBB`: what a
+    /// perfect box-filtered renderer with `n × n` samples would write.
+    pub fn quantized(&self) -> Vec<u32> {
+        self.color.iter().map(|&c| pack(quantize(c))).collect()
+    }
+
+    /// How many pixels the silhouette crosses: `0 < coverage < 1`.
+    pub fn edge_pixels(&self) -> usize {
+        self.coverage.iter().filter(|&&f| f > 0.0 && f < 1.0).count()
+    }
+}
+
+impl ExactScene {
+    /// The exact image averaged over each pixel's area with `n × n` samples (see
+    /// [`AreaImage`] for the formula). `n = 0` is taken as 1 (the pixel centres, the colours
+    /// of [`ExactScene::shade`]). Rows are computed in parallel on the current rayon pool;
+    /// the result does not depend on the thread count.
+    pub fn area_image(&self, n: u32) -> AreaImage {
+        use rayon::prelude::*;
+        let n = n.max(1);
+        let (w, h) = (self.width as usize, self.height as usize);
+        let bg = unpack(self.background).map(|v| v / 255.0);
+        let mut color = vec![bg; w * h];
+        let mut coverage = vec![0.0; w * h];
+        let inv = 1.0 / f64::from(n);
+        let count = f64::from(n) * f64::from(n);
+        if w > 0 {
+            color
+                .par_chunks_mut(w)
+                .zip(coverage.par_chunks_mut(w))
+                .enumerate()
+                .for_each(|(j, (crow, frow))| {
+                    for (i, (c, f)) in crow.iter_mut().zip(frow.iter_mut()).enumerate() {
+                        let mut sum = [0.0f64; 3];
+                        let mut hits = 0u32;
+                        for b in 0..n {
+                            let sy = j as f64 + (f64::from(b) + 0.5) * inv;
+                            for a in 0..n {
+                                let sx = i as f64 + (f64::from(a) + 0.5) * inv;
+                                let s = match self.hit(sx, sy) {
+                                    Some(hit) => {
+                                        hits += 1;
+                                        self.color(&hit).map(|v| v.max(0.0).min(1.0))
+                                    }
+                                    None => bg,
+                                };
+                                for k in 0..3 {
+                                    sum[k] += s[k];
+                                }
+                            }
+                        }
+                        *c = sum.map(|v| v / count);
+                        *f = f64::from(hits) / count;
+                    }
+                });
+        }
+        AreaImage {
+            width: self.width,
+            height: self.height,
+            n,
+            background: self.background,
+            color,
+            coverage,
+        }
+    }
+}
+
+/// Error figures of a frame against an [`AreaImage`], by [`compare_area`]: the overall error
+/// over every pixel either image touches and the error at the silhouettes.
+///
+/// Errors are in 8-bit steps per channel: `frame[p][k] − round(255·color[p][k])`, the frame's
+/// byte against the **rounded** area-averaged colour (what a perfect box-filtered 8-bit
+/// renderer writes, so that it scores 0). The rounded reference is chosen over the unrounded
+/// `255·c`: on the seed scene both reproduce the figures of issue 14 to the digits quoted (the
+/// Gouraud 128×64 frame at 640×480 against `n = 16`: overall 3.454 against 3.455 unrounded, edge
+/// 31.18 against 31.19, edge max 129 against 128.86, over 1420 edge pixels; an exact 4×4
+/// supersampling, edge 4.02 against 4.01), and only the rounded one scores a perfect answer 0
+/// and keeps the maximum a whole number of steps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EdgeAccuracy {
+    /// RMSE over T and the three channels, T the pixels either image touches: the frame pixel
+    /// differs from the background, or `coverage > 0`. `NaN` when T is empty.
+    pub rmse: f64,
+    /// `|T|`.
+    pub touched: usize,
+    /// RMSE over S and the three channels, S the pixels the exact silhouette crosses:
+    /// `0 < coverage < 1`. `NaN` when S is empty.
+    pub edge_rmse: f64,
+    /// The largest absolute error over S and the three channels; `NaN` when S is empty.
+    pub edge_max: f64,
+    /// `|S|`.
+    pub edge: usize,
+}
+
+/// Compare `frame` (row-major `W·H`, `0x00RRGGBB`, the top byte ignored) with the
+/// area-averaged exact image `exact` (see [`EdgeAccuracy`] for the figures): the measure of
+/// anti-aliasing, where [`compare_interior`] measures shading away from the silhouettes.
+///
+/// # Panics
+/// If `frame.len()` differs from `W·H`.
+pub fn compare_area(exact: &AreaImage, frame: &[u32]) -> EdgeAccuracy {
+    compare_area_with(exact, frame, true)
+}
+
+/// The body of [`compare_area`]; with `quantized == false` the reference is the unrounded
+/// `255·c` (used by the tests: on the seed both give the same figures to the digits quoted).
+fn compare_area_with(exact: &AreaImage, frame: &[u32], quantized: bool) -> EdgeAccuracy {
+    let n = exact.color.len();
+    assert_eq!(
+        frame.len(),
+        n,
+        "frame has {} pixels, expected W·H = {n}",
+        frame.len()
+    );
+    let (mut sum, mut touched, mut edge_sum, mut edge, mut edge_max) =
+        (0.0f64, 0usize, 0.0f64, 0usize, 0.0f64);
+    for ((&p, c), &f) in frame.iter().zip(&exact.color).zip(&exact.coverage) {
+        let drawn = p & 0x00ff_ffff != exact.background;
+        if !(drawn || f > 0.0) {
+            continue;
+        }
+        let reference = if quantized {
+            quantize(*c).map(f64::from)
+        } else {
+            c.map(|v| 255.0 * v)
+        };
+        let got = unpack(p);
+        let mut sq = 0.0;
+        let mut worst = 0.0f64;
+        for k in 0..3 {
+            let d = got[k] - reference[k];
+            sq += d * d;
+            worst = worst.max(d.abs());
+        }
+        sum += sq;
+        touched += 1;
+        if f > 0.0 && f < 1.0 {
+            edge_sum += sq;
+            edge += 1;
+            edge_max = edge_max.max(worst);
+        }
+    }
+    let rms = |s: f64, m: usize| {
+        if m == 0 {
+            f64::NAN
+        } else {
+            (s / (3 * m) as f64).sqrt()
+        }
+    };
+    EdgeAccuracy {
+        rmse: rms(sum, touched),
+        touched,
+        edge_rmse: rms(edge_sum, edge),
+        edge_max: if edge == 0 { f64::NAN } else { edge_max },
+        edge,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1570,5 +1786,48 @@ mod tests {
         let err = ExactScene::from_world(&world, 8, 8).unwrap_err();
         assert!(err.to_string().contains("field of view"), "{err}");
         let _ = e;
+    }
+
+    #[test]
+    fn the_area_image_of_the_seed() {
+        let (world, _) = crate::scene::seed(12, 6, &Default::default()).unwrap();
+        let scene = ExactScene::from_world(&world, 64, 48).unwrap();
+        let a = scene.area_image(8);
+        assert_eq!((a.width(), a.height(), a.samples()), (64, 48, 8));
+        // The covered area is the disc's, π·r² with r = 19.2 pixels, to within the
+        // sampling error of the rim (at most the rim's pixels, 2π·r, times 1/8).
+        let r = 19.2f64;
+        let area: f64 = a.coverage().iter().sum();
+        let disc = std::f64::consts::PI * r * r;
+        assert!(
+            (area - disc).abs() < 2.0 * std::f64::consts::PI * r / 8.0,
+            "{area} vs {disc}"
+        );
+        // A pixel well inside is fully covered, its colour near the centre colour; far out
+        // it is the background.
+        let p = 24 * 64 + 32;
+        assert_eq!(a.coverage()[p], 1.0);
+        let centre = scene.shade(32, 24).unwrap();
+        assert!((0..3).all(|k| (a.color()[p][k] - centre[k]).abs() < 0.02));
+        assert_eq!((a.coverage()[0], a.color()[0]), (0.0, [0.0; 3]));
+        // The quantized image against itself is perfect; the edge is the partly covered pixels.
+        let q = a.quantized();
+        let e = compare_area(&a, &q);
+        assert_eq!((e.rmse, e.edge_rmse, e.edge_max), (0.0, 0.0, 0.0));
+        assert_eq!(e.edge, a.edge_pixels());
+        assert!(e.edge > 0 && e.touched >= e.edge);
+        // Against the unrounded colours a perfect 8-bit answer keeps a floor below ½ step.
+        let raw = compare_area_with(&a, &q, false);
+        assert!(raw.rmse > 0.0 && raw.rmse < 0.5 && raw.edge_max <= 0.5, "{raw:?}");
+        // n = 1 samples the pixel centres: the colours of `shade`.
+        let one = scene.area_image(1);
+        let (image, mask) = scene.image();
+        assert_eq!(one.quantized(), image);
+        assert!(one.coverage().iter().zip(&mask).all(|(&f, &m)| (f == 1.0) == m));
+        // A background shows where the samples miss.
+        let grey = scene.with_background(0x0080_8080).area_image(2);
+        assert_eq!(grey.color()[0], [128.0 / 255.0; 3]);
+        let touched = grey.coverage().iter().filter(|&&f| f > 0.0).count();
+        assert_eq!(compare_area(&grey, &grey.quantized()).touched, touched);
     }
 }

@@ -127,4 +127,5 @@ pub use golden::{
 };
 pub use image_io::load_png;
 
+pub use crate::reference::{compare_area, AreaImage, EdgeAccuracy};
 pub use crate::reference::{compare_interior, Accuracy, ExactScene, ExactSphere, ReferenceError};
