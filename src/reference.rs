@@ -329,19 +329,9 @@ fn tally(
         (f64::NAN, f64::NAN, f64::NAN)
     } else {
         let rmse = (sum_sq / (3 * measured) as f64).sqrt();
-        let psnr = if rmse == 0.0 {
-            f64::INFINITY
-        } else {
-            20.0 * (255.0 / rmse).log10()
-        };
-        (rmse, max, psnr)
+        (rmse, max, psnr(rmse))
     };
-    let union = both + frame_only + exact_only;
-    let iou = if union == 0 {
-        1.0
-    } else {
-        both as f64 / union as f64
-    };
+    let iou = iou(both, both + frame_only + exact_only);
     Accuracy {
         rmse,
         max,
@@ -1237,6 +1227,25 @@ fn compare_area_with(exact: &AreaImage, frame: &[u32], quantized: bool) -> EdgeA
         edge_rmse: rms(edge_sum, edge),
         edge_max: if edge == 0 { f64::NAN } else { edge_max },
         edge,
+    }
+}
+
+/// The peak signal-to-noise ratio of an RMSE in 8-bit steps, `20·log10(255 / rmse)` dB
+/// (infinite for 0).
+pub(crate) fn psnr(rmse: f64) -> f64 {
+    if rmse == 0.0 {
+        f64::INFINITY
+    } else {
+        20.0 * (255.0 / rmse).log10()
+    }
+}
+
+/// Intersection over union of two covered sets, `both / union` (1 when both are empty).
+pub(crate) fn iou(both: usize, union: usize) -> f64 {
+    if union == 0 {
+        1.0
+    } else {
+        both as f64 / union as f64
     }
 }
 

@@ -570,17 +570,8 @@ fn figures(
     } else {
         (sum_sq / (3 * measured) as f64).sqrt()
     };
-    let psnr = if rmse == 0.0 {
-        f64::INFINITY
-    } else {
-        20.0 * (255.0 / rmse).log10()
-    };
-    let union = both + actual_only + reference_only;
-    let iou = if union == 0 {
-        1.0
-    } else {
-        both as f64 / union as f64
-    };
+    let psnr = crate::reference::psnr(rmse);
+    let iou = crate::reference::iou(both, both + actual_only + reference_only);
     Figures {
         width,
         height,
