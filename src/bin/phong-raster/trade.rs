@@ -24,7 +24,7 @@ use clap::Args;
 use image::RgbImage;
 use phong_raster::components::ShadingMode;
 use phong_raster::framebuffer::Framebuffer;
-use phong_raster::reference::{compare_nonblack, ExactSphere};
+use phong_raster::reference::{compare_area, compare_nonblack, AreaImage, ExactScene, ExactSphere};
 use phong_raster::render::Renderer;
 use phong_raster::scene::{self, SceneOptions};
 use plotters::prelude::*;
@@ -153,12 +153,18 @@ pub struct TradeRow {
     pub psnr: f64,
     /// Silhouette intersection-over-union.
     pub iou: f64,
+    /// RMSE against the exact image averaged over each pixel's area (a 16x16 box filter),
+    /// over every pixel either image touches: interior and silhouette together.
+    pub rmse_all: f64,
+    /// The same over the pixels the exact silhouette crosses alone (the edge).
+    pub edge_rmse: f64,
     /// On the Pareto front of time and RMSE.
     pub pareto: bool,
 }
 
 /// The header row of `trade.csv`.
-pub const CSV_HEADER: &str = "mode,slices,stacks,triangles,width,height,ms,rmse,max,psnr,iou,pareto";
+pub const CSV_HEADER: &str =
+    "mode,slices,stacks,triangles,width,height,ms,rmse,max,psnr,iou,rmse_all,edge_rmse,pareto";
 
 fn csv_number(x: f64, decimals: usize) -> String {
     if x.is_nan() {
@@ -174,7 +180,7 @@ impl TradeRow {
     /// The row as a CSV line (no newline), in the order of [`CSV_HEADER`].
     pub fn csv(&self) -> String {
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.mode,
             self.tess.slices,
             self.tess.stacks,
@@ -186,6 +192,8 @@ impl TradeRow {
             csv_number(self.max, 0),
             csv_number(self.psnr, 2),
             csv_number(self.iou, 5),
+            csv_number(self.rmse_all, 4),
+            csv_number(self.edge_rmse, 3),
             self.pareto
         )
     }
@@ -205,12 +213,12 @@ pub fn to_csv(rows: &[TradeRow]) -> String {
 /// The table printed by `trade` (Pareto rows marked `*`).
 pub fn to_table(rows: &[TradeRow]) -> String {
     let mut s = format!(
-        "{:<8} {:>9} {:>9} {:>9} {:>9} {:>5} {:>8} {:>8}  {}\n",
-        "mode", "sphere", "triangles", "ms", "rmse", "max", "psnr dB", "iou", "pareto"
+        "{:<8} {:>9} {:>9} {:>9} {:>9} {:>5} {:>8} {:>8} {:>8} {:>8}  {}\n",
+        "mode", "sphere", "triangles", "ms", "rmse", "max", "psnr dB", "iou", "all", "edge", "pareto"
     );
     for r in rows {
         s.push_str(&format!(
-            "{:<8} {:>9} {:>9} {:>9.3} {:>9.3} {:>5} {:>8} {:>8.5}  {}\n",
+            "{:<8} {:>9} {:>9} {:>9.3} {:>9.3} {:>5} {:>8} {:>8.5} {:>8.3} {:>8.2}  {}\n",
             r.mode.name(),
             format!("{}x{}", r.tess.slices, r.tess.stacks),
             r.tess.triangles(),
@@ -219,6 +227,8 @@ pub fn to_table(rows: &[TradeRow]) -> String {
             csv_number(r.max, 0),
             csv_number(r.psnr, 2),
             r.iou,
+            r.rmse_all,
+            r.edge_rmse,
             if r.pareto { "*" } else { "" }
         ));
     }
@@ -274,12 +284,24 @@ pub fn fit_line(points: &[(f64, f64)]) -> Option<LineFit> {
     Some(LineFit { a, b, r2 })
 }
 
-/// Measures one configuration: the error of frame 0 against the exact image, and the
-/// median time over `frames` frames after `warmup`.
+/// The seed scene's exact image at `size`, averaged over each pixel's area (16x16 samples):
+/// the reference of [`TradeRow::rmse_all`] and [`TradeRow::edge_rmse`], the same for every
+/// row of a size (the exact sphere does not turn).
+pub fn exact_area(size: Size) -> Result<AreaImage, String> {
+    let (world, _) = scene::seed(8, 4, &SceneOptions::default()).map_err(|e| e.to_string())?;
+    let exact = ExactScene::from_world(&world, size.width, size.height).map_err(|e| e.to_string())?;
+    Ok(exact.area_image(16))
+}
+
+/// Measures one configuration: the error of frame 0 against the exact image (at pixel
+/// centres, and against `area`, [`exact_area`] of the same size), and the median time
+/// over `frames` frames after `warmup`.
+#[allow(clippy::too_many_arguments)]
 pub fn measure(
     mode: ShadingMode,
     tess: Tessellation,
     size: Size,
+    area: &AreaImage,
     renderer: &mut Renderer,
     warmup: u32,
     frames: u32,
@@ -293,6 +315,7 @@ pub fn measure(
     let mut fb = Framebuffer::new(size.width, size.height).map_err(|e| e.to_string())?;
     renderer.render(&mut world, &mut fb).map_err(|e| e.to_string())?;
     let acc = compare_nonblack(&ExactSphere::seed(size.width, size.height), fb.color());
+    let edge = compare_area(area, fb.color());
     let (times, _) = time_frames(&mut world, &mut fb, renderer, warmup, frames, tick)?;
     Ok(TradeRow {
         mode,
@@ -304,6 +327,8 @@ pub fn measure(
         max: acc.max,
         psnr: acc.psnr,
         iou: acc.iou,
+        rmse_all: edge.rmse,
+        edge_rmse: edge.edge_rmse,
         pareto: false,
     })
 }
@@ -335,6 +360,7 @@ pub fn run(args: &TradeArgs) -> Result<(), String> {
         .build()
         .map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
+    let area = exact_area(args.size)?;
     for mode in ShadingMode::ALL {
         for &tess in &args.tessellations {
             if let Some(bar) = &bar {
@@ -344,6 +370,7 @@ pub fn run(args: &TradeArgs) -> Result<(), String> {
                 mode,
                 tess,
                 args.size,
+                &area,
                 &mut renderer,
                 args.warmup,
                 args.frames,
@@ -845,6 +872,7 @@ mod tests {
             width: 640,
             height: 480,
         };
+        let area = exact_area(size).unwrap();
         let mut last = f64::INFINITY;
         for (q, documented) in [
             (Quality::Draft, 2.37),
@@ -853,7 +881,16 @@ mod tests {
         ] {
             let (mode, slices, stacks) = q.settings();
             let tess = Tessellation { slices, stacks };
-            let row = measure(mode, tess, size, &mut Renderer::new(), 0, 1, || ()).unwrap();
+            let row = measure(mode, tess, size, &area, &mut Renderer::new(), 0, 1, || ()).unwrap();
+            // Without anti-aliasing the silhouette dominates: its pixels are off by far more
+            // than the interior ones, and they lift the error over all pixels above it.
+            assert!(
+                row.edge_rmse > row.rmse_all && row.rmse_all > row.rmse,
+                "{q:?}: edge {} all {} interior {}",
+                row.edge_rmse,
+                row.rmse_all,
+                row.rmse
+            );
             assert!(
                 row.rmse <= documented + 0.005,
                 "{q:?}: rmse {} above {documented}",
@@ -881,6 +918,8 @@ mod tests {
             max: 12.0,
             psnr: 40.25,
             iou: 0.99,
+            rmse_all: 3.0,
+            edge_rmse: 30.0,
             pareto: false,
         }
     }
@@ -943,11 +982,11 @@ mod tests {
         assert_eq!(lines[0], CSV_HEADER);
         assert_eq!(
             lines[1],
-            "gouraud,64,32,3968,640,480,1.2346,2.5000,12,40.25,0.99000,false"
+            "gouraud,64,32,3968,640,480,1.2346,2.5000,12,40.25,0.99000,3.0000,30.000,false"
         );
         assert_eq!(
             lines[2],
-            "phong,512,256,261120,640,480,10.0000,0.0000,12,inf,0.99000,true"
+            "phong,512,256,261120,640,480,10.0000,0.0000,12,inf,0.99000,3.0000,30.000,true"
         );
         let columns = CSV_HEADER.split(',').count();
         assert!(lines.iter().all(|l| l.split(',').count() == columns));
@@ -1008,13 +1047,34 @@ mod tests {
             width: 64,
             height: 48,
         };
+        let area = exact_area(size).unwrap();
         let tess = Tessellation {
             slices: 16,
             stacks: 8,
         };
         let mut rows = vec![
-            measure(ShadingMode::Flat, tess, size, &mut Renderer::new(), 0, 1, || {}).unwrap(),
-            measure(ShadingMode::Phong, tess, size, &mut Renderer::new(), 0, 1, || {}).unwrap(),
+            measure(
+                ShadingMode::Flat,
+                tess,
+                size,
+                &area,
+                &mut Renderer::new(),
+                0,
+                1,
+                || {},
+            )
+            .unwrap(),
+            measure(
+                ShadingMode::Phong,
+                tess,
+                size,
+                &area,
+                &mut Renderer::new(),
+                0,
+                1,
+                || {},
+            )
+            .unwrap(),
         ];
         mark_pareto(&mut rows);
         assert!(rows.iter().any(|r| r.pareto));
