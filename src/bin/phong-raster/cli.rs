@@ -458,7 +458,7 @@ impl SceneArgs {
     }
 
     /// A renderer with `--threads` threads, the caller's among them (the commands own
-    /// their main thread: [`Renderer::with_threads_on_this_thread`]).
+    /// their main thread: [`RendererBuilder::join_calling_thread`](phong_raster::RendererBuilder::join_calling_thread)).
     pub fn renderer(&self) -> Result<Renderer, String> {
         Renderer::builder()
             .background(self.view.background.unwrap_or(Vec3::ZERO))
