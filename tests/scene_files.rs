@@ -4,6 +4,8 @@
 //! overrides, and the extremes.
 #![cfg(feature = "scene-file")]
 
+mod common;
+
 use phong_raster::prelude::*;
 use phong_raster::scene::file::{self, Scene, SceneFileError};
 use std::path::{Path, PathBuf};
@@ -189,10 +191,15 @@ fn the_three_modes_side_by_side() {
 
 #[test]
 fn a_model_under_a_point_light_in_perspective() {
-    if !root().join("../shared/models/teapot.obj").exists() {
-        eprintln!("skipped: ../shared/models/teapot.obj is not there");
+    // Skips without the shared models, but fails under CI (common::models_dir).
+    let Some(models) = common::models_dir("a_model_under_a_point_light_in_perspective") else {
         return;
-    }
+    };
+    assert!(
+        models.join("teapot.obj").is_file(),
+        "{} has no teapot.obj",
+        models.display()
+    );
     let scene = matches_its_picture("teapot");
     assert!(matches!(scene.camera.projection, Projection::Perspective { .. }));
     let points = scene

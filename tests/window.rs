@@ -21,21 +21,6 @@ const FRAMES: u64 = 60;
 /// `--frames N` shows seed frames 0 ..= N−1 and saves the last.
 const SAVED_SEED_FRAME: f64 = (FRAMES - 1) as f64;
 
-/// Whether to run the display tests: `false` (with a note) when there is no display,
-/// a failure when there is none but one is required.
-fn have_display(test: &str) -> bool {
-    let display = std::env::var_os("DISPLAY").is_some_and(|d| !d.is_empty());
-    let required = std::env::var("PHONG_RASTER_REQUIRE_DISPLAY").is_ok_and(|v| v == "1");
-    if !display {
-        assert!(
-            !required,
-            "{test}: PHONG_RASTER_REQUIRE_DISPLAY=1 but DISPLAY is not set (start Xvfb and set DISPLAY)"
-        );
-        eprintln!("{test}: skipped: DISPLAY is not set (set PHONG_RASTER_REQUIRE_DISPLAY=1 to require it)");
-    }
-    display
-}
-
 /// Runs the binary with `args`, killing it if it takes longer than `limit`.
 fn run(cmd: &mut Command, limit: Duration) -> Output {
     let mut child = cmd
@@ -93,7 +78,7 @@ fn assert_same(png: &Path, expect: &Framebuffer, name: &str, log: &str) {
 
 fn screenshot_matches_headless(mode: ShadingMode) {
     let test = format!("screenshot_matches_headless({mode})");
-    if !have_display(&test) {
+    if !common::have_display(&test) {
         return;
     }
     let (w, h) = (320, 240);

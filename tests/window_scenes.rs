@@ -6,24 +6,13 @@
 //! `PHONG_RASTER_REQUIRE_DISPLAY=1` (CI sets it and runs Xvfb), when they fail.
 #![cfg(feature = "window")]
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 const BIN: &str = env!("CARGO_BIN_EXE_phong-raster");
-
-fn have_display(test: &str) -> bool {
-    let display = std::env::var_os("DISPLAY").is_some_and(|d| !d.is_empty());
-    let required = std::env::var("PHONG_RASTER_REQUIRE_DISPLAY").is_ok_and(|v| v == "1");
-    if !display {
-        assert!(
-            !required,
-            "{test}: PHONG_RASTER_REQUIRE_DISPLAY=1 but DISPLAY is not set"
-        );
-        eprintln!("{test}: skipped: DISPLAY is not set");
-    }
-    display
-}
 
 fn temp(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("window_scenes");
@@ -56,7 +45,7 @@ fn run(args: &[String]) -> String {
 }
 
 fn window_equals_render(test: &str, options: &[&str]) {
-    if !have_display(test) {
+    if !common::have_display(test) {
         return;
     }
     let shot = temp(&format!("{test}-window.png"));

@@ -55,6 +55,21 @@ pub fn frames_differ(a: &Framebuffer, b: &Framebuffer) -> bool {
     !compare(a, b, &Tolerance::exact()).unwrap().identical()
 }
 
+/// Whether to run the display tests: `false` (with a note) when there is no display,
+/// a failure when there is none but one is required.
+pub fn have_display(test: &str) -> bool {
+    let display = std::env::var_os("DISPLAY").is_some_and(|d| !d.is_empty());
+    let required = std::env::var("PHONG_RASTER_REQUIRE_DISPLAY").is_ok_and(|v| v == "1");
+    if !display {
+        assert!(
+            !required,
+            "{test}: PHONG_RASTER_REQUIRE_DISPLAY=1 but DISPLAY is not set (start Xvfb and set DISPLAY)"
+        );
+        eprintln!("{test}: skipped: DISPLAY is not set (set PHONG_RASTER_REQUIRE_DISPLAY=1 to require it)");
+    }
+    display
+}
+
 /// `../shared/models`, the public test models beside the repository. When it is missing
 /// the test is skipped with a note (`None`), unless models are required: under CI
 /// (`CI=true`) or with `PHONG_RASTER_REQUIRE_MODELS=1`, a missing folder fails the test.
