@@ -246,7 +246,8 @@ fn saturation_clamps_per_channel() {
 }
 
 /// `Renderer::saturated_pixels` counts what the exact model says saturates (within 3 %),
-/// restores the materials exactly, and counts nothing when `ka + kd + ks <= 1`.
+/// restores the materials exactly, counts nothing when `ka + kd + ks <= 1`, and counts an
+/// entity without a material as drawn in the default one.
 #[test]
 fn saturated_pixels_are_counted_as_the_exact_model_predicts() {
     use phong_raster::reference::ExactSphere;
@@ -285,5 +286,10 @@ fn saturated_pixels_are_counted_as_the_exact_model_predicts() {
             ..Material::default()
         };
         assert_eq!(r.saturated_pixels(&mut world, &mut fb).unwrap(), 0, "{mode}");
+        // An entity without a Material is drawn, and counted, in the default one; it is
+        // left without one afterwards.
+        world.remove_one::<Material>(e).unwrap();
+        assert_eq!(r.saturated_pixels(&mut world, &mut fb).unwrap(), n, "{mode}");
+        assert!(world.get::<&Material>(e).is_err(), "{mode}");
     }
 }

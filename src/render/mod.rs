@@ -287,6 +287,18 @@ impl Renderer {
     /// assert!(Renderer::new().saturated_pixels(&mut world, &mut fb).unwrap() > 0);
     /// ```
     pub fn saturated_pixels(&mut self, world: &mut World, fb: &mut Framebuffer) -> Result<u64, RenderError> {
+        // A drawable entity without a Material is drawn in the default one: give it that
+        // material, explicitly, for the diagnostic frame, so that it is halved too.
+        let implicit: Vec<hecs::Entity> = world
+            .query::<hecs::Entity>()
+            .with::<(&MeshRef, &Transform)>()
+            .without::<&Material>()
+            .iter()
+            .collect();
+        for &e in &implicit {
+            // The entity exists: it was just found by the query.
+            let _ = world.insert_one(e, Material::default());
+        }
         let scale = |world: &mut World, k: f32| {
             for m in world.query_mut::<&mut Material>() {
                 m.color *= k;
@@ -296,6 +308,9 @@ impl Renderer {
         scale(world, 0.5);
         let result = self.render(world, fb);
         scale(world, 2.0);
+        for &e in &implicit {
+            let _ = world.remove_one::<Material>(e);
+        }
         result?;
         let half = self.options.background;
         Ok(fb
