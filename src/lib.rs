@@ -87,8 +87,10 @@
 pub use glam;
 pub use hecs;
 
+pub mod budget;
 pub mod components;
 pub mod framebuffer;
+pub mod lod;
 pub mod math;
 pub mod mesh;
 pub mod obj;

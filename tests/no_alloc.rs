@@ -92,4 +92,26 @@ fn steady_state_frames_allocate_nothing() {
             );
         }
     }
+    // With an error budget (issue 13): the level-of-detail system chooses every frame,
+    // and a steady view (the seed spins in place) keeps its level, so nothing is built.
+    for e in [0.3, 1.0, 3.0] {
+        let n = allocations_with_budget(e);
+        assert_eq!(n, 0, "budget {e}: {n} allocations in 200 frames");
+    }
+}
+
+/// Allocations on this thread during 200 steady frames of the seed with a budget of `e`.
+fn allocations_with_budget(e: f32) -> u64 {
+    let (mut world, _) = scene::seed(128, 64, &SceneOptions::default()).unwrap();
+    phong_raster::lod::apply_budget(&mut world, phong_raster::budget::Budget::new(e, 0.5).unwrap());
+    let mut r = Renderer::new();
+    let mut fb = Framebuffer::new(320, 240).unwrap();
+    for _ in 0..20 {
+        r.frame(&mut world, 1.0 / 60.0, &mut fb).unwrap();
+    }
+    let before = ON_THIS_THREAD.with(Cell::get);
+    for _ in 0..200 {
+        r.frame(&mut world, 1.0 / 60.0, &mut fb).unwrap();
+    }
+    ON_THIS_THREAD.with(Cell::get) - before
 }

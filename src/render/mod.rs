@@ -346,6 +346,7 @@ impl Renderer {
         let ctx = FrameContext::new(world, fb.width(), fb.height(), settings, &mut self.rigs)?;
         attach_working_sets(world);
         let mut stats = FrameStats::default();
+        systems::level_of_detail::run(world, &ctx, &mut stats);
         systems::transform::run(world, &ctx, &mut stats);
         // Decided on what the entity culling left: the fill's bands get depth rows only
         // when the frame needs the test (the fill tests exactly when it has them).

@@ -23,6 +23,10 @@
 //!    [`crate::raster`] (the masked AVX2 row writers where the CPU has them), Phong mode
 //!    evaluating the model of [`crate::optics`] per pixel.
 //!
+//! Before step 2, with a [`Budget`](crate::budget::Budget) in the world,
+//! [`level_of_detail`] chooses the mesh and shading mode of every
+//! [`Detail`](crate::lod::Detail) entity from its projected size.
+//!
 //! Between steps 2 and 3 the renderer decides whether the frame needs the depth test
 //! (not when one convex mesh is visible), which depends on what the entity culling left.
 //!
@@ -40,6 +44,8 @@
 //! counts.
 
 pub mod rotation;
+
+pub mod level_of_detail;
 
 pub mod transform;
 

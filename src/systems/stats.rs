@@ -36,6 +36,9 @@ pub struct FrameStats {
     /// [`RendererBuilder::skip_depth_when_convex`](crate::RendererBuilder::skip_depth_when_convex)
     /// is off.
     pub depth_test: bool,
+    /// Entities with a [`Detail`](crate::lod::Detail) for which no level meets the
+    /// world's [`Budget`](crate::budget::Budget): drawn at the finest level.
+    pub budget_unmet: u32,
 }
 
 impl FrameStats {
@@ -59,5 +62,6 @@ impl FrameStats {
         self.triangles_empty += o.triangles_empty;
         self.pixels_written += o.pixels_written;
         self.depth_test |= o.depth_test;
+        self.budget_unmet += o.budget_unmet;
     }
 }

@@ -215,6 +215,9 @@ pub struct SceneArgs {
     /// The image is the same at every count.
     #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=256))]
     pub threads: u16,
+    /// The error budget (--max-error, --max-silhouette).
+    #[command(flatten)]
+    pub budget: crate::budget::BudgetArgs,
     /// Which of the options with defaults were given on the command line (set by
     /// [`note_given`]): only those override a scene file.
     #[arg(skip)]
@@ -435,6 +438,7 @@ impl SceneArgs {
             eprintln!("warning: {w}");
         }
         self.view.apply(&mut scene)?;
+        crate::budget::apply(self, &mut scene)?;
         scene.set_frame(frame);
         Ok(scene)
     }
@@ -534,7 +538,7 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
         args.out.display(),
         size.width,
         size.height,
-        describe(&args.scene, &scene),
+        describe_frame(&args.scene, &scene, &stats),
         stats.triangles_in,
         stats.triangles_front(),
         stats.pixels_written,
@@ -550,4 +554,10 @@ pub fn describe(args: &SceneArgs, scene: &Scene) -> String {
         Some(_) => scene.summary.to_string(),
         None => args.effective().0.to_string(),
     }
+}
+
+/// [`describe`], with the levels the budget chose (when there is one) and a warning,
+/// once, when no level met it.
+pub fn describe_frame(args: &SceneArgs, scene: &Scene, stats: &phong_raster::FrameStats) -> String {
+    crate::budget::describe(args, scene, stats, describe(args, scene))
 }

@@ -9,6 +9,7 @@
 
 mod animate;
 mod bench;
+mod budget;
 mod cli;
 mod compare;
 mod trade;

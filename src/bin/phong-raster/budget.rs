@@ -1,0 +1,125 @@
+//! `--max-error` and `--max-silhouette`: the error budget of `render`, `bench` and the
+//! window ([`phong_raster::budget`]), put into the scene's world by
+//! [`phong_raster::lod::apply_budget`], with `--mode` and `--slices/--stacks`, when
+//! given, kept fixed (an explicit mode or tessellation wins).
+
+use crate::cli::SceneArgs;
+use clap::Args;
+use phong_raster::budget::Budget;
+use phong_raster::lod::{self, Detail, Levels};
+use phong_raster::scene::file::Scene;
+
+/// The error budget options.
+#[derive(Debug, Clone, Copy, Default, Args)]
+pub struct BudgetArgs {
+    /// An error budget: the interior colour RMSE in 8-bit steps (against the exact
+    /// answer) that each sphere may reach. The renderer then picks, per sphere and per
+    /// frame, the cheapest shading mode and tessellation predicted to stay within it
+    /// (--mode, --slices/--stacks given stay fixed).
+    #[arg(long, value_name = "STEPS", allow_negative_numbers = true)]
+    pub max_error: Option<f32>,
+    /// With --max-error: the silhouette's deviation in pixels each sphere may reach
+    /// (default 0.5).
+    #[arg(
+        long,
+        value_name = "PIXELS",
+        allow_negative_numbers = true,
+        requires = "max_error"
+    )]
+    pub max_silhouette: Option<f32>,
+}
+
+impl BudgetArgs {
+    /// The budget asked for, if any; a clear error for a number ≤ 0, NaN or ∞.
+    pub fn budget(&self) -> Result<Option<Budget>, String> {
+        let Some(e) = self.max_error else {
+            return Ok(None);
+        };
+        let p = self.max_silhouette.unwrap_or(Budget::DEFAULT_SILHOUETTE);
+        Budget::new(e, p).map(Some).map_err(|err| match err {
+            phong_raster::budget::BudgetError::MaxError(_) => format!("--max-error: {err}"),
+            phong_raster::budget::BudgetError::MaxSilhouette(_) => format!("--max-silhouette: {err}"),
+        })
+    }
+}
+
+/// Puts the budget of `args` (if any) into `scene`'s world; `--mode` and
+/// `--slices/--stacks`, when given (or set by `--quality`), stay fixed.
+pub fn apply(args: &SceneArgs, scene: &mut Scene) -> Result<(), String> {
+    let Some(budget) = args.budget.budget()? else {
+        return Ok(());
+    };
+    lod::apply_budget(&mut scene.world, budget);
+    let (mode, slices, stacks) = args.effective();
+    let fixed_mode = args.given.mode || args.quality.is_some();
+    let fixed_tessellation = args.given.tessellation || args.quality.is_some();
+    for d in scene.world.query_mut::<&mut Detail>() {
+        let mut next = if fixed_tessellation {
+            Detail::new(Levels::uv_sphere(slices, stacks))
+        } else {
+            Detail::new(d.levels().clone())
+        };
+        if fixed_mode {
+            next = next.with_mode(mode);
+        }
+        *d = next;
+    }
+    Ok(())
+}
+
+/// The levels chosen in the last frame, for messages: `gouraud 24x12` or
+/// `3 levels: phong 16x8 … gouraud 96x48` (with how many entities draw each).
+pub fn chosen(world: &hecs::World) -> String {
+    let mut seen: Vec<((phong_raster::ShadingMode, u32, u32), usize)> = Vec::new();
+    for d in world.query::<&Detail>().iter() {
+        if let Some(c) = d.chosen() {
+            match seen.iter_mut().find(|(k, _)| *k == c) {
+                Some((_, n)) => *n += 1,
+                None => seen.push((c, 1)),
+            }
+        }
+    }
+    seen.sort_by_key(|((m, s, t), _)| (*s, *t, *m as u8));
+    let parts: Vec<String> = seen
+        .iter()
+        .map(|((m, s, t), n)| {
+            if *n > 1 {
+                format!("{m} {s}x{t} ×{n}")
+            } else {
+                format!("{m} {s}x{t}")
+            }
+        })
+        .collect();
+    if parts.is_empty() {
+        "no level chosen".into()
+    } else {
+        parts.join(", ")
+    }
+}
+
+/// `what`, with the budget and the levels chosen appended when the world has a budget;
+/// warns on stderr when no level met it for some entity.
+pub fn describe(args: &SceneArgs, scene: &Scene, stats: &phong_raster::FrameStats, what: String) -> String {
+    let Some(budget) = lod::world_budget(&scene.world) else {
+        return what;
+    };
+    warn_unmet(args, stats);
+    match &args.scene_file {
+        Some(_) => format!("{what}; {budget}: {}", chosen(&scene.world)),
+        None => format!("{budget}: {}", chosen(&scene.world)),
+    }
+}
+
+/// The warning when the budget could not be met, printed at most once per process.
+pub fn warn_unmet(args: &SceneArgs, stats: &phong_raster::FrameStats) {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    static WARNED: AtomicBool = AtomicBool::new(false);
+    if stats.budget_unmet > 0 && !WARNED.swap(true, Ordering::Relaxed) {
+        eprintln!(
+            "warning: no level meets --max-error {} for {} entit{}: drawn at the finest level (the error will be above the budget)",
+            args.budget.max_error.unwrap_or(f32::NAN),
+            stats.budget_unmet,
+            if stats.budget_unmet == 1 { "y" } else { "ies" }
+        );
+    }
+}
