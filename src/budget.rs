@@ -75,6 +75,23 @@
 //!    512   0.573 / 0.569   0.067 / 0.067  0.030 / 0.031
 //! ```
 //!
+//! ## Perspective
+//!
+//! Under a perspective camera the same tessellation measures worse, the more the nearer
+//! the sphere: against the orthographic figure, the interior RMSE of a sphere at
+//! distance `D` (radius `r`, filling 80 % of the view) grows by about `m = D/(D − r)`
+//! for Gouraud and `√m` for flat and Phong ([`perspective_factor`]; measured with
+//! `cargo run --release --example perspective_error`, not derived):
+//!
+//! ```text
+//! D/r          2      3      4      6      12     50
+//! m            2.00   1.50   1.33   1.20   1.09   1.02
+//! gouraud 32   4.771  3.559  3.157  2.831  2.571  2.405   (ratio to D = 50: 1.98 1.48 1.31 1.18 1.07)
+//! gouraud 64   1.370  1.027  0.922  0.839  0.773  0.730   (1.88 1.41 1.26 1.15 1.06)
+//! phong 32     0.919  0.745  0.695  0.660  0.637  0.627   (1.47 1.19 1.11 1.05 1.02)
+//! flat 64      5.440  4.777  4.540  4.309  4.096  3.956   (1.38 1.21 1.15 1.09 1.04)
+//! ```
+//!
 //! # The cost
 //!
 //! A frame's time is modelled per entity as `t_tri·triangles + t_px(mode)·pixels`, the
@@ -239,6 +256,27 @@ pub fn largest_step(mode: ShadingMode, max_error: f64, strength: f64) -> f64 {
     let x = (b * b + 4.0 * a * a * e2).sqrt() - b;
     let x = x / (2.0 * a * a);
     (x / strength).powf(1.0 / f64::from(p))
+}
+
+/// The factor by which a perspective view raises the interior RMSE of a sphere whose
+/// centre is at distance `D` from the eye with radius `r`, from `m = D/(D − r)` (the
+/// magnification of its nearest point against its centre's; 1 for orthographic
+/// views): `m` for Gouraud, `√m` for flat and Phong. Measured, not derived (see the
+/// module doc's perspective data): a sphere filling 80 % of a 640x480 view at
+/// `D = 2 … 50`.
+///
+/// ```
+/// use phong_raster::{budget::perspective_factor, ShadingMode};
+/// assert_eq!(perspective_factor(ShadingMode::Gouraud, 1.0), 1.0);
+/// assert_eq!(perspective_factor(ShadingMode::Gouraud, 2.0), 2.0);
+/// assert_eq!(perspective_factor(ShadingMode::Phong, 4.0), 2.0);
+/// ```
+pub fn perspective_factor(mode: ShadingMode, magnification: f64) -> f64 {
+    let m = magnification.max(1.0);
+    match mode {
+        ShadingMode::Gouraud => m,
+        ShadingMode::Flat | ShadingMode::Phong => m.sqrt(),
+    }
 }
 
 /// The seed scene's `Σ I·max(c) · (k_d·max(C_s) + k_s·max(C_spec)·√n)`: white light of

@@ -203,7 +203,8 @@ impl Detail {
 
 /// The cheapest (mode, level) of `levels` predicted within `budget` for a sphere of
 /// projected radius `radius_px` covering `pixels` pixels, at shading strength
-/// `strength` ([`budget::strength`]), with `mode` fixed if given. Keeps `current` while
+/// `strength` ([`budget::strength`]) and perspective magnification `magnification`
+/// ([`budget::perspective_factor`]; 1 for orthographic), with `mode` fixed if given. Keeps `current` while
 /// it meets the budget and costs at most [`HYSTERESIS`] × the best. When nothing meets
 /// the budget: the finest level in the mode of least error (`meets == false`).
 pub fn choose(
@@ -213,6 +214,7 @@ pub fn choose(
     radius_px: f64,
     pixels: f64,
     strength: f64,
+    magnification: f64,
     current: Option<Choice>,
 ) -> Choice {
     let modes: &[ShadingMode] = match &mode {
@@ -221,7 +223,8 @@ pub fn choose(
     };
     let evaluate = |level: usize, mode: ShadingMode| {
         let l = levels[level];
-        let error = budget::shading_error(mode, l.step, strength);
+        let error =
+            budget::shading_error(mode, l.step, strength) * budget::perspective_factor(mode, magnification);
         let silhouette = radius_px * l.sag;
         let meets =
             error <= f64::from(budget.max_error()) && silhouette <= f64::from(budget.max_silhouette());
@@ -311,7 +314,7 @@ mod tests {
     fn seed_choice(radius: f64, budget: Budget, mode: Option<ShadingMode>) -> Choice {
         let levels = Levels::uv_spheres();
         let pixels = std::f64::consts::PI * radius * radius;
-        choose(levels.levels(), mode, &budget, radius, pixels, 1.0, None)
+        choose(levels.levels(), mode, &budget, radius, pixels, 1.0, 1.0, None)
     }
 
     #[test]

@@ -55,16 +55,17 @@ fn choose_all(world: &mut World, ctx: &FrameContext, budget: &Budget, radiance: 
         let scale = m3.x_axis.length().max(m3.y_axis.length()).max(m3.z_axis.length());
         let r = f64::from(bounds.radius) * scale;
         let centre = view_from_model.transform_point3(bounds.center.as_dvec3());
-        let radius_px = if ctx.perspective {
+        let (radius_px, magnification) = if ctx.perspective {
             let d2 = centre.length_squared();
             let z = -centre.z;
             if d2 <= r * r || z <= 0.0 {
-                f64::INFINITY
+                (f64::INFINITY, f64::INFINITY)
             } else {
-                focal * r / (d2 - r * r).sqrt() * (d2.sqrt() / z).max(1.0)
+                let d = d2.sqrt();
+                (focal * r / (d2 - r * r).sqrt() * (d / z).max(1.0), d / (d - r))
             }
         } else {
-            focal * r
+            (focal * r, 1.0)
         };
         let pixels = (std::f64::consts::PI * radius_px * radius_px).min(image);
         let material = material.copied().unwrap_or_default();
@@ -81,6 +82,7 @@ fn choose_all(world: &mut World, ctx: &FrameContext, budget: &Budget, radiance: 
             radius_px,
             pixels,
             strength,
+            magnification,
             detail.choice(),
         );
         stats.budget_unmet += u32::from(!c.meets);
