@@ -201,22 +201,50 @@ impl Detail {
     }
 }
 
-/// The cheapest (mode, level) of `levels` predicted within `budget` for a sphere of
-/// projected radius `radius_px` covering `pixels` pixels, at shading strength
-/// `strength` ([`budget::strength`]) and perspective magnification `magnification`
-/// ([`budget::perspective_factor`]; 1 for orthographic), with `mode` fixed if given. Keeps `current` while
+/// How an entity is seen this frame, for [`choose`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Seen {
+    /// Its projected radius, pixels.
+    pub radius_px: f64,
+    /// The pixels it covers (`π·R²`, at most the image's).
+    pub pixels: f64,
+    /// The shading strength of its material under the lights ([`budget::strength`]).
+    pub strength: f64,
+    /// The perspective magnification `D/(D − r)` ([`budget::perspective_factor`]; 1 for
+    /// orthographic views).
+    pub magnification: f64,
+}
+
+impl Seen {
+    /// A sphere of radius `radius_px` in an orthographic view of the seed's material
+    /// and light.
+    pub fn orthographic(radius_px: f64) -> Seen {
+        Seen {
+            radius_px,
+            pixels: std::f64::consts::PI * radius_px * radius_px,
+            strength: 1.0,
+            magnification: 1.0,
+        }
+    }
+}
+
+/// The cheapest (mode, level) of `levels` predicted within `budget` for an entity seen
+/// as `seen`, with `mode` fixed if given. Keeps `current` while
 /// it meets the budget and costs at most [`HYSTERESIS`] × the best. When nothing meets
 /// the budget: the finest level in the mode of least error (`meets == false`).
 pub fn choose(
     levels: &[SphereLevel],
     mode: Option<ShadingMode>,
     budget: &Budget,
-    radius_px: f64,
-    pixels: f64,
-    strength: f64,
-    magnification: f64,
+    seen: &Seen,
     current: Option<Choice>,
 ) -> Choice {
+    let Seen {
+        radius_px,
+        pixels,
+        strength,
+        magnification,
+    } = *seen;
     let modes: &[ShadingMode] = match &mode {
         Some(m) => std::slice::from_ref(m),
         None => &ShadingMode::ALL,
@@ -314,7 +342,16 @@ mod tests {
     fn seed_choice(radius: f64, budget: Budget, mode: Option<ShadingMode>) -> Choice {
         let levels = Levels::uv_spheres();
         let pixels = std::f64::consts::PI * radius * radius;
-        choose(levels.levels(), mode, &budget, radius, pixels, 1.0, 1.0, None)
+        choose(
+            levels.levels(),
+            mode,
+            &budget,
+            &Seen {
+                pixels,
+                ..Seen::orthographic(radius)
+            },
+            None,
+        )
     }
 
     #[test]
@@ -350,17 +387,7 @@ mod tests {
     fn hysteresis_keeps_a_choice_that_still_meets() {
         let b = Budget::new(0.5, 0.5).unwrap();
         let levels = Levels::uv_spheres();
-        let at = |r: f64, cur| {
-            choose(
-                levels.levels(),
-                None,
-                &b,
-                r,
-                std::f64::consts::PI * r * r,
-                1.0,
-                cur,
-            )
-        };
+        let at = |r: f64, cur| choose(levels.levels(), None, &b, &Seen::orthographic(r), cur);
         let first = at(200.0, None);
         // A still view: the same choice, frame after frame.
         assert_eq!(at(200.0, Some(first)), first);

@@ -79,10 +79,12 @@ fn choose_all(world: &mut World, ctx: &FrameContext, budget: &Budget, radiance: 
             detail.levels().levels(),
             fixed,
             budget,
-            radius_px,
-            pixels,
-            strength,
-            magnification,
+            &lod::Seen {
+                radius_px,
+                pixels,
+                strength,
+                magnification,
+            },
             detail.choice(),
         );
         stats.budget_unmet += u32::from(!c.meets);
