@@ -94,12 +94,35 @@
 //!
 //! # The cost
 //!
-//! A frame's time is modelled per entity as `t_tri·triangles + t_px(mode)·pixels`, the
-//! triangles the mesh's (the back faces cost their test), the pixels `π·R²` clipped
-//! to the image ([`cost`]). Fitted from `bench` at 160x120 to 1920x1080 on two
-//! threads (see [`T_TRIANGLE`]): per-pixel Phong costs about five times Gouraud's
-//! pixel, which is why a coarse Phong beats a fine Gouraud on large spheres and loses
-//! on small ones.
+//! A frame's time is modelled per entity as `t_tri·T + t_px·P + t_row·R·√T` ([`cost`]):
+//! `T` the mesh's triangles (the back faces cost their test), `P` the pixels covered
+//! (`π·R²` clipped to the image), and `R·√T` about the pixel rows the front triangles
+//! span (each is about `R·Δ` rows high, `Δ ∝ 1/√T`), which the span setup pays per row.
+//! Fitted from `bench --all-modes --threads 2 --frames 100` of the seed at 160x120 and
+//! 1920x1080 with 16x8, 64x32 and 256x128 spheres (medians, ms):
+//!
+//! ```text
+//! size       sphere    flat    gouraud  phong
+//! 160x120    16x8      0.018   0.025    0.065
+//! 160x120    64x32     0.230   0.283    0.293
+//! 160x120    256x128   2.134   2.537    2.399
+//! 1920x1080  16x8      0.334   0.556    2.151
+//! 1920x1080  64x32     0.575   0.880    2.738
+//! 1920x1080  256x128   3.455   4.090    6.620
+//! ```
+//!
+//! | mode    | t_tri   | t_px    | t_px, positional | t_row |
+//! |---------|---------|---------|------------------|-------|
+//! | flat    | 32.6 ns | 0.59 ns | 0.59 ns          | 9 ns  |
+//! | gouraud | 38.8 ns | 0.98 ns | 1.16 ns          | 9 ns  |
+//! | phong   | 36 ns   | 3.77 ns | 40.7 ns          | 19 ns |
+//!
+//! Per-pixel Phong costs about four times Gouraud's pixel, which is why a coarse Phong
+//! beats a fine Gouraud on small spheres (few pixels, the triangles dominate) and loses
+//! on large ones. When shading needs the surface position (a perspective camera or a
+//! point light: `bench --perspective 20 --slices 16 --stacks 8` at 1920x1080, 288 673
+//! pixels: Phong 11.74 ms, Gouraud 0.336 ms) Phong's pixel takes the general path and
+//! costs ten times more, so Gouraud wins far more often.
 
 use crate::components::ShadingMode;
 use crate::optics::Material;
@@ -166,6 +189,15 @@ impl Budget {
     /// The silhouette budget in pixels.
     pub fn max_silhouette(&self) -> f32 {
         self.max_silhouette
+    }
+
+    /// This budget with the colour error `e` (an entity's share of the frame's budget;
+    /// `e` is finite and above 0 there).
+    pub(crate) fn with_share(self, e: f64) -> Budget {
+        Budget {
+            max_error: e as f32,
+            ..self
+        }
     }
 
     /// The stricter of two budgets, number by number.
@@ -338,22 +370,61 @@ pub fn sphere_sagitta(radius_px: f64, slices: u32, stacks: u32) -> f64 {
     radius_px * (1.0 - inner_radius(slices, stacks))
 }
 
-/// Seconds per mesh triangle (front or back), fitted from `bench` (see the module doc).
-pub const T_TRIANGLE: f64 = 38e-9;
+/// The cost constants of one mode, seconds: per mesh triangle (front or back), per
+/// covered pixel, and per pixel row of the front triangles (`R·√T` rows in all).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostFit {
+    /// Per triangle of the mesh.
+    pub triangle: f64,
+    /// Per covered pixel.
+    pub pixel: f64,
+    /// Per covered pixel when shading needs the surface position (a perspective camera
+    /// or a point light): Phong's per-pixel model then takes its general path.
+    pub pixel_positional: f64,
+    /// Per unit of `R·√T`.
+    pub row: f64,
+}
 
-/// Seconds per covered pixel of each mode, fitted from `bench`.
-pub fn t_pixel(mode: ShadingMode) -> f64 {
+/// The fitted cost constants per mode (see the module doc).
+pub fn cost_fit(mode: ShadingMode) -> CostFit {
     match mode {
-        ShadingMode::Flat => 0.35e-9,
-        ShadingMode::Gouraud => 0.7e-9,
-        ShadingMode::Phong => 3.5e-9,
+        ShadingMode::Flat => CostFit {
+            triangle: 32.6e-9,
+            pixel: 0.59e-9,
+            pixel_positional: 0.59e-9,
+            row: 9e-9,
+        },
+        ShadingMode::Gouraud => CostFit {
+            triangle: 38.8e-9,
+            pixel: 0.98e-9,
+            pixel_positional: 1.16e-9,
+            row: 9e-9,
+        },
+        ShadingMode::Phong => CostFit {
+            triangle: 36e-9,
+            pixel: 3.77e-9,
+            pixel_positional: 40.7e-9,
+            row: 19e-9,
+        },
     }
 }
 
-/// The modelled time (seconds) of drawing `triangles` triangles over `pixels` pixels in
-/// `mode`: `t_tri·triangles + t_px(mode)·pixels`.
-pub fn cost(mode: ShadingMode, triangles: u64, pixels: f64) -> f64 {
-    T_TRIANGLE * triangles as f64 + t_pixel(mode) * pixels
+/// The modelled time (seconds) of drawing a mesh of `triangles` triangles, of projected
+/// radius `radius_px` (at most the image's larger side counts), over `pixels` pixels
+/// in `mode`: `t_tri·T + t_px·P + t_row·R·√T`, with the positional pixel cost when
+/// `positional` (a perspective camera or a point light).
+///
+/// ```
+/// use phong_raster::{budget::cost, ShadingMode};
+/// // 160x120, the seed: a fine Gouraud mesh costs more than a coarse Phong one.
+/// let (r, px) = (48.0, 7232.0);
+/// assert!(cost(ShadingMode::Gouraud, 16128, px, r, false) > 3.0 * cost(ShadingMode::Phong, 960, px, r, false));
+/// ```
+pub fn cost(mode: ShadingMode, triangles: u64, pixels: f64, radius_px: f64, positional: bool) -> f64 {
+    let f = cost_fit(mode);
+    let pixel = if positional { f.pixel_positional } else { f.pixel };
+    let t = triangles as f64;
+    f.triangle * t + pixel * pixels + f.row * radius_px * t.sqrt()
 }
 
 #[cfg(test)]

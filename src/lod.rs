@@ -149,6 +149,8 @@ pub struct Detail {
     levels: Levels,
     mode: Option<ShadingMode>,
     choice: Option<Choice>,
+    /// This frame's view of the entity (the level-of-detail system's first pass).
+    pub(crate) seen: Option<Seen>,
 }
 
 impl Detail {
@@ -163,6 +165,7 @@ impl Detail {
             levels,
             mode: None,
             choice: None,
+            seen: None,
         }
     }
 
@@ -191,6 +194,11 @@ impl Detail {
         })
     }
 
+    /// How the entity was seen in the last frame (`None` outside the view).
+    pub fn seen(&self) -> Option<Seen> {
+        self.seen
+    }
+
     /// The last frame's choice in full.
     pub fn choice(&self) -> Option<Choice> {
         self.choice
@@ -213,6 +221,11 @@ pub struct Seen {
     /// The perspective magnification `D/(D − r)` ([`budget::perspective_factor`]; 1 for
     /// orthographic views).
     pub magnification: f64,
+    /// The image's larger side, pixels (the rows a huge sphere's triangles can span).
+    pub image_side: f64,
+    /// Whether shading needs the surface position (a perspective camera or a point
+    /// light), which makes Phong's pixels dearer ([`budget::cost`]).
+    pub positional: bool,
 }
 
 impl Seen {
@@ -224,6 +237,8 @@ impl Seen {
             pixels: std::f64::consts::PI * radius_px * radius_px,
             strength: 1.0,
             magnification: 1.0,
+            image_side: f64::INFINITY,
+            positional: false,
         }
     }
 }
@@ -244,6 +259,8 @@ pub fn choose(
         pixels,
         strength,
         magnification,
+        image_side,
+        positional,
     } = *seen;
     let modes: &[ShadingMode] = match &mode {
         Some(m) => std::slice::from_ref(m),
@@ -261,7 +278,7 @@ pub fn choose(
             mode,
             error,
             silhouette,
-            cost: budget::cost(mode, l.triangles, pixels),
+            cost: budget::cost(mode, l.triangles, pixels, radius_px.min(image_side), positional),
             meets,
         }
     };

@@ -62,14 +62,17 @@ fn measure(world: &mut World, w: u32, h: u32, budget: f32, what: &str, seed: boo
     renderer.render(world, &mut fb).unwrap();
     let exact = ExactScene::from_world(world, w, h).unwrap();
     let acc = compare_interior(&exact, fb.color(), MARGIN);
-    let mut predicted: f64 = 0.0;
+    // The frame's predicted RMSE: the entities' predictions weighted by their pixels.
+    let (mut sum, mut pixels) = (0.0, 0.0);
     let mut chosen = Vec::new();
     for d in world.query::<&Detail>().iter() {
-        if let (Some(c), Some((m, s, t))) = (d.choice(), d.chosen()) {
-            predicted = predicted.max(c.error);
+        if let (Some(c), Some(seen), Some((m, s, t))) = (d.choice(), d.seen(), d.chosen()) {
+            sum += seen.pixels * c.error * c.error;
+            pixels += seen.pixels;
             chosen.push(format!("{m} {s}x{t}"));
         }
     }
+    let predicted = (sum / pixels).sqrt();
     let silhouette = seed.then(|| seed_silhouette(&fb, w, h));
     if std::env::var("BUDGET_DEBUG").is_ok() {
         let interior = exact.interior(MARGIN);
