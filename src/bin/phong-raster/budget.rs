@@ -123,3 +123,64 @@ pub fn warn_unmet(args: &SceneArgs, stats: &phong_raster::FrameStats) {
         );
     }
 }
+
+/// The colour budgets the window's keys step through, finest last.
+pub const STEPS: [f32; 6] = [10.0, 3.0, 1.0, 0.5, 0.3, 0.1];
+
+/// The window's B key: a budget on (the `--max-error` given, else 1 step; every sphere
+/// then chosen by it) or off (the spheres keep the level last chosen).
+pub fn toggle(world: &mut hecs::World, args: &BudgetArgs) -> String {
+    match lod::world_budget(world) {
+        Some(_) => {
+            lod::remove_budget(world);
+            "budget off: the levels stay as last chosen".into()
+        }
+        None => {
+            let budget = args
+                .budget()
+                .ok()
+                .flatten()
+                .unwrap_or_else(|| Budget::new(1.0, Budget::DEFAULT_SILHOUETTE).expect("a valid budget"));
+            lod::apply_budget(world, budget);
+            format!("budget on: {budget}")
+        }
+    }
+}
+
+/// The window's + / - keys with a budget on: the next finer (smaller) or coarser
+/// budget of [`STEPS`]; `None` without a budget.
+pub fn step(world: &mut hecs::World, finer: bool) -> Option<String> {
+    let b = lod::world_budget(world)?;
+    let e = b.max_error();
+    let next = if finer {
+        STEPS.iter().copied().find(|&s| s < e * 0.999)
+    } else {
+        STEPS.iter().rev().copied().find(|&s| s > e * 1.001)
+    };
+    let Some(next) = next else {
+        return Some(format!(
+            "{b}: the {} budget of the keys",
+            if finer { "finest" } else { "coarsest" }
+        ));
+    };
+    let budget = Budget::new(next, b.max_silhouette()).expect("a valid budget");
+    lod::apply_budget(world, budget);
+    Some(format!("budget {budget}"))
+}
+
+/// The window's mode keys with a budget on: every entity's mode fixed to `mode` (an
+/// explicit mode wins), the budget choosing only the levels.
+pub fn fix_mode(world: &mut hecs::World, mode: phong_raster::ShadingMode) {
+    for d in world.query_mut::<&mut Detail>() {
+        *d = Detail::new(d.levels().clone()).with_mode(mode);
+    }
+}
+
+/// The title's part for the budget: ` | max error 1 steps, silhouette 0.5 px: gouraud
+/// 48x24`, empty without a budget.
+pub fn title(world: &hecs::World) -> String {
+    match lod::world_budget(world) {
+        Some(b) => format!(" | {b}: {}", chosen(world)),
+        None => String::new(),
+    }
+}

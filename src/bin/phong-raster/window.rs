@@ -42,7 +42,10 @@ use std::path::PathBuf;
 pub const HELP: &str = "\
 controls:
   F / G / P        flat / Gouraud / Phong shading (every entity)
-  + / - , Up/Down  finer / coarser spheres (slices and stacks x2 / /2)
+  + / - , Up/Down  finer / coarser spheres (slices and stacks x2 / /2), or with a
+                   budget on, a smaller / larger budget (10, 3, 1, 0.5, 0.3, 0.1 steps)
+  B                error budget on / off (--max-error, else 1 step): every sphere's
+                   mode and level chosen per frame, shown in the title
   L, Right / Left  orbit the directional lights by +15 / -15 degrees
   mouse drag       orbit the camera about the scene's centre
   wheel, PgUp/PgDn zoom in / out
@@ -165,6 +168,8 @@ mod imp {
         /// Zoom in by this many wheel steps (negative: out).
         Zoom(f64),
         ToggleProjection,
+        /// The error budget on or off.
+        Budget,
         ResetView,
         Pause,
         Save,
@@ -185,6 +190,7 @@ mod imp {
             Key::PageUp => Action::Zoom(1.0),
             Key::PageDown => Action::Zoom(-1.0),
             Key::O => Action::ToggleProjection,
+            Key::B => Action::Budget,
             Key::R => Action::ResetView,
             Key::Space => Action::Pause,
             Key::S => Action::Save,
@@ -209,6 +215,8 @@ mod imp {
         paused: bool,
         /// `Some(k)`: deterministic, the next shown frame is frame `k`.
         frame: Option<u64>,
+        /// `--max-error` and `--max-silhouette`, for the B key.
+        budget: crate::budget::BudgetArgs,
     }
 
     impl Viewer {
@@ -239,6 +247,7 @@ mod imp {
                 fov,
                 paused: false,
                 frame: deterministic.then_some(0),
+                budget: args.budget,
             })
         }
 
@@ -275,9 +284,16 @@ mod imp {
             match action {
                 Action::Mode(mode) => {
                     self.scene.set_mode(mode);
+                    crate::budget::fix_mode(&mut self.scene.world, mode);
                     Ok(format!("{mode} shading"))
                 }
-                Action::Finer | Action::Coarser => self.retessellate(action == Action::Finer),
+                Action::Finer | Action::Coarser => {
+                    match crate::budget::step(&mut self.scene.world, action == Action::Finer) {
+                        Some(msg) => Ok(msg),
+                        None => self.retessellate(action == Action::Finer),
+                    }
+                }
+                Action::Budget => Ok(crate::budget::toggle(&mut self.scene.world, &self.budget)),
                 Action::Light(steps) => {
                     if self.lights.is_empty() {
                         return Ok("the scene has no directional light to orbit".into());
@@ -721,6 +737,8 @@ mod imp {
                     renderer.threads(),
                     if renderer.threads() == 1 { "" } else { "s" },
                 );
+                title.push_str(&crate::budget::title(&viewer.scene.world));
+                crate::budget::warn_unmet(&args.scene, &stats);
                 if viewer.paused() {
                     title.push_str(" | paused");
                 }
@@ -853,6 +871,48 @@ mod imp {
             }
             let back = *v.scene.world.query_mut::<&Light>().into_iter().next().unwrap();
             assert_eq!(back, before, "24 steps of 15 degrees are a full turn");
+        }
+
+        /// Issue 13 point 5: B turns the budget on, + / - step it, the title names the
+        /// levels, they follow the window's size and zoom, and a still view keeps them.
+        #[test]
+        fn the_budget_keys_levels_and_hysteresis() {
+            use phong_raster::{framebuffer::Framebuffer, render::Renderer};
+            assert_eq!(action(Key::B), Some(Action::Budget));
+            let mut v = Viewer::new(&scene(&[]), false).unwrap();
+            assert!(crate::budget::title(&v.scene.world).is_empty());
+            assert!(v.apply(Action::Budget).unwrap().contains("budget on"));
+            let mut r = Renderer::new();
+            let mut fb = Framebuffer::new(160, 120).unwrap();
+            let mut level = |v: &mut Viewer, fb: &mut Framebuffer| {
+                r.render(&mut v.scene.world, fb).unwrap();
+                let t = crate::budget::title(&v.scene.world);
+                assert!(t.contains("max error"), "{t}");
+                t
+            };
+            let small = level(&mut v, &mut fb);
+            // A still view: the same level frame after frame.
+            for _ in 0..5 {
+                assert_eq!(level(&mut v, &mut fb), small);
+            }
+            // A larger window needs a finer level (the silhouette).
+            fb.resize_if(1280, 960).unwrap();
+            let large = level(&mut v, &mut fb);
+            assert_ne!(large, small);
+            // A smaller budget: the + key.
+            assert!(v.apply(Action::Finer).unwrap().contains("max error 0.5"));
+            let finer = level(&mut v, &mut fb);
+            assert_ne!(finer, large);
+            // Zooming out (a smaller sphere on screen) coarsens it again, eventually.
+            for _ in 0..10 {
+                v.apply(Action::Zoom(-3.0)).unwrap();
+            }
+            assert_ne!(level(&mut v, &mut fb), finer);
+            // A mode key fixes the mode; B turns the budget off.
+            v.apply(Action::Mode(ShadingMode::Flat)).unwrap();
+            assert!(level(&mut v, &mut fb).contains(": flat"));
+            assert!(v.apply(Action::Budget).unwrap().contains("budget off"));
+            assert!(crate::budget::title(&v.scene.world).is_empty());
         }
 
         #[test]
