@@ -596,11 +596,15 @@ fn options_override_the_file() {
         ..Default::default()
     });
     assert_eq!(img, lib_image(&mut scene, 480, 120));
-    // --quality sets the mode and the tessellation.
+    // --quality is a budget (issue 13): exact is --max-error 0.1.
     let (img, _, _) = render_cli("modes-draft", &["--scene-file", modes, "--quality", "exact"]);
     let mut scene = file::load(modes).unwrap();
     scene.set_mode(ShadingMode::Phong);
     scene.set_sphere_tessellation(256, 128).unwrap();
+    phong_raster::lod::apply_budget(
+        &mut scene.world,
+        phong_raster::budget::Budget::new(0.1, 0.5).unwrap(),
+    );
     assert_eq!(img, lib_image(&mut scene, 960, 240));
 }
 

@@ -414,8 +414,9 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             quality: None,
             // A scene file keeps its own modes and spheres unless they are asked for.
             given: crate::cli::Given {
-                mode: args.all_modes || args.scene.given.mode || args.scene.quality.is_some(),
-                tessellation: args.scene.given.tessellation || args.scene.quality.is_some(),
+                // --quality is a budget (issue 13): it fixes neither.
+                mode: args.all_modes || args.scene.given.mode,
+                tessellation: args.scene.given.tessellation,
                 ..args.scene.given
             },
             ..args.scene.clone()

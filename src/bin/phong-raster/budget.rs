@@ -43,16 +43,18 @@ impl BudgetArgs {
     }
 }
 
-/// Puts the budget of `args` (if any) into `scene`'s world; `--mode` and
-/// `--slices/--stacks`, when given (or set by `--quality`), stay fixed.
+/// Puts the budget of `args` (`--max-error`, else the `--quality` preset's) into
+/// `scene`'s world; `--mode` and `--slices/--stacks`, when given, stay fixed.
 pub fn apply(args: &SceneArgs, scene: &mut Scene) -> Result<(), String> {
-    let Some(budget) = args.budget.budget()? else {
-        return Ok(());
+    let budget = match (args.budget.budget()?, args.quality) {
+        (Some(b), _) => b,
+        (None, Some(q)) => Budget::new(q.budget(), Budget::DEFAULT_SILHOUETTE).map_err(|e| e.to_string())?,
+        (None, None) => return Ok(()),
     };
     lod::apply_budget(&mut scene.world, budget);
-    let (mode, slices, stacks) = args.effective();
-    let fixed_mode = args.given.mode || args.quality.is_some();
-    let fixed_tessellation = args.given.tessellation || args.quality.is_some();
+    let (mode, slices, stacks) = (args.mode, args.slices, args.stacks);
+    let fixed_mode = args.given.mode;
+    let fixed_tessellation = args.given.tessellation;
     for d in scene.world.query_mut::<&mut Detail>() {
         let mut next = if fixed_tessellation {
             Detail::new(Levels::uv_sphere(slices, stacks))
@@ -103,7 +105,7 @@ pub fn describe(args: &SceneArgs, scene: &Scene, stats: &phong_raster::FrameStat
     let Some(budget) = lod::world_budget(&scene.world) else {
         return what;
     };
-    warn_unmet(args, stats);
+    warn_unmet(stats);
     match &args.scene_file {
         Some(_) => format!("{what}; {budget}: {}", chosen(&scene.world)),
         None => format!("{budget}: {}", chosen(&scene.world)),
@@ -111,13 +113,12 @@ pub fn describe(args: &SceneArgs, scene: &Scene, stats: &phong_raster::FrameStat
 }
 
 /// The warning when the budget could not be met, printed at most once per process.
-pub fn warn_unmet(args: &SceneArgs, stats: &phong_raster::FrameStats) {
+pub fn warn_unmet(stats: &phong_raster::FrameStats) {
     use std::sync::atomic::{AtomicBool, Ordering};
     static WARNED: AtomicBool = AtomicBool::new(false);
     if stats.budget_unmet > 0 && !WARNED.swap(true, Ordering::Relaxed) {
         eprintln!(
-            "warning: no level meets --max-error {} for {} entit{}: drawn at the finest level (the error will be above the budget)",
-            args.budget.max_error.unwrap_or(f32::NAN),
+            "warning: no level meets the error budget for {} entit{}: drawn at the finest level (the error will be above the budget)",
             stats.budget_unmet,
             if stats.budget_unmet == 1 { "y" } else { "ies" }
         );
@@ -183,4 +184,50 @@ pub fn title(world: &hecs::World) -> String {
         Some(b) => format!(" | {b}: {}", chosen(world)),
         None => String::new(),
     }
+}
+
+/// The budgets of `trade`'s budget curve.
+pub const TRADE_BUDGETS: [f32; 5] = [0.1, 0.3, 1.0, 3.0, 10.0];
+
+/// One point of `trade`'s budget curve: the seed scene with `--max-error e` at `size`,
+/// measured as [`crate::trade::measure`] measures the fixed settings (frame 0 against
+/// the exact image, then the median time over `frames` frames, the spin advancing).
+pub fn measure_trade(
+    e: f32,
+    size: crate::cli::Size,
+    area: &phong_raster::reference::AreaImage,
+    renderer: &mut phong_raster::Renderer,
+    warmup: u32,
+    frames: u32,
+) -> Result<crate::trade::TradeRow, String> {
+    use phong_raster::reference::{compare_area, compare_nonblack, ExactSphere};
+    let budget = Budget::new(e, Budget::DEFAULT_SILHOUETTE).map_err(|e| e.to_string())?;
+    let (mut world, sphere) = phong_raster::scene::seed(128, 64, &phong_raster::SceneOptions::default())
+        .map_err(|e| e.to_string())?;
+    lod::apply_budget(&mut world, budget);
+    let mut fb = phong_raster::Framebuffer::new(size.width, size.height).map_err(|e| e.to_string())?;
+    renderer.render(&mut world, &mut fb).map_err(|e| e.to_string())?;
+    let acc = compare_nonblack(&ExactSphere::seed(size.width, size.height), fb.color());
+    let edge = compare_area(area, fb.color());
+    let (mode, slices, stacks) = world
+        .get::<&Detail>(sphere)
+        .ok()
+        .and_then(|d| d.chosen())
+        .ok_or("the budget chose nothing for the seed's sphere")?;
+    let (times, _) = crate::bench::time_frames(&mut world, &mut fb, renderer, warmup, frames, || ())?;
+    Ok(crate::trade::TradeRow {
+        mode,
+        tess: crate::trade::Tessellation { slices, stacks },
+        width: size.width,
+        height: size.height,
+        ms: times.median,
+        rmse: acc.rmse,
+        max: acc.max,
+        psnr: acc.psnr,
+        iou: acc.iou,
+        rmse_all: edge.rmse,
+        edge_rmse: edge.edge_rmse,
+        pareto: false,
+        budget: Some(e),
+    })
 }

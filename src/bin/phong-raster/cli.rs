@@ -207,8 +207,9 @@ pub struct SceneArgs {
     /// The camera and the lights.
     #[command(flatten)]
     pub view: ViewArgs,
-    /// A preset from the measured speed/accuracy front (draft: Gouraud 32x16; balanced:
-    /// Gouraud 128x64; exact: Phong 256x128). Overrides --mode, --slices and --stacks.
+    /// A preset error budget from the measured speed/accuracy front: draft is
+    /// --max-error 3 (about Gouraud 32x16 at 640x480), balanced 0.3 (Gouraud 128x64),
+    /// exact 0.1 (Phong 256x128). --max-error, --mode and --slices/--stacks given win.
     #[arg(long, value_enum)]
     pub quality: Option<crate::trade::Quality>,
     /// Render threads: 0 for one per core, 1 for none (all work on the calling thread).

@@ -55,7 +55,20 @@ pub enum Quality {
 }
 
 impl Quality {
-    /// The shading mode and sphere tessellation `(mode, slices, stacks)`.
+    /// The error budget the preset stands for (issue 13): `--quality draft` is
+    /// `--max-error 3`, `balanced` `0.3`, `exact` `0.1` (silhouette 0.5 px), each about
+    /// the RMSE of its fixed setting below, so that at 640x480 the budget picks that
+    /// setting or a cheaper one of the same error, and at other sizes what they need.
+    pub fn budget(self) -> f32 {
+        match self {
+            Quality::Draft => 3.0,
+            Quality::Balanced => 0.3,
+            Quality::Exact => 0.1,
+        }
+    }
+
+    /// The shading mode and sphere tessellation `(mode, slices, stacks)` of the preset
+    /// before it became a budget: the first frame's mesh, which the budget then replaces.
     pub fn settings(self) -> (ShadingMode, u32, u32) {
         match self {
             Quality::Draft => (ShadingMode::Gouraud, 32, 16),
@@ -158,13 +171,16 @@ pub struct TradeRow {
     pub rmse_all: f64,
     /// The same over the pixels the exact silhouette crosses alone (the edge).
     pub edge_rmse: f64,
-    /// On the Pareto front of time and RMSE.
+    /// On the Pareto front of time and RMSE (of the fixed settings).
     pub pareto: bool,
+    /// `Some(E)`: a row of the budget's curve (issue 13), drawn with `--max-error E`;
+    /// `mode` and `tess` are what it chose.
+    pub budget: Option<f32>,
 }
 
 /// The header row of `trade.csv`.
 pub const CSV_HEADER: &str =
-    "mode,slices,stacks,triangles,width,height,ms,rmse,max,psnr,iou,rmse_all,edge_rmse,pareto";
+    "mode,slices,stacks,triangles,width,height,ms,rmse,max,psnr,iou,rmse_all,edge_rmse,pareto,budget";
 
 fn csv_number(x: f64, decimals: usize) -> String {
     if x.is_nan() {
@@ -180,7 +196,7 @@ impl TradeRow {
     /// The row as a CSV line (no newline), in the order of [`CSV_HEADER`].
     pub fn csv(&self) -> String {
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.mode,
             self.tess.slices,
             self.tess.stacks,
@@ -194,7 +210,8 @@ impl TradeRow {
             csv_number(self.iou, 5),
             csv_number(self.rmse_all, 4),
             csv_number(self.edge_rmse, 3),
-            self.pareto
+            self.pareto,
+            self.budget.map_or(String::new(), |b| b.to_string())
         )
     }
 }
@@ -229,7 +246,11 @@ pub fn to_table(rows: &[TradeRow]) -> String {
             r.iou,
             r.rmse_all,
             r.edge_rmse,
-            if r.pareto { "*" } else { "" }
+            match r.budget {
+                Some(b) => format!("budget {b}"),
+                None if r.pareto => "*".into(),
+                None => String::new(),
+            }
         ));
     }
     s
@@ -330,12 +351,23 @@ pub fn measure(
         rmse_all: edge.rmse,
         edge_rmse: edge.edge_rmse,
         pareto: false,
+        budget: None,
     })
 }
 
 /// Sets [`TradeRow::pareto`] on every row from the front of `(ms, rmse)`.
 pub fn mark_pareto(rows: &mut [TradeRow]) {
-    let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.ms, r.rmse)).collect();
+    // The budget's rows are a curve of their own, not candidates of the front.
+    let pts: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| {
+            if r.budget.is_some() {
+                (f64::NAN, f64::NAN)
+            } else {
+                (r.ms, r.rmse)
+            }
+        })
+        .collect();
     for (r, on) in rows.iter_mut().zip(pareto_front(&pts)) {
         r.pareto = on;
     }
@@ -377,6 +409,17 @@ pub fn run(args: &TradeArgs) -> Result<(), String> {
                 tick(&bar),
             )?);
         }
+    }
+    // The budget's curve (issue 13): the same measurements, the budget choosing.
+    for b in crate::budget::TRADE_BUDGETS {
+        rows.push(crate::budget::measure_trade(
+            b,
+            args.size,
+            &area,
+            &mut renderer,
+            args.warmup,
+            args.frames,
+        )?);
     }
     if let Some(bar) = bar {
         bar.finish_and_clear();
@@ -807,7 +850,7 @@ fn draw_chart(buf: &mut [u8], rows: &[TradeRow], title: &str) -> Result<(), Box<
         let c = mode_color(mode);
         let pts: Vec<(f64, f64)> = rows
             .iter()
-            .filter(|r| r.mode == mode)
+            .filter(|r| r.mode == mode && r.budget.is_none())
             .filter(drawn)
             .map(at)
             .collect();
@@ -816,6 +859,31 @@ fn draw_chart(buf: &mut [u8], rows: &[TradeRow], title: &str) -> Result<(), Box<
             .draw_series(pts.iter().map(|&p| Circle::new(p, 5, c.filled())))?
             .label(mode.name())
             .legend(move |(x, y)| Circle::new((x + 8, y), 5, c.filled()));
+    }
+    // The budget's curve: black squares, labelled with the budget.
+    let budget: Vec<(f64, f64, f32)> = rows
+        .iter()
+        .filter(drawn)
+        .filter_map(|r| r.budget.map(|b| (r.ms, r.rmse.max(y_floor), b)))
+        .collect();
+    if !budget.is_empty() {
+        chart.draw_series(LineSeries::new(
+            budget.iter().map(|&(x, y, _)| (x, y)),
+            BLACK.stroke_width(2),
+        ))?;
+        chart
+            .draw_series(budget.iter().map(|&(x, y, _)| {
+                Rectangle::new([(x * 0.97, y * 0.95), (x * 1.03, y * 1.05)], BLACK.filled())
+            }))?
+            .label("--max-error budget (label: E)")
+            .legend(move |(x, y)| Rectangle::new([(x + 4, y - 4), (x + 12, y + 4)], BLACK.filled()));
+        let label = (FAMILY, 12)
+            .into_font()
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Right, VPos::Top));
+        chart.draw_series(budget.iter().map(|&(x, y, b)| {
+            EmptyElement::at((x, y)) + Text::new(format!("E {b}"), (-8, 6), label.clone())
+        }))?;
     }
     let ring = BLACK.stroke_width(2);
     chart
@@ -833,7 +901,7 @@ fn draw_chart(buf: &mut [u8], rows: &[TradeRow], title: &str) -> Result<(), Box<
     // Each point's slices above it, to its right, or to its left near the right edge.
     let near_right = |ms: f64| (ms.log10() - f64::from(xa)) / f64::from(xb - xa) > 0.94;
     chart
-        .draw_series(rows.iter().filter(drawn).map(|r| {
+        .draw_series(rows.iter().filter(|r| r.budget.is_none()).filter(drawn).map(|r| {
             let (dx, h) = if near_right(r.ms) {
                 (-8, HPos::Right)
             } else {
@@ -921,6 +989,7 @@ mod tests {
             rmse_all: 3.0,
             edge_rmse: 30.0,
             pareto: false,
+            budget: None,
         }
     }
 
@@ -982,11 +1051,11 @@ mod tests {
         assert_eq!(lines[0], CSV_HEADER);
         assert_eq!(
             lines[1],
-            "gouraud,64,32,3968,640,480,1.2346,2.5000,12,40.25,0.99000,3.0000,30.000,false"
+            "gouraud,64,32,3968,640,480,1.2346,2.5000,12,40.25,0.99000,3.0000,30.000,false,"
         );
         assert_eq!(
             lines[2],
-            "phong,512,256,261120,640,480,10.0000,0.0000,12,inf,0.99000,3.0000,30.000,true"
+            "phong,512,256,261120,640,480,10.0000,0.0000,12,inf,0.99000,3.0000,30.000,true,"
         );
         let columns = CSV_HEADER.split(',').count();
         assert!(lines.iter().all(|l| l.split(',').count() == columns));
@@ -1109,7 +1178,12 @@ mod tests {
         };
         run(&args).unwrap();
         let csv = std::fs::read_to_string(dir.join("trade.csv")).unwrap();
-        assert_eq!(csv.lines().count(), 1 + 3 * 2);
+        // Three modes by two tessellations, and the budget's curve.
+        assert_eq!(
+            csv.lines().count(),
+            1 + 3 * 2 + crate::budget::TRADE_BUDGETS.len()
+        );
+        assert!(csv.lines().last().unwrap().ends_with(",10"), "{csv}");
         let img = image::open(dir.join("trade.png")).unwrap();
         assert_eq!((img.width(), img.height()), (900, 620));
         std::fs::remove_dir_all(&dir).ok();

@@ -738,7 +738,7 @@ mod imp {
                     if renderer.threads() == 1 { "" } else { "s" },
                 );
                 title.push_str(&crate::budget::title(&viewer.scene.world));
-                crate::budget::warn_unmet(&args.scene, &stats);
+                crate::budget::warn_unmet(&stats);
                 if viewer.paused() {
                     title.push_str(" | paused");
                 }
