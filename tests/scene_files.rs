@@ -788,3 +788,32 @@ fn too_big_scenes_say_why() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("empty"));
     assert!(!out.status.success());
 }
+
+/// Issue 13: `[budget]` puts an error budget in the world; an entity's own `mode` stays
+/// fixed under it, the others' modes and every sphere's tessellation are chosen; a budget
+/// of 0, NaN or infinity is an error at its line.
+#[test]
+fn a_budget_table() {
+    use phong_raster::lod::Detail;
+    let text = "size = [320, 240]\n[[entity]]\nmesh = { sphere = [128, 64] }\ntranslation = [-0.6, 0, 0]\nscale = 0.5\nmode = \"flat\"\n[[entity]]\nmesh = { sphere = [128, 64] }\ntranslation = [0.6, 0, 0]\nscale = 0.5\n[budget]\nmax_error = 3\n";
+    let mut scene = file::parse(text, "b.toml", &data("")).unwrap();
+    let budget = phong_raster::lod::world_budget(&scene.world).unwrap();
+    assert_eq!((budget.max_error(), budget.max_silhouette()), (3.0, 0.5));
+    let mut fb = Framebuffer::new(320, 240).unwrap();
+    Renderer::new().render(&mut scene.world, &mut fb).unwrap();
+    let chosen: Vec<_> = scene
+        .entities
+        .iter()
+        .map(|e| scene.world.get::<&Detail>(e.entity).unwrap().chosen().unwrap())
+        .collect();
+    assert_eq!(chosen[0].0, ShadingMode::Flat, "{chosen:?}");
+    assert!(chosen.iter().all(|c| c.1 < 128), "{chosen:?}");
+    for bad in ["0", "-1", "nan", "inf"] {
+        let text = format!("[[entity]]\nmesh = {{ sphere = [8, 4] }}\n[budget]\nmax_error = {bad}\n");
+        let err = file::parse(&text, "b.toml", &data("")).unwrap_err().to_string();
+        assert!(
+            err.starts_with("b.toml:3:1") && err.contains("max error"),
+            "{bad}: {err}"
+        );
+    }
+}

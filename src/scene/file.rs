@@ -47,6 +47,11 @@
 //! material = { color = "#ff8000", ka = 0.2, kd = 0.7, ks = 0.5, shininess = 32, specular = [1, 1, 1] }
 //! spin = { axis = [0, 1, 0], rate = 90 }  # degrees per second about a model axis
 //! grid = { count = [10, 1, 10], spacing = [0.5, 0, 0.5] }  # copies, centred on translation
+//!
+//! [budget]                      # an error budget (see `phong_raster::lod`): every sphere's
+//! max_error = 0.5               # mode and tessellation chosen per frame, the interior RMSE
+//! max_silhouette = 0.5          # in 8-bit steps and the silhouette in pixels; an entity's
+//!                               # own `mode` stays fixed
 //! ```
 //!
 //! **Materials.** An entity's `material` sets the fields it names on top of the default
@@ -569,7 +574,7 @@ impl<'de> Deserialize<'de> for Sphere {
 #[derive(Deserialize)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a scene: a TOML table of `size`, `background`, `ambient`, `[camera]`, `[[light]]`, `[mesh.NAME]` and `[[entity]]`"
+    expecting = "a scene: a TOML table of `size`, `background`, `ambient`, `[camera]`, `[[light]]`, `[mesh.NAME]`, `[[entity]]` and `[budget]`"
 )]
 struct RawScene {
     size: Option<Spanned<Size>>,
@@ -582,6 +587,18 @@ struct RawScene {
     mesh: BTreeMap<Spanned<String>, Spanned<RawMesh>>,
     #[serde(default)]
     entity: Vec<Spanned<RawEntity>>,
+    budget: Option<Spanned<RawBudget>>,
+}
+
+/// `[budget]`: the error budget (issue 13, [`crate::lod::apply_budget`]).
+#[derive(Deserialize)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a budget table: `max_error` (RMSE in 8-bit steps) and `max_silhouette` (pixels, default 0.5)"
+)]
+struct RawBudget {
+    max_error: f32,
+    max_silhouette: Option<f32>,
 }
 
 #[derive(Deserialize)]
@@ -1116,6 +1133,7 @@ impl Builder<'_> {
         let mut working: u64 = 0;
         let mut triangles: u64 = 0;
         let eye = camera.position;
+        let mut fixed_modes = Vec::new();
         for (table, e) in raw.entity.iter().enumerate() {
             let span = e.span();
             let e = e.get_ref();
@@ -1221,6 +1239,9 @@ impl Builder<'_> {
                     Material::default(),
                     &overrides,
                 ) {
+                    if e.mode.is_some() {
+                        fixed_modes.push((entity, mode));
+                    }
                     entities.push(SceneEntity {
                         entity,
                         table,
@@ -1240,6 +1261,22 @@ impl Builder<'_> {
                         name.get_ref()
                     ),
                 ));
+            }
+        }
+        if let Some(b) = &raw.budget {
+            let r = b.get_ref();
+            let budget = crate::budget::Budget::new(
+                r.max_error,
+                r.max_silhouette
+                    .unwrap_or(crate::budget::Budget::DEFAULT_SILHOUETTE),
+            )
+            .map_err(|err| loc.invalid(&b.span(), err.to_string()))?;
+            crate::lod::apply_budget(&mut world, budget);
+            // A mode the file gives an entity wins over the budget's choice.
+            for (entity, mode) in fixed_modes {
+                if let Ok(mut d) = world.get::<&mut crate::lod::Detail>(entity) {
+                    *d = crate::lod::Detail::new(d.levels().clone()).with_mode(mode);
+                }
             }
         }
         let bounds = scene_bounds(&world);

@@ -47,22 +47,32 @@ impl BudgetArgs {
 /// `scene`'s world; `--mode` and `--slices/--stacks`, when given, stay fixed.
 pub fn apply(args: &SceneArgs, scene: &mut Scene) -> Result<(), String> {
     let budget = match (args.budget.budget()?, args.quality) {
-        (Some(b), _) => b,
-        (None, Some(q)) => Budget::new(q.budget(), Budget::DEFAULT_SILHOUETTE).map_err(|e| e.to_string())?,
-        (None, None) => return Ok(()),
+        (Some(b), _) => Some(b),
+        (None, Some(q)) => {
+            Some(Budget::new(q.budget(), Budget::DEFAULT_SILHOUETTE).map_err(|e| e.to_string())?)
+        }
+        (None, None) => None,
     };
-    lod::apply_budget(&mut scene.world, budget);
+    if let Some(budget) = budget {
+        lod::apply_budget(&mut scene.world, budget);
+    }
+    // The pins, also under a scene file's own `[budget]`.
     let (mode, slices, stacks) = (args.mode, args.slices, args.stacks);
     let fixed_mode = args.given.mode;
     let fixed_tessellation = args.given.tessellation;
+    if !(fixed_mode || fixed_tessellation) {
+        return Ok(());
+    }
     for d in scene.world.query_mut::<&mut Detail>() {
         let mut next = if fixed_tessellation {
             Detail::new(Levels::uv_sphere(slices, stacks))
         } else {
             Detail::new(d.levels().clone())
         };
-        if fixed_mode {
-            next = next.with_mode(mode);
+        match (fixed_mode, d.fixed_mode()) {
+            (true, _) => next = next.with_mode(mode),
+            (false, Some(m)) => next = next.with_mode(m),
+            (false, None) => {}
         }
         *d = next;
     }
