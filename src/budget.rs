@@ -122,7 +122,9 @@
 //! on large ones. When shading needs the surface position (a perspective camera or a
 //! point light: `bench --perspective 20 --slices 16 --stacks 8` at 1920x1080, 288 673
 //! pixels: Phong 11.74 ms, Gouraud 0.336 ms) Phong's pixel takes the general path and
-//! costs ten times more, so Gouraud wins far more often.
+//! costs ten times more, so Gouraud wins far more often. An entity that has not moved
+//! since the last frame has its per-vertex work reused by the renderer, so its
+//! triangles cost the fill's set-up only ([`T_TRIANGLE_STILL`], 4 ns).
 
 use crate::components::ShadingMode;
 use crate::optics::Material;
@@ -412,20 +414,37 @@ pub fn cost_fit(mode: ShadingMode) -> CostFit {
 /// The modelled time (seconds) of drawing a mesh of `triangles` triangles, of projected
 /// radius `radius_px` (at most the image's larger side counts), over `pixels` pixels
 /// in `mode`: `t_tri·T + t_px·P + t_row·R·√T`, with the positional pixel cost when
-/// `positional` (a perspective camera or a point light).
+/// `positional` (a perspective camera or a point light), and [`T_TRIANGLE_STILL`] per
+/// triangle when `still` (the entity did not move: the renderer reuses its per-vertex
+/// work, and only the fill pays for its triangles).
 ///
 /// ```
 /// use phong_raster::{budget::cost, ShadingMode};
 /// // 160x120, the seed: a fine Gouraud mesh costs more than a coarse Phong one.
 /// let (r, px) = (48.0, 7232.0);
-/// assert!(cost(ShadingMode::Gouraud, 16128, px, r, false) > 3.0 * cost(ShadingMode::Phong, 960, px, r, false));
+/// assert!(cost(ShadingMode::Gouraud, 16128, px, r, false, false) > 3.0 * cost(ShadingMode::Phong, 960, px, r, false, false));
 /// ```
-pub fn cost(mode: ShadingMode, triangles: u64, pixels: f64, radius_px: f64, positional: bool) -> f64 {
+pub fn cost(
+    mode: ShadingMode,
+    triangles: u64,
+    pixels: f64,
+    radius_px: f64,
+    positional: bool,
+    still: bool,
+) -> f64 {
     let f = cost_fit(mode);
     let pixel = if positional { f.pixel_positional } else { f.pixel };
+    let triangle = if still { T_TRIANGLE_STILL } else { f.triangle };
     let t = triangles as f64;
-    f.triangle * t + pixel * pixels + f.row * radius_px * t.sqrt()
+    triangle * t + pixel * pixels + f.row * radius_px * t.sqrt()
 }
+
+/// Seconds per triangle of an entity that did not move since the last frame: its
+/// culling, transformation and shading are reused, and the fill's set-up of its front
+/// triangles is what is left. Measured on `assets/scenes/lod_field.toml` at 1920x1080
+/// (two threads, under load): Phong 128x64 everywhere 151.3 ms against 64x32's
+/// 127.2 ms, 12.2 million triangles more, 2.0 ns each; taken as 4 ns.
+pub const T_TRIANGLE_STILL: f64 = 4e-9;
 
 #[cfg(test)]
 mod tests {

@@ -151,6 +151,8 @@ pub struct Detail {
     choice: Option<Choice>,
     /// This frame's view of the entity (the level-of-detail system's first pass).
     pub(crate) seen: Option<Seen>,
+    /// The last frame's `view_from_model`, to tell a still entity.
+    pub(crate) last_view: Option<glam::DMat4>,
 }
 
 impl Detail {
@@ -166,6 +168,7 @@ impl Detail {
             mode: None,
             choice: None,
             seen: None,
+            last_view: None,
         }
     }
 
@@ -226,6 +229,9 @@ pub struct Seen {
     /// Whether shading needs the surface position (a perspective camera or a point
     /// light), which makes Phong's pixels dearer ([`budget::cost`]).
     pub positional: bool,
+    /// Whether the entity is where it was in the last frame (same `view_from_model`):
+    /// its per-vertex work is then reused, and triangles cost less ([`budget::cost`]).
+    pub still: bool,
 }
 
 impl Seen {
@@ -239,6 +245,7 @@ impl Seen {
             magnification: 1.0,
             image_side: f64::INFINITY,
             positional: false,
+            still: false,
         }
     }
 }
@@ -261,6 +268,7 @@ pub fn choose(
         magnification,
         image_side,
         positional,
+        still,
     } = *seen;
     let modes: &[ShadingMode] = match &mode {
         Some(m) => std::slice::from_ref(m),
@@ -278,7 +286,14 @@ pub fn choose(
             mode,
             error,
             silhouette,
-            cost: budget::cost(mode, l.triangles, pixels, radius_px.min(image_side), positional),
+            cost: budget::cost(
+                mode,
+                l.triangles,
+                pixels,
+                radius_px.min(image_side),
+                positional,
+                still,
+            ),
             meets,
         }
     };

@@ -68,6 +68,8 @@ fn look(world: &mut World, ctx: &FrameContext, radiance: f64) -> (f64, f64) {
     {
         detail.seen = None;
         let view_from_model = ctx.view_from_world * transform.world_from_model();
+        let still = detail.last_view == Some(view_from_model);
+        detail.last_view = Some(view_from_model);
         let bounds = mesh.0.bounds();
         if frustum.cull(&view_from_model, bounds).is_some() {
             continue;
@@ -97,6 +99,7 @@ fn look(world: &mut World, ctx: &FrameContext, radiance: f64) -> (f64, f64) {
             magnification,
             image_side,
             positional: ctx.needs_position(),
+            still,
         });
         total += pixels;
         cube_roots += pixels.cbrt();
