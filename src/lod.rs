@@ -331,13 +331,27 @@ pub fn choose(
 /// mesh is a UV sphere, and that has no [`Detail`] yet, the sphere ladder with its mode
 /// chosen ([`Detail::sphere`]); entities without a [`ShadingMode`] get one, so that the
 /// renderer can set it. The one place a scene of the library takes a budget: the window,
-/// `render`, `bench` and scene files go through it.
+/// `render`, `bench` and scene files go through it. Other meshes (OBJ models) are left
+/// as they are: only UV spheres have levels so far.
 pub fn apply_budget(world: &mut World, budget: Budget) {
-    let old: Vec<hecs::Entity> = world.query::<hecs::Entity>().with::<&Budget>().iter().collect();
-    for e in old {
+    // One budget in the world: the first one found takes the new value, the others go.
+    let mut held = world.query_mut::<&mut Budget>().into_iter();
+    match held.next() {
+        Some(b) => *b = budget,
+        None => {
+            drop(held);
+            world.spawn((budget,));
+        }
+    }
+    let extra: Vec<hecs::Entity> = world
+        .query::<hecs::Entity>()
+        .with::<&Budget>()
+        .iter()
+        .skip(1)
+        .collect();
+    for e in extra {
         let _ = world.remove_one::<Budget>(e);
     }
-    world.spawn((budget,));
     let spheres: Vec<(hecs::Entity, bool)> = world
         .query::<(hecs::Entity, &MeshRef, Option<&ShadingMode>)>()
         .with::<&Transform>()
@@ -426,6 +440,19 @@ mod tests {
         // Shrinking a little keeps it (it still meets, and costs little more).
         let smaller = at(190.0, Some(first));
         assert_eq!((smaller.level, smaller.mode), (first.level, first.mode));
+    }
+
+    #[test]
+    fn one_budget_in_the_world() {
+        let (mut world, ball) = crate::scene::seed(8, 4, &Default::default()).unwrap();
+        apply_budget(&mut world, Budget::new(1.0, 0.5).unwrap());
+        let n = world.len();
+        apply_budget(&mut world, Budget::new(0.3, 0.5).unwrap());
+        assert_eq!(world.len(), n, "stepping the budget adds no entity");
+        assert_eq!(world_budget(&world).unwrap().max_error(), 0.3);
+        assert!(world.get::<&Detail>(ball).is_ok());
+        remove_budget(&mut world);
+        assert!(world_budget(&world).is_none());
     }
 
     #[test]
