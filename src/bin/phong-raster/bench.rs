@@ -441,7 +441,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             mode,
             width: size.width,
             height: size.height,
-            model: model_name(&scene),
+            model: crate::budget::with_levels(model_name(&scene), &world),
             warmup: args.warmup,
             times,
             stats,

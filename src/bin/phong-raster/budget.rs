@@ -241,3 +241,13 @@ pub fn measure_trade(
         budget: Some(e),
     })
 }
+
+/// `name`, with the budget and the levels chosen in the last frame when the world has a
+/// budget (for `bench`'s model field): `sphere 128x64 (max error 1 steps, silhouette
+/// 0.5 px: phong 32x16)`.
+pub fn with_levels(name: String, world: &hecs::World) -> String {
+    match lod::world_budget(world) {
+        Some(b) => format!("{name} ({b}: {})", chosen(world)),
+        None => name,
+    }
+}
