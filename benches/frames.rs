@@ -257,6 +257,7 @@ fn stages(c: &mut Criterion, ledger: &mut Ledger) {
                             row1: height,
                         },
                         touched: Rect::EMPTY,
+                        aa: None,
                     };
                     systems::fill::run(&w, &ctx, &mut band, &mut stats);
                     black_box(stats);

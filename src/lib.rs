@@ -95,6 +95,7 @@ pub mod obj;
 pub mod optics;
 pub mod reference;
 pub mod render;
+pub mod samples;
 pub mod scene;
 #[cfg(feature = "testing")]
 pub mod testing;
@@ -146,6 +147,7 @@ pub use mesh::{Mesh, MeshError};
 pub use obj::ObjError;
 pub use optics::{Material, MaterialError};
 pub use render::{FrameStats, RenderCache, RenderError, Renderer, RendererBuilder};
+pub use samples::{Samples, SamplesError};
 pub use scene::SceneOptions;
 
 /// Everything needed to build, render and read a scene: `use phong_raster::prelude::*;`.
@@ -162,6 +164,7 @@ pub mod prelude {
     pub use crate::obj::ObjError;
     pub use crate::optics::{Material, MaterialError};
     pub use crate::render::{FrameStats, RenderError, Renderer, RendererBuilder};
+    pub use crate::samples::Samples;
     pub use crate::scene::{self, SceneOptions};
     pub use glam::{DQuat, DVec3, Quat, Vec3};
     pub use hecs::{Entity, World};

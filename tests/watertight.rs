@@ -15,9 +15,11 @@
 //! system does, and checks coverage against the exact ray/plane intersection in f64.
 
 use phong_raster::glam::{self, Vec4};
+use phong_raster::internals::raster::coverage::begin_samples;
 use phong_raster::internals::raster::{
     clip_triangle, scan_triangle, to_screen, ClipVertex, Clipped, Scissor, ScreenVertex,
 };
+use phong_raster::Samples;
 use proptest::prelude::*;
 
 /// Pixels whose centre is closer than this to the outline are not classified.
@@ -84,15 +86,63 @@ fn seg_dist(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
     ((p.0 - a.0 - t * dx).powi(2) + (p.1 - a.1 - t * dy).powi(2)).sqrt()
 }
 
-/// Checks the count buffer against the outline; returns the number of pixels classified
-/// as inside (for the failure message and the figures).
+/// Additive count buffer of `tris` over `verts` per sample (`S` a pixel, sample `s` of
+/// pixel `p` at `p·S + s`), via the renderer's sample walk.
+fn sample_buffer<const S: usize>(verts: &[ScreenVertex<0>], tris: &[[u32; 3]], w: usize, h: usize) -> Vec<u8> {
+    let mut count = vec![0u8; w * h * S];
+    let scissor = Scissor {
+        width: w,
+        row0: 0,
+        row1: h,
+    };
+    for t in tris {
+        let tv = t.map(|i| verts[i as usize]);
+        if let Some(walk) = begin_samples::<0, S>(&tv, scissor) {
+            let [r0, r1] = walk.rows();
+            assert!(r1 <= h);
+            for j in r0..r1 {
+                let [first, end] = walk.row(j);
+                for s in 0..S {
+                    assert!(first[s] >= 0 && end[s] <= w as i32);
+                    for i in first[s]..end[s] {
+                        let c = &mut count[(j * w + i as usize) * S + s];
+                        *c = c.saturating_add(1);
+                    }
+                }
+            }
+        }
+    }
+    count
+}
+
+/// Checks the count buffer against the outline at the pixel centres; returns the number
+/// of pixels classified as inside (for the failure message and the figures).
 fn check_watertight(
     verts: &[ScreenVertex<0>],
     tris: &[[u32; 3]],
     w: usize,
     h: usize,
 ) -> Result<usize, String> {
-    let count = count_buffer(verts, tris, w, h);
+    check_watertight_at(verts, tris, w, h, Samples::X1)
+}
+
+/// [`check_watertight`] at every sample position of `samples` (the pixel centres for
+/// one sample): each sample inside the outline covered exactly once, none outside, none
+/// twice. Returns the number of samples inside.
+fn check_watertight_at(
+    verts: &[ScreenVertex<0>],
+    tris: &[[u32; 3]],
+    w: usize,
+    h: usize,
+    samples: Samples,
+) -> Result<usize, String> {
+    let n = samples.count() as usize;
+    let count = match samples {
+        Samples::X1 => count_buffer(verts, tris, w, h),
+        Samples::X4 => sample_buffer::<4>(verts, tris, w, h),
+        Samples::X8 => sample_buffer::<8>(verts, tris, w, h),
+        Samples::X16 => sample_buffer::<16>(verts, tris, w, h),
+    };
     let edges: Vec<((f64, f64), (f64, f64))> = boundary_edges(tris)
         .into_iter()
         .map(|(a, b)| {
@@ -103,10 +153,12 @@ fn check_watertight(
     let mut inside_pixels = 0;
     for j in 0..h {
         for i in 0..w {
-            let p = (i as f64 + 0.5, j as f64 + 0.5);
-            let c = count[j * w + i];
+          for s in 0..n {
+            let [dx, dy] = samples.position(s);
+            let p = (i as f64 + f64::from(dx), j as f64 + f64::from(dy));
+            let c = count[(j * w + i) * n + s];
             if c > 1 {
-                return Err(format!("pixel ({i}, {j}) covered {c} times"));
+                return Err(format!("pixel ({i}, {j}) sample {s} covered {c} times"));
             }
             let near = edges.iter().any(|&(a, b)| seg_dist(p, a, b) < MARGIN);
             if near {
@@ -128,11 +180,12 @@ fn check_watertight(
             }
             if c != inside as u8 {
                 return Err(format!(
-                    "pixel ({i}, {j}) centre {:?} is {} the mesh but covered {c} times",
+                    "pixel ({i}, {j}) sample {s} at {:?} is {} the mesh but covered {c} times",
                     p,
                     if inside { "inside" } else { "outside" }
                 ));
             }
+          }
         }
     }
     Ok(inside_pixels)
@@ -432,5 +485,92 @@ proptest! {
             }
         }
         prop_assert!(mismatches.is_empty(), "pixels wrongly covered (i, j, count, s, t, depth): {:?}", &mismatches[..mismatches.len().min(8)]);
+    }
+}
+
+/// The sample counts of anti-aliasing, for the per-sample properties.
+fn sample_count() -> impl Strategy<Value = Samples> {
+    prop::sample::select(vec![Samples::X4, Samples::X8, Samples::X16])
+}
+
+proptest! {
+    #![proptest_config(config(400))]
+
+    /// The properties above per sample (issue 14): jittered grids, fans and grids in
+    /// perspective, with vertices snapped to pixel centres, pixel edges or sample
+    /// positions' grid (`k/32`, which puts samples exactly on edges and vertices): every
+    /// sample inside the outline covered exactly once, none outside, none twice.
+    #[test]
+    fn jittered_grids_cover_every_sample_once(
+        nx in 1usize..6, ny in 1usize..6,
+        ox in -10.0f32..20.0, oy in -10.0f32..20.0,
+        cw in 0.3f32..12.0, ch in 0.3f32..12.0,
+        jitter in prop::collection::vec((-1.0f32..1.0, -1.0f32..1.0), 64),
+        bits in prop::collection::vec(0u8..2, 49),
+        flips in prop::collection::vec(any::<bool>(), 72),
+        snap_mode in 0u8..4,
+        samples in sample_count(),
+    ) {
+        let (cw, ch) = if snap_mode != 2 { (cw.max(3.0), ch.max(3.0)) } else { (cw, ch) };
+        let (pts, mut tris) = grid(nx, ny, (ox, oy), (cw, ch), &jitter, &bits, snap_mode.min(2));
+        let on_samples = |x: f32| if snap_mode == 3 { (x * 32.0).round() / 32.0 } else { x };
+        let verts: Vec<_> = pts.iter().map(|&(x, y)| sv(on_samples(x), on_samples(y))).collect();
+        prop_assume!(is_tiling(&verts, &tris));
+        apply_flips(&mut tris, &flips);
+        let r = check_watertight_at(&verts, &tris, 40, 32, samples);
+        prop_assert!(r.is_ok(), "N={}: {}", samples, r.unwrap_err());
+    }
+
+    #[test]
+    fn fans_cover_every_sample_once(
+        cx in 5.0f32..35.0, cy in 5.0f32..27.0,
+        radii in prop::collection::vec(0.2f32..30.0, 3..30),
+        phase in 0.0f32..6.3,
+        flips in prop::collection::vec(any::<bool>(), 40),
+        snap_mode in 0u8..4,
+        samples in sample_count(),
+    ) {
+        let n = radii.len();
+        let sn = |x: f32| if snap_mode == 3 { (x * 32.0).round() / 32.0 } else { snap(x, snap_mode) };
+        let mut verts = vec![sv(sn(cx), sn(cy))];
+        for (k, &r) in radii.iter().enumerate() {
+            let r = if snap_mode < 2 { r.max(4.0) } else { r };
+            let a = phase + std::f32::consts::TAU * k as f32 / n as f32;
+            verts.push(sv(sn(cx + r * a.cos()), sn(cy + r * a.sin())));
+        }
+        let mut tris: Vec<[u32; 3]> = (0..n).map(|k| [0, 1 + k as u32, 1 + ((k + 1) % n) as u32]).collect();
+        prop_assume!(is_tiling(&verts, &tris));
+        apply_flips(&mut tris, &flips);
+        let r = check_watertight_at(&verts, &tris, 40, 32, samples);
+        prop_assert!(r.is_ok(), "N={}: {}", samples, r.unwrap_err());
+    }
+
+    #[test]
+    fn perspective_grids_with_random_depths_cover_every_sample_once(
+        nx in 1usize..6, ny in 1usize..6,
+        ox in -1.3f32..0.5, oy in -1.3f32..0.5,
+        cw in 0.02f32..0.5, ch in 0.02f32..0.5,
+        jitter in prop::collection::vec((-1.0f32..1.0, -1.0f32..1.0), 64),
+        ws in prop::collection::vec(0.05f32..50.0, 64),
+        bits in prop::collection::vec(0u8..2, 49),
+        flips in prop::collection::vec(any::<bool>(), 72),
+        samples in sample_count(),
+    ) {
+        let (pts, mut tris) = grid(nx, ny, (ox, oy), (cw, ch), &jitter, &bits, 2);
+        let (w, h) = (40usize, 32usize);
+        let (hw, hh) = (w as f32 * 0.5, h as f32 * 0.5);
+        let verts: Vec<_> = pts
+            .iter()
+            .enumerate()
+            .map(|(k, &(x, y))| {
+                let wk = ws[k % ws.len()];
+                let v = ClipVertex { pos: Vec4::new(x * wk, y * wk, 0.5 * wk, wk), attrs: [] };
+                to_screen::<0, true>(&v, hw, hh)
+            })
+            .collect();
+        prop_assume!(is_tiling(&verts, &tris));
+        apply_flips(&mut tris, &flips);
+        let r = check_watertight_at(&verts, &tris, w, h, samples);
+        prop_assert!(r.is_ok(), "N={}: {}", samples, r.unwrap_err());
     }
 }

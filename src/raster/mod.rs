@@ -23,7 +23,9 @@
 //! `x_left ≤ x_c < x_right` are filled.
 
 pub mod clip;
+pub mod coverage;
 pub mod masked;
+pub mod multisample;
 pub mod scan;
 pub mod span;
 

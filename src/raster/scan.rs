@@ -285,9 +285,26 @@ impl Walk {
     /// for, relative to its top vertex.
     #[inline(always)]
     pub fn setup<const N: usize>(&self, v: &[ScreenVertex<N>; 3]) -> Setup<N> {
-        let (a, b, c) = (&v[self.order[0]], &v[self.order[1]], &v[self.order[2]]);
-        let [e1x, e1y, e2x, e2y] = self.e;
-        let inv_area = 1.0 / self.area;
+        plane_setup(v, self.order, self.e, self.area)
+    }
+}
+
+/// The plane equations of the attributes of `v`, relative to its top vertex
+/// `v[order[0]]`: `order` sorts `v` by y ([`sort_by_y`]), `e` holds the edges from the
+/// top vertex to the middle and bottom ones (`[e1x, e1y, e2x, e2y]`) and `area` is
+/// `e1x·e2y − e2x·e1y`. Shared by the pixel walk and the sample walk
+/// ([`super::coverage`]), so that both shade a pixel with the same numbers.
+#[inline(always)]
+pub(crate) fn plane_setup<const N: usize>(
+    v: &[ScreenVertex<N>; 3],
+    order: [usize; 3],
+    e: [f32; 4],
+    area: f32,
+) -> Setup<N> {
+    {
+        let (a, b, c) = (&v[order[0]], &v[order[1]], &v[order[2]]);
+        let [e1x, e1y, e2x, e2y] = e;
+        let inv_area = 1.0 / area;
         let plane = |q0: f32, q1: f32, q2: f32| -> [f32; 3] {
             let (d1, d2) = (q1 - q0, q2 - q0);
             [
@@ -297,8 +314,8 @@ impl Walk {
             ]
         };
         let mut setup = Setup {
-            x0: self.x0,
-            y0: self.y0,
+            x0: a.x,
+            y0: a.y,
             z: plane(a.z, b.z, c.z),
             inv_w: plane(a.inv_w, b.inv_w, c.inv_w),
             a0: a.attrs,
@@ -345,10 +362,9 @@ fn centre_at<const ROUND: bool>(x: f32) -> i64 {
     }
 }
 
-/// [`begin_triangle`], with [`centre_at`]`::<ROUND>` for the rows.
+/// The indices of `v` sorted by y (three compare-and-swaps; ties keep their order).
 #[inline(always)]
-pub(crate) fn begin<const N: usize, const ROUND: bool>(v: &[ScreenVertex<N>; 3], scissor: Scissor) -> Scan {
-    // Sort by y (three compare-and-swaps of indices).
+pub(crate) fn sort_by_y<const N: usize>(v: &[ScreenVertex<N>; 3]) -> [usize; 3] {
     let mut o = [0usize, 1, 2];
     if v[o[1]].y < v[o[0]].y {
         o.swap(0, 1);
@@ -359,6 +375,13 @@ pub(crate) fn begin<const N: usize, const ROUND: bool>(v: &[ScreenVertex<N>; 3],
     if v[o[1]].y < v[o[0]].y {
         o.swap(0, 1);
     }
+    o
+}
+
+/// [`begin_triangle`], with [`centre_at`]`::<ROUND>` for the rows.
+#[inline(always)]
+pub(crate) fn begin<const N: usize, const ROUND: bool>(v: &[ScreenVertex<N>; 3], scissor: Scissor) -> Scan {
+    let o = sort_by_y(v);
     let (a, b, c) = (&v[o[0]], &v[o[1]], &v[o[2]]);
     let (x0, y0, x1, y1, x2, y2) = (a.x, a.y, b.x, b.y, c.x, c.y);
     let (e1x, e1y, e2x, e2y) = (x1 - x0, y1 - y0, x2 - x0, y2 - y0);

@@ -18,6 +18,7 @@
 //! ms in the README's step figures). The work estimate samples about 1024 faces per
 //! entity, which the learnt shares correct: 10 µs less serial work a frame (c38f884).
 
+use super::multisample::FrameSamples;
 use super::FrameContext;
 use crate::framebuffer::{PendingClear, Rect};
 use crate::raster::Scissor;
@@ -53,6 +54,7 @@ impl Bands {
         clear: &PendingClear,
         bands: usize,
         adaptive: bool,
+        samples: Option<FrameSamples<'_>>,
     ) -> (u64, Rect) {
         // One band of rows per thread, split where the estimated work is shared as the
         // last frames' band times say (every band walks every front face, so few bands
@@ -76,6 +78,7 @@ impl Bands {
             clear,
             start,
             &mut self.shares.end,
+            samples,
         );
         if adaptive {
             self.shares.learn();
@@ -148,13 +151,14 @@ fn fill_bands(
     clear: &PendingClear,
     start: Instant,
     ends: &mut [f64],
+    samples: Option<FrameSamples<'_>>,
 ) -> (u64, Rect) {
     if bounds.len() <= 2 {
         let (row0, row1) = (bounds[0], bounds[bounds.len() - 1]);
         let scissor = Scissor { width, row0, row1 };
         clear.apply(color, depth, width, row0, row1);
         let mut s = FrameStats::default();
-        let t = fill_band(world, ctx, color, depth, scissor, &mut s);
+        let t = fill_band(world, ctx, color, depth, scissor, &mut s, samples);
         if let Some(end) = ends.first_mut() {
             *end = start.elapsed().as_secs_f64();
         }
@@ -169,9 +173,13 @@ fn fill_bands(
         depth.split_at_mut(at)
     };
     let (e0, e1) = ends.split_at_mut(mid.min(ends.len()));
+    let (s0, s1) = match samples.map(|s| s.split(bounds[mid] - bounds[0], mid)) {
+        Some((s0, s1)) => (Some(s0), Some(s1)),
+        None => (None, None),
+    };
     let (a, b) = rayon::join(
-        || fill_bands(world, ctx, c0, d0, width, &bounds[..=mid], clear, start, e0),
-        || fill_bands(world, ctx, c1, d1, width, &bounds[mid..], clear, start, e1),
+        || fill_bands(world, ctx, c0, d0, width, &bounds[..=mid], clear, start, e0, s0),
+        || fill_bands(world, ctx, c1, d1, width, &bounds[mid..], clear, start, e1, s1),
     );
     (a.0 + b.0, a.1.union(b.1))
 }
@@ -250,8 +258,9 @@ impl BandShares {
     }
 }
 
-/// Fills the rows of `scissor` (held by `color` and `depth`); returns the pixels
-/// written.
+/// Fills the rows of `scissor` (held by `color` and `depth`, and by `samples` when the
+/// frame multisamples, which are then resolved into `color`); returns the rectangle
+/// touched.
 pub(super) fn fill_band(
     world: &World,
     ctx: &FrameContext,
@@ -259,15 +268,23 @@ pub(super) fn fill_band(
     depth: &mut [f32],
     scissor: Scissor,
     stats: &mut FrameStats,
+    mut samples: Option<FrameSamples<'_>>,
 ) -> Rect {
     let mut band = Band {
         color,
         depth,
         scissor,
         touched: Rect::EMPTY,
+        aa: samples.as_mut().map(|s| s.band()),
     };
     systems::fill::run(world, ctx, &mut band, stats);
-    band.touched
+    let Band {
+        color, touched, aa, ..
+    } = band;
+    if let Some(ms) = aa {
+        stats.pixels_written += super::multisample::resolve(ms, color, scissor, touched);
+    }
+    touched
 }
 
 #[cfg(test)]

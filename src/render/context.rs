@@ -49,6 +49,9 @@ pub struct FrameContext {
     /// Whether the fill may write rows with masked SIMD stores
     /// ([`crate::raster::masked`]) on a CPU that has them.
     pub masked_rows: bool,
+    /// Samples per pixel (`RendererBuilder::antialiasing`): with more than one, the
+    /// view-volume system keeps the faces that cover a sample but no pixel centre.
+    pub samples: crate::Samples,
 }
 
 /// The renderer's settings that a frame context carries.
@@ -58,6 +61,8 @@ pub(crate) struct Settings {
     pub(crate) parallel: bool,
     /// [`FrameContext::masked_rows`]: `RendererBuilder::masked_rows`.
     pub(crate) masked_rows: bool,
+    /// [`FrameContext::samples`]: `RendererBuilder::antialiasing`.
+    pub(crate) samples: crate::Samples,
 }
 
 impl Default for Settings {
@@ -66,6 +71,7 @@ impl Default for Settings {
         Settings {
             parallel: false,
             masked_rows: true,
+            samples: crate::Samples::X1,
         }
     }
 }
@@ -103,6 +109,7 @@ impl FrameContext {
             rig_generation,
             parallel: settings.parallel,
             masked_rows: settings.masked_rows,
+            samples: settings.samples,
         })
     }
 

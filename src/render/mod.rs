@@ -13,13 +13,17 @@ pub use crate::systems::{FrameStats, RenderCache};
 
 mod bands;
 pub(crate) mod context;
+mod multisample;
 mod pool;
+
+pub use multisample::{sample_bytes, MAX_SAMPLE_BYTES};
 
 pub(crate) use context::frame_context;
 
 use crate::components::{Material, MeshRef, Transform};
 use crate::framebuffer::Framebuffer;
 use crate::raster::Scissor;
+use crate::samples::Samples;
 use crate::systems;
 use bands::Bands;
 use context::{FrameContext, RigGenerations, Settings};
@@ -45,6 +49,23 @@ pub enum RenderError {
     /// The thread pool could not be started.
     #[error("cannot start the render threads: {0}")]
     Threads(String),
+    /// Anti-aliasing with a depth test keeps a colour and a depth per sample, and this
+    /// image would need more than [`MAX_SAMPLE_BYTES`] of them.
+    #[error(
+        "anti-aliasing {width}x{height} at {samples} samples with a depth test needs {} MB of sample buffers, more than the {} MB allowed: use fewer samples or a smaller image",
+        bytes / 1_000_000,
+        MAX_SAMPLE_BYTES / 1_000_000
+    )]
+    SampleMemory {
+        /// Samples per pixel.
+        samples: u32,
+        /// Image width.
+        width: u32,
+        /// Image height.
+        height: u32,
+        /// The bytes the sample buffers would take.
+        bytes: u64,
+    },
 }
 
 /// Renders worlds into framebuffers. Holds nothing per frame that allocates: the
@@ -82,6 +103,8 @@ pub struct Renderer {
     rigs: RigGenerations,
     /// The band split's scratch and the bands' learnt shares of the work.
     bands: Bands,
+    /// The multisample buffers, allocated when a frame first needs them.
+    samples: multisample::SampleBuffers,
 }
 
 /// What a [`RendererBuilder`] sets besides the threads.
@@ -92,6 +115,8 @@ struct Options {
     skip_depth_when_convex: bool,
     masked_rows: bool,
     adaptive_bands: bool,
+    /// Samples per pixel.
+    samples: Samples,
 }
 
 impl Default for Options {
@@ -101,6 +126,7 @@ impl Default for Options {
             skip_depth_when_convex: true,
             masked_rows: true,
             adaptive_bands: true,
+            samples: Samples::X1,
         }
     }
 }
@@ -169,6 +195,24 @@ impl RendererBuilder {
         self
     }
 
+    /// Anti-aliasing: the samples per pixel ([`Samples::X1`], the default, is the plain
+    /// renderer, pixel for pixel). With more, coverage (and depth, where the frame needs
+    /// the test) is decided per sample, the colour shaded once per pixel per triangle,
+    /// and each pixel is the mean of its samples (see [`crate::samples`]).
+    ///
+    /// ```
+    /// use phong_raster::prelude::*;
+    /// let mut renderer = Renderer::builder().antialiasing(Samples::X4).build().unwrap();
+    /// let (mut world, _) = scene::seed(32, 16, &SceneOptions::default()).unwrap();
+    /// let mut fb = Framebuffer::new(64, 48).unwrap();
+    /// renderer.render(&mut world, &mut fb).unwrap();
+    /// assert_eq!(renderer.antialiasing(), Samples::X4);
+    /// ```
+    pub fn antialiasing(mut self, samples: Samples) -> Self {
+        self.options.samples = samples;
+        self
+    }
+
     /// Whether rows are written with masked SIMD stores where the CPU has them (AVX2,
     /// detected at run time; on by default). Off, the portable span loops write them.
     pub fn masked_rows(mut self, masked: bool) -> Self {
@@ -200,6 +244,7 @@ impl Default for Renderer {
             pool: None,
             rigs: RigGenerations::default(),
             bands: Bands::default(),
+            samples: multisample::SampleBuffers::default(),
         }
     }
 }
@@ -236,6 +281,17 @@ impl Renderer {
     /// The background, `0x00RRGGBB` as the framebuffer stores it.
     pub fn background(&self) -> u32 {
         self.options.background
+    }
+
+    /// The samples per pixel ([`RendererBuilder::antialiasing`]).
+    pub fn antialiasing(&self) -> Samples {
+        self.options.samples
+    }
+
+    /// Changes the samples per pixel from the next frame on (the buffers a count needs
+    /// are allocated by the first frame that uses it, and kept).
+    pub fn set_antialiasing(&mut self, samples: Samples) {
+        self.options.samples = samples;
     }
 
     /// [`RendererBuilder::skip_depth_when_convex`] on a built renderer (`internals`:
@@ -342,6 +398,7 @@ impl Renderer {
         let settings = Settings {
             parallel: self.pool.is_some(),
             masked_rows: self.options.masked_rows,
+            samples: self.options.samples,
         };
         let ctx = FrameContext::new(world, fb.width(), fb.height(), settings, &mut self.rigs)?;
         attach_working_sets(world);
@@ -358,10 +415,17 @@ impl Renderer {
             systems::shading::run(world, &ctx);
         };
         let size = (fb.width() as usize, fb.height() as usize);
+        let (samples, background) = (self.options.samples, self.options.background);
+        let samples = self
+            .samples
+            .frame(samples, depth_test, size, background, self.threads)?;
+        // With samples, the depth is tested in the sample buffers: the framebuffer's own
+        // is neither cleared nor written.
+        let fb_depth = depth_test && samples.is_none();
         let touched = match &self.pool {
             None => {
                 per_vertex(world, &mut stats);
-                let (color, depth, clear) = fb.begin_frame_deferred(self.options.background, depth_test);
+                let (color, depth, clear) = fb.begin_frame_deferred(self.options.background, fb_depth);
                 let (width, height) = size;
                 let scissor = Scissor {
                     width,
@@ -369,7 +433,7 @@ impl Renderer {
                     row1: height,
                 };
                 clear.apply(color, depth, width, 0, height);
-                bands::fill_band(world, &ctx, color, depth, scissor, &mut stats)
+                bands::fill_band(world, &ctx, color, depth, scissor, &mut stats, samples)
             }
             Some(pool) => {
                 let (threads, background) = (self.threads, self.options.background);
@@ -377,15 +441,15 @@ impl Renderer {
                 // One entry into the pool for the whole frame.
                 pool.install(|| {
                     per_vertex(world, &mut stats);
-                    let (color, depth, clear) = fb.begin_frame_deferred(background, depth_test);
+                    let (color, depth, clear) = fb.begin_frame_deferred(background, fb_depth);
                     let (written, touched) =
-                        bands.fill(world, &ctx, color, depth, size, &clear, threads, adaptive);
+                        bands.fill(world, &ctx, color, depth, size, &clear, threads, adaptive, samples);
                     stats.pixels_written += written;
                     touched
                 })
             }
         };
-        fb.end_frame(touched, depth_test);
+        fb.end_frame(touched, fb_depth);
         self.rigs.recycle(ctx.rig);
         Ok(stats)
     }

@@ -7,6 +7,7 @@
 //! ```toml
 //! # Everything is optional but at least one [[entity]].
 //! size = [640, 480]             # the image, [width, height] or "640x480"
+//! antialiasing = 4              # samples per pixel: 1 (default), 4, 8 or 16
 //! background = [0.05, 0.05, 0.1] # a colour: [r, g, b], a grey level, or "#RRGGBB"
 //! ambient = 0.3                 # the ambient light (white 1 when absent)
 //!
@@ -569,10 +570,11 @@ impl<'de> Deserialize<'de> for Sphere {
 #[derive(Deserialize)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a scene: a TOML table of `size`, `background`, `ambient`, `[camera]`, `[[light]]`, `[mesh.NAME]` and `[[entity]]`"
+    expecting = "a scene: a TOML table of `size`, `antialiasing`, `background`, `ambient`, `[camera]`, `[[light]]`, `[mesh.NAME]` and `[[entity]]`"
 )]
 struct RawScene {
     size: Option<Spanned<Size>>,
+    antialiasing: Option<Spanned<u32>>,
     background: Option<Color>,
     ambient: Option<Color>,
     camera: Option<Spanned<RawCamera>>,
@@ -795,6 +797,8 @@ pub struct Scene {
     pub background: Vec3,
     /// The image size the file asks for, if any.
     pub size: Option<(u32, u32)>,
+    /// The samples per pixel the file asks for (`antialiasing = 4`), if any.
+    pub antialiasing: Option<crate::Samples>,
     /// The camera as the file places it (also in the world).
     pub camera: Camera,
     /// Every drawable entity, in the order of the file.
@@ -892,9 +896,11 @@ impl Scene {
         })
     }
 
-    /// A renderer builder with the scene's background.
+    /// A renderer builder with the scene's background and anti-aliasing.
     pub fn renderer_builder(&self) -> RendererBuilder {
-        crate::Renderer::builder().background(self.background)
+        crate::Renderer::builder()
+            .background(self.background)
+            .antialiasing(self.antialiasing.unwrap_or_default())
     }
 }
 
@@ -942,6 +948,7 @@ impl Scene {
             world,
             background: Vec3::ZERO,
             size: None,
+            antialiasing: None,
             camera: crate::scene::seed_camera(),
             entities,
             warnings: Vec::new(),
@@ -1072,6 +1079,12 @@ impl Builder<'_> {
                 check_size(w, h).map_err(|e| loc.invalid(&s.span(), e.to_string()))?;
                 Some((w, h))
             }
+            None => None,
+        };
+        let antialiasing = match &raw.antialiasing {
+            Some(n) => Some(
+                crate::Samples::try_from(*n.get_ref()).map_err(|e| loc.invalid(&n.span(), e.to_string()))?,
+            ),
             None => None,
         };
         let camera = match &raw.camera {
@@ -1255,6 +1268,7 @@ impl Builder<'_> {
             world,
             background: raw.background.map_or(Vec3::ZERO, |c| c.0),
             size,
+            antialiasing,
             camera,
             entities,
             warnings: self.warnings,
@@ -1553,12 +1567,25 @@ mod tests {
         assert_eq!(scene.summary.entities, 100, "the grid of 10 x 1 x 10");
         assert_eq!(scene.summary.lights, 2);
         assert_eq!(scene.size, Some((640, 480)));
+        assert_eq!(scene.antialiasing, Some(crate::Samples::X4));
         let w: Vec<String> = scene.warnings.iter().map(|w| w.to_string()).collect();
         assert_eq!(w.len(), 1, "{w:?}");
         assert!(
             w[0].contains("mesh \"teapot\" is defined but no entity uses it"),
             "{w:?}"
         );
+    }
+
+    #[test]
+    fn antialiasing_takes_a_supported_sample_count() {
+        let scene = |aa: &str| {
+            let text = format!("{aa}[[entity]]\nmesh = {{ sphere = [8, 4] }}\n");
+            parse(&text, "aa.toml", Path::new("/nonexistent"))
+        };
+        assert_eq!(scene("").unwrap().antialiasing, None);
+        assert_eq!(scene("antialiasing = 16\n").unwrap().antialiasing, Some(crate::Samples::X16));
+        let e = scene("antialiasing = 3\n").unwrap_err().to_string();
+        assert!(e.contains("aa.toml:1:16") && e.contains("1, 4, 8 or 16"), "{e}");
     }
 
     #[test]

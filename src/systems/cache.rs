@@ -153,4 +153,6 @@ pub struct EntityKey {
     pub rig_generation: u64,
     /// The image size.
     pub size: (u32, u32),
+    /// The samples per pixel (the faces kept depend on it).
+    pub samples: crate::Samples,
 }

@@ -12,6 +12,7 @@
 //! the renderer allows them, by the portable span writers of [`crate::raster::span`]
 //! otherwise: the same pixels and colours either way (proptests in `raster::masked`).
 
+use super::fill_samples::{self, ShaderRows};
 use super::{FrameContext, FrameStats, RenderCache, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::framebuffer::Rect;
@@ -23,6 +24,7 @@ use crate::raster::{
     begin_triangle, clip_triangle, flat_span, gouraud_span, shade_span, to_screen, ClipVertex, Clipped,
     GouraudChunk, GouraudShader, PixelShader, Scan, Scissor, ScreenVertex, Setup, Solid,
 };
+use crate::raster::multisample::Multisample;
 use hecs::World;
 
 /// The rows of the framebuffer that one fill may write: `color` and `depth` hold rows
@@ -40,6 +42,9 @@ pub struct Band<'a> {
     pub scissor: Scissor,
     /// The pixels written so far (grown per span).
     pub touched: Rect,
+    /// The multisampled storage, with more than one sample per pixel
+    /// ([`crate::Samples`]); `None` fills one sample per pixel, as before.
+    pub aa: Option<Multisample<'a>>,
 }
 
 /// Fills every visible entity into `band`.
@@ -108,7 +113,11 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
     let masked = masked_rows(ctx);
     for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
         let color = prep.face_color[k];
-        if masked {
+        if band.aa.is_some() {
+            draw_triangle::<0, PERSP, _>(prep, tri, [[]; 3], cut, ctx, band, stats, |s, band, stats| {
+                fill_samples::fill::<0, WIDE, _>(s, band, stats, &FlatRows(color))
+            });
+        } else if masked {
             draw_triangle::<0, PERSP, _>(prep, tri, [[]; 3], cut, ctx, band, stats, |s, band, stats| {
                 raster_masked::<0, WIDE, DEPTH, _>(s, band, stats, &FlatRows(color))
             });
@@ -139,7 +148,12 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
         // Colours in 8-bit steps, scaled at the vertices rather than per span or pixel.
         let colors = tri.map(|v| prep.vertex_color[v as usize].map(|c| c * 255.0));
         let shader = GouraudShader::new(colors);
-        if masked {
+        if band.aa.is_some() {
+            let rows = GouraudRows::<PERSP>(shader);
+            draw_triangle::<3, PERSP, _>(prep, tri, colors, cut, ctx, band, stats, |s, band, stats| {
+                fill_samples::fill::<3, WIDE, _>(s, band, stats, &rows)
+            });
+        } else if masked {
             let rows = GouraudRows::<PERSP>(shader);
             draw_triangle::<3, PERSP, _>(prep, tri, colors, cut, ctx, band, stats, |s, band, stats| {
                 raster_masked::<3, WIDE, DEPTH, _>(s, band, stats, &rows)
@@ -192,7 +206,11 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
     let masked = masked_rows(ctx);
     for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
         let normals = tri.map(|v| prep.normal_view[v as usize].to_array());
-        if masked {
+        if band.aa.is_some() {
+            draw_triangle::<3, false, _>(prep, tri, normals, cut, ctx, band, stats, |s, band, stats| {
+                fill_samples::fill::<3, LANES, _>(s, band, stats, shader)
+            });
+        } else if masked {
             draw_triangle::<3, false, _>(prep, tri, normals, cut, ctx, band, stats, |s, band, stats| {
                 raster_masked::<3, LANES, DEPTH, _>(s, band, stats, shader)
             });
@@ -229,6 +247,13 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
             }
             attrs
         });
+        if band.aa.is_some() {
+            let rows = ShaderRows::<PERSP, S>(shader);
+            draw_triangle::<N, PERSP, _>(prep, tri, attrs, cut, ctx, band, stats, |s, band, stats| {
+                fill_samples::fill::<N, 1, _>(s, band, stats, &rows)
+            });
+            continue;
+        }
         draw_triangle::<N, PERSP, _>(
             prep,
             tri,

@@ -55,6 +55,8 @@ pub mod shading;
 
 pub mod fill;
 
+pub mod fill_samples;
+
 pub mod cache;
 
 pub mod compaction;

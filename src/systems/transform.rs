@@ -58,6 +58,7 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             material: *material,
             rig_generation: ctx.rig_generation,
             size: (ctx.width, ctx.height),
+            samples: ctx.samples,
         };
         prep.reuse = prep.key == Some(key);
         prep.key = Some(key);

@@ -64,6 +64,7 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             screen,
             width,
             height,
+            pad: sample_pad(ctx.samples),
         };
         // The masked row writers' check: AVX2, detected once.
         let simd = masked::available();
@@ -113,6 +114,21 @@ struct Faces<'a> {
     screen: &'a [[f32; 4]],
     width: usize,
     height: usize,
+    /// How far the extent is widened on every side before the row and column tests:
+    /// 0 with one sample per pixel, ½ with more ([`sample_pad`]).
+    pad: f32,
+}
+
+/// The extent padding of [`Faces::pad`]: a face with a covered sample has one within ½
+/// pixel of a row and column centre (samples lie strictly inside their pixel), so the
+/// extent widened by ½ holds a centre of every row and column where it covers a sample.
+/// 0 for one sample, which leaves the classification bit for bit as it is without it.
+pub(crate) fn sample_pad(samples: crate::Samples) -> f32 {
+    if samples == crate::Samples::X1 {
+        0.0
+    } else {
+        0.5
+    }
 }
 
 impl Faces<'_> {
@@ -120,8 +136,8 @@ impl Faces<'_> {
     /// [`KEEP`]): [`OUTSIDE`] when its three outcodes share a plane (`c₀ & c₁ & c₂ ≠
     /// 0`), [`CUT_FLAG`] when one is set; else, from the screen positions, [`DEGENERATE`]
     /// when the signed area `(p₁ − p₀) ⊥· (p₂ − p₀)` is zero or not finite, [`EMPTY`]
-    /// when its extent holds no row centre or no column centre, [`KEEP`] with its
-    /// [`row_range`] otherwise. The specification of [`avx2::chunk`].
+    /// when its extent (widened by [`Faces::pad`]) holds no row centre or no column
+    /// centre, [`KEEP`] with its [`row_range`] otherwise. The specification of [`avx2::chunk`].
     #[inline(always)]
     fn class(&self, k: usize) -> (u8, [u32; 2]) {
         let (width, height) = (self.width, self.height);
@@ -143,6 +159,7 @@ impl Faces<'_> {
             let (min, max) = (min_by_compare, max_by_compare);
             let lo = Vec2::new(min(min(p0.x, p1.x), p2.x), min(min(p0.y, p1.y), p2.y));
             let hi = Vec2::new(max(max(p0.x, p1.x), p2.x), max(max(p0.y, p1.y), p2.y));
+            let (lo, hi) = (lo - Vec2::splat(self.pad), hi + Vec2::splat(self.pad));
             let r = row_range(lo.y, hi.y, height);
             if !(area.abs() > 0.0 && area.is_finite()) {
                 (DEGENERATE, all_rows)
@@ -225,6 +242,7 @@ mod tests {
             screen: &screen,
             width,
             height,
+            pad: 0.0,
         };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let run = |simd: bool| {

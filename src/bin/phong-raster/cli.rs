@@ -7,6 +7,7 @@ use phong_raster::components::{Ambient, Light, Material, Projection, ShadingMode
 use phong_raster::framebuffer::Framebuffer;
 use phong_raster::render::Renderer;
 use phong_raster::scene::file::Scene;
+use phong_raster::Samples;
 use phong_raster::scene::{MaterialOverride, SceneOptions};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -149,6 +150,10 @@ fn positive(s: &str) -> Result<f64, String> {
     }
 }
 
+fn parse_samples(s: &str) -> Result<Samples, String> {
+    s.parse()
+}
+
 fn non_negative(s: &str) -> Result<f32, String> {
     let v: f32 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
     if v.is_finite() && v >= 0.0 {
@@ -211,6 +216,10 @@ pub struct SceneArgs {
     /// Gouraud 128x64; exact: Phong 256x128). Overrides --mode, --slices and --stacks.
     #[arg(long, value_enum)]
     pub quality: Option<crate::trade::Quality>,
+    /// Anti-aliasing: samples per pixel, 1 (none, the default), 4, 8 or 16. Overrides a
+    /// scene file's `antialiasing`.
+    #[arg(long, value_name = "N", value_parser = parse_samples)]
+    pub aa: Option<Samples>,
     /// Render threads: 0 for one per core, 1 for none (all work on the calling thread).
     /// The image is the same at every count.
     #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=256))]
@@ -449,8 +458,12 @@ impl SceneArgs {
 
     /// A renderer for `scene`: [`SceneArgs::renderer`] with the scene's background.
     pub fn renderer_for(&self, scene: &Scene) -> Result<Renderer, String> {
-        scene
-            .renderer_builder()
+        let builder = scene.renderer_builder();
+        let builder = match self.aa {
+            Some(aa) => builder.antialiasing(aa),
+            None => builder,
+        };
+        builder
             .threads(usize::from(self.threads))
             .join_calling_thread(true)
             .build()
@@ -462,6 +475,7 @@ impl SceneArgs {
     pub fn renderer(&self) -> Result<Renderer, String> {
         Renderer::builder()
             .background(self.view.background.unwrap_or(Vec3::ZERO))
+            .antialiasing(self.aa.unwrap_or_default())
             .threads(usize::from(self.threads))
             .join_calling_thread(true)
             .build()

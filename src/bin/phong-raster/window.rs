@@ -50,6 +50,7 @@ controls:
   R                reset the view
   Space            pause / resume the rotation
   S                save the frame as phong-raster-NNNN.png in the current directory
+  A                anti-aliasing: 1 -> 4 -> 8 -> 16 -> 1 samples per pixel
   H                print these controls
   Esc / Q          quit";
 
@@ -168,6 +169,8 @@ mod imp {
         ResetView,
         Pause,
         Save,
+        /// Cycle the anti-aliasing samples 1 → 4 → 8 → 16 → 1.
+        Antialias,
         Help,
         Quit,
     }
@@ -189,6 +192,7 @@ mod imp {
             Key::Space => Action::Pause,
             Key::S => Action::Save,
             Key::H => Action::Help,
+            Key::A => Action::Antialias,
             Key::Escape | Key::Q => Action::Quit,
             _ => return None,
         })
@@ -315,7 +319,7 @@ mod imp {
                     self.paused = !self.paused;
                     Ok(if self.paused { "paused" } else { "resumed" }.into())
                 }
-                Action::Save | Action::Help | Action::Quit => Ok(String::new()),
+                Action::Save | Action::Antialias | Action::Help | Action::Quit => Ok(String::new()),
             }
         }
 
@@ -625,6 +629,11 @@ mod imp {
                         println!("{HELP}");
                         continue;
                     }
+                    Action::Antialias => {
+                        let samples = renderer.antialiasing().cycle();
+                        renderer.set_antialiasing(samples);
+                        format!("anti-aliasing {samples}x")
+                    }
                     Action::Save => {
                         if !have_frame {
                             continue;
@@ -708,9 +717,10 @@ mod imp {
                 let secs = elapsed.as_secs_f64().max(1e-9);
                 let n = f64::from(meter.frames.max(1));
                 let mut title = format!(
-                    "phong-raster | {} | {} | {} tris ({} front) | render {:.2} ms | frame {:.1} ms, {:.1} fps | {}x{}, {} thread{}",
+                    "phong-raster | {} | {} | aa {}x | {} tris ({} front) | render {:.2} ms | frame {:.1} ms, {:.1} fps | {}x{}, {} thread{}",
                     viewer.mode(),
                     projection_name(&viewer.camera()),
+                    renderer.antialiasing(),
                     stats.triangles_in,
                     stats.triangles_front(),
                     meter.render.as_secs_f64() * 1e3 / n,
@@ -817,6 +827,7 @@ mod imp {
             assert_eq!(action(Key::R), Some(Action::ResetView));
             assert_eq!(action(Key::PageUp), Some(Action::Zoom(1.0)));
             assert_eq!(action(Key::Escape), Some(Action::Quit));
+            assert_eq!(action(Key::A), Some(Action::Antialias));
             assert_eq!(action(Key::Z), None);
         }
 

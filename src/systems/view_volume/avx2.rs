@@ -64,6 +64,8 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
     let magnitude = _mm256_castsi256_ps(_mm256_set1_epi32(i32::MAX));
     let infinity = _mm256_set1_ps(f32::INFINITY);
     let pad_scale = _mm256_set1_ps(1e-5);
+    // The extent padding of `Faces::pad` (0 with one sample: `x ∓ 0` is `x`).
+    let aa_pad = _mm256_set1_ps(input.pad);
     let (w, h) = (
         _mm256_set1_ps(input.width as f32),
         _mm256_set1_ps(input.height as f32),
@@ -147,7 +149,12 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
         // `min(min(a, b), c)` by compare: `vminps(c, vminps(b, a))`.
         let min3 = |p: [__m256; 3]| _mm256_min_ps(p[2], _mm256_min_ps(p[1], p[0]));
         let max3 = |p: [__m256; 3]| _mm256_max_ps(p[2], _mm256_max_ps(p[1], p[0]));
-        let (lo_x, hi_x, lo_y, hi_y) = (min3(x), max3(x), min3(y), max3(y));
+        let (lo_x, hi_x, lo_y, hi_y) = (
+            _mm256_sub_ps(min3(x), aa_pad),
+            _mm256_add_ps(max3(x), aa_pad),
+            _mm256_sub_ps(min3(y), aa_pad),
+            _mm256_add_ps(max3(y), aa_pad),
+        );
         // `⌈t − ½⌉` clamped to `[0, n]`.
         let centre = |t: __m256, n: __m256| {
             _mm256_min_ps(_mm256_max_ps(_mm256_ceil_ps(_mm256_sub_ps(t, half)), zero), n)
@@ -306,14 +313,17 @@ mod tests {
 
         /// The AVX2 kernel gives exactly the scalar classes, row ranges, histogram and
         /// kept count, for any count of faces (not only multiples of 8) from any first
-        /// face.
+        /// face, with one sample per pixel and with more (the extent padded).
         #[test]
         fn avx2_kernel_equals_the_scalar_classification(
-            (width, height, outcodes, screen, tris, faces, first) in mesh()
+            (width, height, outcodes, screen, tris, faces, first) in mesh(),
+            samples in any::<bool>(),
         ) {
             prop_assume!(masked::available());
             let first = first.min(faces.len());
-            let input = Faces { faces: &faces, tris: &tris, outcodes: &outcodes, screen: &screen, width, height };
+            // Padded for samples or not.
+            let pad = if samples { 0.5 } else { 0.0 };
+            let input = Faces { faces: &faces, tris: &tris, outcodes: &outcodes, screen: &screen, width, height, pad };
             prop_assume!(fits(&input));
             let n = faces.len() - first;
             let mut want = vec![(9, [7, 7]); n];
