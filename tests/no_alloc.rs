@@ -41,12 +41,30 @@ static GLOBAL: Counting = Counting;
 
 /// Allocations during 200 steady-state frames: `(on every thread, on this thread)`.
 fn allocations_over_frames(mode: ShadingMode, threads: usize, slices: u32, stacks: u32) -> (u64, u64) {
+    allocations_with(mode, threads, slices, stacks, Samples::X1, false)
+}
+
+/// [`allocations_over_frames`] with anti-aliasing (`depth`: the depth test forced on, so
+/// the per-sample storage; off, the coverage storage).
+fn allocations_with(
+    mode: ShadingMode,
+    threads: usize,
+    slices: u32,
+    stacks: u32,
+    samples: Samples,
+    depth: bool,
+) -> (u64, u64) {
     let opts = SceneOptions {
         mode,
         ..Default::default()
     };
     let (mut world, _) = scene::seed(slices, stacks, &opts).unwrap();
-    let mut r = Renderer::builder().threads(threads).build().unwrap();
+    let mut r = Renderer::builder()
+        .threads(threads)
+        .antialiasing(samples)
+        .skip_depth_when_convex(!depth)
+        .build()
+        .unwrap();
     let mut fb = Framebuffer::new(320, 240).unwrap();
     for _ in 0..20 {
         r.frame(&mut world, 1.0 / 60.0, &mut fb).unwrap();
@@ -77,6 +95,18 @@ fn steady_state_frames_allocate_nothing() {
         for (s, t) in [(32, 16), (128, 64)] {
             let (_, n) = allocations_over_frames(mode, 1, s, t);
             assert_eq!(n, 0, "{mode} {s}x{t}: {n} allocations in 200 frames");
+        }
+    }
+    // Anti-aliased (issue 14): both storages, allocated by the first frames and reused.
+    for mode in ShadingMode::ALL {
+        for samples in [Samples::X4, Samples::X16] {
+            for depth in [false, true] {
+                let (_, n) = allocations_with(mode, 1, 128, 64, samples, depth);
+                assert_eq!(
+                    n, 0,
+                    "{mode} N={samples} depth {depth}: {n} allocations in 200 frames"
+                );
+            }
         }
     }
     for mode in ShadingMode::ALL {

@@ -88,7 +88,12 @@ fn seg_dist(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
 
 /// Additive count buffer of `tris` over `verts` per sample (`S` a pixel, sample `s` of
 /// pixel `p` at `p·S + s`), via the renderer's sample walk.
-fn sample_buffer<const S: usize>(verts: &[ScreenVertex<0>], tris: &[[u32; 3]], w: usize, h: usize) -> Vec<u8> {
+fn sample_buffer<const S: usize>(
+    verts: &[ScreenVertex<0>],
+    tris: &[[u32; 3]],
+    w: usize,
+    h: usize,
+) -> Vec<u8> {
     let mut count = vec![0u8; w * h * S];
     let scissor = Scissor {
         width: w,
@@ -153,39 +158,39 @@ fn check_watertight_at(
     let mut inside_pixels = 0;
     for j in 0..h {
         for i in 0..w {
-          for s in 0..n {
-            let [dx, dy] = samples.position(s);
-            let p = (i as f64 + f64::from(dx), j as f64 + f64::from(dy));
-            let c = count[(j * w + i) * n + s];
-            if c > 1 {
-                return Err(format!("pixel ({i}, {j}) sample {s} covered {c} times"));
-            }
-            let near = edges.iter().any(|&(a, b)| seg_dist(p, a, b) < MARGIN);
-            if near {
-                continue;
-            }
-            // Crossing number of a ray towards +x with the outline.
-            let mut crossings = 0;
-            for &(a, b) in &edges {
-                if (a.1 > p.1) != (b.1 > p.1) {
-                    let x = a.0 + (p.1 - a.1) * (b.0 - a.0) / (b.1 - a.1);
-                    if x > p.0 {
-                        crossings += 1;
+            for s in 0..n {
+                let [dx, dy] = samples.position(s);
+                let p = (i as f64 + f64::from(dx), j as f64 + f64::from(dy));
+                let c = count[(j * w + i) * n + s];
+                if c > 1 {
+                    return Err(format!("pixel ({i}, {j}) sample {s} covered {c} times"));
+                }
+                let near = edges.iter().any(|&(a, b)| seg_dist(p, a, b) < MARGIN);
+                if near {
+                    continue;
+                }
+                // Crossing number of a ray towards +x with the outline.
+                let mut crossings = 0;
+                for &(a, b) in &edges {
+                    if (a.1 > p.1) != (b.1 > p.1) {
+                        let x = a.0 + (p.1 - a.1) * (b.0 - a.0) / (b.1 - a.1);
+                        if x > p.0 {
+                            crossings += 1;
+                        }
                     }
                 }
+                let inside = crossings % 2 == 1;
+                if inside {
+                    inside_pixels += 1;
+                }
+                if c != inside as u8 {
+                    return Err(format!(
+                        "pixel ({i}, {j}) sample {s} at {:?} is {} the mesh but covered {c} times",
+                        p,
+                        if inside { "inside" } else { "outside" }
+                    ));
+                }
             }
-            let inside = crossings % 2 == 1;
-            if inside {
-                inside_pixels += 1;
-            }
-            if c != inside as u8 {
-                return Err(format!(
-                    "pixel ({i}, {j}) sample {s} at {:?} is {} the mesh but covered {c} times",
-                    p,
-                    if inside { "inside" } else { "outside" }
-                ));
-            }
-          }
         }
     }
     Ok(inside_pixels)

@@ -39,8 +39,8 @@ pub struct SampleWalk<const S: usize> {
     rows: [usize; 2],
 }
 
-/// The sample offsets of `S` samples: `([x_s], [y_s])` within the pixel.
-#[inline(always)]
+/// The sample offsets of `S` samples: `([x_s], [y_s])` within the pixel (the pixel
+/// centre for a count [`Samples`] does not have).
 pub fn offsets<const S: usize>() -> ([f32; S], [f32; S]) {
     let samples = Samples::try_from(S as u32).unwrap_or_default();
     let pos: [[f32; 2]; S] = std::array::from_fn(|s| {
@@ -51,6 +51,48 @@ pub fn offsets<const S: usize>() -> ([f32; S], [f32; S]) {
         }
     });
     (pos.map(|p| p[0]), pos.map(|p| p[1]))
+}
+
+/// [`offsets`], computed once per count (a frame asks for them per triangle).
+#[inline(always)]
+fn offsets_cached<const S: usize>() -> ([f32; S], [f32; S]) {
+    match S {
+        4 => cached(&OFFSETS_4),
+        8 => cached(&OFFSETS_8),
+        16 => cached(&OFFSETS_16),
+        _ => offsets::<S>(),
+    }
+}
+
+static OFFSETS_4: std::sync::OnceLock<[[f32; 16]; 2]> = std::sync::OnceLock::new();
+static OFFSETS_8: std::sync::OnceLock<[[f32; 16]; 2]> = std::sync::OnceLock::new();
+static OFFSETS_16: std::sync::OnceLock<[[f32; 16]; 2]> = std::sync::OnceLock::new();
+
+/// The first `S` offsets of a table filled once.
+#[inline(always)]
+fn cached<const S: usize>(table: &std::sync::OnceLock<[[f32; 16]; 2]>) -> ([f32; S], [f32; S]) {
+    let t = table.get_or_init(|| {
+        let (x, y) = offsets::<S>();
+        let mut t = [[0.5; 16]; 2];
+        t[0][..S].copy_from_slice(&x);
+        t[1][..S].copy_from_slice(&y);
+        t
+    });
+    (std::array::from_fn(|s| t[0][s]), std::array::from_fn(|s| t[1][s]))
+}
+
+/// `⌊v⌋` for `v` already clamped to `[−1, 2²⁴]`, without the libm call `floor` is on
+/// baseline x86-64.
+#[inline(always)]
+fn floor_clamped(v: f32) -> i64 {
+    ((v + 1.0) as i64) - 1
+}
+
+/// Whether the samples of a triangle with extent `[xmin, xmax] × [ymin, ymax]` may touch
+/// rows `row0..row1` and columns `0..width` at all (a cheap test before any set-up).
+#[inline(always)]
+pub fn may_cover(xmin: f32, xmax: f32, ymin: f32, ymax: f32, scissor: Scissor) -> bool {
+    xmax > 0.0 && xmin < scissor.width as f32 && ymax > scissor.row0 as f32 && ymin < scissor.row1 as f32
 }
 
 /// `⌈x⌉` clamped to `[0, width]` (NaN to 0), for `x` a crossing minus a sample offset:
@@ -86,14 +128,14 @@ pub fn begin_samples<const N: usize, const S: usize>(
     }
     // Rows `[⌊y0⌋, ⌊y2⌋ + 1)`: every row with a sub-row in `[y0, y2)` (and perhaps one
     // without, whose spans come out empty); clamped as floats before the conversion.
-    let clamp_row = |y: f32| super::span::clamp(y, -1.0, scissor.row1 as f32 + 1.0).floor() as i64;
+    let clamp_row = |y: f32| floor_clamped(super::span::clamp(y, -1.0, scissor.row1 as f32 + 1.0));
     let r0 = clamp_row(y0).max(scissor.row0 as i64);
     let r1 = (clamp_row(y2) + 1).min(scissor.row1 as i64);
     if r0 >= r1 {
         return None;
     }
     let slope = |dx: f32, dy: f32| if dy > 0.0 { dx / dy } else { 0.0 };
-    let (dx, dy) = offsets::<S>();
+    let (dx, dy) = offsets_cached::<S>();
     Some(SampleWalk {
         order: o,
         e: [e1x, e1y, e2x, e2y],
@@ -150,7 +192,8 @@ impl<const S: usize> SampleWalk<S> {
             let upper = x0 + (y - y0) * self.s01;
             let lower = x1 + (y - y1) * self.s12;
             let short = if y < y1 { upper } else { lower };
-            let pick = |m: u32, a: f32, b: f32| f32::from_bits(super::span::select(m, a.to_bits(), b.to_bits()));
+            let pick =
+                |m: u32, a: f32, b: f32| f32::from_bits(super::span::select(m, a.to_bits(), b.to_bits()));
             let xl = pick(right_long, short, long);
             let xr = pick(right_long, long, short);
             let live = u32::from(y0 <= y && y < y2).wrapping_neg();
@@ -253,7 +296,7 @@ mod tests {
     fn a_sub_pixel_triangle_between_centres_still_covers_samples() {
         // No pixel centre inside, but samples of pixel (2, 2).
         let t = covered::<16>([v(2.05, 2.05), v(2.45, 2.1), v(2.1, 2.45)], 4, 4);
-        assert!(t.iter().any(|&c| c == 1));
+        assert!(t.contains(&1));
         assert!(t.iter().all(|&c| c <= 1));
     }
 

@@ -275,14 +275,27 @@ pub(super) fn fill_band(
         depth,
         scissor,
         touched: Rect::EMPTY,
-        aa: samples.as_mut().map(|s| s.band()),
+        aa: None,
     };
-    systems::fill::run(world, ctx, &mut band, stats);
+    // One sample per pixel: the whole frame, or, for the coverage storage, all but the
+    // silhouette's pixels.
+    if samples.as_ref().is_none_or(|s| s.is_coverage()) {
+        systems::fill::run(world, ctx, &mut band, stats);
+    }
+    let Some(samples) = samples.as_mut() else {
+        return band.touched;
+    };
+    let coverage = samples.is_coverage();
+    band.aa = Some(samples.band(world, scissor));
+    // The coverage pass writes nothing itself (the resolve does, over pixels the first
+    // pass counted), so it does not count pixels.
+    let mut pass = FrameStats::default();
+    systems::fill::run(world, ctx, &mut band, if coverage { &mut pass } else { stats });
     let Band {
         color, touched, aa, ..
     } = band;
     if let Some(ms) = aa {
-        stats.pixels_written += super::multisample::resolve(ms, color, scissor, touched);
+        super::multisample::resolve(ms, color, scissor, touched);
     }
     touched
 }

@@ -416,15 +416,34 @@ impl Renderer {
         };
         let size = (fb.width() as usize, fb.height() as usize);
         let (samples, background) = (self.options.samples, self.options.background);
-        let samples = self
-            .samples
-            .frame(samples, depth_test, size, background, self.threads)?;
+        // Without a depth test, anti-aliasing takes the coverage storage, which needs the
+        // silhouette (exact unless a drawn face is clipped: then the per-sample storage).
+        let coverage = samples != Samples::X1 && !depth_test;
+        let silhouette = |world: &mut World| {
+            if coverage {
+                systems::silhouette::run(world);
+            }
+            world
+                .query::<&RenderCache>()
+                .iter()
+                .all(|p| !p.visible || p.silhouette_exact)
+        };
+        let per_sample = |exact: bool| depth_test || !exact;
         // With samples, the depth is tested in the sample buffers: the framebuffer's own
         // is neither cleared nor written.
-        let fb_depth = depth_test && samples.is_none();
+        let fb_depth = depth_test && samples == Samples::X1;
+        // Refused before anything is drawn when the per-sample storage would not fit.
+        if depth_test {
+            self.samples
+                .frame(samples, true, size, background, self.threads)?;
+        }
         let touched = match &self.pool {
             None => {
                 per_vertex(world, &mut stats);
+                let exact = silhouette(world);
+                let samples = self
+                    .samples
+                    .frame(samples, per_sample(exact), size, background, 1)?;
                 let (color, depth, clear) = fb.begin_frame_deferred(self.options.background, fb_depth);
                 let (width, height) = size;
                 let scissor = Scissor {
@@ -439,14 +458,18 @@ impl Renderer {
                 let (threads, background) = (self.threads, self.options.background);
                 let (bands, adaptive) = (&mut self.bands, self.options.adaptive_bands);
                 // One entry into the pool for the whole frame.
+                let buffers = &mut self.samples;
                 pool.install(|| {
                     per_vertex(world, &mut stats);
+                    let exact = silhouette(world);
+                    let samples = buffers.frame(samples, per_sample(exact), size, background, threads)?;
                     let (color, depth, clear) = fb.begin_frame_deferred(background, fb_depth);
-                    let (written, touched) =
-                        bands.fill(world, &ctx, color, depth, size, &clear, threads, adaptive, samples);
+                    let (written, touched) = bands.fill(
+                        world, &ctx, color, depth, size, &clear, threads, adaptive, samples,
+                    );
                     stats.pixels_written += written;
-                    touched
-                })
+                    Ok::<_, RenderError>(touched)
+                })?
             }
         };
         fb.end_frame(touched, fb_depth);

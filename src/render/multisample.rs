@@ -14,10 +14,13 @@
 
 use super::RenderError;
 use crate::raster::multisample::{
-    resolve_coverage, resolve_samples, Accum, CoverageRows, Multisample, SampleRows, Storage,
+    mark_silhouette, resolve_coverage, resolve_samples, tile_count, words, Accum, CoverageRows, Multisample,
+    SampleRows, Storage,
 };
 use crate::raster::Scissor;
 use crate::samples::Samples;
+use crate::systems::RenderCache;
+use hecs::World;
 
 /// The largest per-sample storage (colour and depth of every sample) a frame may take:
 /// 2 GiB.
@@ -33,8 +36,12 @@ pub fn sample_bytes(width: u32, height: u32, samples: Samples) -> u64 {
 pub(super) struct SampleBuffers {
     /// The coverage accumulators, all zero between frames.
     acc: Vec<Accum>,
-    /// One list of partial pixels per band, empty between frames.
+    /// One list of marked pixels per band, empty between frames.
     partial: Vec<Vec<u32>>,
+    /// One tile map per band (each for the whole image), all zero between frames.
+    tiles: Vec<Vec<u8>>,
+    /// One mark bitmap per band (each for the whole image), all zero between frames.
+    bits: Vec<Vec<u64>>,
     /// Sample colours, `clean.1` between frames.
     color: Vec<u32>,
     /// Sample depths, +∞ between frames.
@@ -56,6 +63,8 @@ enum FrameStorage<'a> {
     Coverage {
         acc: &'a mut [Accum],
         partial: &'a mut [Vec<u32>],
+        tiles: &'a mut [Vec<u8>],
+        bits: &'a mut [Vec<u64>],
         background: u32,
     },
     Samples {
@@ -111,11 +120,27 @@ impl SampleBuffers {
                 self.acc.resize(pixels, [0; 4]);
             }
             if self.partial.len() != bands.max(1) {
-                self.partial.resize_with(bands.max(1), Vec::new);
+                // Room for a silhouette several times the image's perimeter, so that a
+                // steady view does not grow the lists.
+                let room = 8 * (width + height);
+                self.partial
+                    .resize_with(bands.max(1), || Vec::with_capacity(room));
+            }
+            let tiles = tile_count(width, height);
+            if self.tiles.len() != bands.max(1) || self.tiles.iter().any(|t| t.len() != tiles) {
+                self.tiles.clear();
+                self.tiles.resize_with(bands.max(1), || vec![0; tiles]);
+            }
+            let bits = words(width) * height;
+            if self.bits.len() != bands.max(1) || self.bits.iter().any(|b| b.len() != bits) {
+                self.bits.clear();
+                self.bits.resize_with(bands.max(1), || vec![0; bits]);
             }
             FrameStorage::Coverage {
                 acc: &mut self.acc,
                 partial: &mut self.partial,
+                tiles: &mut self.tiles,
+                bits: &mut self.bits,
                 background,
             }
         };
@@ -141,19 +166,27 @@ impl<'a> FrameSamples<'a> {
             FrameStorage::Coverage {
                 acc,
                 partial,
+                tiles,
+                bits,
                 background,
             } => {
                 let (a0, a1) = acc.split_at_mut(at);
                 let (p0, p1) = partial.split_at_mut(bands.min(partial.len()));
+                let (t0, t1) = tiles.split_at_mut(bands.min(tiles.len()));
+                let (b0, b1) = bits.split_at_mut(bands.min(bits.len()));
                 (
                     FrameStorage::Coverage {
                         acc: a0,
                         partial: p0,
+                        tiles: t0,
+                        bits: b0,
                         background,
                     },
                     FrameStorage::Coverage {
                         acc: a1,
                         partial: p1,
+                        tiles: t1,
+                        bits: b1,
                         background,
                     },
                 )
@@ -188,18 +221,37 @@ impl<'a> FrameSamples<'a> {
         (part(a), part(b))
     }
 
-    /// The band's storage for the fill (its rows are all of this share's).
-    pub(super) fn band(&mut self) -> Multisample<'_> {
+    /// Whether this is the coverage storage (a single-sample pass first, then the
+    /// silhouette's).
+    pub(super) fn is_coverage(&self) -> bool {
+        matches!(self.storage, FrameStorage::Coverage { .. })
+    }
+
+    /// The storage of the band `scissor` for the fill (its rows are all of this
+    /// share's); the coverage storage with the silhouette of `world`'s visible entities
+    /// marked.
+    pub(super) fn band(&mut self, world: &World, scissor: Scissor) -> Multisample<'_> {
         let storage = match &mut self.storage {
             FrameStorage::Coverage {
                 acc,
                 partial,
+                tiles,
+                bits,
                 background,
-            } => Storage::Coverage(CoverageRows {
-                acc,
-                partial: &mut partial[0],
-                background: *background,
-            }),
+            } => {
+                let rows = scissor.row1 - scissor.row0;
+                let mut cov = CoverageRows {
+                    acc,
+                    partial: &mut partial[0],
+                    tiles: &mut tiles[0][..tile_count(scissor.width, rows)],
+                    bits: &mut bits[0][..words(scissor.width) * rows],
+                    background: *background,
+                };
+                for prep in world.query::<&RenderCache>().iter().filter(|p| p.visible) {
+                    mark_silhouette(&prep.silhouette, &mut cov, scissor);
+                }
+                Storage::Coverage(cov)
+            }
             FrameStorage::Samples {
                 color,
                 depth,
@@ -218,17 +270,19 @@ impl<'a> FrameSamples<'a> {
 }
 
 /// Resolves a band's samples into its colour rows `color` (rows `scissor.row0..`):
-/// the coverage storage's partial pixels, or the per-sample storage over `touched`
-/// (absolute rows). Returns the pixels written by the coverage resolve.
+/// the coverage storage's marked pixels, or the per-sample storage over `touched`
+/// (absolute rows).
 pub(super) fn resolve(
     ms: Multisample<'_>,
     color: &mut [u32],
     scissor: Scissor,
     touched: crate::framebuffer::Rect,
-) -> u64 {
+) {
     let s = ms.samples.count();
     match ms.storage {
-        Storage::Coverage(mut cov) => resolve_coverage(color, &mut cov, s),
+        Storage::Coverage(mut cov) => {
+            resolve_coverage(color, &mut cov, s);
+        }
         Storage::Samples(mut t) => {
             if !touched.is_empty() {
                 let y0 = touched.y0.max(scissor.row0) - scissor.row0;
@@ -236,7 +290,6 @@ pub(super) fn resolve(
                 let x1 = touched.x1.min(scissor.width);
                 resolve_samples(color, &mut t, scissor.width, s as usize, [touched.x0, x1, y0, y1]);
             }
-            0
         }
     }
 }

@@ -1583,7 +1583,10 @@ mod tests {
             parse(&text, "aa.toml", Path::new("/nonexistent"))
         };
         assert_eq!(scene("").unwrap().antialiasing, None);
-        assert_eq!(scene("antialiasing = 16\n").unwrap().antialiasing, Some(crate::Samples::X16));
+        assert_eq!(
+            scene("antialiasing = 16\n").unwrap().antialiasing,
+            Some(crate::Samples::X16)
+        );
         let e = scene("antialiasing = 3\n").unwrap_err().to_string();
         assert!(e.contains("aa.toml:1:16") && e.contains("1, 4, 8 or 16"), "{e}");
     }

@@ -133,6 +133,17 @@ pub struct RenderCache {
     pub(crate) reuse: bool,
     /// This entity's share of the back-face and view-volume counts, re-added when reused.
     pub(crate) counts: FrameStats,
+    /// Anti-aliasing without a depth test ([`super::silhouette`]): the face across each
+    /// edge of every triangle, for the mesh `adjacency_of` (its id).
+    pub(crate) adjacency: Vec<[u32; 3]>,
+    /// The mesh `adjacency` was computed for.
+    pub(crate) adjacency_of: Option<u64>,
+    /// Scratch of the silhouette system: 1 for each triangle drawn this frame.
+    pub(crate) drawn: Vec<u8>,
+    /// The silhouette's screen edges `[x0, y0, x1, y1]` this frame.
+    pub(crate) silhouette: Vec<[f32; 4]>,
+    /// Whether `silhouette` is exact (no drawn face is clipped).
+    pub(crate) silhouette_exact: bool,
 }
 
 /// Everything the per-entity results depend on: the matrices (which include the camera

@@ -20,11 +20,11 @@ use crate::optics::one_light::{self, with_one_light, PhongOneLight, LANES};
 use crate::optics::per_pixel::PhongShader;
 use crate::optics::power::Power;
 use crate::raster::masked::{self, RowChunks, WIDE};
+use crate::raster::multisample::Multisample;
 use crate::raster::{
     begin_triangle, clip_triangle, flat_span, gouraud_span, shade_span, to_screen, ClipVertex, Clipped,
     GouraudChunk, GouraudShader, PixelShader, Scan, Scissor, ScreenVertex, Setup, Solid,
 };
-use crate::raster::multisample::Multisample;
 use hecs::World;
 
 /// The rows of the framebuffer that one fill may write: `color` and `depth` hold rows
@@ -112,6 +112,9 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
 ) {
     let masked = masked_rows(ctx);
     for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
+            continue;
+        }
         let color = prep.face_color[k];
         if band.aa.is_some() {
             draw_triangle::<0, PERSP, _>(prep, tri, [[]; 3], cut, ctx, band, stats, |s, band, stats| {
@@ -145,6 +148,9 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
 ) {
     let masked = masked_rows(ctx);
     for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
+            continue;
+        }
         // Colours in 8-bit steps, scaled at the vertices rather than per span or pixel.
         let colors = tri.map(|v| prep.vertex_color[v as usize].map(|c| c * 255.0));
         let shader = GouraudShader::new(colors);
@@ -205,6 +211,9 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
 ) {
     let masked = masked_rows(ctx);
     for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
+            continue;
+        }
         let normals = tri.map(|v| prep.normal_view[v as usize].to_array());
         if band.aa.is_some() {
             draw_triangle::<3, false, _>(prep, tri, normals, cut, ctx, band, stats, |s, band, stats| {
@@ -238,6 +247,9 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
     stats: &mut FrameStats,
 ) {
     for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
+            continue;
+        }
         let attrs = tri.map(|v| {
             let v = v as usize;
             let mut attrs = [0.0; N];

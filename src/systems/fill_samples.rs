@@ -5,7 +5,7 @@
 //! ([`ShaderRows`]), which the single-sample fill runs through its span writer.
 
 use super::fill::Band;
-use super::FrameStats;
+use super::{FrameStats, RenderCache};
 use crate::framebuffer::Rect;
 use crate::raster::masked::{RowChunks, Written};
 use crate::raster::multisample::{fill_coverage, fill_samples, Multisample, Storage};
@@ -23,11 +23,7 @@ pub(super) fn fill<const N: usize, const W: usize, R: RowChunks<N, W>>(
     rows: &R,
 ) {
     let Band {
-        color,
-        scissor,
-        touched,
-        aa,
-        ..
+        scissor, touched, aa, ..
     } = band;
     let Some(Multisample { samples, storage }) = aa else {
         return;
@@ -35,9 +31,9 @@ pub(super) fn fill<const N: usize, const W: usize, R: RowChunks<N, W>>(
     let scissor = *scissor;
     let w: Written = match (samples, storage) {
         (Samples::X1, _) => return,
-        (Samples::X4, Storage::Coverage(c)) => fill_coverage::<N, W, 4, R>(s, color, c, scissor, rows),
-        (Samples::X8, Storage::Coverage(c)) => fill_coverage::<N, W, 8, R>(s, color, c, scissor, rows),
-        (Samples::X16, Storage::Coverage(c)) => fill_coverage::<N, W, 16, R>(s, color, c, scissor, rows),
+        (Samples::X4, Storage::Coverage(c)) => fill_coverage::<N, W, 4, R>(s, c, scissor, rows),
+        (Samples::X8, Storage::Coverage(c)) => fill_coverage::<N, W, 8, R>(s, c, scissor, rows),
+        (Samples::X16, Storage::Coverage(c)) => fill_coverage::<N, W, 16, R>(s, c, scissor, rows),
         (Samples::X4, Storage::Samples(t)) => fill_samples::<N, W, 4, R>(s, t, scissor, rows),
         (Samples::X8, Storage::Samples(t)) => fill_samples::<N, W, 8, R>(s, t, scissor, rows),
         (Samples::X16, Storage::Samples(t)) => fill_samples::<N, W, 16, R>(s, t, scissor, rows),
@@ -46,6 +42,24 @@ pub(super) fn fill<const N: usize, const W: usize, R: RowChunks<N, W>>(
     let [x0, x1, y0, y1] = w.rect;
     if y0 < y1 {
         *touched = touched.union(Rect { x0, y0, x1, y1 });
+    }
+}
+
+/// Whether the multisampled pass of `band` may pass over face `tri` of `prep` (`cut`:
+/// flagged for clipping) before any set-up: the coverage storage's pass touches only
+/// the marked pixels, and no marked tile lies under the face's bounding box. Never for
+/// the per-sample storage or a cut face.
+#[inline(always)]
+pub(super) fn passes_over(band: &Band<'_>, prep: &RenderCache, tri: [u32; 3], cut: bool) -> bool {
+    match &band.aa {
+        Some(Multisample {
+            storage: Storage::Coverage(c),
+            ..
+        }) if !cut => {
+            let [a, b, d] = tri.map(|k| prep.screen[k as usize]);
+            !c.marks_near([a[0], a[1], b[0], b[1], d[0], d[1]], band.scissor)
+        }
+        _ => false,
     }
 }
 

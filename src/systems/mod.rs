@@ -57,6 +57,8 @@ pub mod fill;
 
 pub mod fill_samples;
 
+pub mod silhouette;
+
 pub mod cache;
 
 pub mod compaction;

@@ -235,6 +235,8 @@ pub struct BenchResult {
     pub covered: u64,
     /// Render threads.
     pub threads: usize,
+    /// Anti-aliasing samples per pixel.
+    pub samples: u32,
     /// The baseline of the same run: median time to fill the whole colour buffer of this
     /// size with one colour (`Framebuffer::clear` of the colour buffer alone), ms.
     pub clear_ms: f64,
@@ -269,6 +271,7 @@ impl BenchResult {
             pixels_covered: self.covered,
             overdraw: self.overdraw(),
             threads: self.threads,
+            aa: self.samples,
             frames: self.times.frames,
             warmup: self.warmup,
             ms_median: self.times.median,
@@ -284,7 +287,7 @@ impl BenchResult {
     pub fn to_text(&self) -> String {
         let t = &self.times;
         format!(
-            "{} {}x{}, {}, {} thread(s)\n  \
+            "{} {}x{}, {}, {} thread(s), aa {}x\n  \
              frame time over {} frames after {} warm-up: median {:.3} ms, p95 {:.3} ms \
              (min {:.3}, mean {:.3}; {:.0} fps at the median)\n  \
              work: {} triangles in, {} after culling, {} pixels written, {} covered, overdraw {:.3}\n  \
@@ -294,6 +297,7 @@ impl BenchResult {
             self.height,
             self.model,
             self.threads,
+            self.samples,
             t.frames,
             self.warmup,
             t.median,
@@ -339,6 +343,8 @@ pub struct BenchJson<'a> {
     pub overdraw: f64,
     /// Render threads.
     pub threads: usize,
+    /// Anti-aliasing samples per pixel.
+    pub aa: u32,
     /// Timed frames.
     pub frames: u32,
     /// Warm-up frames.
@@ -446,6 +452,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             stats,
             covered: covered_pixels(fb.color(), renderer.background()),
             threads: renderer.threads(),
+            samples: renderer.antialiasing().count(),
             clear_ms: floor.median(),
         };
         let text = if args.json {
@@ -549,6 +556,7 @@ mod tests {
             },
             covered: 0,
             threads: 2,
+            samples: 4,
             clear_ms: 0.5,
         };
         let line = result.to_json();
@@ -570,6 +578,7 @@ mod tests {
             // Nothing covered: the overdraw is NaN, written as null.
             ("overdraw", serde_json::Value::Null),
             ("threads", serde_json::json!(2)),
+            ("aa", serde_json::json!(4)),
             ("frames", serde_json::json!(11)),
             ("warmup", serde_json::json!(7)),
             ("ms_median", serde_json::json!(1.25)),
@@ -648,6 +657,7 @@ mod tests {
             stats,
             covered,
             threads: 1,
+            samples: 1,
             clear_ms: 0.5,
         };
         let json = r.to_json();

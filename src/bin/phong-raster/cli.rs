@@ -7,8 +7,8 @@ use phong_raster::components::{Ambient, Light, Material, Projection, ShadingMode
 use phong_raster::framebuffer::Framebuffer;
 use phong_raster::render::Renderer;
 use phong_raster::scene::file::Scene;
-use phong_raster::Samples;
 use phong_raster::scene::{MaterialOverride, SceneOptions};
+use phong_raster::Samples;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -544,11 +544,12 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
     let rendered = t1.elapsed();
     fb.save_png(&args.out).map_err(|e| e.to_string())?;
     eprintln!(
-        "wrote {} ({}x{}, {}): {} triangles, {} after culling, {} pixels written; loaded in {:.1} ms, rendered in {:.1} ms",
+        "wrote {} ({}x{}, {}, aa {}x): {} triangles, {} after culling, {} pixels written; loaded in {:.1} ms, rendered in {:.1} ms",
         args.out.display(),
         size.width,
         size.height,
         describe(&args.scene, &scene),
+        renderer.antialiasing(),
         stats.triangles_in,
         stats.triangles_front(),
         stats.pixels_written,

@@ -27,6 +27,7 @@ use phong_raster::framebuffer::Framebuffer;
 use phong_raster::reference::{compare_area, compare_nonblack, AreaImage, ExactScene, ExactSphere};
 use phong_raster::render::Renderer;
 use phong_raster::scene::{self, SceneOptions};
+use phong_raster::Samples;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{register_font, FontStyle};
@@ -130,6 +131,14 @@ pub struct TradeArgs {
     /// least-squares costs per triangle and per pixel (nothing is written).
     #[arg(long)]
     pub growth: bool,
+    /// Anti-aliasing sample counts to study, comma-separated (each of 1, 4, 8, 16): every
+    /// mode and tessellation is measured at each.
+    #[arg(long, value_delimiter = ',', default_value = "1", value_parser = parse_samples)]
+    pub aa: Vec<Samples>,
+}
+
+fn parse_samples(s: &str) -> Result<Samples, String> {
+    s.parse()
 }
 
 /// One configuration of the study and its figures.
@@ -139,6 +148,8 @@ pub struct TradeRow {
     pub mode: ShadingMode,
     /// Sphere tessellation.
     pub tess: Tessellation,
+    /// Anti-aliasing samples per pixel.
+    pub samples: Samples,
     /// Image width.
     pub width: u32,
     /// Image height.
@@ -164,7 +175,7 @@ pub struct TradeRow {
 
 /// The header row of `trade.csv`.
 pub const CSV_HEADER: &str =
-    "mode,slices,stacks,triangles,width,height,ms,rmse,max,psnr,iou,rmse_all,edge_rmse,pareto";
+    "mode,slices,stacks,triangles,aa,width,height,ms,rmse,max,psnr,iou,rmse_all,edge_rmse,pareto";
 
 fn csv_number(x: f64, decimals: usize) -> String {
     if x.is_nan() {
@@ -180,11 +191,12 @@ impl TradeRow {
     /// The row as a CSV line (no newline), in the order of [`CSV_HEADER`].
     pub fn csv(&self) -> String {
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.mode,
             self.tess.slices,
             self.tess.stacks,
             self.tess.triangles(),
+            self.samples,
             self.width,
             self.height,
             csv_number(self.ms, 4),
@@ -213,15 +225,16 @@ pub fn to_csv(rows: &[TradeRow]) -> String {
 /// The table printed by `trade` (Pareto rows marked `*`).
 pub fn to_table(rows: &[TradeRow]) -> String {
     let mut s = format!(
-        "{:<8} {:>9} {:>9} {:>9} {:>9} {:>5} {:>8} {:>8} {:>8} {:>8}  {}\n",
-        "mode", "sphere", "triangles", "ms", "rmse", "max", "psnr dB", "iou", "all", "edge", "pareto"
+        "{:<8} {:>9} {:>9} {:>3} {:>9} {:>9} {:>5} {:>8} {:>8} {:>8} {:>8}  {}\n",
+        "mode", "sphere", "triangles", "aa", "ms", "rmse", "max", "psnr dB", "iou", "all", "edge", "pareto"
     );
     for r in rows {
         s.push_str(&format!(
-            "{:<8} {:>9} {:>9} {:>9.3} {:>9.3} {:>5} {:>8} {:>8.5} {:>8.3} {:>8.2}  {}\n",
+            "{:<8} {:>9} {:>9} {:>3} {:>9.3} {:>9.3} {:>5} {:>8} {:>8.5} {:>8.3} {:>8.2}  {}\n",
             r.mode.name(),
             format!("{}x{}", r.tess.slices, r.tess.stacks),
             r.tess.triangles(),
+            r.samples,
             r.ms,
             r.rmse,
             csv_number(r.max, 0),
@@ -320,6 +333,7 @@ pub fn measure(
     Ok(TradeRow {
         mode,
         tess,
+        samples: renderer.antialiasing(),
         width: size.width,
         height: size.height,
         ms: times.median,
@@ -353,6 +367,10 @@ pub fn run(args: &TradeArgs) -> Result<(), String> {
         return Err("--tessellations needs at least one SLICESxSTACKS".into());
     }
     let per = u64::from(args.warmup) + u64::from(args.frames);
+    if args.aa.is_empty() {
+        return Err("--aa needs at least one sample count".into());
+    }
+    let per = per * args.aa.len() as u64;
     let bar = progress(per * (ShadingMode::ALL.len() * args.tessellations.len()) as u64);
     let mut renderer = Renderer::builder()
         .threads(usize::from(args.threads))
@@ -363,19 +381,22 @@ pub fn run(args: &TradeArgs) -> Result<(), String> {
     let area = exact_area(args.size)?;
     for mode in ShadingMode::ALL {
         for &tess in &args.tessellations {
-            if let Some(bar) = &bar {
-                bar.set_message(format!("{mode} {}x{}", tess.slices, tess.stacks));
+            for &samples in &args.aa {
+                if let Some(bar) = &bar {
+                    bar.set_message(format!("{mode} {}x{} aa {samples}", tess.slices, tess.stacks));
+                }
+                renderer.set_antialiasing(samples);
+                rows.push(measure(
+                    mode,
+                    tess,
+                    args.size,
+                    &area,
+                    &mut renderer,
+                    args.warmup,
+                    args.frames,
+                    tick(&bar),
+                )?);
             }
-            rows.push(measure(
-                mode,
-                tess,
-                args.size,
-                &area,
-                &mut renderer,
-                args.warmup,
-                args.frames,
-                tick(&bar),
-            )?);
         }
     }
     if let Some(bar) = bar {
@@ -765,9 +786,19 @@ fn draw_chart(buf: &mut [u8], rows: &[TradeRow], title: &str) -> Result<(), Box<
     }
     .into_drawing_area();
     root.fill(&WHITE)?;
+    // With anti-aliased rows, the error that anti-aliasing trades is the silhouette's:
+    // the chart then shows the overall RMSE (interior and silhouette), else the interior.
+    let counts: Vec<Samples> = {
+        let mut c: Vec<Samples> = rows.iter().map(|r| r.samples).collect();
+        c.sort_by_key(|s| s.count());
+        c.dedup();
+        c
+    };
+    let overall = counts.len() > 1 || counts.iter().any(|&s| s != Samples::X1);
+    let err = move |r: &TradeRow| if overall { r.rmse_all } else { r.rmse };
     // Zero errors cannot be drawn on a log scale: they sit at the bottom edge.
     let (xa, xb) = decades(rows.iter().map(|r| r.ms));
-    let (ya, yb) = decades(rows.iter().map(|r| r.rmse));
+    let (ya, yb) = decades(rows.iter().map(err));
     let (x_labelled, x_minor) = log_ticks(xa, xb);
     let (y_labelled, y_minor) = log_ticks(ya, yb);
     let y_floor = 10f64.powi(ya);
@@ -789,7 +820,11 @@ fn draw_chart(buf: &mut [u8], rows: &[TradeRow], title: &str) -> Result<(), Box<
     chart
         .configure_mesh()
         .x_desc("frame time, ms (log scale)")
-        .y_desc("RMSE against the exact image, 8-bit steps (log scale)")
+        .y_desc(if overall {
+            "overall RMSE (16x16 area-averaged exact image), 8-bit steps (log)"
+        } else {
+            "RMSE against the exact image, 8-bit steps (log scale)"
+        })
         .x_label_formatter(&|v| tick_label(*v))
         .y_label_formatter(&|v| tick_label(*v))
         .bold_line_style(RGBColor(215, 215, 215))
@@ -797,25 +832,29 @@ fn draw_chart(buf: &mut [u8], rows: &[TradeRow], title: &str) -> Result<(), Box<
         .label_style((FAMILY, 15))
         .axis_desc_style((FAMILY, 16))
         .draw()?;
-    let drawn = |r: &&TradeRow| r.ms > 0.0 && !r.rmse.is_nan();
-    let at = |r: &TradeRow| (r.ms, r.rmse.max(y_floor));
+    let drawn = |r: &&TradeRow| r.ms > 0.0 && !err(r).is_nan();
+    let at = |r: &TradeRow| (r.ms, err(r).max(y_floor));
     // The Pareto front: a dashed line through it in time order.
     let mut front: Vec<(f64, f64)> = rows.iter().filter(|r| r.pareto).filter(drawn).map(at).collect();
     front.sort_by(|a, b| a.0.total_cmp(&b.0));
     chart.draw_series(DashedLineSeries::new(front, 6, 5, BLACK.stroke_width(1)))?;
     for mode in ShadingMode::ALL {
         let c = mode_color(mode);
-        let pts: Vec<(f64, f64)> = rows
-            .iter()
-            .filter(|r| r.mode == mode)
-            .filter(drawn)
-            .map(at)
-            .collect();
-        chart.draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?;
-        chart
-            .draw_series(pts.iter().map(|&p| Circle::new(p, 5, c.filled())))?
-            .label(mode.name())
-            .legend(move |(x, y)| Circle::new((x + 8, y), 5, c.filled()));
+        // One line per sample count, through the tessellations.
+        for (k, &samples) in counts.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.mode == mode && r.samples == samples)
+                .filter(drawn)
+                .map(at)
+                .collect();
+            chart.draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?;
+            let dots = chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, c.filled())))?;
+            if k == 0 {
+                dots.label(mode.name())
+                    .legend(move |(x, y)| Circle::new((x + 8, y), 5, c.filled()));
+            }
+        }
     }
     let ring = BLACK.stroke_width(2);
     chart
@@ -840,7 +879,12 @@ fn draw_chart(buf: &mut [u8], rows: &[TradeRow], title: &str) -> Result<(), Box<
                 (8, HPos::Left)
             };
             let style = small.pos(Pos::new(h, VPos::Bottom));
-            EmptyElement::at(at(r)) + Text::new(r.tess.slices.to_string(), (dx, -6), style)
+            let text = if r.samples == Samples::X1 {
+                r.tess.slices.to_string()
+            } else {
+                format!("{} aa{}", r.tess.slices, r.samples)
+            };
+            EmptyElement::at(at(r)) + Text::new(text, (dx, -6), style)
         }))?
         .label("sphere slices")
         .legend(move |(x, y)| {
@@ -911,6 +955,7 @@ mod tests {
                 slices,
                 stacks: slices / 2,
             },
+            samples: Samples::X1,
             width: 640,
             height: 480,
             ms,
@@ -982,16 +1027,16 @@ mod tests {
         assert_eq!(lines[0], CSV_HEADER);
         assert_eq!(
             lines[1],
-            "gouraud,64,32,3968,640,480,1.2346,2.5000,12,40.25,0.99000,3.0000,30.000,false"
+            "gouraud,64,32,3968,1,640,480,1.2346,2.5000,12,40.25,0.99000,3.0000,30.000,false"
         );
         assert_eq!(
             lines[2],
-            "phong,512,256,261120,640,480,10.0000,0.0000,12,inf,0.99000,3.0000,30.000,true"
+            "phong,512,256,261120,1,640,480,10.0000,0.0000,12,inf,0.99000,3.0000,30.000,true"
         );
         let columns = CSV_HEADER.split(',').count();
         assert!(lines.iter().all(|l| l.split(',').count() == columns));
         for col in [
-            "mode", "slices", "stacks", "width", "height", "ms", "rmse", "max", "psnr", "iou", "pareto",
+            "mode", "slices", "stacks", "aa", "width", "height", "ms", "rmse", "max", "psnr", "iou", "pareto",
         ] {
             assert!(CSV_HEADER.split(',').any(|c| c == col), "{col}");
         }
@@ -1106,10 +1151,13 @@ mod tests {
             out_dir: dir.clone(),
             threads: 1,
             growth: false,
+            aa: vec![Samples::X1, Samples::X4],
         };
         run(&args).unwrap();
         let csv = std::fs::read_to_string(dir.join("trade.csv")).unwrap();
-        assert_eq!(csv.lines().count(), 1 + 3 * 2);
+        // Three modes, two spheres, two sample counts.
+        assert_eq!(csv.lines().count(), 1 + 3 * 2 * 2);
+        assert!(csv.lines().nth(2).unwrap().contains(",4,48,36,"), "{csv}");
         let img = image::open(dir.join("trade.png")).unwrap();
         assert_eq!((img.width(), img.height()), (900, 620));
         std::fs::remove_dir_all(&dir).ok();
