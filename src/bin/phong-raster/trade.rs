@@ -234,7 +234,7 @@ pub fn to_table(rows: &[TradeRow]) -> String {
             r.mode.name(),
             format!("{}x{}", r.tess.slices, r.tess.stacks),
             r.tess.triangles(),
-            r.samples,
+            r.samples.count(),
             r.ms,
             r.rmse,
             csv_number(r.max, 0),
@@ -347,9 +347,16 @@ pub fn measure(
     })
 }
 
-/// Sets [`TradeRow::pareto`] on every row from the front of `(ms, rmse)`.
+/// Sets [`TradeRow::pareto`] on every row from the front of `(ms, rmse)`; of `(ms,
+/// rmse_all)` when some row is anti-aliased (what anti-aliasing buys is the silhouette's
+/// error, which the interior RMSE leaves out, and its blended edge pixels count against it
+/// there).
 pub fn mark_pareto(rows: &mut [TradeRow]) {
-    let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.ms, r.rmse)).collect();
+    let aa = rows.iter().any(|r| r.samples != Samples::X1);
+    let pts: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (r.ms, if aa { r.rmse_all } else { r.rmse }))
+        .collect();
     for (r, on) in rows.iter_mut().zip(pareto_front(&pts)) {
         r.pareto = on;
     }
@@ -418,8 +425,16 @@ pub fn run(args: &TradeArgs) -> Result<(), String> {
         .map_err(|e| format!("cannot write {}: {e}", png_path.display()))?;
     println!(
         "seed scene {}x{}, 1 thread, median of {} frames after {} warm-up; error against the exact image \
-         in 8-bit steps; * = Pareto front (time, rmse)",
-        args.size.width, args.size.height, args.frames, args.warmup
+         in 8-bit steps; * = Pareto front (time, {})",
+        args.size.width,
+        args.size.height,
+        args.frames,
+        args.warmup,
+        if args.aa.iter().any(|&s| s != Samples::X1) {
+            "all"
+        } else {
+            "rmse"
+        }
     );
     print!("{}", to_table(&rows));
     println!("wrote {} and {}", csv_path.display(), png_path.display());
