@@ -289,3 +289,28 @@ fn extremes() {
     let msg = e.to_string();
     assert!(msg.contains("8589 MB") && msg.contains("16 samples"), "{msg}");
 }
+
+/// A camera so close that the near plane cuts the sphere (faces to clip): the coverage
+/// storage has no exact silhouette then, and the frame takes the per-sample storage; the
+/// cut is drawn without panic and alike at every thread count.
+#[test]
+fn faces_crossing_the_near_plane() {
+    let size = (96, 72);
+    for samples in [Samples::X4, Samples::X16] {
+        let frames = |threads: usize| {
+            let mut world = seed_world(32, 16, ShadingMode::Gouraud);
+            for cam in world.query_mut::<&mut Camera>() {
+                *cam =
+                    Camera::perspective(90f32.to_radians()).look_at(DVec3::new(0.3, 0.2, 1.02), DVec3::ZERO);
+            }
+            let (img, stats) = render(&mut world, &mut renderer(samples, threads), size);
+            assert!(stats.triangles_clipped > 0, "{stats:?}");
+            img
+        };
+        let want = frames(1);
+        assert!(want.iter().any(|&c| c != 0));
+        for threads in [2, 3] {
+            assert!(frames(threads) == want, "N={samples} threads {threads}");
+        }
+    }
+}

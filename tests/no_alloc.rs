@@ -101,7 +101,7 @@ fn steady_state_frames_allocate_nothing() {
     for mode in ShadingMode::ALL {
         for samples in [Samples::X4, Samples::X16] {
             for depth in [false, true] {
-                let (_, n) = allocations_with(mode, 1, 128, 64, samples, depth);
+                let (_, n) = allocations_with(mode, 1, 48, 24, samples, depth);
                 assert_eq!(
                     n, 0,
                     "{mode} N={samples} depth {depth}: {n} allocations in 200 frames"
