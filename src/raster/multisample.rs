@@ -196,6 +196,18 @@ pub fn mark_silhouette(edges: &[[f32; 4]], cov: &mut CoverageRows<'_>, scissor: 
     }
 }
 
+/// Whether any bit of columns `x0..=x1` is set in a row's bits.
+#[inline(always)]
+fn any_bit(line: &[u64], x0: usize, x1: usize) -> bool {
+    let (w0, w1) = (x0 / 64, x1 / 64);
+    let lo = u64::MAX << (x0 % 64);
+    let hi = u64::MAX >> (63 - x1 % 64);
+    if w0 == w1 {
+        return line[w0] & lo & hi != 0;
+    }
+    line[w0] & lo != 0 || line[w0 + 1..w1].iter().any(|&w| w != 0) || line[w1] & hi != 0
+}
+
 /// How many of the samples of column `i` the spans cover.
 #[inline(always)]
 fn coverage<const S: usize>([first, end]: &[[i32; S]; 2], i: i32) -> u16 {
@@ -244,7 +256,7 @@ pub fn fill_coverage<const N: usize, const W: usize, const S: usize, R: RowChunk
     for j in r0..r1 {
         let line = &cov.bits[(j - scissor.row0) * words(width)..][..words(width)];
         // No mark under the bounding box on this row: no span to compute.
-        if line[x0 / 64..=x1 / 64].iter().all(|&w| w == 0) {
+        if !any_bit(line, x0, x1) {
             continue;
         }
         let spans = walk.row(j);
