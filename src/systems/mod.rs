@@ -61,6 +61,10 @@ pub mod shading;
 
 pub mod fill;
 
+pub mod fill_samples;
+
+pub mod silhouette;
+
 pub mod cache;
 
 pub mod compaction;

@@ -228,6 +228,7 @@ pub fn measure_trade(
     Ok(crate::trade::TradeRow {
         mode,
         tess: crate::trade::Tessellation { slices, stacks },
+        samples: renderer.antialiasing(),
         width: size.width,
         height: size.height,
         ms: times.median,
