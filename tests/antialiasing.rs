@@ -151,10 +151,11 @@ fn both_storages_agree_on_a_convex_mesh() {
 /// In the coverage storage every pixel the silhouette does not cross keeps its
 /// single-sample colour exactly: the anti-aliased image differs from the plain one only
 /// next to the silhouette (within two pixels of a pixel the exact silhouette crosses).
+/// (Gouraud and Phong: a flat-shaded mesh takes the per-sample storage, below.)
 #[test]
 fn only_the_silhouette_changes_without_a_depth_test() {
     let size = (320, 240);
-    for mode in [ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong] {
+    for mode in [ShadingMode::Gouraud, ShadingMode::Phong] {
         let mut world = seed_world(64, 32, mode);
         let area = ExactScene::from_world(&world, size.0, size.1)
             .unwrap()
@@ -185,6 +186,58 @@ fn only_the_silhouette_changes_without_a_depth_test() {
             }
             assert!(changed > 100, "{mode:?} N={samples}: {changed}");
         }
+    }
+}
+
+/// A flat-shaded mesh's colour jumps at every inner edge, so its facet edges are
+/// anti-aliased too (it takes the per-sample storage even without a depth test): pixels
+/// far from the silhouette change, and each changed pixel is a blend of the facets
+/// around it (every channel within the range of the single-sample colours of its 3x3
+/// neighbourhood).
+#[test]
+fn flat_facet_edges_are_blended() {
+    let size = (320, 240);
+    let (w, h) = (size.0 as usize, size.1 as usize);
+    let mut world = seed_world(32, 16, ShadingMode::Flat);
+    let area = ExactScene::from_world(&world, size.0, size.1)
+        .unwrap()
+        .area_image(16);
+    let (one, _) = render(&mut world, &mut Renderer::new(), size);
+    let near_silhouette = |i: usize, j: usize| {
+        (j.saturating_sub(3)..(j + 4).min(h)).any(|y| {
+            (i.saturating_sub(3)..(i + 4).min(w)).any(|x| {
+                let c = area.coverage()[y * w + x];
+                c < 1.0
+            })
+        })
+    };
+    let channel = |c: u32, k: usize| (c >> (8 * k)) & 0xFF;
+    for samples in [Samples::X4, Samples::X16] {
+        let (img, stats) = render(&mut world, &mut renderer(samples, 2), size);
+        assert!(!stats.depth_test);
+        let mut inner = 0;
+        for j in 1..h - 1 {
+            for i in 1..w - 1 {
+                let p = j * w + i;
+                if img[p] == one[p] || near_silhouette(i, j) {
+                    continue;
+                }
+                inner += 1;
+                for k in 0..3 {
+                    let around = (j - 1..=j + 1).flat_map(|y| (i - 1..=i + 1).map(move |x| y * w + x));
+                    let (lo, hi) = around.fold((255, 0), |(lo, hi), q| {
+                        let v = channel(one[q], k);
+                        (v.min(lo), v.max(hi))
+                    });
+                    let v = channel(img[p], k);
+                    assert!(
+                        (lo..=hi).contains(&v),
+                        "N={samples} ({i}, {j}) channel {k}: {v} outside {lo}..={hi}"
+                    );
+                }
+            }
+        }
+        assert!(inner > 500, "N={samples}: only {inner} inner pixels blended");
     }
 }
 

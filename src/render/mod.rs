@@ -419,11 +419,14 @@ impl Renderer {
         let (samples, background) = (self.options.samples, self.options.background);
         // Without a depth test, anti-aliasing takes the coverage storage, which needs the
         // silhouette (exact unless a drawn face is clipped: then the per-sample storage).
-        let coverage = samples != Samples::X1 && !depth_test;
+        // The coverage storage blends only the silhouette's pixels, so a flat-shaded mesh,
+        // whose colour jumps at every inner edge, takes the per-sample storage too.
+        let coverage = samples != Samples::X1 && !depth_test && !any_flat(world);
         let silhouette = |world: &mut World| {
-            if coverage {
-                systems::silhouette::run(world);
+            if !coverage {
+                return false;
             }
+            systems::silhouette::run(world);
             world
                 .query::<&RenderCache>()
                 .iter()
@@ -477,6 +480,14 @@ impl Renderer {
         self.rigs.recycle(ctx.rig);
         Ok(stats)
     }
+}
+
+/// Whether a visible entity is flat-shaded (its own mode, or the default).
+fn any_flat(world: &World) -> bool {
+    world
+        .query::<(&RenderCache, Option<&crate::components::ShadingMode>)>()
+        .iter()
+        .any(|(p, m)| p.visible && m.copied().unwrap_or_default() == crate::components::ShadingMode::Flat)
 }
 
 /// Whether this frame needs a depth test: not when exactly one entity is visible and its
