@@ -98,6 +98,7 @@ pub mod render;
 pub mod scene;
 #[cfg(feature = "testing")]
 pub mod testing;
+pub mod texture;
 
 #[cfg(feature = "internals")]
 #[doc(hidden)]

@@ -1,0 +1,698 @@
+//! Textures: an image that gives the surface colour `C_s` per pixel, decoded once
+//! (PNG or JPEG through the `image` crate), mip-mapped once at load, and sampled with a
+//! [`Filter`] chosen per entity.
+//!
+//! Conventions (issue 15):
+//! - texel bytes are used as *linear* values, `c = byte / 255`, as the rest of the
+//!   pipeline is (no sRGB decoding): a texel of 255 is the material's `Kd` colour, which
+//!   multiplies it as MTL defines (`C_s = Kd ⊙ texel`);
+//! - texel `(i, j)` of a `w × h` image has its centre at `u = (i + ½)/w`,
+//!   `v = (j + ½)/h`; row 0 is `v = 0` (the top of the image, the sphere's north pole);
+//! - `u` wraps (`u − ⌊u⌋`), `v` clamps to `[0, 1]`; a coordinate that is NaN or
+//!   infinite reads as 0 (defined, never a panic), and one far outside `[0, 1]` wraps
+//!   or clamps like any other;
+//! - [`Filter::Nearest`] takes the texel whose cell holds `(u, v)`, [`Filter::Bilinear`]
+//!   blends the four texels around it (level 0 only, whatever the size on screen),
+//!   [`Filter::Trilinear`] blends two bilinear lookups in the mip levels around
+//!   `λ = log₂ ρ`, with `ρ = max(|∂(u,v)/∂x|, |∂(u,v)/∂y|)` in level-0 texels per pixel
+//!   (the OpenGL rule), clamped to the chain.
+//!
+//! Mip level `k + 1` is the 2×2 box average of level `k` (a side of odd length keeps
+//! its last texel in the last cell), down to 1×1. Texels are stored packed
+//! `0x00RRGGBB`, 4 bytes each, so a 256×128 texture is 128 KiB (170 KiB with its
+//! mips) and stays in the L2 cache.
+
+use glam::Vec3;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+use std::sync::Arc;
+
+/// The largest side a texture may have, in texels (larger images are refused).
+pub const MAX_SIDE: u32 = 16384;
+
+/// How a texture is sampled (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Filter {
+    /// The nearest texel of level 0.
+    Nearest,
+    /// The four texels of level 0 around the point, blended (the default).
+    #[default]
+    Bilinear,
+    /// Bilinear in the two mip levels around the level the screen-space derivatives
+    /// of `u, v` ask for, blended.
+    Trilinear,
+}
+
+impl Filter {
+    /// Every filter, cheapest first.
+    pub const ALL: [Filter; 3] = [Filter::Nearest, Filter::Bilinear, Filter::Trilinear];
+
+    /// The name the command line and scene files use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Filter::Nearest => "nearest",
+            Filter::Bilinear => "bilinear",
+            Filter::Trilinear => "trilinear",
+        }
+    }
+}
+
+impl fmt::Display for Filter {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Filter {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "nearest" => Ok(Filter::Nearest),
+            "bilinear" => Ok(Filter::Bilinear),
+            "trilinear" => Ok(Filter::Trilinear),
+            _ => Err(format!(
+                "unknown texture filter {s:?} (expected nearest, bilinear or trilinear)"
+            )),
+        }
+    }
+}
+
+/// Why a texture could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum TextureError {
+    /// The file could not be read or decoded.
+    #[error("texture {}: {message}", path.display())]
+    Decode {
+        /// The file.
+        path: PathBuf,
+        /// What the decoder said.
+        message: String,
+    },
+    /// A side of zero texels.
+    #[error("texture {name}: the image is {width}x{height}, a side of 0 texels")]
+    Empty {
+        /// The file or a description.
+        name: String,
+        /// Width.
+        width: u32,
+        /// Height.
+        height: u32,
+    },
+    /// A side above [`MAX_SIDE`].
+    #[error("texture {name}: the image is {width}x{height}, a side above the {MAX_SIDE} texels allowed")]
+    TooLarge {
+        /// The file or a description.
+        name: String,
+        /// Width.
+        width: u32,
+        /// Height.
+        height: u32,
+    },
+    /// The texel buffer does not hold `width × height` texels.
+    #[error("texture {name}: {len} bytes for {width}x{height} RGB texels")]
+    Size {
+        /// A description.
+        name: String,
+        /// Width.
+        width: u32,
+        /// Height.
+        height: u32,
+        /// Bytes given.
+        len: usize,
+    },
+}
+
+/// One level of a mip chain: `width × height` packed texels, row 0 first.
+#[derive(Debug, Clone, PartialEq)]
+struct Level {
+    width: u32,
+    height: u32,
+    /// `width` and `height` as floats.
+    size: [f32; 2],
+    texels: Vec<u32>,
+}
+
+impl Level {
+    #[inline(always)]
+    fn texel(&self, i: u32, j: u32) -> u32 {
+        self.texels[(j * self.width + i) as usize]
+    }
+
+    /// The texel whose cell holds `(u, v)` (already wrapped into `[0, 1)` and clamped
+    /// into `[0, 1]`).
+    #[inline(always)]
+    fn nearest(&self, u: f32, v: f32) -> Vec3 {
+        let i = ((u * self.size[0]) as u32).min(self.width - 1);
+        let j = ((v * self.size[1]) as u32).min(self.height - 1);
+        unpack(self.texel(i, j))
+    }
+
+    /// The four texels around `(u, v)` blended (coordinates as for [`Level::nearest`]):
+    /// `x = u·w − ½`, texels `⌊x⌋` and `⌊x⌋ + 1` wrapped, weights `x − ⌊x⌋`; rows likewise,
+    /// clamped.
+    #[inline(always)]
+    fn bilinear(&self, u: f32, v: f32) -> Vec3 {
+        let (w, h) = (self.width, self.height);
+        // x in [−½, w − ½): ⌊x⌋ is −1 (wrapped to w − 1) up to w − 1.
+        let x = u * self.size[0] - 0.5;
+        let y = v * self.size[1] - 0.5;
+        let (fx, fy) = (x.floor(), y.floor());
+        let (tx, ty) = (x - fx, y - fy);
+        let i0 = if fx < 0.0 { w - 1 } else { (fx as u32).min(w - 1) };
+        let i1 = if i0 + 1 >= w { 0 } else { i0 + 1 };
+        let (j0, j1) = if fy < 0.0 {
+            (0, 0)
+        } else {
+            let j0 = (fy as u32).min(h - 1);
+            (j0, (j0 + 1).min(h - 1))
+        };
+        let (a, b) = (unpack(self.texel(i0, j0)), unpack(self.texel(i1, j0)));
+        let (c, d) = (unpack(self.texel(i0, j1)), unpack(self.texel(i1, j1)));
+        let top = a + (b - a) * tx;
+        let bottom = c + (d - c) * tx;
+        top + (bottom - top) * ty
+    }
+}
+
+/// The linear colour `byte / 255` of a packed texel.
+#[inline(always)]
+fn unpack(t: u32) -> Vec3 {
+    const K: f32 = 1.0 / 255.0;
+    Vec3::new(
+        ((t >> 16) & 0xff) as f32 * K,
+        ((t >> 8) & 0xff) as f32 * K,
+        (t & 0xff) as f32 * K,
+    )
+}
+
+/// `u − ⌊u⌋` in `[0, 1)`, and 0 for NaN and infinities.
+#[inline(always)]
+pub fn wrap(u: f32) -> f32 {
+    let t = u - u.floor();
+    // `t` may round to 1 for a tiny negative `u`; NaN fails both tests.
+    if t >= 0.0 && t < 1.0 {
+        t
+    } else {
+        0.0
+    }
+}
+
+/// `v` clamped to `[0, 1]`, and 0 for NaN.
+#[inline(always)]
+pub fn clamp_v(v: f32) -> f32 {
+    if v > 0.0 {
+        if v < 1.0 {
+            v
+        } else {
+            1.0
+        }
+    } else {
+        0.0
+    }
+}
+
+/// A decoded, mip-mapped texture image (immutable; share it with an [`Arc`]).
+///
+/// ```
+/// use phong_raster::texture::{Filter, TextureImage};
+/// // A 2×1 image: red and blue. Texel centres at u = 1/4 and 3/4.
+/// let t = TextureImage::from_rgb8(2, 1, &[255, 0, 0, 0, 0, 255], "two").unwrap();
+/// assert_eq!(t.sample(Filter::Nearest, 0.25, 0.5, 0.0).to_array(), [1.0, 0.0, 0.0]);
+/// // Half way between the centres, bilinear blends them; u wraps.
+/// assert_eq!(t.sample(Filter::Bilinear, 0.5, 0.5, 0.0).to_array(), [0.5, 0.0, 0.5]);
+/// assert_eq!(t.sample(Filter::Bilinear, 1.0, 0.5, 0.0), t.sample(Filter::Bilinear, 0.0, 0.5, 0.0));
+/// assert_eq!(t.levels(), 2);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct TextureImage {
+    levels: Vec<Level>,
+    name: String,
+}
+
+impl TextureImage {
+    /// Decodes a PNG or JPEG file (the format from its content). Errors name the file:
+    /// unreadable or undecodable, a side of 0 or above [`MAX_SIDE`] texels.
+    pub fn load(path: impl AsRef<Path>) -> Result<TextureImage, TextureError> {
+        let path = path.as_ref();
+        let decode = |message: String| TextureError::Decode {
+            path: path.to_owned(),
+            message,
+        };
+        let reader = image::ImageReader::open(path)
+            .map_err(|e| decode(e.to_string()))?
+            .with_guessed_format()
+            .map_err(|e| decode(e.to_string()))?;
+        let name = path.display().to_string();
+        let mut reader = reader;
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(MAX_SIDE);
+        limits.max_image_height = Some(MAX_SIDE);
+        reader.limits(limits);
+        let img = reader.decode().map_err(|e| match e {
+            image::ImageError::Limits(_) => match image::image_dimensions(path) {
+                Ok((width, height)) => TextureError::TooLarge {
+                    name: name.clone(),
+                    width,
+                    height,
+                },
+                Err(e) => decode(e.to_string()),
+            },
+            e => decode(e.to_string()),
+        })?;
+        let rgb = img.to_rgb8();
+        TextureImage::from_rgb8(rgb.width(), rgb.height(), rgb.as_raw(), &name)
+    }
+
+    /// A texture from `width × height` RGB bytes, row 0 first; `name` for messages.
+    pub fn from_rgb8(width: u32, height: u32, rgb: &[u8], name: &str) -> Result<TextureImage, TextureError> {
+        check_size(width, height, name)?;
+        if rgb.len() as u64 != 3 * u64::from(width) * u64::from(height) {
+            return Err(TextureError::Size {
+                name: name.to_owned(),
+                width,
+                height,
+                len: rgb.len(),
+            });
+        }
+        let texels = rgb
+            .chunks_exact(3)
+            .map(|c| (u32::from(c[0]) << 16) | (u32::from(c[1]) << 8) | u32::from(c[2]))
+            .collect();
+        Ok(TextureImage::from_level(width, height, texels, name))
+    }
+
+    /// A texture whose texel `(i, j)` is `f(i, j)`, linear RGB in `[0, 1]`, stored as
+    /// `round(255·c)` (clamped; NaN as 0).
+    pub fn from_fn(
+        width: u32,
+        height: u32,
+        name: &str,
+        mut f: impl FnMut(u32, u32) -> [f32; 3],
+    ) -> Result<TextureImage, TextureError> {
+        check_size(width, height, name)?;
+        let mut texels = Vec::with_capacity(width as usize * height as usize);
+        for j in 0..height {
+            for i in 0..width {
+                texels.push(crate::optics::pack(Vec3::from(f(i, j))));
+            }
+        }
+        Ok(TextureImage::from_level(width, height, texels, name))
+    }
+
+    /// The chain from level 0.
+    fn from_level(width: u32, height: u32, texels: Vec<u32>, name: &str) -> TextureImage {
+        let mut levels = vec![Level {
+            width,
+            height,
+            size: [width as f32, height as f32],
+            texels,
+        }];
+        while let Some(next) = levels.last().and_then(half) {
+            levels.push(next);
+        }
+        TextureImage {
+            levels,
+            name: name.to_owned(),
+        }
+    }
+
+    /// The file (or description) it was made from.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// `[width, height]` of level 0.
+    pub fn size(&self) -> [u32; 2] {
+        [self.levels[0].width, self.levels[0].height]
+    }
+
+    /// The number of mip levels (down to 1×1).
+    pub fn levels(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// Texel `(i, j)` of mip level `level`, linear RGB (`None` outside).
+    pub fn texel(&self, level: usize, i: u32, j: u32) -> Option<[f32; 3]> {
+        let l = self.levels.get(level)?;
+        (i < l.width && j < l.height).then(|| unpack(l.texel(i, j)).to_array())
+    }
+
+    /// The colour at `(u, v)` with `filter`; `rho` is the footprint of a pixel in
+    /// level-0 texels (`max(|∂(u,v)/∂x|, |∂(u,v)/∂y|)` scaled by the size), which only
+    /// [`Filter::Trilinear`] reads. Linear RGB in `[0, 1]`.
+    #[inline(always)]
+    pub fn sample(&self, filter: Filter, u: f32, v: f32, rho: f32) -> Vec3 {
+        let (u, v) = (wrap(u), clamp_v(v));
+        match filter {
+            Filter::Nearest => self.levels[0].nearest(u, v),
+            Filter::Bilinear => self.levels[0].bilinear(u, v),
+            Filter::Trilinear => {
+                let last = (self.levels.len() - 1) as f32;
+                // λ = log₂ ρ clamped to the chain; NaN (no footprint) is level 0.
+                let lambda = rho.log2();
+                let lambda = if lambda > 0.0 {
+                    if lambda < last {
+                        lambda
+                    } else {
+                        last
+                    }
+                } else {
+                    0.0
+                };
+                let l0 = lambda.floor();
+                let t = lambda - l0;
+                let k = l0 as usize;
+                let a = self.levels[k].bilinear(u, v);
+                if t > 0.0 {
+                    let b = self.levels[k + 1].bilinear(u, v);
+                    a + (b - a) * t
+                } else {
+                    a
+                }
+            }
+        }
+    }
+}
+
+fn check_size(width: u32, height: u32, name: &str) -> Result<(), TextureError> {
+    let name = name.to_owned();
+    if width == 0 || height == 0 {
+        return Err(TextureError::Empty { name, width, height });
+    }
+    if width > MAX_SIDE || height > MAX_SIDE {
+        return Err(TextureError::TooLarge { name, width, height });
+    }
+    Ok(())
+}
+
+/// The next mip level (2×2 box average, odd sides keep their last texel), or none
+/// after 1×1.
+fn half(l: &Level) -> Option<Level> {
+    if l.width == 1 && l.height == 1 {
+        return None;
+    }
+    let (w, h) = ((l.width / 2).max(1), (l.height / 2).max(1));
+    let mut texels = Vec::with_capacity(w as usize * h as usize);
+    for j in 0..h {
+        for i in 0..w {
+            let (i0, j0) = (2 * i, 2 * j);
+            let (i1, j1) = ((2 * i + 1).min(l.width - 1), (2 * j + 1).min(l.height - 1));
+            let mut sum = [0u32; 3];
+            for t in [l.texel(i0, j0), l.texel(i1, j0), l.texel(i0, j1), l.texel(i1, j1)] {
+                sum[0] += (t >> 16) & 0xff;
+                sum[1] += (t >> 8) & 0xff;
+                sum[2] += t & 0xff;
+            }
+            // Rounded to nearest (+2 before the division by 4).
+            let s = sum.map(|s| (s + 2) / 4);
+            texels.push((s[0] << 16) | (s[1] << 8) | s[2]);
+        }
+    }
+    Some(Level {
+        width: w,
+        height: h,
+        size: [w as f32, h as f32],
+        texels,
+    })
+}
+
+/// The texture component: an entity with one (and a mesh with texture coordinates,
+/// [`crate::Mesh::uvs`]) takes its surface colour from the image, `C_s = color ⊙ texel`
+/// with the [`Material`](crate::Material)'s `color` (MTL's `Kd`). Cloning shares the
+/// image. Entities without one pay nothing for textures.
+///
+/// The shading modes with a texture (the fill of `fill_textured`):
+/// - **flat**: the face's lighting split as `C = C_s ⊙ M + S` (`M` the ambient and diffuse
+///   factor, `S` the additive specular), each once per face, the texel per pixel;
+/// - **Gouraud**: `M` and `S` per vertex, interpolated (perspective-correct), the texel
+///   per pixel modulates `M` and `S` is added;
+/// - **Phong**: the whole model per pixel with the texel as `C_s`.
+#[derive(Debug, Clone)]
+pub struct Texture {
+    /// The decoded image and its mip levels.
+    pub image: Arc<TextureImage>,
+    /// How it is sampled.
+    pub filter: Filter,
+}
+
+impl Texture {
+    /// A texture component of `image` sampled with `filter`.
+    pub fn new(image: TextureImage, filter: Filter) -> Texture {
+        Texture {
+            image: Arc::new(image),
+            filter,
+        }
+    }
+
+    /// The same image with another filter.
+    pub fn with_filter(&self, filter: Filter) -> Texture {
+        Texture {
+            image: self.image.clone(),
+            filter,
+        }
+    }
+}
+
+/// A checkerboard of `cx × cy` cells over a `w × h` image, alternating `a` and `b`,
+/// cell `(0, 0)` `a`: the seam and swimming test image.
+pub fn checkerboard(
+    w: u32,
+    h: u32,
+    [cx, cy]: [u32; 2],
+    a: [f32; 3],
+    b: [f32; 3],
+) -> Result<TextureImage, TextureError> {
+    TextureImage::from_fn(w, h, "checkerboard", |i, j| {
+        let (ci, cj) = (i * cx.max(1) / w, j * cy.max(1) / h);
+        if (ci + cj) % 2 == 0 {
+            a
+        } else {
+            b
+        }
+    })
+}
+
+/// A smooth test texture (the accuracy tests' and the demo's): low-frequency waves of
+/// colour, periodic in `u` so it has no seam, `w × h` texels.
+pub fn smooth(w: u32, h: u32) -> Result<TextureImage, TextureError> {
+    use std::f32::consts::TAU;
+    TextureImage::from_fn(w, h, "smooth", |i, j| {
+        let u = (i as f32 + 0.5) / w as f32;
+        let v = (j as f32 + 0.5) / h as f32;
+        let r = 0.6 + 0.35 * (TAU * 2.0 * u).sin() * (std::f32::consts::PI * v).sin();
+        let g = 0.6 + 0.35 * (TAU * (u + v)).cos();
+        let b = 0.5 + 0.4 * (TAU * 3.0 * v).sin();
+        [r, g, b]
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: Vec3, b: [f32; 3]) -> bool {
+        (a - Vec3::from(b)).abs().max_element() < 1e-6
+    }
+
+    #[test]
+    fn wrapping_and_clamping_are_defined_everywhere() {
+        for (u, want) in [
+            (0.25, 0.25),
+            (1.25, 0.25),
+            (-0.75, 0.25),
+            (1e9, 0.0),
+            (-1e-12, 0.0),
+            (f32::NAN, 0.0),
+            (f32::INFINITY, 0.0),
+            (f32::NEG_INFINITY, 0.0),
+        ] {
+            let w = wrap(u);
+            assert!((0.0..1.0).contains(&w), "{u} → {w}");
+            assert!((w - want).abs() < 1e-6, "{u} → {w}");
+        }
+        assert_eq!(clamp_v(-3.0), 0.0);
+        assert_eq!(clamp_v(7.0), 1.0);
+        assert_eq!(clamp_v(f32::NAN), 0.0);
+        assert_eq!(clamp_v(0.5), 0.5);
+    }
+
+    #[test]
+    fn texel_centres_sample_their_texel_with_every_filter() {
+        let t = TextureImage::from_fn(5, 3, "t", |i, j| [i as f32 / 4.0, j as f32 / 2.0, 0.5]).unwrap();
+        for j in 0..3 {
+            for i in 0..5 {
+                let (u, v) = ((i as f32 + 0.5) / 5.0, (j as f32 + 0.5) / 3.0);
+                let want = t.texel(0, i, j).unwrap();
+                for f in Filter::ALL {
+                    assert!(close(t.sample(f, u, v, 1.0), want), "{f} ({i}, {j})");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bilinear_blends_wraps_in_u_and_clamps_in_v() {
+        // 4×2: texel (i, j) has red i·85/255 and green 255·j.
+        let t = TextureImage::from_fn(4, 2, "t", |i, j| [i as f32 * 85.0 / 255.0, j as f32, 0.0]).unwrap();
+        // Half way between texels 0 and 1 of row 0.
+        let c = t.sample(Filter::Bilinear, 0.25, 0.25, 0.0);
+        assert!(close(c, [42.5 / 255.0, 0.0, 0.0]), "{c}");
+        // u = 0: half way between the last texel (255) and the first (0), wrapped.
+        let c = t.sample(Filter::Bilinear, 0.0, 0.25, 0.0);
+        assert!(close(c, [0.5, 0.0, 0.0]), "{c}");
+        assert_eq!(c, t.sample(Filter::Bilinear, 1.0, 0.25, 0.0));
+        assert_eq!(c, t.sample(Filter::Bilinear, -3.0, 0.25, 0.0));
+        // v between the rows' centres blends them; past the last centre it clamps.
+        assert!(close(
+            t.sample(Filter::Bilinear, 0.125, 0.5, 0.0),
+            [0.0, 0.5, 0.0]
+        ));
+        assert!(close(
+            t.sample(Filter::Bilinear, 0.125, 1.0, 0.0),
+            [0.0, 1.0, 0.0]
+        ));
+        assert!(close(
+            t.sample(Filter::Bilinear, 0.125, 9.0, 0.0),
+            [0.0, 1.0, 0.0]
+        ));
+        assert!(close(
+            t.sample(Filter::Bilinear, 0.125, -9.0, 0.0),
+            [0.0, 0.0, 0.0]
+        ));
+        // Nearest: the cell that holds the point.
+        assert!(close(t.sample(Filter::Nearest, 0.99, 0.99, 0.0), [1.0, 1.0, 0.0]));
+        assert!(close(t.sample(Filter::Nearest, 1.0, 1.0, 0.0), [0.0, 1.0, 0.0]));
+    }
+
+    #[test]
+    fn bad_coordinates_never_panic() {
+        let t = checkerboard(8, 8, [2, 2], [1.0; 3], [0.0; 3]).unwrap();
+        let bad = [
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1e30,
+            -1e30,
+            f32::MAX,
+            f32::MIN_POSITIVE,
+        ];
+        for f in Filter::ALL {
+            for &u in &bad {
+                for &v in &bad {
+                    for rho in [f32::NAN, 0.0, -1.0, 1e30, f32::INFINITY] {
+                        let c = t.sample(f, u, v, rho);
+                        assert!(c.is_finite() && c.min_element() >= 0.0 && c.max_element() <= 1.0);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn mip_levels_average_down_to_one_texel() {
+        let t = checkerboard(8, 4, [8, 4], [1.0; 3], [0.0; 3]).unwrap();
+        assert_eq!(t.levels(), 4); // 8×4, 4×2, 2×1, 1×1
+        for (k, want) in [(1, 0.5), (2, 0.5), (3, 0.5)] {
+            let c = t.texel(k, 0, 0).unwrap();
+            // 2×2 averages of 0 and 255: 127.5 rounds to 128.
+            assert!(
+                (c[0] - 128.0 / 255.0).abs() < 1e-6 || (c[0] - want).abs() < 0.01,
+                "{k} {c:?}"
+            );
+        }
+        assert_eq!(t.texel(3, 1, 0), None);
+        // Odd sides: 3×1 → 1×1 keeps every texel in some cell.
+        let t = TextureImage::from_fn(3, 1, "t", |i, _| [i as f32 / 2.0, 0.0, 0.0]).unwrap();
+        assert_eq!(t.levels(), 2);
+        // Cell 0 of level 1 averages texels 0 and 1 (each twice): (0 + 128 + 0 + 128)/4.
+        assert!((t.texel(1, 0, 0).unwrap()[0] - 64.0 / 255.0).abs() < 1e-6);
+        // 1×1 and 1×N images.
+        assert_eq!(
+            TextureImage::from_fn(1, 1, "t", |_, _| [0.5; 3])
+                .unwrap()
+                .levels(),
+            1
+        );
+        assert_eq!(
+            TextureImage::from_fn(1, 5, "t", |_, _| [0.5; 3])
+                .unwrap()
+                .levels(),
+            3
+        );
+    }
+
+    #[test]
+    fn trilinear_picks_the_level_of_the_footprint() {
+        // A fine checkerboard whose level 3 (1×1... here 16×16 → level 4 1×1) is grey.
+        let t = checkerboard(16, 16, [16, 16], [1.0; 3], [0.0; 3]).unwrap();
+        let (u, v) = (0.5 / 16.0, 0.5 / 16.0);
+        // Magnified or one texel a pixel: level 0, the texel itself.
+        assert!(close(t.sample(Filter::Trilinear, u, v, 0.5), [1.0; 3]));
+        assert!(close(t.sample(Filter::Trilinear, u, v, 1.0), [1.0; 3]));
+        // 16 texels a pixel: the 1×1 level, grey.
+        let c = t.sample(Filter::Trilinear, u, v, 16.0);
+        assert!((c.x - 0.5).abs() < 0.01, "{c}");
+        // Past the chain it stays on the last level.
+        assert_eq!(t.sample(Filter::Trilinear, u, v, 1e9), c);
+        // In between, a blend of the two levels around λ = 0.5.
+        let (a, b) = (
+            t.sample(Filter::Trilinear, u, v, 1.0),
+            t.sample(Filter::Trilinear, u, v, 2.0),
+        );
+        let m = t.sample(Filter::Trilinear, u, v, 2f32.sqrt());
+        assert!((m - (a + b) / 2.0).abs().max_element() < 1e-5, "{a} {b} {m}");
+        // Bilinear and nearest ignore the footprint.
+        assert_eq!(
+            t.sample(Filter::Bilinear, u, v, 16.0),
+            t.sample(Filter::Bilinear, u, v, 0.0)
+        );
+    }
+
+    #[test]
+    fn sizes_are_checked() {
+        assert!(matches!(
+            TextureImage::from_fn(0, 0, "z", |_, _| [0.0; 3]),
+            Err(TextureError::Empty { .. })
+        ));
+        assert!(matches!(
+            TextureImage::from_rgb8(65536, 1, &[0; 3 * 65536], "wide"),
+            Err(TextureError::TooLarge { .. })
+        ));
+        assert!(matches!(
+            TextureImage::from_rgb8(2, 2, &[0; 5], "short"),
+            Err(TextureError::Size { .. })
+        ));
+        let e = TextureImage::from_rgb8(65536, 1, &[0; 3 * 65536], "wide.png")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("wide.png") && e.contains("65536x1"), "{e}");
+    }
+
+    #[test]
+    fn files_that_are_missing_or_not_images_are_errors_naming_them() {
+        let dir = std::env::temp_dir().join(format!("phong-tex-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let missing = dir.join("missing.png");
+        let e = TextureImage::load(&missing).unwrap_err().to_string();
+        assert!(e.contains("missing.png"), "{e}");
+        let junk = dir.join("junk.png");
+        std::fs::write(&junk, b"\x89PNG\r\n\x1a\nnot really").unwrap();
+        let e = TextureImage::load(&junk).unwrap_err().to_string();
+        assert!(e.contains("junk.png"), "{e}");
+        // A real PNG round trip, and a 65536-wide one refused.
+        let ok = dir.join("ok.png");
+        image::RgbImage::from_fn(3, 2, |i, j| image::Rgb([i as u8 * 100, j as u8 * 200, 7]))
+            .save(&ok)
+            .unwrap();
+        let t = TextureImage::load(&ok).unwrap();
+        assert_eq!(t.size(), [3, 2]);
+        let k = 1.0 / 255.0;
+        assert_eq!(t.texel(0, 2, 1).unwrap(), [200.0 * k, 200.0 * k, 7.0 * k]);
+        let wide = dir.join("wide.png");
+        image::GrayImage::new(65536, 1).save(&wide).unwrap();
+        let e = TextureImage::load(&wide).unwrap_err();
+        assert!(matches!(e, TextureError::TooLarge { width: 65536, .. }), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
