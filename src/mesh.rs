@@ -6,7 +6,7 @@
 //! Every constructor validates its input: indices in range, finite coordinates, so the
 //! raster stages downstream never see a NaN that came from the mesh itself.
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec2, Vec3};
 use std::f64::consts::PI;
 
 /// The most vertices [`Mesh::uv_sphere`] makes (2²⁴, about 0.8 GB with its triangles):
@@ -49,6 +49,22 @@ pub enum MeshError {
         index: u32,
         /// Number of vertices.
         vertices: usize,
+    },
+    /// The texture coordinates are not one per position.
+    #[error("{uvs} texture coordinates for {positions} positions")]
+    UvCountMismatch {
+        /// Number of positions.
+        positions: usize,
+        /// Number of texture coordinates.
+        uvs: usize,
+    },
+    /// A texture coordinate is NaN or infinite.
+    #[error("vertex {index} has a non-finite texture coordinate {value:?}")]
+    NonFiniteUv {
+        /// Vertex index.
+        index: usize,
+        /// The offending value.
+        value: [f32; 2],
     },
     /// A position is NaN or infinite.
     #[error("vertex {index} has a non-finite position {value:?}")]
@@ -100,6 +116,8 @@ pub struct Mesh {
     normals_given: bool,
     /// Set by [`Mesh::uv_sphere`]: a tessellation of the unit sphere at the origin.
     unit_sphere: bool,
+    /// Texture coordinates, one per position, or none (empty): see [`Mesh::uvs`].
+    uvs: Vec<Vec2>,
 }
 
 impl Mesh {
@@ -149,6 +167,7 @@ impl Mesh {
             id: next_id(),
             normals_given: true,
             unit_sphere: false,
+            uvs: Vec::new(),
         })
     }
 
@@ -171,6 +190,7 @@ impl Mesh {
             id: next_id(),
             normals_given: false,
             unit_sphere: false,
+            uvs: Vec::new(),
         })
     }
 
@@ -265,7 +285,139 @@ impl Mesh {
             id: next_id(),
             normals_given: true,
             unit_sphere: true,
+            uvs: Vec::new(),
         })
+    }
+
+    /// The unit sphere with texture coordinates, for textured entities (issue 15): the
+    /// vertex at polar angle `φ = π·k/stacks` from +Y and azimuth `λ = 2π·s/slices`,
+    /// at `(sin φ sin λ, cos φ, sin φ cos λ)`, has `u = λ/2π = s/slices`,
+    /// `v = φ/π = k/stacks` (texture row 0 at the north pole). The seam is duplicated:
+    /// each ring has `slices + 1` vertices, the last at `u = 1` with the first one's
+    /// position (bit for bit, so the seam has no crack), so `u` runs from 0 to 1 with no
+    /// wrap inside a triangle; each pole is duplicated per slice, at the `u` of the
+    /// middle of its triangle's far edge, `(s + ½)/slices`.
+    ///
+    /// The triangles and their winding are those of [`Mesh::uv_sphere`] (the same count,
+    /// `2·slices·(stacks − 1)`), but the vertices are not: [`Mesh::uv_sphere`] stays as it
+    /// was (untextured images do not change), and this mesh is only for textured
+    /// entities. It is a unit sphere for [`Mesh::is_unit_sphere`] (the exact references
+    /// accept it).
+    ///
+    /// ```
+    /// let m = phong_raster::mesh::Mesh::uv_sphere_textured(8, 4).unwrap();
+    /// assert_eq!(m.triangles().len(), 2 * 8 * 3);
+    /// assert_eq!(m.positions().len(), 9 * 3 + 2 * 8);
+    /// let uvs = m.uvs().unwrap();
+    /// assert!(uvs.iter().all(|t| (0.0..=1.0).contains(&t.x) && (0.0..=1.0).contains(&t.y)));
+    /// ```
+    pub fn uv_sphere_textured(slices: u32, stacks: u32) -> Result<Mesh, MeshError> {
+        if slices < 3 || stacks < 2 {
+            return Err(MeshError::SphereTooCoarse { slices, stacks });
+        }
+        let vertices = u64::from(slices + 1) * u64::from(stacks - 1) + 2 * u64::from(slices);
+        if vertices > MAX_SPHERE_VERTICES {
+            return Err(MeshError::SphereTooFine { slices, stacks });
+        }
+        let n = vertices as usize;
+        let (mut positions, mut uvs) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let (fs, ft) = (f64::from(slices), f64::from(stacks));
+        for s in 0..slices {
+            positions.push(Vec3::Y);
+            uvs.push(Vec2::new(((f64::from(s) + 0.5) / fs) as f32, 0.0));
+        }
+        for k in 1..stacks {
+            let phi = PI * f64::from(k) / ft;
+            let (sp, cp) = phi.sin_cos();
+            let first = positions.len();
+            for s in 0..=slices {
+                let p = if s == slices {
+                    positions[first]
+                } else {
+                    let lambda = 2.0 * PI * f64::from(s) / fs;
+                    let (sl, cl) = lambda.sin_cos();
+                    DVec3::new(sp * sl, cp, sp * cl).as_vec3()
+                };
+                positions.push(p);
+                uvs.push(Vec2::new((f64::from(s) / fs) as f32, (f64::from(k) / ft) as f32));
+            }
+        }
+        let south0 = positions.len() as u32;
+        for s in 0..slices {
+            positions.push(Vec3::NEG_Y);
+            uvs.push(Vec2::new(((f64::from(s) + 0.5) / fs) as f32, 1.0));
+        }
+        let ring = |k: u32, s: u32| slices + (k - 1) * (slices + 1) + s;
+        let mut triangles = Vec::with_capacity(2 * slices as usize * (stacks as usize - 1));
+        for s in 0..slices {
+            triangles.push([s, ring(1, s), ring(1, s + 1)]);
+        }
+        for k in 1..stacks - 1 {
+            for s in 0..slices {
+                let (a, b) = (ring(k, s), ring(k, s + 1));
+                let (c, d) = (ring(k + 1, s), ring(k + 1, s + 1));
+                triangles.push([a, c, d]);
+                triangles.push([a, d, b]);
+            }
+        }
+        for s in 0..slices {
+            triangles.push([ring(stacks - 1, s), south0 + s, ring(stacks - 1, s + 1)]);
+        }
+        let normals = positions
+            .iter()
+            .map(|p| {
+                let d = p.as_dvec3();
+                (d / d.length()).as_vec3()
+            })
+            .collect();
+        let face_normals = face_normals(&positions, &triangles);
+        Ok(Mesh {
+            positions,
+            normals,
+            triangles,
+            face_normals,
+            bounds: BoundingSphere {
+                center: Vec3::ZERO,
+                radius: 1.0,
+            },
+            convex: true,
+            id: next_id(),
+            normals_given: true,
+            unit_sphere: true,
+            uvs,
+        })
+    }
+
+    /// The same mesh with texture coordinates `uvs`, one per position (a new
+    /// [`Mesh::id`]). Errors: a count that is not the positions', a NaN or infinite
+    /// coordinate (a coordinate far outside `[0, 1]` is fine: `u` wraps, `v` clamps).
+    /// The result is not a [`Mesh::is_unit_sphere`] (its mapping is its own).
+    pub fn with_uvs(mut self, uvs: Vec<Vec2>) -> Result<Mesh, MeshError> {
+        if uvs.len() != self.positions.len() {
+            return Err(MeshError::UvCountMismatch {
+                positions: self.positions.len(),
+                uvs: uvs.len(),
+            });
+        }
+        if let Some((index, t)) = uvs.iter().enumerate().find(|(_, t)| !t.is_finite()) {
+            return Err(MeshError::NonFiniteUv {
+                index,
+                value: t.to_array(),
+            });
+        }
+        self.uvs = uvs;
+        self.id = next_id();
+        // Coordinates of its own: no longer the sphere whose mapping the exact
+        // references know (that is [`Mesh::uv_sphere_textured`]'s).
+        self.unit_sphere = false;
+        Ok(self)
+    }
+
+    /// The texture coordinates `(u, v)`, one per position, or `None` for a mesh without
+    /// them (then a [`Texture`](crate::texture::Texture) on its entity is not drawn).
+    #[inline]
+    pub fn uvs(&self) -> Option<&[Vec2]> {
+        (!self.uvs.is_empty()).then_some(&self.uvs[..])
     }
 
     /// Vertex positions in model space.
@@ -306,6 +458,7 @@ impl Mesh {
     pub(crate) fn submesh(&self, triangles: &[usize]) -> Mesh {
         let mut index: Vec<u32> = vec![u32::MAX; self.positions.len()];
         let (mut positions, mut normals) = (Vec::new(), Vec::new());
+        let mut uvs = Vec::new();
         let mut tris = Vec::with_capacity(triangles.len());
         for &t in triangles {
             let mut out = [0u32; 3];
@@ -315,6 +468,9 @@ impl Mesh {
                     index[v] = positions.len() as u32;
                     positions.push(self.positions[v]);
                     normals.push(self.normals[v]);
+                    if let Some(uv) = self.uvs.get(v) {
+                        uvs.push(*uv);
+                    }
                 }
                 *slot = index[v];
             }
@@ -333,6 +489,7 @@ impl Mesh {
             id: next_id(),
             normals_given: self.normals_given,
             unit_sphere: false,
+            uvs,
         }
     }
 
@@ -472,11 +629,14 @@ pub fn smooth_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
         .collect()
 }
 
-/// Meshes are equal when their geometry is: positions, normals and triangles (the
-/// identifier is not compared).
+/// Meshes are equal when their geometry is: positions, normals, triangles and texture
+/// coordinates (the identifier is not compared).
 impl PartialEq for Mesh {
     fn eq(&self, o: &Mesh) -> bool {
-        self.positions == o.positions && self.normals == o.normals && self.triangles == o.triangles
+        self.positions == o.positions
+            && self.normals == o.normals
+            && self.triangles == o.triangles
+            && self.uvs == o.uvs
     }
 }
 

@@ -286,6 +286,38 @@ impl LightRig {
     }
 }
 
+impl LightRig {
+    /// [`LightRig::shade`] split for a textured surface, `C = C_s' ⊙ M + S`: `M` the
+    /// ambient and diffuse terms with the material's own colour (`color·(k_a·A +
+    /// Σ E_l·k_d·min(N·L_l, 1))`, what the texel multiplies) and `S` the specular
+    /// terms (`Σ E_l ⊙ C_spec·k_s·clamp(R_l·V)^n`), added. With a white texel, `M + S`
+    /// is [`LightRig::shade`] (up to rounding).
+    #[inline]
+    pub fn shade_parts(&self, m: &Material, n: Vec3, p: Vec3) -> (Vec3, Vec3) {
+        let v = self.view_dir(p);
+        let mut mul = m.color * (m.ka * self.ambient);
+        let mut add = Vec3::ZERO;
+        let mut light = |l: Vec3, radiance: Vec3| {
+            let nl = n.dot(l);
+            if nl <= 0.0 {
+                return;
+            }
+            mul += radiance * (m.color * (m.kd * nl.min(1.0)));
+            if m.ks > 0.0 {
+                let rv = (2.0 * nl * n - l).dot(v);
+                add += radiance * (m.specular * (m.ks * spec_power(rv, m.shininess)));
+            }
+        };
+        for l in &self.directional {
+            light(l.to_light, l.radiance);
+        }
+        for l in &self.point {
+            light(unit(l.position - p), l.radiance);
+        }
+        (mul, add)
+    }
+}
+
 #[inline]
 fn one_light(m: &Material, n: Vec3, l: Vec3, v: Vec3, radiance: Vec3) -> Vec3 {
     let nl = n.dot(l);

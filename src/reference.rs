@@ -34,6 +34,9 @@ use crate::render::RenderError;
 use glam::{DMat4, DVec3};
 use hecs::{Entity, World};
 
+mod textured;
+pub use textured::{sample as texture_sample, sphere_uv};
+
 /// Parameters of the exact sphere image. `Default` is the seed scene at 640×480
 /// (`ExactSphere::seed(640, 480)`); use [`ExactSphere::seed`] for other sizes.
 ///
@@ -450,7 +453,7 @@ impl View {
 }
 
 /// One sphere of an [`ExactScene`], in view space, with its material in `f64`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 struct Ball {
     entity: Entity,
     center: DVec3,
@@ -461,6 +464,8 @@ struct Ball {
     ks: f64,
     shininess: f64,
     specular: [f64; 3],
+    /// Its texture, when it is drawn with one (`textured`).
+    texture: Option<textured::BallTexture>,
 }
 
 /// The nearest visible point of a ray.
@@ -620,14 +625,18 @@ impl ExactScene {
             &Transform,
             Option<&Material>,
             Option<&ShadingMode>,
+            Option<&crate::texture::Texture>,
         )>();
         let mut found: Vec<_> = q
             .iter()
-            .map(|(e, m, t, mat, _)| (e, m.0.is_unit_sphere(), *t, mat.copied().unwrap_or_default()))
+            .map(|(e, m, t, mat, _, tex)| {
+                let tex = crate::systems::fill_textured::textured(&m.0, tex).cloned();
+                (e, m.0.is_unit_sphere(), *t, mat.copied().unwrap_or_default(), tex)
+            })
             .collect();
         // In entity order, so that errors and ties do not depend on the archetypes.
         found.sort_by_key(|f| f.0);
-        for (entity, sphere, t, m) in found {
+        for (entity, sphere, t, m, tex) in found {
             if !sphere {
                 return Err(ReferenceError::NotASphere { entity });
             }
@@ -660,6 +669,13 @@ impl ExactScene {
                 ks: decimal(m.ks),
                 shininess: decimal(m.shininess),
                 specular: decimal3(m.specular).to_array(),
+                texture: tex.map(|tex| textured::BallTexture {
+                    image: tex.image,
+                    filter: tex.filter,
+                    model_from_view: glam::DMat3::from_mat4(view_from_world)
+                        .mul_mat3(&glam::DMat3::from_quat(t.rotation.as_dquat()))
+                        .transpose(),
+                }),
             });
         }
         Ok(ExactScene {
@@ -750,7 +766,14 @@ impl ExactScene {
         } else {
             DVec3::Z
         };
-        let mut c: [f64; 3] = std::array::from_fn(|k| b.color[k] * b.ka * self.ambient[k]);
+        let color = match &b.texture {
+            Some(t) => {
+                let texel = t.at(n);
+                std::array::from_fn(|k| b.color[k] * texel[k])
+            }
+            None => b.color,
+        };
+        let mut c: [f64; 3] = std::array::from_fn(|k| color[k] * b.ka * self.ambient[k]);
         let mut light = |l: DVec3, e: &[f64; 3]| {
             let nl = n.dot(l);
             if !(nl > 0.0) {
@@ -764,7 +787,7 @@ impl ExactScene {
                 0.0
             };
             for k in 0..3 {
-                c[k] += e[k] * (b.color[k] * diffuse + b.specular[k] * spec);
+                c[k] += e[k] * (color[k] * diffuse + b.specular[k] * spec);
             }
         };
         for (l, e) in &self.directional {

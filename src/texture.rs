@@ -191,7 +191,7 @@ fn unpack(t: u32) -> Vec3 {
 pub fn wrap(u: f32) -> f32 {
     let t = u - u.floor();
     // `t` may round to 1 for a tiny negative `u`; NaN fails both tests.
-    if t >= 0.0 && t < 1.0 {
+    if (0.0..1.0).contains(&t) {
         t
     } else {
         0.0

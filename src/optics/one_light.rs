@@ -82,6 +82,20 @@ impl<P: Power> PhongOneLight<P> {
         self.base + self.diffuse * l + self.specular * self.power.pow(rv)
     }
 
+    /// [`PhongOneLight::color`] split for a textured surface (see
+    /// [`LightRig::shade_parts`]): the ambient and diffuse part, which the texel
+    /// multiplies, and the specular part, added.
+    #[inline(always)]
+    pub fn parts(&self, n: Vec3) -> (Vec3, Vec3) {
+        let nl = n.dot(self.l);
+        if !(nl > 0.0) {
+            return (self.base, Vec3::ZERO);
+        }
+        let l = if nl < 1.0 { nl } else { 1.0 };
+        let rv = 2.0 * l * n.z - self.l.z;
+        (self.base + self.diffuse * l, self.specular * self.power.pow(rv))
+    }
+
     /// Row `j` of a triangle whose normals have the plane equations `setup`.
     #[inline(always)]
     pub fn row(&self, setup: &Setup<3>, j: usize) -> PhongRow<P> {

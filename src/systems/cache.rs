@@ -125,6 +125,11 @@ pub struct RenderCache {
     pub(crate) vertex_color: Vec<[f32; 3]>,
     /// Packed face colours, parallel to `faces` (flat).
     pub(crate) face_color: Vec<u32>,
+    /// Textured entities only (`shading_textured`): per marked vertex (Gouraud) the
+    /// lighting split as `[M, S]`, the part the texel multiplies and the specular added.
+    pub(crate) vertex_parts: Vec<[f32; 6]>,
+    /// Textured entities only: `[M, S]` per entry of `faces` (flat).
+    pub(crate) face_parts: Vec<[f32; 6]>,
     /// What the working set was computed for; when this frame's is the same, the
     /// back-face culling, normal transformation, view-volume and shading systems keep
     /// last frame's results.

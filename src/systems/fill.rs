@@ -44,13 +44,23 @@ pub struct Band<'a> {
 
 /// Fills every visible entity into `band`.
 pub fn run(world: &World, ctx: &FrameContext, band: &mut Band<'_>, stats: &mut FrameStats) {
-    let mut query = world.query::<(&MeshRef, Option<&ShadingMode>, Option<&Material>, &RenderCache)>();
-    for (mesh, mode, material, prep) in query.iter() {
+    let mut query = world.query::<(
+        &MeshRef,
+        Option<&ShadingMode>,
+        Option<&Material>,
+        Option<&crate::texture::Texture>,
+        &RenderCache,
+    )>();
+    for (mesh, mode, material, texture, prep) in query.iter() {
         if !prep.visible {
             continue;
         }
         let (mode, material) = &super::surface(mode, material);
         let m = &mesh.0;
+        if let Some(texture) = super::fill_textured::textured(m, texture) {
+            super::fill_textured::run_entity(m, prep, ctx, *mode, material, texture, band, stats);
+            continue;
+        }
         match (mode, ctx.perspective, !band.depth.is_empty()) {
             (ShadingMode::Flat, false, true) => fill_flat::<false, true>(m, prep, ctx, band, stats),
             (ShadingMode::Flat, false, false) => fill_flat::<false, false>(m, prep, ctx, band, stats),
@@ -84,7 +94,7 @@ fn outside_band(rows: &[u32; 2], scissor: Scissor) -> bool {
 /// The front faces of `prep` that may touch the band: `(entry, vertex indices, cut)`,
 /// where `entry` indexes `RenderCache::faces` (and the arrays parallel to it).
 #[inline(always)]
-fn faces_in_band<'a>(
+pub(super) fn faces_in_band<'a>(
     mesh: &'a crate::mesh::Mesh,
     prep: &'a RenderCache,
     scissor: Scissor,
@@ -313,7 +323,7 @@ pub fn draw_triangle<const N: usize, const PERSP: bool, F>(
 /// Whether this frame's fill writes rows with masked stores: allowed by the context and
 /// supported by the CPU.
 #[inline]
-fn masked_rows(ctx: &FrameContext) -> bool {
+pub(super) fn masked_rows(ctx: &FrameContext) -> bool {
     ctx.masked_rows && masked::available()
 }
 
@@ -344,7 +354,7 @@ impl<const PERSP: bool> RowChunks<3, WIDE> for GouraudRows<PERSP> {
 /// The per-triangle fill of [`draw_triangle`] that runs the span writer `span` over
 /// each row span ([`raster`]).
 #[inline(always)]
-fn by_spans<const N: usize, F>(
+pub(super) fn by_spans<const N: usize, F>(
     mut span: F,
 ) -> impl FnMut(&[ScreenVertex<N>; 3], &mut Band<'_>, &mut FrameStats)
 where
@@ -357,7 +367,7 @@ where
 /// ([`masked::fill_triangle`], depth-tested with `DEPTH`); only called where
 /// [`masked_rows`] holds.
 #[inline(always)]
-fn raster_masked<const N: usize, const W: usize, const DEPTH: bool, R: RowChunks<N, W>>(
+pub(super) fn raster_masked<const N: usize, const W: usize, const DEPTH: bool, R: RowChunks<N, W>>(
     s: &[ScreenVertex<N>; 3],
     band: &mut Band<'_>,
     stats: &mut FrameStats,

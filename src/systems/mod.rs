@@ -53,7 +53,11 @@ pub mod view_volume;
 
 pub mod shading;
 
+pub(crate) mod shading_textured;
+
 pub mod fill;
+
+pub mod fill_textured;
 
 pub mod cache;
 

@@ -24,14 +24,19 @@ use hecs::World;
 /// - Phong: nothing here; the fill evaluates the model per pixel.
 pub fn run(world: &mut World, ctx: &FrameContext) {
     let needs_position = ctx.needs_position();
-    for (mesh, mode, material, prep) in world.query_mut::<(
+    for (mesh, mode, material, texture, prep) in world.query_mut::<(
         &MeshRef,
         Option<&ShadingMode>,
         Option<&Material>,
+        Option<&crate::texture::Texture>,
         &mut RenderCache,
     )>() {
         let (mode, material) = &super::surface(mode, material);
         if !prep.visible || prep.reuse {
+            continue;
+        }
+        if super::fill_textured::textured(&mesh.0, texture).is_some() {
+            super::shading_textured::run_entity(&mesh.0, *mode, material, prep, ctx);
             continue;
         }
         let mesh = &mesh.0;

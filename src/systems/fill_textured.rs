@@ -1,0 +1,344 @@
+//! The fill of textured entities (issue 15): every front face of an entity that has a
+//! [`Texture`] and a mesh with texture coordinates ([`Mesh::uvs`]), the texel sampled
+//! per pixel. The faces go through the same projection, clipping and row writers as the
+//! untextured fill ([`super::fill::draw_triangle`], the masked AVX2 rows through
+//! [`RowChunks`] or the portable span writers through [`Chunk`]); only the colour of a
+//! pixel differs, so whatever those writers do (anti-aliasing, issue 14) textures get too.
+//!
+//! Per pixel, with `x = i + ½ − x₀` on row `j`: the attributes `a = a_row + ∂a/∂x·x`
+//! (premultiplied by `1/w` under perspective and divided by the interpolated `1/w`
+//! here, so `u, v` and the rest are perspective-correct), then the texel at `(u, v)`
+//! ([`TextureImage::sample`]), then the mode's colour:
+//! - flat: `texel ⊙ M_face + S_face` (the face's split lighting, `shading_textured`);
+//! - Gouraud: `texel ⊙ M + S` with `M`, `S` interpolated from the vertices;
+//! - Phong: the model at the renormalized interpolated normal, `texel ⊙ M(N) + S(N)`
+//!   (the one-light folded model under one directional light and an orthographic
+//!   camera, the whole light rig otherwise).
+//!
+//! Trilinear filtering needs the pixel's footprint `ρ`: with `q = 1/w` and `ũ = u/w`
+//! interpolated linearly, `∂u/∂x = (∂ũ/∂x − u·∂q/∂x)/q` (the same along y), and
+//! `ρ = max(|(∂u/∂x·W, ∂v/∂x·H)|, |(∂u/∂y·W, ∂v/∂y·H)|)` for a `W × H` level 0.
+//! Nearest and bilinear skip it.
+//!
+//! Attribute layouts (`N`): `[u, v]` (flat, 2), `[u, v, M, S]` (Gouraud, 8),
+//! `[u, v, N]` (Phong, 5) and `[u, v, N, P]` with the view-space position when the
+//! lighting needs it (Phong, 8).
+
+use super::fill::{by_spans, draw_triangle, faces_in_band, masked_rows, raster_masked, Band};
+use super::{FrameContext, FrameStats, RenderCache};
+use crate::components::{Material, ShadingMode};
+use crate::math::unit;
+use crate::mesh::Mesh;
+use crate::optics::one_light::{self, with_one_light, PhongOneLight, LANES};
+use crate::optics::power::Power;
+use crate::optics::{pack, LightRig};
+use crate::raster::masked::RowChunks;
+use crate::raster::span::{depth_span, pixel_offsets, write_span, Chunk};
+use crate::raster::Setup;
+use crate::texture::{Filter, Texture, TextureImage};
+use glam::Vec3;
+
+/// The texture an entity is drawn with: its [`Texture`] when its mesh has texture
+/// coordinates (an entity whose mesh has none is drawn untextured).
+#[inline]
+pub fn textured<'a>(mesh: &Mesh, texture: Option<&'a Texture>) -> Option<&'a Texture> {
+    texture.filter(|_| mesh.uvs().is_some())
+}
+
+/// The colour of one pixel from its attributes (divided by `1/w`) and its texel.
+pub trait TexelShader<const N: usize>: Copy {
+    /// The unclamped colour.
+    fn shade(&self, a: &[f32; N], texel: Vec3) -> Vec3;
+}
+
+/// Flat: one split lighting per face.
+#[derive(Debug, Clone, Copy)]
+struct FlatTexel {
+    mul: Vec3,
+    add: Vec3,
+}
+
+impl TexelShader<2> for FlatTexel {
+    #[inline(always)]
+    fn shade(&self, _: &[f32; 2], t: Vec3) -> Vec3 {
+        t * self.mul + self.add
+    }
+}
+
+/// Gouraud: the split lighting interpolated.
+#[derive(Debug, Clone, Copy)]
+struct GouraudTexel;
+
+impl TexelShader<8> for GouraudTexel {
+    #[inline(always)]
+    fn shade(&self, a: &[f32; 8], t: Vec3) -> Vec3 {
+        t * Vec3::new(a[2], a[3], a[4]) + Vec3::new(a[5], a[6], a[7])
+    }
+}
+
+/// Phong under one directional light, viewer at infinity (the folded model).
+#[derive(Debug, Clone, Copy)]
+struct OneLightTexel<'a, P: Power>(&'a PhongOneLight<P>);
+
+impl<P: Power> TexelShader<5> for OneLightTexel<'_, P> {
+    #[inline(always)]
+    fn shade(&self, a: &[f32; 5], t: Vec3) -> Vec3 {
+        let (m, s) = self.0.parts(unit(Vec3::new(a[2], a[3], a[4])));
+        t * m + s
+    }
+}
+
+/// Phong over the whole light rig (`N = 5` without the position, 8 with it).
+#[derive(Debug, Clone, Copy)]
+struct RigTexel<'a> {
+    material: &'a Material,
+    rig: &'a LightRig,
+}
+
+impl<const N: usize> TexelShader<N> for RigTexel<'_> {
+    #[inline(always)]
+    fn shade(&self, a: &[f32; N], t: Vec3) -> Vec3 {
+        let n = unit(Vec3::new(a[2], a[3], a[4]));
+        let p = if N >= 8 {
+            Vec3::new(a[5], a[6], a[7])
+        } else {
+            Vec3::ZERO
+        };
+        let (m, s) = self.rig.shade_parts(self.material, n, p);
+        t * m + s
+    }
+}
+
+/// A triangle's textured rows: the shader, the texture and its filter.
+#[derive(Debug, Clone, Copy)]
+pub struct TexRows<'a, const N: usize, const PERSP: bool, S> {
+    shader: S,
+    image: &'a TextureImage,
+    filter: Filter,
+}
+
+/// One row of a [`TexRows`]: attributes `ar + d·x`, `1/w` `wr + dw·x`, and the y
+/// gradients trilinear filtering needs.
+#[derive(Debug, Clone, Copy)]
+pub struct TexRow<'a, const N: usize, const PERSP: bool, S> {
+    rows: TexRows<'a, N, PERSP, S>,
+    ar: [f32; N],
+    d: [f32; N],
+    /// `∂(u/w)/∂y`, `∂(v/w)/∂y`, `∂(1/w)/∂y`.
+    dy: [f32; 3],
+    wr: f32,
+    dw: f32,
+    x0: f32,
+}
+
+impl<'a, const N: usize, const PERSP: bool, S: TexelShader<N>> TexRows<'a, N, PERSP, S> {
+    #[inline(always)]
+    fn row_of(&self, setup: &Setup<N>, j: usize) -> TexRow<'a, N, PERSP, S> {
+        TexRow {
+            rows: *self,
+            ar: setup.row_attrs(j),
+            d: setup.dadx,
+            dy: [setup.dady[0], setup.dady[1], setup.inv_w[2]],
+            wr: setup.row_plane(setup.inv_w, j),
+            dw: setup.inv_w[1],
+            x0: setup.x0,
+        }
+    }
+}
+
+impl<const C: usize, const N: usize, const PERSP: bool, S: TexelShader<N>> Chunk<C>
+    for TexRow<'_, N, PERSP, S>
+{
+    #[inline(always)]
+    fn colors(&self, p: usize) -> [u32; C] {
+        let xs = pixel_offsets::<C>(p, self.x0);
+        let TexRows {
+            shader,
+            image,
+            filter,
+        } = self.rows;
+        let [w, h] = image.size().map(|s| s as f32);
+        let mut out = [0u32; C];
+        for l in 0..C {
+            let x = xs[l];
+            let mut a = self.ar;
+            for k in 0..N {
+                a[k] += self.d[k] * x;
+            }
+            let q = if PERSP { 1.0 / (self.wr + self.dw * x) } else { 1.0 };
+            if PERSP {
+                for v in &mut a {
+                    *v *= q;
+                }
+            }
+            let (u, v) = (a[0], a[1]);
+            let rho = if filter == Filter::Trilinear {
+                let (dux, dvx, duy, dvy) = if PERSP {
+                    (
+                        (self.d[0] - u * self.dw) * q,
+                        (self.d[1] - v * self.dw) * q,
+                        (self.dy[0] - u * self.dy[2]) * q,
+                        (self.dy[1] - v * self.dy[2]) * q,
+                    )
+                } else {
+                    (self.d[0], self.d[1], self.dy[0], self.dy[1])
+                };
+                let fx = (dux * w).hypot(dvx * h);
+                let fy = (duy * w).hypot(dvy * h);
+                fx.max(fy)
+            } else {
+                0.0
+            };
+            out[l] = pack(shader.shade(&a, image.sample(filter, u, v, rho)));
+        }
+        out
+    }
+}
+
+impl<'a, const N: usize, const PERSP: bool, S: TexelShader<N>> RowChunks<N, LANES>
+    for TexRows<'a, N, PERSP, S>
+{
+    type Row = TexRow<'a, N, PERSP, S>;
+    #[inline(always)]
+    fn row(&self, setup: &Setup<N>, j: usize) -> Self::Row {
+        self.row_of(setup, j)
+    }
+}
+
+/// Fills one textured entity into `band` (its mode, the projection and the depth test
+/// matched once here, as in [`super::fill::run`]).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn run_entity(
+    mesh: &Mesh,
+    prep: &RenderCache,
+    ctx: &FrameContext,
+    mode: ShadingMode,
+    material: &Material,
+    texture: &Texture,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+) {
+    match (ctx.perspective, !band.depth.is_empty()) {
+        (false, false) => by_mode::<false, false>(mesh, prep, ctx, mode, material, texture, band, stats),
+        (false, true) => by_mode::<false, true>(mesh, prep, ctx, mode, material, texture, band, stats),
+        (true, false) => by_mode::<true, false>(mesh, prep, ctx, mode, material, texture, band, stats),
+        (true, true) => by_mode::<true, true>(mesh, prep, ctx, mode, material, texture, band, stats),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn by_mode<const PERSP: bool, const DEPTH: bool>(
+    mesh: &Mesh,
+    prep: &RenderCache,
+    ctx: &FrameContext,
+    mode: ShadingMode,
+    material: &Material,
+    texture: &Texture,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+) {
+    let uvs = mesh.uvs().unwrap_or(&[]);
+    if uvs.len() != mesh.positions().len() {
+        return;
+    }
+    let uv = |v: u32| uvs[v as usize].to_array();
+    let (image, filter) = (&*texture.image, texture.filter);
+    let rig = &ctx.rig;
+    match mode {
+        ShadingMode::Flat => {
+            if prep.face_parts.len() < prep.faces.len() {
+                return;
+            }
+            fill::<2, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, uv, |k| {
+                let p = prep.face_parts[k];
+                FlatTexel {
+                    mul: Vec3::new(p[0], p[1], p[2]),
+                    add: Vec3::new(p[3], p[4], p[5]),
+                }
+            });
+        }
+        ShadingMode::Gouraud => {
+            if prep.vertex_parts.len() != mesh.positions().len() {
+                return;
+            }
+            let attrs = |v: u32| {
+                let [u, t] = uv(v);
+                let p = prep.vertex_parts[v as usize];
+                [u, t, p[0], p[1], p[2], p[3], p[4], p[5]]
+            };
+            fill::<8, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, attrs, |_| {
+                GouraudTexel
+            });
+        }
+        ShadingMode::Phong => {
+            let normal = |v: u32| {
+                let [u, t] = uv(v);
+                let n = prep.normal_view[v as usize];
+                [u, t, n.x, n.y, n.z]
+            };
+            if !PERSP && one_light::applies(rig) {
+                with_one_light!(material, rig, |one| {
+                    fill::<5, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, normal, |_| {
+                        OneLightTexel(one)
+                    });
+                });
+            } else if ctx.needs_position() {
+                let attrs = |v: u32| {
+                    let [u, t, nx, ny, nz] = normal(v);
+                    let p = prep.pos_view[v as usize];
+                    [u, t, nx, ny, nz, p.x, p.y, p.z]
+                };
+                fill::<8, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, attrs, |_| {
+                    RigTexel { material, rig }
+                });
+            } else {
+                fill::<5, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, normal, |_| {
+                    RigTexel { material, rig }
+                });
+            }
+        }
+    }
+}
+
+/// The faces of `prep` in the band, each with the attributes `attrs(vertex)` at its
+/// corners and the shader `shader(entry)` (entry: its index in `RenderCache::faces`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn fill<const N: usize, const PERSP: bool, const DEPTH: bool, S: TexelShader<N>>(
+    mesh: &Mesh,
+    prep: &RenderCache,
+    ctx: &FrameContext,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+    image: &TextureImage,
+    filter: Filter,
+    attrs: impl Fn(u32) -> [f32; N],
+    shader: impl Fn(usize) -> S,
+) {
+    let masked = masked_rows(ctx);
+    for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        let rows = TexRows::<N, PERSP, S> {
+            shader: shader(k),
+            image,
+            filter,
+        };
+        let a = tri.map(&attrs);
+        if masked {
+            draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, |s, band, stats| {
+                raster_masked::<N, LANES, DEPTH, _>(s, band, stats, &rows)
+            });
+        } else {
+            let span = |setup: &Setup<N>, j: usize, span: [usize; 2], c: &mut [u32], d: &mut [f32]| {
+                let row = rows.row_of(setup, j);
+                if DEPTH {
+                    let zr = setup.row_plane(setup.z, j);
+                    depth_span(c, d, span, &row, [zr, setup.z[1], setup.x0])
+                } else {
+                    write_span::<LANES, _>(c, span, &row);
+                    (span[1] - span[0]) as u32
+                }
+            };
+            draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, by_spans(span));
+        }
+    }
+}
