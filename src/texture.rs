@@ -123,56 +123,29 @@ pub enum TextureError {
     },
 }
 
-/// One level of a mip chain: `width × height` packed texels, row 0 first.
-#[derive(Debug, Clone, PartialEq)]
+/// One level of a mip chain: `width × height` packed texels, row 0 first, at `offset`
+/// in [`TextureImage`]'s one texel array.
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Level {
     width: u32,
     height: u32,
-    /// `width` and `height` as floats.
-    size: [f32; 2],
-    texels: Vec<u32>,
+    offset: u32,
 }
 
-impl Level {
-    #[inline(always)]
-    fn texel(&self, i: u32, j: u32) -> u32 {
-        self.texels[(j * self.width + i) as usize]
-    }
+/// The lanes of a chunk of pixels sampled together (the fill's chunk width).
+pub const LANES: usize = 4;
 
-    /// The texel whose cell holds `(u, v)` (already wrapped into `[0, 1)` and clamped
-    /// into `[0, 1]`).
-    #[inline(always)]
-    fn nearest(&self, u: f32, v: f32) -> Vec3 {
-        let i = ((u * self.size[0]) as u32).min(self.width - 1);
-        let j = ((v * self.size[1]) as u32).min(self.height - 1);
-        unpack(self.texel(i, j))
-    }
+/// `[r, g, b]` of [`LANES`] texels, each channel an array of lanes.
+pub type Texels = [[f32; LANES]; 3];
 
-    /// The four texels around `(u, v)` blended (coordinates as for [`Level::nearest`]):
-    /// `x = u·w − ½`, texels `⌊x⌋` and `⌊x⌋ + 1` wrapped, weights `x − ⌊x⌋`; rows likewise,
-    /// clamped.
-    #[inline(always)]
-    fn bilinear(&self, u: f32, v: f32) -> Vec3 {
-        let (w, h) = (self.width, self.height);
-        // x in [−½, w − ½): ⌊x⌋ is −1 (wrapped to w − 1) up to w − 1.
-        let x = u * self.size[0] - 0.5;
-        let y = v * self.size[1] - 0.5;
-        let (fx, fy) = (x.floor(), y.floor());
-        let (tx, ty) = (x - fx, y - fy);
-        let i0 = if fx < 0.0 { w - 1 } else { (fx as u32).min(w - 1) };
-        let i1 = if i0 + 1 >= w { 0 } else { i0 + 1 };
-        let (j0, j1) = if fy < 0.0 {
-            (0, 0)
-        } else {
-            let j0 = (fy as u32).min(h - 1);
-            (j0, (j0 + 1).min(h - 1))
-        };
-        let (a, b) = (unpack(self.texel(i0, j0)), unpack(self.texel(i1, j0)));
-        let (c, d) = (unpack(self.texel(i0, j1)), unpack(self.texel(i1, j1)));
-        let top = a + (b - a) * tx;
-        let bottom = c + (d - c) * tx;
-        top + (bottom - top) * ty
-    }
+/// `v` as an index in `0..=max` (`v` already in `[0, max + 1)` but for rounding; NaN
+/// gives 0): a float compare and a truncation, which vectorize.
+#[inline(always)]
+fn index(v: f32, max: u32) -> u32 {
+    let m = max as f32;
+    let v = if v > 0.0 { v } else { 0.0 };
+    let v = if v < m { v } else { m };
+    v as u32
 }
 
 /// The linear colour `byte / 255` of a packed texel.
@@ -226,6 +199,8 @@ pub fn clamp_v(v: f32) -> f32 {
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct TextureImage {
+    /// Every level's texels, level 0 first.
+    texels: Vec<u32>,
     levels: Vec<Level>,
     name: String,
 }
@@ -305,13 +280,42 @@ impl TextureImage {
         let mut levels = vec![Level {
             width,
             height,
-            size: [width as f32, height as f32],
-            texels,
+            offset: 0,
         }];
-        while let Some(next) = levels.last().and_then(half) {
-            levels.push(next);
+        let mut texels = texels;
+        loop {
+            let l = *levels.last().expect("level 0");
+            if l.width == 1 && l.height == 1 {
+                break;
+            }
+            let (w, h) = ((l.width / 2).max(1), (l.height / 2).max(1));
+            let offset = texels.len() as u32;
+            let at = |i: u32, j: u32| texels[(l.offset + j * l.width + i) as usize];
+            let mut next = Vec::with_capacity(w as usize * h as usize);
+            for j in 0..h {
+                for i in 0..w {
+                    let (i0, j0) = (2 * i, 2 * j);
+                    let (i1, j1) = ((2 * i + 1).min(l.width - 1), (2 * j + 1).min(l.height - 1));
+                    let mut sum = [0u32; 3];
+                    for t in [at(i0, j0), at(i1, j0), at(i0, j1), at(i1, j1)] {
+                        sum[0] += (t >> 16) & 0xff;
+                        sum[1] += (t >> 8) & 0xff;
+                        sum[2] += t & 0xff;
+                    }
+                    // Rounded to nearest (+2 before the division by 4).
+                    let s = sum.map(|s| (s + 2) / 4);
+                    next.push((s[0] << 16) | (s[1] << 8) | s[2]);
+                }
+            }
+            texels.extend_from_slice(&next);
+            levels.push(Level {
+                width: w,
+                height: h,
+                offset,
+            });
         }
         TextureImage {
+            texels,
             levels,
             name: name.to_owned(),
         }
@@ -335,44 +339,134 @@ impl TextureImage {
     /// Texel `(i, j)` of mip level `level`, linear RGB (`None` outside).
     pub fn texel(&self, level: usize, i: u32, j: u32) -> Option<[f32; 3]> {
         let l = self.levels.get(level)?;
-        (i < l.width && j < l.height).then(|| unpack(l.texel(i, j)).to_array())
+        (i < l.width && j < l.height)
+            .then(|| unpack(self.texels[(l.offset + j * l.width + i) as usize]).to_array())
     }
 
     /// The colour at `(u, v)` with `filter`; `rho` is the footprint of a pixel in
     /// level-0 texels (`max(|∂(u,v)/∂x|, |∂(u,v)/∂y|)` scaled by the size), which only
-    /// [`Filter::Trilinear`] reads. Linear RGB in `[0, 1]`.
-    #[inline(always)]
+    /// [`Filter::Trilinear`] reads. Linear RGB in `[0, 1]`. The same numbers as the
+    /// fill's [`TextureImage::sample_lanes`] (it is that, for one lane).
     pub fn sample(&self, filter: Filter, u: f32, v: f32, rho: f32) -> Vec3 {
-        let (u, v) = (wrap(u), clamp_v(v));
+        let t = self.sample_lanes(filter, [u; LANES], [v; LANES], [rho; LANES]);
+        Vec3::new(t[0][0], t[1][0], t[2][0])
+    }
+
+    /// [`TextureImage::sample`] at [`LANES`] points at once, as arrays of lanes
+    /// (structure of arrays, so the arithmetic vectorizes).
+    #[inline(always)]
+    pub fn sample_lanes(
+        &self,
+        filter: Filter,
+        u: [f32; LANES],
+        v: [f32; LANES],
+        rho: [f32; LANES],
+    ) -> Texels {
+        let u = u.map(wrap);
+        let v = v.map(clamp_v);
         match filter {
-            Filter::Nearest => self.levels[0].nearest(u, v),
-            Filter::Bilinear => self.levels[0].bilinear(u, v),
+            Filter::Nearest => {
+                let l = self.levels[0];
+                let (w, h) = (l.width as f32, l.height as f32);
+                let at: [u32; LANES] = std::array::from_fn(|k| {
+                    let i = index(u[k] * w, l.width - 1);
+                    let j = index(v[k] * h, l.height - 1);
+                    j * l.width + i
+                });
+                self.fetch(at)
+            }
+            Filter::Bilinear => self.bilinear([self.levels[0]; LANES], u, v),
             Filter::Trilinear => {
                 let last = (self.levels.len() - 1) as f32;
                 // λ = log₂ ρ clamped to the chain; NaN (no footprint) is level 0.
-                let lambda = rho.log2();
-                let lambda = if lambda > 0.0 {
-                    if lambda < last {
-                        lambda
+                let lambda = rho.map(|r| {
+                    let l = r.log2();
+                    let l = if l > 0.0 { l } else { 0.0 };
+                    if l < last {
+                        l
                     } else {
                         last
                     }
-                } else {
-                    0.0
-                };
-                let l0 = lambda.floor();
-                let t = lambda - l0;
-                let k = l0 as usize;
-                let a = self.levels[k].bilinear(u, v);
-                if t > 0.0 {
-                    let b = self.levels[k + 1].bilinear(u, v);
-                    a + (b - a) * t
-                } else {
-                    a
+                });
+                let k0 = lambda.map(|l| l as usize);
+                let t: [f32; LANES] = std::array::from_fn(|k| lambda[k] - k0[k] as f32);
+                let top = self.levels.len() - 1;
+                let a = self.bilinear(k0.map(|k| self.levels[k]), u, v);
+                if t.iter().all(|&t| t == 0.0) {
+                    return a;
                 }
+                let b = self.bilinear(k0.map(|k| self.levels[(k + 1).min(top)]), u, v);
+                std::array::from_fn(|c| std::array::from_fn(|k| a[c][k] + (b[c][k] - a[c][k]) * t[k]))
             }
         }
     }
+
+    /// The texels at `at` (indices into the texel array, in range by construction:
+    /// every index is a level's offset plus a row below its height times its width plus
+    /// a column below its width).
+    ///
+    /// Design: one load per lane and texel. AVX2 gathers (one instruction per texel of
+    /// the 2×2 footprint) measured slower here: bilinear Gouraud at 1080p, one thread,
+    /// 9.3 → 11.6 ms (this Xeon's gathers are microcoded).
+    #[inline(always)]
+    fn fetch(&self, at: [u32; LANES]) -> Texels {
+        unpack_lanes(at.map(|a| self.texels[a as usize]))
+    }
+
+    /// Bilinear lookups, lane `k` in level `l[k]` (see the module docs): `x = u·w − ½`,
+    /// texels `⌊x⌋` and `⌊x⌋ + 1` wrapped, weight `x − ⌊x⌋`; rows likewise, clamped.
+    #[inline(always)]
+    fn bilinear(&self, l: [Level; LANES], u: [f32; LANES], v: [f32; LANES]) -> Texels {
+        let mut i0 = [0u32; LANES];
+        let mut i1 = [0u32; LANES];
+        let mut r0 = [0u32; LANES];
+        let mut r1 = [0u32; LANES];
+        let mut tx = [0f32; LANES];
+        let mut ty = [0f32; LANES];
+        for k in 0..LANES {
+            let Level {
+                width,
+                height,
+                offset,
+            } = l[k];
+            // x in [−½, w − ½): ⌊x + 1⌋ − 1 is −1 (wrapped to w − 1) up to w − 1.
+            let x = u[k] * width as f32 + 0.5;
+            let y = v[k] * height as f32 + 0.5;
+            let (fx, fy) = (index(x, width), index(y, height));
+            tx[k] = x - fx as f32;
+            ty[k] = y - fy as f32;
+            // fx in 0..=w: texel fx − 1 (wrapped) and fx (wrapped).
+            i0[k] = if fx == 0 { width - 1 } else { fx - 1 };
+            i1[k] = if fx >= width { 0 } else { fx };
+            // fy in 0..=h: rows fy − 1 and fy, clamped.
+            let j0 = if fy == 0 { 0 } else { fy - 1 };
+            let j1 = if fy >= height { height - 1 } else { fy };
+            r0[k] = offset + j0 * width;
+            r1[k] = offset + j1 * width;
+        }
+        let a = self.fetch(std::array::from_fn(|k| r0[k] + i0[k]));
+        let b = self.fetch(std::array::from_fn(|k| r0[k] + i1[k]));
+        let c = self.fetch(std::array::from_fn(|k| r1[k] + i0[k]));
+        let d = self.fetch(std::array::from_fn(|k| r1[k] + i1[k]));
+        std::array::from_fn(|ch| {
+            std::array::from_fn(|k| {
+                let top = a[ch][k] + (b[ch][k] - a[ch][k]) * tx[k];
+                let bottom = c[ch][k] + (d[ch][k] - c[ch][k]) * tx[k];
+                top + (bottom - top) * ty[k]
+            })
+        })
+    }
+}
+
+/// Packed texels as linear channels, lane by lane.
+#[inline(always)]
+fn unpack_lanes(t: [u32; LANES]) -> Texels {
+    const K: f32 = 1.0 / 255.0;
+    [
+        t.map(|t| ((t >> 16) & 0xff) as f32 * K),
+        t.map(|t| ((t >> 8) & 0xff) as f32 * K),
+        t.map(|t| (t & 0xff) as f32 * K),
+    ]
 }
 
 fn check_size(width: u32, height: u32, name: &str) -> Result<(), TextureError> {
@@ -384,37 +478,6 @@ fn check_size(width: u32, height: u32, name: &str) -> Result<(), TextureError> {
         return Err(TextureError::TooLarge { name, width, height });
     }
     Ok(())
-}
-
-/// The next mip level (2×2 box average, odd sides keep their last texel), or none
-/// after 1×1.
-fn half(l: &Level) -> Option<Level> {
-    if l.width == 1 && l.height == 1 {
-        return None;
-    }
-    let (w, h) = ((l.width / 2).max(1), (l.height / 2).max(1));
-    let mut texels = Vec::with_capacity(w as usize * h as usize);
-    for j in 0..h {
-        for i in 0..w {
-            let (i0, j0) = (2 * i, 2 * j);
-            let (i1, j1) = ((2 * i + 1).min(l.width - 1), (2 * j + 1).min(l.height - 1));
-            let mut sum = [0u32; 3];
-            for t in [l.texel(i0, j0), l.texel(i1, j0), l.texel(i0, j1), l.texel(i1, j1)] {
-                sum[0] += (t >> 16) & 0xff;
-                sum[1] += (t >> 8) & 0xff;
-                sum[2] += t & 0xff;
-            }
-            // Rounded to nearest (+2 before the division by 4).
-            let s = sum.map(|s| (s + 2) / 4);
-            texels.push((s[0] << 16) | (s[1] << 8) | s[2]);
-        }
-    }
-    Some(Level {
-        width: w,
-        height: h,
-        size: [w as f32, h as f32],
-        texels,
-    })
 }
 
 /// The texture component: an entity with one (and a mesh with texture coordinates,

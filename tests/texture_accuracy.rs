@@ -245,3 +245,41 @@ fn a_checkerboard_shows_no_seam_at_u_0() {
         }
     }
 }
+
+/// The textured fill writes the same pixels with the masked AVX2 rows as with the
+/// portable span writers, and at any thread count, in every mode, filter and
+/// projection.
+#[test]
+fn textured_frames_are_the_same_through_both_row_writers_and_any_thread_count() {
+    let image = texture::smooth(64, 32).unwrap();
+    for filter in Filter::ALL {
+        for mode in [ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong] {
+            for persp in [false, true] {
+                let mut frames = Vec::new();
+                for (masked, threads) in [(true, 1), (false, 1), (true, 2)] {
+                    let mut world = textured_seed(24, 12, mode, 7.0, Texture::new(image.clone(), filter));
+                    if persp {
+                        perspective(&mut world);
+                    }
+                    let mut r = Renderer::builder()
+                        .masked_rows(masked)
+                        .threads(threads)
+                        .build()
+                        .unwrap();
+                    let mut fb = Framebuffer::new(161, 121).unwrap();
+                    r.render(&mut world, &mut fb).unwrap();
+                    frames.push(fb.color().to_vec());
+                }
+                assert!(frames[0].iter().any(|&p| p != 0));
+                assert!(
+                    frames[0] == frames[1],
+                    "{filter} {mode:?} perspective {persp}: masked against spans"
+                );
+                assert!(
+                    frames[0] == frames[2],
+                    "{filter} {mode:?} perspective {persp}: 1 against 2 threads"
+                );
+            }
+        }
+    }
+}

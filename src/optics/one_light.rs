@@ -96,6 +96,43 @@ impl<P: Power> PhongOneLight<P> {
         (self.base + self.diffuse * l, self.specular * self.power.pow(rv))
     }
 
+    /// [`PhongOneLight::parts`] at [`LANES`] unnormalized normals at once (structure
+    /// of arrays, renormalized here as [`PhongRow`] does): `(M, S)`, each `[r, g, b]`
+    /// of lanes.
+    #[inline(always)]
+    pub fn parts_lanes(&self, n: [[f32; LANES]; 3]) -> ([[f32; LANES]; 3], [[f32; LANES]; 3]) {
+        let [lx, ly, lz] = self.l.to_array();
+        let (base, dif, spe) = (
+            self.base.to_array(),
+            self.diffuse.to_array(),
+            self.specular.to_array(),
+        );
+        let mut nl = [0.0f32; LANES];
+        let mut rv = [0.0f32; LANES];
+        for k in 0..LANES {
+            let (nx, ny, nz) = (n[0][k], n[1][k], n[2][k]);
+            let len2 = nx * nx + ny * ny + nz * nz;
+            let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
+            let l = (nx * lx + ny * ly + nz * lz) * inv;
+            let l = if l < 1.0 { l } else { 1.0 };
+            nl[k] = l;
+            rv[k] = 2.0 * l * (nz * inv) - lz;
+        }
+        self.power.pow_lanes(&mut rv);
+        let mut m = [[0.0f32; LANES]; 3];
+        let mut s = [[0.0f32; LANES]; 3];
+        for k in 0..LANES {
+            let lit = nl[k] > 0.0;
+            let dn = if lit { nl[k] } else { 0.0 };
+            let sp = if lit { rv[k] } else { 0.0 };
+            for ch in 0..3 {
+                m[ch][k] = base[ch] + dif[ch] * dn;
+                s[ch][k] = spe[ch] * sp;
+            }
+        }
+        (m, s)
+    }
+
     /// Row `j` of a triangle whose normals have the plane equations `setup`.
     #[inline(always)]
     pub fn row(&self, setup: &Setup<3>, j: usize) -> PhongRow<P> {

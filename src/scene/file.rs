@@ -860,9 +860,20 @@ impl Scene {
         stacks: u32,
     ) -> Result<(), crate::mesh::MeshError> {
         let mesh = MeshRef::new(Mesh::uv_sphere(slices, stacks)?);
+        // Textured spheres keep their texture coordinates (issue 15).
+        let mut textured = None;
         for e in self.entities.iter_mut().filter(|e| e.sphere.is_some()) {
             if let Ok(mut m) = self.world.get::<&mut MeshRef>(e.entity) {
-                *m = mesh.clone();
+                *m = if m.0.uvs().is_some() {
+                    match &textured {
+                        Some(t) => MeshRef::clone(t),
+                        None => textured
+                            .insert(MeshRef::new(Mesh::uv_sphere_textured(slices, stacks)?))
+                            .clone(),
+                    }
+                } else {
+                    mesh.clone()
+                };
                 e.sphere = Some((slices, stacks));
             }
         }

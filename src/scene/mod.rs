@@ -15,6 +15,8 @@ use hecs::{Entity, World};
 
 #[cfg(feature = "scene-file")]
 pub mod file;
+#[cfg(feature = "scene-file")]
+mod file_texture;
 
 /// The tilt about X of the seed scene, in degrees.
 pub const SEED_TILT_DEG: f64 = 20.0;

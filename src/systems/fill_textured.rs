@@ -29,13 +29,13 @@ use super::{FrameContext, FrameStats, RenderCache};
 use crate::components::{Material, ShadingMode};
 use crate::math::unit;
 use crate::mesh::Mesh;
-use crate::optics::one_light::{self, with_one_light, PhongOneLight, LANES};
+use crate::optics::one_light::{self, with_one_light, PhongOneLight};
 use crate::optics::power::Power;
-use crate::optics::{pack, LightRig};
+use crate::optics::LightRig;
 use crate::raster::masked::RowChunks;
-use crate::raster::span::{depth_span, pixel_offsets, write_span, Chunk};
+use crate::raster::span::{clamp, depth_span, pixel_offsets, to_byte, write_span, Chunk};
 use crate::raster::Setup;
-use crate::texture::{Filter, Texture, TextureImage};
+use crate::texture::{Filter, Texels, Texture, TextureImage, LANES};
 use glam::Vec3;
 
 /// The texture an entity is drawn with: its [`Texture`] when its mesh has texture
@@ -45,23 +45,30 @@ pub fn textured<'a>(mesh: &Mesh, texture: Option<&'a Texture>) -> Option<&'a Tex
     texture.filter(|_| mesh.uvs().is_some())
 }
 
-/// The colour of one pixel from its attributes (divided by `1/w`) and its texel.
+/// The colours of [`LANES`] pixels from their attributes (divided by `1/w`; each an
+/// array of lanes) and their texels.
 pub trait TexelShader<const N: usize>: Copy {
-    /// The unclamped colour.
-    fn shade(&self, a: &[f32; N], texel: Vec3) -> Vec3;
+    /// The unclamped colours, `[r, g, b]` of lanes.
+    fn shade(&self, a: &[[f32; LANES]; N], texel: &Texels) -> Texels;
+}
+
+/// `t ⊙ m + s` lane by lane.
+#[inline(always)]
+fn modulate(t: &Texels, m: impl Fn(usize, usize) -> f32, s: impl Fn(usize, usize) -> f32) -> Texels {
+    std::array::from_fn(|c| std::array::from_fn(|k| t[c][k] * m(c, k) + s(c, k)))
 }
 
 /// Flat: one split lighting per face.
 #[derive(Debug, Clone, Copy)]
 struct FlatTexel {
-    mul: Vec3,
-    add: Vec3,
+    mul: [f32; 3],
+    add: [f32; 3],
 }
 
 impl TexelShader<2> for FlatTexel {
     #[inline(always)]
-    fn shade(&self, _: &[f32; 2], t: Vec3) -> Vec3 {
-        t * self.mul + self.add
+    fn shade(&self, _: &[[f32; LANES]; 2], t: &Texels) -> Texels {
+        modulate(t, |c, _| self.mul[c], |c, _| self.add[c])
     }
 }
 
@@ -71,8 +78,8 @@ struct GouraudTexel;
 
 impl TexelShader<8> for GouraudTexel {
     #[inline(always)]
-    fn shade(&self, a: &[f32; 8], t: Vec3) -> Vec3 {
-        t * Vec3::new(a[2], a[3], a[4]) + Vec3::new(a[5], a[6], a[7])
+    fn shade(&self, a: &[[f32; LANES]; 8], t: &Texels) -> Texels {
+        modulate(t, |c, k| a[2 + c][k], |c, k| a[5 + c][k])
     }
 }
 
@@ -82,13 +89,14 @@ struct OneLightTexel<'a, P: Power>(&'a PhongOneLight<P>);
 
 impl<P: Power> TexelShader<5> for OneLightTexel<'_, P> {
     #[inline(always)]
-    fn shade(&self, a: &[f32; 5], t: Vec3) -> Vec3 {
-        let (m, s) = self.0.parts(unit(Vec3::new(a[2], a[3], a[4])));
-        t * m + s
+    fn shade(&self, a: &[[f32; LANES]; 5], t: &Texels) -> Texels {
+        let (m, s) = self.0.parts_lanes([a[2], a[3], a[4]]);
+        modulate(t, |c, k| m[c][k], |c, k| s[c][k])
     }
 }
 
-/// Phong over the whole light rig (`N = 5` without the position, 8 with it).
+/// Phong over the whole light rig (`N = 5` without the position, 8 with it), one
+/// pixel at a time.
 #[derive(Debug, Clone, Copy)]
 struct RigTexel<'a> {
     material: &'a Material,
@@ -97,15 +105,21 @@ struct RigTexel<'a> {
 
 impl<const N: usize> TexelShader<N> for RigTexel<'_> {
     #[inline(always)]
-    fn shade(&self, a: &[f32; N], t: Vec3) -> Vec3 {
-        let n = unit(Vec3::new(a[2], a[3], a[4]));
-        let p = if N >= 8 {
-            Vec3::new(a[5], a[6], a[7])
-        } else {
-            Vec3::ZERO
-        };
-        let (m, s) = self.rig.shade_parts(self.material, n, p);
-        t * m + s
+    fn shade(&self, a: &[[f32; LANES]; N], t: &Texels) -> Texels {
+        let mut out = [[0.0; LANES]; 3];
+        for k in 0..LANES {
+            let n = unit(Vec3::new(a[2][k], a[3][k], a[4][k]));
+            let p = if N >= 8 {
+                Vec3::new(a[5][k], a[6][k], a[7][k])
+            } else {
+                Vec3::ZERO
+            };
+            let (m, s) = self.rig.shade_parts(self.material, n, p);
+            for c in 0..3 {
+                out[c][k] = t[c][k] * m[c] + s[c];
+            }
+        }
+        out
     }
 }
 
@@ -146,52 +160,57 @@ impl<'a, const N: usize, const PERSP: bool, S: TexelShader<N>> TexRows<'a, N, PE
     }
 }
 
-impl<const C: usize, const N: usize, const PERSP: bool, S: TexelShader<N>> Chunk<C>
-    for TexRow<'_, N, PERSP, S>
-{
+impl<const N: usize, const PERSP: bool, S: TexelShader<N>> Chunk<LANES> for TexRow<'_, N, PERSP, S> {
+    /// Structure of arrays: each loop is one operation on every lane.
     #[inline(always)]
-    fn colors(&self, p: usize) -> [u32; C] {
-        let xs = pixel_offsets::<C>(p, self.x0);
+    fn colors(&self, p: usize) -> [u32; LANES] {
+        let x = pixel_offsets::<LANES>(p, self.x0);
         let TexRows {
             shader,
             image,
             filter,
         } = self.rows;
-        let [w, h] = image.size().map(|s| s as f32);
-        let mut out = [0u32; C];
-        for l in 0..C {
-            let x = xs[l];
-            let mut a = self.ar;
-            for k in 0..N {
-                a[k] += self.d[k] * x;
-            }
-            let q = if PERSP { 1.0 / (self.wr + self.dw * x) } else { 1.0 };
-            if PERSP {
-                for v in &mut a {
-                    *v *= q;
+        let mut a: [[f32; LANES]; N] =
+            std::array::from_fn(|n| std::array::from_fn(|k| self.ar[n] + self.d[n] * x[k]));
+        let q: [f32; LANES] = if PERSP {
+            std::array::from_fn(|k| 1.0 / (self.wr + self.dw * x[k]))
+        } else {
+            [1.0; LANES]
+        };
+        if PERSP {
+            for ch in &mut a {
+                for k in 0..LANES {
+                    ch[k] *= q[k];
                 }
             }
-            let (u, v) = (a[0], a[1]);
-            let rho = if filter == Filter::Trilinear {
+        }
+        let (u, v) = (a[0], a[1]);
+        let rho = if filter == Filter::Trilinear {
+            let [w, h] = image.size().map(|s| s as f32);
+            std::array::from_fn(|k| {
                 let (dux, dvx, duy, dvy) = if PERSP {
                     (
-                        (self.d[0] - u * self.dw) * q,
-                        (self.d[1] - v * self.dw) * q,
-                        (self.dy[0] - u * self.dy[2]) * q,
-                        (self.dy[1] - v * self.dy[2]) * q,
+                        (self.d[0] - u[k] * self.dw) * q[k],
+                        (self.d[1] - v[k] * self.dw) * q[k],
+                        (self.dy[0] - u[k] * self.dy[2]) * q[k],
+                        (self.dy[1] - v[k] * self.dy[2]) * q[k],
                     )
                 } else {
                     (self.d[0], self.d[1], self.dy[0], self.dy[1])
                 };
-                let fx = (dux * w).hypot(dvx * h);
-                let fy = (duy * w).hypot(dvy * h);
-                fx.max(fy)
-            } else {
-                0.0
-            };
-            out[l] = pack(shader.shade(&a, image.sample(filter, u, v, rho)));
-        }
-        out
+                let (fx, fy) = (
+                    dux * dux * w * w + dvx * dvx * h * h,
+                    duy * duy * w * w + dvy * dvy * h * h,
+                );
+                (if fx > fy { fx } else { fy }).sqrt()
+            })
+        } else {
+            [0.0; LANES]
+        };
+        let t = image.sample_lanes(filter, u, v, rho);
+        let c = shader.shade(&a, &t);
+        let q = |ch: usize, k: usize| to_byte(clamp(c[ch][k], 0.0, 1.0) * 255.0);
+        std::array::from_fn(|k| (q(0, k) << 16) | (q(1, k) << 8) | q(2, k))
     }
 }
 
@@ -252,8 +271,8 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
             fill::<2, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, uv, |k| {
                 let p = prep.face_parts[k];
                 FlatTexel {
-                    mul: Vec3::new(p[0], p[1], p[2]),
-                    add: Vec3::new(p[3], p[4], p[5]),
+                    mul: [p[0], p[1], p[2]],
+                    add: [p[3], p[4], p[5]],
                 }
             });
         }

@@ -204,6 +204,14 @@ pub struct SceneArgs {
     /// Specular (highlight) colour, r,g,b in [0, 1] or #RRGGBB (default white).
     #[arg(long, value_parser = parse_color)]
     pub specular: Option<Vec3>,
+    /// A texture (PNG or JPEG) for the surface colour (times --color): on the sphere
+    /// (and a scene file's spheres) and on models with texture coordinates (vt). A file
+    /// that cannot be read is an error.
+    #[arg(long, value_name = "FILE")]
+    pub texture: Option<PathBuf>,
+    /// How textures are sampled: nearest, bilinear (the default) or trilinear (mipmaps).
+    #[arg(long, value_name = "FILTER")]
+    pub texture_filter: Option<phong_raster::texture::Filter>,
     /// The camera and the lights.
     #[command(flatten)]
     pub view: ViewArgs,
@@ -434,9 +442,26 @@ impl SceneArgs {
         for w in &scene.warnings {
             eprintln!("warning: {w}");
         }
+        self.apply_texture(&mut scene)?;
         self.view.apply(&mut scene)?;
         scene.set_frame(frame);
         Ok(scene)
+    }
+
+    /// `--texture` on every surface that takes it, `--texture-filter` on every texture.
+    fn apply_texture(&self, scene: &mut Scene) -> Result<(), String> {
+        use phong_raster::texture::{Texture, TextureImage};
+        if let Some(path) = &self.texture {
+            let image = TextureImage::load(path).map_err(|e| e.to_string())?;
+            let texture = Texture::new(image, self.texture_filter.unwrap_or_default());
+            for w in scene.set_texture(&texture).map_err(|e| e.to_string())? {
+                eprintln!("warning: {w}");
+            }
+        }
+        if let Some(filter) = self.texture_filter {
+            scene.set_texture_filter(filter);
+        }
+        Ok(())
     }
 
     /// The image size: `--size` if given, else the scene file's, else the default.
