@@ -30,8 +30,15 @@
 //! smooth, area-weighted normal of their position ([`crate::mesh::smooth_normals`] over
 //! position indices); when the file gives no normals at all every normal is computed that
 //! way ([`Mesh::with_computed_normals`]). Either way computed normals are welded by
-//! position index, so texture-coordinate seams (`f a/t`) do not split them. Texture
-//! coordinates are checked but not kept; points (`p`, one- and two-vertex faces) and
+//! position index, so texture-coordinate seams (`f a/t`) do not split them.
+//!
+//! Texture coordinates (`vt`) are kept when faces use them ([`Mesh::uvs`]): a vertex per
+//! distinct (position, normal, coordinate), `v` turned to run down the image
+//! (`v_mesh = 1 − v_obj`: OBJ puts `v = 0` at the bottom, the texture's row 0 is
+//! `v = 0` here), and `(0, 0)` for a corner without one in a file whose other corners
+//! have them; a NaN or infinite coordinate a face uses is an [`ObjError::NonFinite`]
+//! naming its line; coordinates far outside `[0, 1]` are kept (`u` wraps, `v`
+//! clamps). Points (`p`, one- and two-vertex faces) and
 //! polylines (`l`) are skipped.
 //!
 //! # Triangulation
@@ -63,7 +70,7 @@ mod model;
 mod mtl;
 
 pub use model::{load_obj_model, parse_obj_model, ModelPart, ObjModel};
-pub use mtl::{mtl_to_phong, parse_mtl, MtlLibrary, MtlMaterial};
+pub use mtl::{mtl_to_phong, parse_mtl, MapKd, MtlLibrary, MtlMaterial};
 
 use crate::mesh::{smooth_normals, Mesh, MeshError};
 use glam::{DVec2, DVec3, Vec3};
@@ -332,6 +339,8 @@ struct Scan {
     vertex_lines: Vec<usize>,
     /// Line of each `vn`, by 0-based normal index.
     normal_lines: Vec<usize>,
+    /// Each `vt`'s `(u, v)` as the file gives them, and its line, by 0-based index.
+    texcoords: Vec<([f32; 2], usize)>,
     /// The faces tobj exports: `f` lines, and `l` lines of 0 or 3+ vertices (tobj reads
     /// `l` like `f`; those are flagged and dropped from the mesh).
     faces: Vec<ScanFace>,
@@ -358,6 +367,8 @@ struct Corner {
     v: usize,
     /// 0-based global normal index, if the corner gives one.
     vn: Option<usize>,
+    /// 0-based texture coordinate index, if the corner gives one.
+    vt: Option<usize>,
 }
 
 fn parse_error(path: &str, line: usize, message: String) -> ObjError {
@@ -397,6 +408,7 @@ fn scan(text: &str, path: &str) -> Result<Scan, ObjError> {
     let mut scan = Scan {
         vertex_lines: Vec::new(),
         normal_lines: Vec::new(),
+        texcoords: Vec::new(),
         faces: Vec::new(),
         corners: Vec::new(),
         materials: Vec::new(),
@@ -465,7 +477,8 @@ fn scan(text: &str, path: &str) -> Result<Scan, ObjError> {
                         format!("a texture coordinate needs 2 or 3 numbers (u v [w]), found {n}"),
                     ));
                 }
-                parse_numbers(&f[..n], "a texture coordinate", path, line)?;
+                let t = parse_numbers(&f[..n], "a texture coordinate", path, line)?;
+                scan.texcoords.push(([t[0], t[1]], line));
                 texcoords += 1;
             }
             "vn" => {
@@ -597,7 +610,11 @@ fn parse_corner(word: &str, counts: [usize; 3], path: &str, line: usize) -> Resu
         }
     }
     match resolved[0] {
-        Some(v) => Ok(Corner { v, vn: resolved[2] }),
+        Some(v) => Ok(Corner {
+            v,
+            vn: resolved[2],
+            vt: resolved[1],
+        }),
         None => Err(parse_error(
             path,
             line,
@@ -765,6 +782,7 @@ fn build(
     let mut points = Vec::new();
     let mut any_normal = false;
     let mut all_normals = true;
+    let mut any_texcoord = false;
 
     for face in scan.faces.iter().filter(|f| !f.polyline && f.len >= 3) {
         let corners = scan
@@ -790,6 +808,7 @@ fn build(
             points.push(mesh_positions[id as usize]);
             any_normal |= c.vn.is_some();
             all_normals &= c.vn.is_some();
+            any_texcoord |= c.vt.is_some();
         }
         for [a, b, c] in triangulate(&points) {
             pos_triangles.push([ids[a], ids[b], ids[c]]);
@@ -806,26 +825,45 @@ fn build(
         path: path.to_owned(),
         source,
     };
-    if !any_normal {
+    if !any_normal && !any_texcoord {
         return Mesh::with_computed_normals(mesh_positions, pos_triangles).map_err(mesh_error);
     }
+    if let Some(&(_, line, index)) = corner_triangles
+        .iter()
+        .flatten()
+        .filter_map(|&c| scan.corners.get(c)?.vt)
+        .filter_map(|t| Some((scan.texcoords.get(t)?.0, scan.texcoords.get(t)?.1, t)))
+        .filter(|(uv, _, _)| !(uv[0].is_finite() && uv[1].is_finite()))
+        .collect::<Vec<_>>()
+        .iter()
+        .min_by_key(|(_, line, _)| *line)
+    {
+        return Err(ObjError::NonFinite {
+            path: path.to_owned(),
+            line,
+            element: ObjElement::TexCoord,
+            index: index + 1,
+            value: format!("{:?}", scan.texcoords[index].0),
+        });
+    }
 
-    // One vertex per distinct (position, normal) pair; corners without a normal share
-    // their position's smooth normal.
-    let smooth = if all_normals {
+    // One vertex per distinct (position, normal, texture coordinate); corners without a
+    // normal share their position's smooth normal.
+    let smooth = if all_normals && any_normal {
         Vec::new()
     } else {
         smooth_normals(&mesh_positions, &pos_triangles)
     };
-    let mut vertex_of: HashMap<(u32, Option<usize>), u32> = HashMap::new();
+    let mut vertex_of: HashMap<(u32, Option<usize>, Option<usize>), u32> = HashMap::new();
     let mut vertex_positions = Vec::new();
     let mut vertex_normals = Vec::new();
+    let mut vertex_uvs = Vec::new();
     let mut triangles = Vec::with_capacity(corner_triangles.len());
     for (tri, ptri) in corner_triangles.iter().zip(&pos_triangles) {
         let mut out = [0u32; 3];
         for ((slot, &corner), &pid) in out.iter_mut().zip(tri).zip(ptri) {
-            let vn = scan.corners.get(corner).ok_or_else(missing)?.vn;
-            let key = (pid, vn);
+            let Corner { vn, vt, .. } = *scan.corners.get(corner).ok_or_else(missing)?;
+            let key = (pid, vn, vt);
             *slot = match vertex_of.get(&key) {
                 Some(&v) => v,
                 None => {
@@ -836,6 +874,9 @@ fn build(
                     let v = u32::try_from(vertex_positions.len()).map_err(|_| too_many())?;
                     vertex_positions.push(mesh_positions[pid as usize]);
                     vertex_normals.push(normal);
+                    // OBJ's v runs up the image; texture row 0 is v = 0 here.
+                    let uv = vt.and_then(|t| scan.texcoords.get(t)).map_or([0.0, 0.0], |t| t.0);
+                    vertex_uvs.push(glam::Vec2::new(uv[0], 1.0 - uv[1]));
                     vertex_of.insert(key, v);
                     v
                 }
@@ -843,7 +884,12 @@ fn build(
         }
         triangles.push(out);
     }
-    Mesh::new(vertex_positions, vertex_normals, triangles).map_err(mesh_error)
+    let mesh = Mesh::new(vertex_positions, vertex_normals, triangles).map_err(mesh_error)?;
+    if any_texcoord {
+        mesh.with_uvs(vertex_uvs).map_err(mesh_error)
+    } else {
+        Ok(mesh)
+    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1236,19 +1282,38 @@ mod tests {
 
     #[test]
     fn texture_seams_do_not_split_computed_normals() {
-        // Two triangles folded along the edge 1–3, each with its own texture coordinates.
+        // Two triangles folded along the edge 1–3, each with its own texture coordinates:
+        // the vertices split (each keeps its coordinate), the computed normals do not.
         let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv -1 0 1\n\
                     vt 0 0\nvt 1 0\nvt 0 1\nvt 0.5 0\nvt 0.5 1\nvt 0 0.5\n\
                     f 1/1 2/2 3/3\nf 1/4 3/5 4/6\n";
         let m = parse(text);
-        assert_eq!(m.positions().len(), 4, "the seam must not split vertices");
-        let expected = smooth_normals(m.positions(), m.triangles());
-        assert_eq!(m.normals(), expected.as_slice());
-        // The shared vertices' normal is the average of both faces, not either one.
-        let shared = m.normals()[0];
+        assert_eq!(m.positions().len(), 6, "one vertex per (position, coordinate)");
+        let uvs = m.uvs().expect("the coordinates are kept");
+        // v is turned to run down the image.
+        assert_eq!(uvs[0].to_array(), [0.0, 1.0]);
+        assert_eq!(uvs[3].to_array(), [0.5, 1.0]);
         let (f1, f2) = (tri_normal(&m, m.triangles()[0]), tri_normal(&m, m.triangles()[1]));
-        assert!((shared - (f1 + f2).normalize()).length() < 1e-6);
-        assert_eq!(m.normals()[0], m.normals()[2]);
+        // The shared vertices' normal is the average of both faces, on both sides.
+        let t = m.triangles();
+        for (a, b) in [(t[0][0], t[1][0]), (t[0][2], t[1][1])] {
+            assert_eq!(m.positions()[a as usize], m.positions()[b as usize]);
+            assert_eq!(m.normals()[a as usize], m.normals()[b as usize]);
+            assert!((m.normals()[a as usize] - (f1 + f2).normalize()).length() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn texture_coordinates_that_are_not_finite_are_errors_naming_their_line() {
+        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt nan 0\nvt 0 1\nf 1/1 2/2 3/3\n";
+        let e = parse_err(text);
+        assert_names(&e, Some(5));
+        // Far outside [0, 1] is fine (u wraps, v clamps); out-of-range vt indices are
+        // errors naming the face line.
+        let m = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 1e6 -7\nvt 0 0\nvt 1 1\nf 1/1 2/2 3/3\n");
+        assert_eq!(m.uvs().unwrap()[0].to_array(), [1e6, 8.0]);
+        let e = parse_err("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/2 3/9\n");
+        assert_names(&e, Some(5));
     }
 
     #[test]

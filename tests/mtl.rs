@@ -15,8 +15,8 @@ fn data(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// The warnings of `m` other than the one about a colour texture (`map_Kd`), which the
-/// test libraries all have.
+/// The warnings of `m` other than the one about a colour texture (`map_Kd`) on faces
+/// without texture coordinates, which the test libraries all have.
 fn other_warnings(m: &ObjModel) -> Vec<String> {
     m.warnings
         .iter()
@@ -64,7 +64,8 @@ fn dominant(c: [u8; 3]) -> usize {
 #[test]
 fn one_part_per_material_used_in_order_of_first_use() {
     let m = model("cube.obj");
-    // Its library has a colour texture, which is not drawn: the one warning, naming it.
+    // Its library has a colour texture, but the faces have no vt: the one warning,
+    // naming it and the fallback.
     assert_eq!(other_warnings(&m), Vec::<String>::new());
     let textures: Vec<String> = m
         .warnings
@@ -74,7 +75,7 @@ fn one_part_per_material_used_in_order_of_first_use() {
         .collect();
     assert_eq!(textures.len(), 1, "{textures:?}");
     assert!(
-        textures[0].contains("cube.mtl:21: map_Kd (a colour texture) is not drawn"),
+        textures[0].contains("cube.mtl:21: map_Kd blue.png: the faces of material \"blue\" have no texture coordinates (vt); they are drawn in its Kd colour"),
         "{textures:?}"
     );
     let names: Vec<Option<&str>> = m.parts.iter().map(|p| p.name.as_deref()).collect();

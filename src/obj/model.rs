@@ -39,6 +39,10 @@ pub struct ModelPart {
     pub material: Option<Material>,
     /// The faces.
     pub mesh: MeshRef,
+    /// The material's colour texture (`map_Kd`), decoded, when the file could be read
+    /// and the faces have texture coordinates (else a warning says why not, and the
+    /// faces are drawn in the `Kd` colour). Bilinear by default.
+    pub texture: Option<crate::texture::Texture>,
 }
 
 /// A model loaded with its materials: [`load_obj_model`].
@@ -61,6 +65,7 @@ impl ObjModel {
                 name: None,
                 material: None,
                 mesh: MeshRef::new(mesh),
+                texture: None,
             }],
             warnings: Vec::new(),
         }
@@ -138,6 +143,10 @@ impl ObjModel {
             .zip(self.materials(default, overrides))
             .map(|(part, material)| {
                 let e = world.spawn((part.mesh.clone(), transform, material, mode));
+                if let Some(texture) = &part.texture {
+                    // The entity was just spawned.
+                    let _ = world.insert_one(e, texture.clone());
+                }
                 if let Some(spin) = spin {
                     // The entity was just spawned.
                     let _ = world.insert_one(e, spin);
@@ -229,12 +238,14 @@ where
         }
     }
     // Each used material's library entry, or None.
-    let resolved: Vec<Option<(String, Material)>> = whole
+    let resolved: Vec<Option<Resolved>> = whole
         .scan
         .materials
         .iter()
         .map(|(mat, line)| {
-            let found = libraries.iter().find_map(|lib| lib.get(mat));
+            let found = libraries
+                .iter()
+                .find_map(|lib| lib.get(mat).map(|m| (m, lib.name.clone())));
             if found.is_none() && all_read {
                 let why = if whole.scan.libraries.is_empty() {
                     "the file names no material library (mtllib)".to_owned()
@@ -247,14 +258,14 @@ where
                     message: format!("usemtl {mat:?}: {why}; its faces are drawn in the default material"),
                 });
             }
-            found.map(|m| (m.name.clone(), m.material))
+            found.map(|(m, lib)| (m.name.clone(), m.material, m.texture.clone().map(|t| (t, lib))))
         })
         .collect();
     // Parts: one per material found, and one for all faces without, in order of first
     // use by a triangle.
     let mut part_of_material: Vec<Option<usize>> = vec![None; resolved.len()];
     let mut default_part: Option<usize> = None;
-    let mut part_keys: Vec<Option<(String, Material)>> = Vec::new();
+    let mut part_keys: Vec<Option<Resolved>> = Vec::new();
     let mut part_of_triangle = Vec::with_capacity(whole.tri_material.len());
     for m in &whole.tri_material {
         let found = m
@@ -273,19 +284,25 @@ where
     let bounds = whole.mesh.bounds();
     let parts = if part_keys.len() <= 1 {
         let key = part_keys.pop().flatten();
+        let mesh = MeshRef::new(whole.mesh);
         vec![ModelPart {
             name: key.as_ref().map(|k| k.0.clone()),
-            material: key.map(|k| k.1),
-            mesh: MeshRef::new(whole.mesh),
+            material: key.as_ref().map(|k| k.1),
+            texture: key.and_then(|k| load_texture(k.2, &k.0, &mesh, &mut warnings)),
+            mesh,
         }]
     } else {
         split(&whole.mesh, &part_of_triangle, part_keys.len())
             .into_iter()
             .zip(part_keys)
-            .map(|(mesh, key)| ModelPart {
-                name: key.as_ref().map(|k| k.0.clone()),
-                material: key.map(|k| k.1),
-                mesh: MeshRef::new(mesh),
+            .map(|(mesh, key)| {
+                let mesh = MeshRef::new(mesh);
+                ModelPart {
+                    name: key.as_ref().map(|k| k.0.clone()),
+                    material: key.as_ref().map(|k| k.1),
+                    texture: key.and_then(|k| load_texture(k.2, &k.0, &mesh, &mut warnings)),
+                    mesh,
+                }
             })
             .collect()
     };
@@ -294,6 +311,48 @@ where
         warnings,
         bounds,
     })
+}
+
+/// A used material found in a library: its name, the Phong material, and its
+/// `map_Kd` with the library's name.
+type Resolved = (String, Material, Option<(super::mtl::MapKd, String)>);
+
+/// The texture of `map` for the faces of material `material` in `mesh`: decoded when
+/// the faces have texture coordinates and the file reads, else `None` and a warning
+/// naming the library line, the file and the fallback (the `Kd` colour).
+fn load_texture(
+    map: Option<(super::mtl::MapKd, String)>,
+    material: &str,
+    mesh: &MeshRef,
+    warnings: &mut Vec<ObjWarning>,
+) -> Option<crate::texture::Texture> {
+    let (map, lib) = map?;
+    let mut warn = |message: String| {
+        warnings.push(ObjWarning {
+            path: lib.clone(),
+            line: Some(map.line),
+            message,
+        })
+    };
+    if mesh.0.uvs().is_none() {
+        warn(format!(
+            "map_Kd {}: the faces of material {material:?} have no texture coordinates (vt); they are drawn in its Kd colour",
+            map.file
+        ));
+        return None;
+    }
+    match crate::texture::TextureImage::load(&map.path) {
+        Ok(image) => Some(crate::texture::Texture::new(
+            image,
+            crate::texture::Filter::default(),
+        )),
+        Err(e) => {
+            warn(format!(
+                "map_Kd: {e}; the faces of material {material:?} are drawn in its Kd colour"
+            ));
+            None
+        }
+    }
 }
 
 /// Cuts `mesh` into `count` meshes, triangle `t` going to `part_of_triangle[t]`

@@ -14,6 +14,20 @@ pub struct MtlMaterial {
     pub line: usize,
     /// The material mapped onto the Phong model ([`mtl_to_phong`]).
     pub material: Material,
+    /// Its colour texture (`map_Kd`), if it names one (the last, if several).
+    pub texture: Option<MapKd>,
+}
+
+/// A `map_Kd` statement: the texture that gives `C_s` (times `Kd`) per pixel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapKd {
+    /// The file as the statement names it (its last word; options such as `-s` are
+    /// ignored).
+    pub file: String,
+    /// The file relative to the library's folder.
+    pub path: std::path::PathBuf,
+    /// The statement's line.
+    pub line: usize,
 }
 
 /// A parsed MTL file: its materials in file order, and what was questionable.
@@ -24,6 +38,8 @@ pub struct MtlLibrary {
     pub materials: Vec<MtlMaterial>,
     /// Statements that were skipped, with their lines.
     pub warnings: Vec<ObjWarning>,
+    /// The library's name as messages give it (the `name` it was parsed with).
+    pub name: String,
 }
 
 impl MtlLibrary {
@@ -158,21 +174,27 @@ pub fn parse_mtl(text: &str, name: &str) -> Result<MtlLibrary, ObjError> {
         line,
         message,
     };
-    let mut lib = MtlLibrary::default();
+    let mut lib = MtlLibrary {
+        name: name.to_owned(),
+        ..MtlLibrary::default()
+    };
     // The material being read: its name, line, statements, and whether it is a repeat.
     let mut current: Option<(String, usize, Statements, bool)> = None;
+    let mut texture: Option<MapKd> = None;
     let mut warned_keywords: Vec<String> = Vec::new();
-    let finish = |lib: &mut MtlLibrary, current: Option<(String, usize, Statements, bool)>| {
-        if let Some((mat_name, line, st, repeat)) = current {
-            if !repeat {
-                lib.materials.push(MtlMaterial {
-                    name: mat_name,
-                    line,
-                    material: mtl_to_phong(st.ka, st.kd, st.ks, st.ns, st.illum),
-                });
+    let finish =
+        |lib: &mut MtlLibrary, current: Option<(String, usize, Statements, bool)>, texture: Option<MapKd>| {
+            if let Some((mat_name, line, st, repeat)) = current {
+                if !repeat {
+                    lib.materials.push(MtlMaterial {
+                        name: mat_name,
+                        line,
+                        material: mtl_to_phong(st.ka, st.kd, st.ks, st.ns, st.illum),
+                        texture,
+                    });
+                }
             }
-        }
-    };
+        };
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
         let content = raw.split('#').next().unwrap_or_default();
@@ -188,7 +210,7 @@ pub fn parse_mtl(text: &str, name: &str) -> Result<MtlLibrary, ObjError> {
             if mat_name.is_empty() {
                 return Err(err(line, "newmtl needs a material name".into()));
             }
-            finish(&mut lib, current.take());
+            finish(&mut lib, current.take(), texture.take());
             let first = lib.materials.iter().find(|m| m.name == mat_name).map(|m| m.line);
             if let Some(first) = first {
                 lib.warnings.push(ObjWarning {
@@ -202,19 +224,34 @@ pub fn parse_mtl(text: &str, name: &str) -> Result<MtlLibrary, ObjError> {
             current = Some((mat_name.to_owned(), line, Statements::default(), first.is_some()));
             continue;
         }
+        if keyword == "map_Kd" {
+            match (current.is_some(), rest.last()) {
+                (true, Some(file)) => {
+                    let dir = std::path::Path::new(name)
+                        .parent()
+                        .unwrap_or(std::path::Path::new(""));
+                    texture = Some(MapKd {
+                        file: (*file).to_owned(),
+                        path: dir.join(file),
+                        line,
+                    });
+                }
+                (false, _) => lib.warnings.push(ObjWarning {
+                    path: name.to_owned(),
+                    line: Some(line),
+                    message: "map_Kd before any newmtl is skipped".to_owned(),
+                }),
+                (true, None) => return Err(err(line, "map_Kd needs a file name".into())),
+            }
+            continue;
+        }
         let is_colour = matches!(keyword, "Ka" | "Kd" | "Ks");
         let is_known = is_colour || matches!(keyword, "Ns" | "illum");
         if !is_known {
-            // A colour texture changes the picture most: say so (once), where the other
-            // valid statements this renderer does not draw pass silently.
-            let texture = keyword == "map_Kd";
-            if (texture || !known_but_skipped(keyword)) && !warned_keywords.iter().any(|k| k == keyword) {
+            // The other valid statements this renderer does not draw pass silently.
+            if !known_but_skipped(keyword) && !warned_keywords.iter().any(|k| k == keyword) {
                 warned_keywords.push(keyword.to_owned());
-                let message = if texture {
-                    "map_Kd (a colour texture) is not drawn: the surfaces use their Kd colour (and any later map_Kd)".to_owned()
-                } else {
-                    format!("unknown statement {keyword:?} skipped (and any later ones)")
-                };
+                let message = format!("unknown statement {keyword:?} skipped (and any later ones)");
                 lib.warnings.push(ObjWarning {
                     path: name.to_owned(),
                     line: Some(line),
@@ -309,7 +346,7 @@ pub fn parse_mtl(text: &str, name: &str) -> Result<MtlLibrary, ObjError> {
             }
         }
     }
-    finish(&mut lib, current);
+    finish(&mut lib, current, texture);
     Ok(lib)
 }
 
@@ -379,7 +416,6 @@ mod tests {
             w,
             [
                 "m.mtl:1: Kd before any newmtl is skipped",
-                "m.mtl:3: map_Kd (a colour texture) is not drawn: the surfaces use their Kd colour (and any later map_Kd)",
                 "m.mtl:8: unknown statement \"foo\" skipped (and any later ones)",
                 "m.mtl:10: Ka spectral is not supported; the default material's term is used",
                 "m.mtl:11: material \"m\" is defined again (first on line 2); the first definition is used",
