@@ -127,3 +127,42 @@ fn the_spot_model_keeps_its_texture_coordinates() {
     assert_eq!(uvs.len(), mesh.positions().len());
     assert!(uvs.iter().all(|t| t.is_finite()));
 }
+
+/// Scene files: `texture` on a sphere draws it with texture coordinates; a missing
+/// file is a warning naming it (the sphere is drawn in its colour); an unknown filter
+/// is an error naming the line.
+#[test]
+fn scene_file_textures() {
+    use phong_raster::scene::file::parse;
+    let d = dir("scene");
+    image::RgbImage::from_fn(4, 2, |i, _| image::Rgb([if i % 2 == 0 { 255 } else { 0 }, 0, 0]))
+        .save(d.join("t.png"))
+        .unwrap();
+    let text = |file: &str, filter: &str| {
+        format!(
+            "[[entity]]\nmesh = {{ sphere = [16, 8] }}\ntexture = \"{file}\"\ntexture_filter = \"{filter}\"\n\
+             [[light]]\ntowards = [0, 0, 1]\n"
+        )
+    };
+    let scene = parse(&text("t.png", "nearest"), "s.toml", &d).unwrap();
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let e = scene.entities[0].entity;
+    assert!(scene.world.get::<&phong_raster::texture::Texture>(e).is_ok());
+    assert!(scene.world.get::<&MeshRef>(e).unwrap().0.uvs().is_some());
+
+    let scene = parse(&text("gone.png", "bilinear"), "s.toml", &d).unwrap();
+    let w: Vec<String> = scene.warnings.iter().map(|w| w.to_string()).collect();
+    assert!(
+        w.len() == 1 && w[0].starts_with("s.toml:3:") && w[0].contains("gone.png"),
+        "{w:?}"
+    );
+    assert!(scene
+        .world
+        .get::<&phong_raster::texture::Texture>(scene.entities[0].entity)
+        .is_err());
+
+    let e = parse(&text("t.png", "cubic"), "s.toml", &d)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("s.toml:4:") && e.contains("cubic"), "{e}");
+}

@@ -655,10 +655,14 @@ impl<'de> Deserialize<'de> for MeshUse {
 #[derive(Deserialize)]
 #[serde(
     deny_unknown_fields,
-    expecting = "an entity table: `mesh`, `translation`, `rotation`, `scale`, `material`, `mode`, `spin`, `grid`"
+    expecting = "an entity table: `mesh`, `translation`, `rotation`, `scale`, `material`, `mode`, `spin`, `grid`, `texture`, `texture_filter`"
 )]
 struct RawEntity {
     mesh: Spanned<MeshUse>,
+    /// A texture file (PNG or JPEG), relative to the scene file (issue 15).
+    texture: Option<Spanned<String>>,
+    /// `nearest`, `bilinear` (the default) or `trilinear`.
+    texture_filter: Option<Spanned<String>>,
     translation: Option<Vector>,
     rotation: Option<Vector>,
     scale: Option<Scale>,
@@ -1127,7 +1131,9 @@ impl Builder<'_> {
         let mut working: u64 = 0;
         let mut triangles: u64 = 0;
         let eye = camera.position;
+        let mut textures = super::file_texture::Textures::default();
         for (table, e) in raw.entity.iter().enumerate() {
+            let first_spawned = entities.len();
             let span = e.span();
             let e = e.get_ref();
             let mesh_span = e.mesh.span();
@@ -1239,6 +1245,22 @@ impl Builder<'_> {
                         spin,
                         sphere,
                     });
+                }
+            }
+            if let Some(file) = &e.texture {
+                let filter = match &e.texture_filter {
+                    Some(f) => f
+                        .get_ref()
+                        .parse()
+                        .map_err(|m: String| loc.invalid(&f.span(), m))?,
+                    None => crate::texture::Filter::default(),
+                };
+                let spawned: Vec<hecs::Entity> = entities[first_spawned..].iter().map(|s| s.entity).collect();
+                let warnings = textures
+                    .apply(&mut world, &spawned, sphere, self.dir, file.get_ref(), filter)
+                    .map_err(|e| loc.invalid(&file.span(), e.to_string()))?;
+                for w in warnings {
+                    self.warnings.push(loc.warning(&file.span(), w));
                 }
             }
         }

@@ -6,6 +6,74 @@ use crate::components::MeshRef;
 use crate::mesh::Mesh;
 use crate::texture::{Filter, Texture};
 use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Arc;
+
+/// The textures a scene file's entities name, each decoded once (and the failures, so
+/// each is warned about per entity but read once).
+#[derive(Default)]
+pub(super) struct Textures {
+    images: HashMap<String, Result<Arc<crate::texture::TextureImage>, String>>,
+    spheres: HashMap<(u32, u32), MeshRef>,
+}
+
+impl Textures {
+    /// An entity's `texture = "file"` on the entities `spawned` from its table: a sphere
+    /// (`sphere` its tessellation) redrawn with texture coordinates, a model's parts
+    /// that have them textured; the warnings (a file that cannot be read or decoded,
+    /// parts without `vt`) name the file and the fallback, the entity's own colour.
+    pub(super) fn apply(
+        &mut self,
+        world: &mut hecs::World,
+        spawned: &[hecs::Entity],
+        sphere: Option<(u32, u32)>,
+        dir: &Path,
+        file: &str,
+        filter: Filter,
+    ) -> Result<Vec<String>, crate::mesh::MeshError> {
+        let image = self
+            .images
+            .entry(file.to_owned())
+            .or_insert_with(|| {
+                crate::texture::TextureImage::load(dir.join(file))
+                    .map(Arc::new)
+                    .map_err(|e| e.to_string())
+            })
+            .clone();
+        let image = match image {
+            Ok(image) => image,
+            Err(e) => return Ok(vec![format!("{e}; the entity is drawn in its colour")]),
+        };
+        let texture = Texture { image, filter };
+        let mut warnings = Vec::new();
+        for &e in spawned {
+            let Ok(mut mesh) = world.get::<&mut MeshRef>(e) else {
+                continue;
+            };
+            if let Some(t) = sphere {
+                let m = match self.spheres.get(&t) {
+                    Some(m) => m.clone(),
+                    None => {
+                        let m = MeshRef::new(Mesh::uv_sphere_textured(t.0, t.1)?);
+                        self.spheres.insert(t, m.clone());
+                        m
+                    }
+                };
+                *mesh = m;
+            } else if mesh.0.uvs().is_none() {
+                if warnings.is_empty() {
+                    warnings.push(format!(
+                        "texture {file}: the model has no texture coordinates (vt); drawn in its colour"
+                    ));
+                }
+                continue;
+            }
+            drop(mesh);
+            let _ = world.insert_one(e, texture.clone());
+        }
+        Ok(warnings)
+    }
+}
 
 impl Scene {
     /// Gives every drawable entity `texture`: the spheres (`sphere = ...`, the seed's) are

@@ -12,6 +12,7 @@ mod bench;
 mod cli;
 mod compare;
 mod trade;
+mod trade_texture;
 mod window;
 
 use clap::{CommandFactory, FromArgMatches};

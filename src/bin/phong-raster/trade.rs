@@ -130,6 +130,11 @@ pub struct TradeArgs {
     /// least-squares costs per triangle and per pixel (nothing is written).
     #[arg(long)]
     pub growth: bool,
+    /// Instead of the study: texture filtering (nearest, bilinear, trilinear) on the
+    /// textured seed sphere, cost and error against the exact answer
+    /// (`trade_texture.csv`).
+    #[arg(long, conflicts_with = "growth")]
+    pub texture_filters: bool,
 }
 
 /// One configuration of the study and its figures.
@@ -348,6 +353,9 @@ pub fn run(args: &TradeArgs) -> Result<(), String> {
     }
     if args.growth {
         return growth(args);
+    }
+    if args.texture_filters {
+        return crate::trade_texture::run(args);
     }
     if args.tessellations.is_empty() {
         return Err("--tessellations needs at least one SLICESxSTACKS".into());
@@ -1106,6 +1114,7 @@ mod tests {
             out_dir: dir.clone(),
             threads: 1,
             growth: false,
+            texture_filters: false,
         };
         run(&args).unwrap();
         let csv = std::fs::read_to_string(dir.join("trade.csv")).unwrap();
