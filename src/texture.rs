@@ -159,12 +159,14 @@ fn unpack(t: u32) -> Vec3 {
     )
 }
 
-/// `u − ⌊u⌋` in `[0, 1)`, and 0 for NaN and infinities.
+/// `u − ⌊u⌋` in `[0, 1)`, and 0 for NaN and infinities (compares and selects only,
+/// which vectorize over lanes).
 #[inline(always)]
 pub fn wrap(u: f32) -> f32 {
     let t = u - u.floor();
-    // `t` may round to 1 for a tiny negative `u`; NaN fails both tests.
-    if (0.0..1.0).contains(&t) {
+    // NaN fails `t > 0`; `t` may round to 1 for a tiny negative `u`.
+    let t = if t > 0.0 { t } else { 0.0 };
+    if t < 1.0 {
         t
     } else {
         0.0
@@ -375,7 +377,7 @@ impl TextureImage {
                 });
                 self.fetch(at)
             }
-            Filter::Bilinear => self.bilinear([self.levels[0]; LANES], u, v),
+            Filter::Bilinear => self.bilinear_level0(u, v),
             Filter::Trilinear => {
                 let last = (self.levels.len() - 1) as f32;
                 // λ = log₂ ρ clamped to the chain; NaN (no footprint) is level 0.
@@ -411,6 +413,42 @@ impl TextureImage {
     #[inline(always)]
     fn fetch(&self, at: [u32; LANES]) -> Texels {
         unpack_lanes(at.map(|a| self.texels[a as usize]))
+    }
+
+    /// [`TextureImage::bilinear`] in level 0 for every lane, the same numbers with the
+    /// indices computed on whole arrays of lanes (integer selects, minima and maxima,
+    /// which vectorize).
+    #[inline(always)]
+    fn bilinear_level0(&self, u: [f32; LANES], v: [f32; LANES]) -> Texels {
+        let Level { width, height, .. } = self.levels[0];
+        let (w, h) = (width as f32, height as f32);
+        let (wi, hi) = (width as i32, height as i32);
+        let x: [f32; LANES] = u.map(|u| u * w + 0.5);
+        let y: [f32; LANES] = v.map(|v| v * h + 0.5);
+        // `index`, on lanes: x in [½, w + ½), y in [½, h + ½] already (u, v wrapped and
+        // clamped); the clamp keeps the conversion in range whatever the rounding.
+        let fx: [i32; LANES] = x.map(|x| crate::raster::span::clamp(x, 0.0, w) as i32);
+        let fy: [i32; LANES] = y.map(|y| crate::raster::span::clamp(y, 0.0, h) as i32);
+        let tx: [f32; LANES] = std::array::from_fn(|k| x[k] - fx[k] as f32);
+        let ty: [f32; LANES] = std::array::from_fn(|k| y[k] - fy[k] as f32);
+        let i0: [i32; LANES] = fx.map(|f| if f == 0 { wi - 1 } else { f - 1 });
+        let i1: [i32; LANES] = fx.map(|f| if f >= wi { 0 } else { f });
+        let r0: [i32; LANES] = fy.map(|f| (f - 1).max(0) * wi);
+        let r1: [i32; LANES] = fy.map(|f| f.min(hi - 1) * wi);
+        let at = |r: &[i32; LANES], i: &[i32; LANES]| -> [u32; LANES] {
+            std::array::from_fn(|k| (r[k] + i[k]) as u32)
+        };
+        let a = self.fetch(at(&r0, &i0));
+        let b = self.fetch(at(&r0, &i1));
+        let c = self.fetch(at(&r1, &i0));
+        let d = self.fetch(at(&r1, &i1));
+        std::array::from_fn(|ch| {
+            std::array::from_fn(|k| {
+                let top = a[ch][k] + (b[ch][k] - a[ch][k]) * tx[k];
+                let bottom = c[ch][k] + (d[ch][k] - c[ch][k]) * tx[k];
+                top + (bottom - top) * ty[k]
+            })
+        })
     }
 
     /// Bilinear lookups, lane `k` in level `l[k]` (see the module docs): `x = u·w − ½`,
