@@ -166,3 +166,46 @@ fn scene_file_textures() {
         .to_string();
     assert!(e.contains("s.toml:4:") && e.contains("cubic"), "{e}");
 }
+
+/// The README's picture of the textured Spot is what `assets/scenes/spot.toml` draws
+/// (frame 0; at most 0.1 % of the pixels more than 2 steps off), with no warnings.
+#[test]
+fn the_textured_spot_matches_its_picture() {
+    if common::models_dir("the_textured_spot_matches_its_picture").is_none() {
+        return;
+    }
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+    let mut scene = phong_raster::scene::file::load(root.join("spot.toml")).unwrap_or_else(|e| panic!("{e}"));
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    assert_eq!(
+        scene
+            .world
+            .query::<&phong_raster::texture::Texture>()
+            .iter()
+            .count(),
+        2
+    );
+    let (w, h) = scene.size.unwrap();
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    scene
+        .renderer_builder()
+        .build()
+        .unwrap()
+        .render(&mut scene.world, &mut fb)
+        .unwrap();
+    let want = image::open(root.join("spot.png")).unwrap().to_rgb8();
+    assert_eq!(want.dimensions(), (w, h));
+    let off = fb
+        .color()
+        .iter()
+        .zip(want.pixels())
+        .filter(|(&c, p)| {
+            let got = [(c >> 16) as u8, (c >> 8) as u8, c as u8];
+            got.iter().zip(p.0).any(|(a, b)| a.abs_diff(b) > 2)
+        })
+        .count();
+    assert!(
+        off as f64 <= 1e-3 * f64::from(w * h),
+        "{off} pixels differ from assets/scenes/spot.png"
+    );
+}
