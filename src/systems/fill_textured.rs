@@ -32,13 +32,15 @@
 //!   pixel at a time through a per-lane closure: Gouraud one thread 36 → 9.3 ms, Phong
 //!   52 → 16 ms (2 threads, first version);
 //! - lost: AVX2 gathers for the four texels of the footprint (9.3 → 11.6 ms: this
-//!   Xeon's gathers are microcoded), so the texels are loaded one by one;
+//!   Xeon's gathers are microcoded), so the texels are loaded one by one; 8-lane rows
+//!   for flat and Gouraud (the masked writers' `WIDE`): Gouraud one thread 8.7 → 11.7 ms
+//!   (medians of 4 alternating runs), so every textured row is 4 lanes;
 //! - where it stands (two threads, alternating with the untextured frame): Gouraud 4.7
 //!   against 1.0–1.7 ms, Phong 5.9 against 2.0 ms. The texel loads (16 per 4 pixels),
 //!   their unpacking and the blends cost more per pixel than the untextured Gouraud
 //!   pixel (8 lanes, a few operations); the 1.6x is not reached. What is left to
-//!   try: 8-lane rows for flat and Gouraud, blending packed texels in 16-bit integers,
-//!   and a texel layout of 4 floats per texel for small textures.
+//!   try: blending packed texels in 16-bit integers, and a texel layout of 4 floats per
+//!   texel for small textures.
 
 use super::fill::{by_spans, draw_triangle, faces_in_band, masked_rows, raster_masked, Band};
 use super::{FrameContext, FrameStats, RenderCache};
