@@ -292,7 +292,11 @@ fn clipped_textured_triangles_keep_their_coordinates() {
     let tex = Texture::new(texture::smooth(256, 128).unwrap(), Filter::Bilinear);
     for (eye, near) in [(1.5, 0.1), (2.5, 1.8)] {
         let mut world = textured_seed(256, 128, ShadingMode::Phong, 11.0, tex.clone());
-        let cams: Vec<Entity> = world.query::<(Entity, &Camera)>().iter().map(|(e, _)| e).collect();
+        let cams: Vec<Entity> = world
+            .query::<(Entity, &Camera)>()
+            .iter()
+            .map(|(e, _)| e)
+            .collect();
         for c in cams {
             world.despawn(c).unwrap();
         }

@@ -112,3 +112,16 @@ fn a_perspective_camera_and_point_light_in_the_window() {
         ],
     );
 }
+
+#[test]
+fn the_textured_spot_scene_in_the_window() {
+    // The textured Spot and a checkerboard sphere (issue 15); the model is one of the
+    // shared models, which CI requires.
+    if common::models_dir("the_textured_spot_scene_in_the_window").is_none() {
+        return;
+    }
+    window_equals_render(
+        "spot",
+        &["--scene-file", &scene("spot.toml"), "--size", "320x200"],
+    );
+}
