@@ -135,6 +135,10 @@ pub struct TradeArgs {
     /// (`trade_texture.csv`).
     #[arg(long, conflicts_with = "growth")]
     pub texture_filters: bool,
+    /// With --texture-filters: study this texture (PNG or JPEG) instead of the two
+    /// generated ones.
+    #[arg(long, value_name = "FILE", requires = "texture_filters")]
+    pub texture: Option<PathBuf>,
 }
 
 /// One configuration of the study and its figures.
@@ -1115,6 +1119,7 @@ mod tests {
             threads: 1,
             growth: false,
             texture_filters: false,
+            texture: None,
         };
         run(&args).unwrap();
         let csv = std::fs::read_to_string(dir.join("trade.csv")).unwrap();

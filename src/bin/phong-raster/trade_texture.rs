@@ -8,8 +8,8 @@
 //! sphere, the same UV formula, the bilinear lookup of level 0: `reference::ExactScene`)
 //! away from the outline, and the RMSE over every pixel against the exact answer
 //! averaged over each pixel's area (8x8 samples: the texture as a camera would see it,
-//! which is what a minifying filter tries to approach). Prints the table and writes
-//! `trade_texture.csv`.
+//! which is what a minifying filter tries to approach). `--texture FILE` studies that
+//! texture instead. Prints the table and writes `trade_texture.csv`.
 
 use crate::bench::{progress, tick, time_frames};
 use crate::trade::TradeArgs;
@@ -25,7 +25,7 @@ use std::fmt::Write as _;
 
 /// One measured configuration.
 struct Row {
-    texture: &'static str,
+    texture: String,
     filter: Filter,
     mode: ShadingMode,
     ms: f64,
@@ -51,16 +51,24 @@ fn world(mode: ShadingMode, texture: Texture) -> Result<hecs::World, String> {
 
 /// Runs the study.
 pub fn run(args: &TradeArgs) -> Result<(), String> {
-    let textures: [(&'static str, TextureImage); 2] = [
-        (
-            "smooth 256x128",
-            texture::smooth(256, 128).map_err(|e| e.to_string())?,
-        ),
-        (
-            "checker 2048x1024",
-            texture::checkerboard(2048, 1024, [128, 64], [1.0; 3], [0.1; 3]).map_err(|e| e.to_string())?,
-        ),
-    ];
+    let textures: Vec<(String, TextureImage)> = match &args.texture {
+        Some(path) => {
+            let image = TextureImage::load(path).map_err(|e| e.to_string())?;
+            let [w, h] = image.size();
+            vec![(format!("{} {w}x{h}", path.display()), image)]
+        }
+        None => vec![
+            (
+                "smooth 256x128".to_owned(),
+                texture::smooth(256, 128).map_err(|e| e.to_string())?,
+            ),
+            (
+                "checker 2048x1024".to_owned(),
+                texture::checkerboard(2048, 1024, [128, 64], [1.0; 3], [0.1; 3])
+                    .map_err(|e| e.to_string())?,
+            ),
+        ],
+    };
     let modes = [ShadingMode::Gouraud, ShadingMode::Phong];
     let per = u64::from(args.warmup) + u64::from(args.frames);
     let bar = progress(per * (textures.len() * Filter::ALL.len() * modes.len()) as u64);
@@ -95,7 +103,7 @@ pub fn run(args: &TradeArgs) -> Result<(), String> {
                     tick(&bar),
                 )?;
                 rows.push(Row {
-                    texture: name,
+                    texture: name.to_string(),
                     filter,
                     mode,
                     ms: times.median,
