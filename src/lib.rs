@@ -101,6 +101,7 @@ pub mod samples;
 pub mod scene;
 #[cfg(feature = "testing")]
 pub mod testing;
+pub mod texture;
 
 #[cfg(feature = "internals")]
 #[doc(hidden)]

@@ -367,3 +367,93 @@ fn faces_crossing_the_near_plane() {
         }
     }
 }
+
+/// Textured entities are anti-aliased like the others (the textured colour rows go into
+/// the band's multisampled storage): on the textured seed sphere (Phong and Gouraud, a
+/// smooth texture) the silhouette's error against the exact area-averaged textured image
+/// drops at 4 and 16 samples on both storages (coverage without a depth test,
+/// per-sample with it), the interior stays within a step of the single-sample frame,
+/// and 1 and 2 threads agree.
+#[test]
+fn textured_entities_are_anti_aliased() {
+    use phong_raster::texture::{self, Filter, Texture};
+    let size = (240, 180);
+    let tex = Texture::new(texture::smooth(128, 64).unwrap(), Filter::Bilinear);
+    for mode in [ShadingMode::Gouraud, ShadingMode::Phong] {
+        let opts = SceneOptions {
+            mode,
+            frame: 5.0,
+            material: Material {
+                color: Vec3::ONE,
+                ..Default::default()
+            },
+        };
+        let (mut world, e) = scene::seed(3, 2, &opts).unwrap();
+        let mesh = MeshRef::new(Mesh::uv_sphere_textured(96, 48).unwrap());
+        world.insert(e, (mesh, tex.clone())).unwrap();
+        let exact = ExactScene::from_world(&world, size.0, size.1).unwrap();
+        let area = exact.area_image(16);
+        let (one, _) = render(&mut world, &mut Renderer::new(), size);
+        let base = compare_area(&area, &one);
+        for skip_depth in [true, false] {
+            for samples in [Samples::X4, Samples::X16] {
+                let build = |threads| {
+                    Renderer::builder()
+                        .antialiasing(samples)
+                        .skip_depth_when_convex(skip_depth)
+                        .threads(threads)
+                        .build()
+                        .unwrap()
+                };
+                let (img, stats) = render(&mut world, &mut build(1), size);
+                assert_eq!(stats.depth_test, !skip_depth);
+                let (two, _) = render(&mut world, &mut build(2), size);
+                assert!(img == two, "{mode:?} N={samples}: 1 and 2 threads differ");
+                let got = compare_area(&area, &img);
+                eprintln!(
+                    "{mode:?} depth {} N={samples}: edge {:.2} (N=1 {:.2}), overall {:.3}",
+                    !skip_depth, got.edge_rmse, base.edge_rmse, got.rmse
+                );
+                assert!(
+                    got.edge_rmse < 0.6 * base.edge_rmse,
+                    "{mode:?} depth {} N={samples}: edge {} against {} at N=1",
+                    !skip_depth,
+                    got.edge_rmse,
+                    base.edge_rmse
+                );
+                assert!(
+                    got.rmse < base.rmse,
+                    "{mode:?} depth {} N={samples}: overall {} against {} at N=1",
+                    !skip_depth,
+                    got.rmse,
+                    base.rmse
+                );
+                // Inside the disc (every pixel of a 5x5 block wholly covered) nothing is
+                // lost: pixels keep their single-sample colour within a few steps, but for
+                // the few at the poles, where the pole triangles' texture coordinates
+                // differ widely and each is shaded at the pixel centre.
+                let (w, h) = (size.0 as usize, size.1 as usize);
+                let (mut inside, mut off) = (0, 0);
+                for j in 2..h - 2 {
+                    for i in 2..w - 2 {
+                        if (j - 2..=j + 2).all(|y| (i - 2..=i + 2).all(|x| area.coverage()[y * w + x] >= 1.0))
+                        {
+                            inside += 1;
+                            let (a, b) = (img[j * w + i], one[j * w + i]);
+                            let d = (0..3)
+                                .map(|k| ((a >> (8 * k)) & 0xFF).abs_diff((b >> (8 * k)) & 0xFF))
+                                .max()
+                                .unwrap();
+                            off += usize::from(d > 8);
+                        }
+                    }
+                }
+                assert!(
+                    off * 1000 < inside,
+                    "{mode:?} depth {} N={samples}: {off} of {inside} interior pixels off",
+                    !skip_depth
+                );
+            }
+        }
+    }
+}

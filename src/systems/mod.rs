@@ -59,11 +59,15 @@ pub mod view_volume;
 
 pub mod shading;
 
+pub(crate) mod shading_textured;
+
 pub mod fill;
 
 pub mod fill_samples;
 
 pub mod silhouette;
+
+pub mod fill_textured;
 
 pub mod cache;
 

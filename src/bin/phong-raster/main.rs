@@ -13,6 +13,7 @@ mod budget;
 mod cli;
 mod compare;
 mod trade;
+mod trade_texture;
 mod window;
 
 use clap::{CommandFactory, FromArgMatches};

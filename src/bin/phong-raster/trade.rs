@@ -148,6 +148,15 @@ pub struct TradeArgs {
     /// mode and tessellation is measured at each.
     #[arg(long, value_delimiter = ',', default_value = "1", value_parser = parse_samples)]
     pub aa: Vec<Samples>,
+    /// Instead of the study: texture filtering (nearest, bilinear, trilinear) on the
+    /// textured seed sphere, cost and error against the exact answer
+    /// (`trade_texture.csv`).
+    #[arg(long, conflicts_with = "growth")]
+    pub texture_filters: bool,
+    /// With --texture-filters: study this texture (PNG or JPEG) instead of the two
+    /// generated ones.
+    #[arg(long, value_name = "FILE", requires = "texture_filters")]
+    pub texture: Option<PathBuf>,
 }
 
 fn parse_samples(s: &str) -> Result<Samples, String> {
@@ -398,6 +407,9 @@ pub fn run(args: &TradeArgs) -> Result<(), String> {
     }
     if args.growth {
         return growth(args);
+    }
+    if args.texture_filters {
+        return crate::trade_texture::run(args);
     }
     if args.tessellations.is_empty() {
         return Err("--tessellations needs at least one SLICESxSTACKS".into());
@@ -1235,6 +1247,8 @@ mod tests {
             threads: 1,
             growth: false,
             aa: vec![Samples::X1, Samples::X4],
+            texture_filters: false,
+            texture: None,
         };
         run(&args).unwrap();
         let csv = std::fs::read_to_string(dir.join("trade.csv")).unwrap();

@@ -1,0 +1,388 @@
+//! The fill of textured entities (issue 15): every front face of an entity that has a
+//! [`Texture`] and a mesh with texture coordinates ([`Mesh::uvs`]), the texel sampled
+//! per pixel. The faces go through the same projection, clipping and row writers as the
+//! untextured fill ([`super::fill::draw_triangle`], the masked AVX2 rows through
+//! [`RowChunks`] or the portable span writers through [`Chunk`]); only the colour of a
+//! pixel differs, so whatever those writers do (anti-aliasing, issue 14) textures get too.
+//!
+//! Per pixel, with `x = i + ½ − x₀` on row `j`: the attributes `a = a_row + ∂a/∂x·x`
+//! (premultiplied by `1/w` under perspective and divided by the interpolated `1/w`
+//! here, so `u, v` and the rest are perspective-correct), then the texel at `(u, v)`
+//! ([`TextureImage::sample`]), then the mode's colour:
+//! - flat: `texel ⊙ M_face + S_face` (the face's split lighting, `shading_textured`);
+//! - Gouraud: `texel ⊙ M + S` with `M`, `S` interpolated from the vertices;
+//! - Phong: the model at the renormalized interpolated normal, `texel ⊙ M(N) + S(N)`
+//!   (the one-light folded model under one directional light and an orthographic
+//!   camera, the whole light rig otherwise).
+//!
+//! Trilinear filtering needs the pixel's footprint `ρ`: with `q = 1/w` and `ũ = u/w`
+//! interpolated linearly, `∂u/∂x = (∂ũ/∂x − u·∂q/∂x)/q` (the same along y), and
+//! `ρ = max(|(∂u/∂x·W, ∂v/∂x·H)|, |(∂u/∂y·W, ∂v/∂y·H)|)` for a `W × H` level 0.
+//! Nearest and bilinear skip it.
+//!
+//! Attribute layouts (`N`): `[u, v]` (flat, 2), `[u, v, M, S]` (Gouraud, 8),
+//! `[u, v, N]` (Phong, 5) and `[u, v, N, P]` with the view-space position when the
+//! lighting needs it (Phong, 8).
+//!
+//! ## Design notes
+//! Measured with `bench --texture assets/textures/smooth.png` (sphere 128x64, 1920x1080,
+//! bilinear; a loaded 2-core machine, so ratios within one session):
+//! - the rows as structure of arrays, [`LANES`] pixels at a time (the texture's
+//!   [`TextureImage::sample_lanes`], the one-light model's `parts_lanes`), against one
+//!   pixel at a time through a per-lane closure: Gouraud one thread 36 → 9.3 ms, Phong
+//!   52 → 16 ms (2 threads, first version);
+//! - lost: AVX2 gathers for the four texels of the footprint (9.3 → 11.6 ms: this
+//!   Xeon's gathers are microcoded), so the texels are loaded one by one; 8-lane rows
+//!   for flat and Gouraud (the masked writers' `WIDE`): Gouraud one thread 8.7 → 11.7 ms
+//!   (medians of 4 alternating runs), so every textured row is 4 lanes;
+//! - where it stands (two threads, alternating with the untextured frame): Gouraud 4.7
+//!   against 1.0–1.7 ms, Phong 5.9 against 2.0 ms. The texel loads (16 per 4 pixels),
+//!   their unpacking and the blends cost more per pixel than the untextured Gouraud
+//!   pixel (8 lanes, a few operations); the issue's 1.6x is not reached. What is left to
+//!   try: blending packed texels in 16-bit integers, and a texel layout of 4 floats per
+//!   texel for small textures.
+
+use super::fill::{by_spans, draw_triangle, faces_in_band, masked_rows, raster_masked, Band};
+use super::{FrameContext, FrameStats, RenderCache};
+use crate::components::{Material, ShadingMode};
+use crate::math::unit;
+use crate::mesh::Mesh;
+use crate::optics::one_light::{self, with_one_light, PhongOneLight};
+use crate::optics::power::Power;
+use crate::optics::LightRig;
+use crate::raster::masked::RowChunks;
+use crate::raster::span::{clamp, depth_span, pixel_offsets, to_byte, write_span, Chunk};
+use crate::raster::Setup;
+use crate::texture::{Filter, Texels, Texture, TextureImage, LANES};
+use glam::Vec3;
+
+/// The texture an entity is drawn with: its [`Texture`] when its mesh has texture
+/// coordinates (an entity whose mesh has none is drawn untextured).
+#[inline]
+pub fn textured<'a>(mesh: &Mesh, texture: Option<&'a Texture>) -> Option<&'a Texture> {
+    texture.filter(|_| mesh.uvs().is_some())
+}
+
+/// The colours of [`LANES`] pixels from their attributes (divided by `1/w`; each an
+/// array of lanes) and their texels.
+pub trait TexelShader<const N: usize>: Copy {
+    /// The unclamped colours, `[r, g, b]` of lanes.
+    fn shade(&self, a: &[[f32; LANES]; N], texel: &Texels) -> Texels;
+}
+
+/// `t ⊙ m + s` lane by lane.
+#[inline(always)]
+fn modulate(t: &Texels, m: impl Fn(usize, usize) -> f32, s: impl Fn(usize, usize) -> f32) -> Texels {
+    std::array::from_fn(|c| std::array::from_fn(|k| t[c][k] * m(c, k) + s(c, k)))
+}
+
+/// Flat: one split lighting per face.
+#[derive(Debug, Clone, Copy)]
+struct FlatTexel {
+    mul: [f32; 3],
+    add: [f32; 3],
+}
+
+impl TexelShader<2> for FlatTexel {
+    #[inline(always)]
+    fn shade(&self, _: &[[f32; LANES]; 2], t: &Texels) -> Texels {
+        modulate(t, |c, _| self.mul[c], |c, _| self.add[c])
+    }
+}
+
+/// Gouraud: the split lighting interpolated.
+#[derive(Debug, Clone, Copy)]
+struct GouraudTexel;
+
+impl TexelShader<8> for GouraudTexel {
+    #[inline(always)]
+    fn shade(&self, a: &[[f32; LANES]; 8], t: &Texels) -> Texels {
+        modulate(t, |c, k| a[2 + c][k], |c, k| a[5 + c][k])
+    }
+}
+
+/// Phong under one directional light, viewer at infinity (the folded model).
+#[derive(Debug, Clone, Copy)]
+struct OneLightTexel<'a, P: Power>(&'a PhongOneLight<P>);
+
+impl<P: Power> TexelShader<5> for OneLightTexel<'_, P> {
+    #[inline(always)]
+    fn shade(&self, a: &[[f32; LANES]; 5], t: &Texels) -> Texels {
+        let (m, s) = self.0.parts_lanes([a[2], a[3], a[4]]);
+        modulate(t, |c, k| m[c][k], |c, k| s[c][k])
+    }
+}
+
+/// Phong over the whole light rig (`N = 5` without the position, 8 with it), one
+/// pixel at a time.
+#[derive(Debug, Clone, Copy)]
+struct RigTexel<'a> {
+    material: &'a Material,
+    rig: &'a LightRig,
+}
+
+impl<const N: usize> TexelShader<N> for RigTexel<'_> {
+    #[inline(always)]
+    fn shade(&self, a: &[[f32; LANES]; N], t: &Texels) -> Texels {
+        let mut out = [[0.0; LANES]; 3];
+        for k in 0..LANES {
+            let n = unit(Vec3::new(a[2][k], a[3][k], a[4][k]));
+            let p = if N >= 8 {
+                Vec3::new(a[5][k], a[6][k], a[7][k])
+            } else {
+                Vec3::ZERO
+            };
+            let (m, s) = self.rig.shade_parts(self.material, n, p);
+            for c in 0..3 {
+                out[c][k] = t[c][k] * m[c] + s[c];
+            }
+        }
+        out
+    }
+}
+
+/// A triangle's textured rows: the shader, the texture and its filter.
+#[derive(Debug, Clone, Copy)]
+pub struct TexRows<'a, const N: usize, const PERSP: bool, S> {
+    shader: S,
+    image: &'a TextureImage,
+    filter: Filter,
+}
+
+/// One row of a [`TexRows`]: attributes `ar + d·x`, `1/w` `wr + dw·x`, and the y
+/// gradients trilinear filtering needs.
+#[derive(Debug, Clone, Copy)]
+pub struct TexRow<'a, const N: usize, const PERSP: bool, S> {
+    rows: TexRows<'a, N, PERSP, S>,
+    ar: [f32; N],
+    d: [f32; N],
+    /// `∂(u/w)/∂y`, `∂(v/w)/∂y`, `∂(1/w)/∂y`.
+    dy: [f32; 3],
+    wr: f32,
+    dw: f32,
+    x0: f32,
+}
+
+impl<'a, const N: usize, const PERSP: bool, S: TexelShader<N>> TexRows<'a, N, PERSP, S> {
+    #[inline(always)]
+    fn row_of(&self, setup: &Setup<N>, j: usize) -> TexRow<'a, N, PERSP, S> {
+        TexRow {
+            rows: *self,
+            ar: setup.row_attrs(j),
+            d: setup.dadx,
+            dy: [setup.dady[0], setup.dady[1], setup.inv_w[2]],
+            wr: setup.row_plane(setup.inv_w, j),
+            dw: setup.inv_w[1],
+            x0: setup.x0,
+        }
+    }
+}
+
+impl<const N: usize, const PERSP: bool, S: TexelShader<N>> Chunk<LANES> for TexRow<'_, N, PERSP, S> {
+    /// Structure of arrays: each loop is one operation on every lane.
+    #[inline(always)]
+    fn colors(&self, p: usize) -> [u32; LANES] {
+        let x = pixel_offsets::<LANES>(p, self.x0);
+        let TexRows {
+            shader,
+            image,
+            filter,
+        } = self.rows;
+        let mut a: [[f32; LANES]; N] =
+            std::array::from_fn(|n| std::array::from_fn(|k| self.ar[n] + self.d[n] * x[k]));
+        let q: [f32; LANES] = if PERSP {
+            std::array::from_fn(|k| 1.0 / (self.wr + self.dw * x[k]))
+        } else {
+            [1.0; LANES]
+        };
+        if PERSP {
+            for ch in &mut a {
+                for k in 0..LANES {
+                    ch[k] *= q[k];
+                }
+            }
+        }
+        let (u, v) = (a[0], a[1]);
+        let rho = if filter == Filter::Trilinear {
+            let [w, h] = image.size().map(|s| s as f32);
+            std::array::from_fn(|k| {
+                let (dux, dvx, duy, dvy) = if PERSP {
+                    (
+                        (self.d[0] - u[k] * self.dw) * q[k],
+                        (self.d[1] - v[k] * self.dw) * q[k],
+                        (self.dy[0] - u[k] * self.dy[2]) * q[k],
+                        (self.dy[1] - v[k] * self.dy[2]) * q[k],
+                    )
+                } else {
+                    (self.d[0], self.d[1], self.dy[0], self.dy[1])
+                };
+                let (fx, fy) = (
+                    dux * dux * w * w + dvx * dvx * h * h,
+                    duy * duy * w * w + dvy * dvy * h * h,
+                );
+                (if fx > fy { fx } else { fy }).sqrt()
+            })
+        } else {
+            [0.0; LANES]
+        };
+        let t = image.sample_lanes(filter, u, v, rho);
+        let c = shader.shade(&a, &t);
+        let q = |ch: usize, k: usize| to_byte(clamp(c[ch][k], 0.0, 1.0) * 255.0);
+        std::array::from_fn(|k| (q(0, k) << 16) | (q(1, k) << 8) | q(2, k))
+    }
+}
+
+impl<'a, const N: usize, const PERSP: bool, S: TexelShader<N>> RowChunks<N, LANES>
+    for TexRows<'a, N, PERSP, S>
+{
+    type Row = TexRow<'a, N, PERSP, S>;
+    #[inline(always)]
+    fn row(&self, setup: &Setup<N>, j: usize) -> Self::Row {
+        self.row_of(setup, j)
+    }
+}
+
+/// Fills one textured entity into `band` (its mode, the projection and the depth test
+/// matched once here, as in [`super::fill::run`]).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn run_entity(
+    mesh: &Mesh,
+    prep: &RenderCache,
+    ctx: &FrameContext,
+    mode: ShadingMode,
+    material: &Material,
+    texture: &Texture,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+) {
+    match (ctx.perspective, !band.depth.is_empty()) {
+        (false, false) => by_mode::<false, false>(mesh, prep, ctx, mode, material, texture, band, stats),
+        (false, true) => by_mode::<false, true>(mesh, prep, ctx, mode, material, texture, band, stats),
+        (true, false) => by_mode::<true, false>(mesh, prep, ctx, mode, material, texture, band, stats),
+        (true, true) => by_mode::<true, true>(mesh, prep, ctx, mode, material, texture, band, stats),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn by_mode<const PERSP: bool, const DEPTH: bool>(
+    mesh: &Mesh,
+    prep: &RenderCache,
+    ctx: &FrameContext,
+    mode: ShadingMode,
+    material: &Material,
+    texture: &Texture,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+) {
+    let uvs = mesh.uvs().unwrap_or(&[]);
+    if uvs.len() != mesh.positions().len() {
+        return;
+    }
+    let uv = |v: u32| uvs[v as usize].to_array();
+    let (image, filter) = (&*texture.image, texture.filter);
+    let rig = &ctx.rig;
+    match mode {
+        ShadingMode::Flat => {
+            if prep.face_parts.len() < prep.faces.len() {
+                return;
+            }
+            fill::<2, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, uv, |k| {
+                let p = prep.face_parts[k];
+                FlatTexel {
+                    mul: [p[0], p[1], p[2]],
+                    add: [p[3], p[4], p[5]],
+                }
+            });
+        }
+        ShadingMode::Gouraud => {
+            if prep.vertex_parts.len() != mesh.positions().len() {
+                return;
+            }
+            let attrs = |v: u32| {
+                let [u, t] = uv(v);
+                let p = prep.vertex_parts[v as usize];
+                [u, t, p[0], p[1], p[2], p[3], p[4], p[5]]
+            };
+            fill::<8, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, attrs, |_| {
+                GouraudTexel
+            });
+        }
+        ShadingMode::Phong => {
+            let normal = |v: u32| {
+                let [u, t] = uv(v);
+                let n = prep.normal_view[v as usize];
+                [u, t, n.x, n.y, n.z]
+            };
+            if !PERSP && one_light::applies(rig) {
+                with_one_light!(material, rig, |one| {
+                    fill::<5, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, normal, |_| {
+                        OneLightTexel(one)
+                    });
+                });
+            } else if ctx.needs_position() {
+                let attrs = |v: u32| {
+                    let [u, t, nx, ny, nz] = normal(v);
+                    let p = prep.pos_view[v as usize];
+                    [u, t, nx, ny, nz, p.x, p.y, p.z]
+                };
+                fill::<8, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, attrs, |_| {
+                    RigTexel { material, rig }
+                });
+            } else {
+                fill::<5, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, normal, |_| {
+                    RigTexel { material, rig }
+                });
+            }
+        }
+    }
+}
+
+/// The faces of `prep` in the band, each with the attributes `attrs(vertex)` at its
+/// corners and the shader `shader(entry)` (entry: its index in `RenderCache::faces`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn fill<const N: usize, const PERSP: bool, const DEPTH: bool, S: TexelShader<N>>(
+    mesh: &Mesh,
+    prep: &RenderCache,
+    ctx: &FrameContext,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+    image: &TextureImage,
+    filter: Filter,
+    attrs: impl Fn(u32) -> [f32; N],
+    shader: impl Fn(usize) -> S,
+) {
+    let masked = masked_rows(ctx);
+    for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        let rows = TexRows::<N, PERSP, S> {
+            shader: shader(k),
+            image,
+            filter,
+        };
+        let a = tri.map(&attrs);
+        if band.aa.is_some() {
+            // Anti-aliased: the same colour rows into the band's multisampled storage.
+            if !super::fill_samples::passes_over(band, prep, tri, cut) {
+                draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, |s, band, stats| {
+                    super::fill_samples::fill::<N, LANES, _>(s, band, stats, &rows)
+                });
+            }
+        } else if masked {
+            draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, |s, band, stats| {
+                raster_masked::<N, LANES, DEPTH, _>(s, band, stats, &rows)
+            });
+        } else {
+            let span = |setup: &Setup<N>, j: usize, span: [usize; 2], c: &mut [u32], d: &mut [f32]| {
+                let row = rows.row_of(setup, j);
+                if DEPTH {
+                    let zr = setup.row_plane(setup.z, j);
+                    depth_span(c, d, span, &row, [zr, setup.z[1], setup.x0])
+                } else {
+                    write_span::<LANES, _>(c, span, &row);
+                    (span[1] - span[0]) as u32
+                }
+            };
+            draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, by_spans(span));
+        }
+    }
+}
