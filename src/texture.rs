@@ -20,7 +20,17 @@
 //! Mip level `k + 1` is the 2×2 box average of level `k` (a side of odd length keeps
 //! its last texel in the last cell), down to 1×1. Texels are stored packed
 //! `0x00RRGGBB`, 4 bytes each, so a 256×128 texture is 128 KiB (170 KiB with its
-//! mips) and stays in the L2 cache.
+//! mips) and stays in the L2 cache; bilinear lookups read a padded copy of level 0
+//! (`(w + 2) × (h + 2)` texels, another 130 KiB here), whose columns and rows around the
+//! image repeat the wrapped columns and clamped rows, so that a footprint is one index.
+//!
+//! Design notes (bilinear Gouraud, sphere 128x64 at 1920x1080, 2 threads, 5 rounds
+//! alternating with the untextured frame and main d46a95d on a loaded machine):
+//! - the padded level 0 and the cells in SSE2 (`cvttps2dq` instead of Rust's saturating
+//!   casts, scalar selects per lane): textured 18.96 → 16.54 ms (median; faster in all 5
+//!   rounds), textured/untextured 10.4 → 7.3 (the same bits);
+//! - lost: the blend per pixel with the three channels in one SSE register (two 8-byte
+//!   loads per pixel, then a transpose to lanes): 18.9 → 23.5 ms.
 
 use glam::Vec3;
 use std::fmt;
@@ -203,6 +213,8 @@ pub fn clamp_v(v: f32) -> f32 {
 pub struct TextureImage {
     /// Every level's texels, level 0 first.
     texels: Vec<u32>,
+    /// Level 0 padded for bilinear lookups ([`pad_level0`]): `(w + 2) × (h + 2)`.
+    padded: Vec<u32>,
     levels: Vec<Level>,
     name: String,
 }
@@ -317,6 +329,7 @@ impl TextureImage {
             });
         }
         TextureImage {
+            padded: pad_level0(&texels[..width as usize * height as usize], width, height),
             texels,
             levels,
             name: name.to_owned(),
@@ -422,26 +435,16 @@ impl TextureImage {
     fn bilinear_level0(&self, u: [f32; LANES], v: [f32; LANES]) -> Texels {
         let Level { width, height, .. } = self.levels[0];
         let (w, h) = (width as f32, height as f32);
-        let (wi, hi) = (width as i32, height as i32);
-        let x: [f32; LANES] = u.map(|u| u * w + 0.5);
-        let y: [f32; LANES] = v.map(|v| v * h + 0.5);
-        // `index`, on lanes: x in [½, w + ½), y in [½, h + ½] already (u, v wrapped and
-        // clamped); the clamp keeps the conversion in range whatever the rounding.
-        let fx: [i32; LANES] = x.map(|x| crate::raster::span::clamp(x, 0.0, w) as i32);
-        let fy: [i32; LANES] = y.map(|y| crate::raster::span::clamp(y, 0.0, h) as i32);
-        let tx: [f32; LANES] = std::array::from_fn(|k| x[k] - fx[k] as f32);
-        let ty: [f32; LANES] = std::array::from_fn(|k| y[k] - fy[k] as f32);
-        let i0: [i32; LANES] = fx.map(|f| if f == 0 { wi - 1 } else { f - 1 });
-        let i1: [i32; LANES] = fx.map(|f| if f >= wi { 0 } else { f });
-        let r0: [i32; LANES] = fy.map(|f| (f - 1).max(0) * wi);
-        let r1: [i32; LANES] = fy.map(|f| f.min(hi - 1) * wi);
-        let at = |r: &[i32; LANES], i: &[i32; LANES]| -> [u32; LANES] {
-            std::array::from_fn(|k| (r[k] + i[k]) as u32)
-        };
-        let a = self.fetch(at(&r0, &i0));
-        let b = self.fetch(at(&r0, &i1));
-        let c = self.fetch(at(&r1, &i0));
-        let d = self.fetch(at(&r1, &i1));
+        // x = u·w + ½ in [½, w + ½), y in [½, h + ½] (u, v wrapped and clamped), their
+        // cells fx = ⌊clamp(x, 0, w)⌋ (the clamp keeps the conversion in range whatever
+        // the rounding) and weights tx = x − fx.
+        let (fx, fy, tx, ty) = cells(u, v, w, h);
+        // The padded level 0: column fx holds texel fx − 1 (wrapped), row fy row
+        // fy − 1 (clamped), so the footprint is the 2×2 block at fy·(w + 2) + fx.
+        let stride = width as usize + 2;
+        let base: [usize; LANES] = std::array::from_fn(|k| fy[k] as usize * stride + fx[k] as usize);
+        let fetch = |off: usize| unpack_lanes(std::array::from_fn(|k| self.padded[base[k] + off]));
+        let (a, b, c, d) = (fetch(0), fetch(1), fetch(stride), fetch(stride + 1));
         std::array::from_fn(|ch| {
             std::array::from_fn(|k| {
                 let top = a[ch][k] + (b[ch][k] - a[ch][k]) * tx[k];
@@ -493,6 +496,75 @@ impl TextureImage {
                 top + (bottom - top) * ty[k]
             })
         })
+    }
+}
+
+/// Level 0 of a `w × h` image padded for bilinear lookups: `(w + 2) × (h + 2)` texels,
+/// texel `(p, q)` the image's `((p − 1) mod w, clamp(q − 1, 0, h − 1))`. A lookup whose
+/// cell is `(fx, fy)` (`x = u·w + ½`, `fx = ⌊x⌋` in `0..=w`, and `fy` in `0..=h` the same
+/// way) reads texels `fx − 1` and `fx` wrapped of rows `fy − 1` and `fy` clamped, which
+/// here are the four neighbours at `fy·(w + 2) + fx`: one index per pixel, two adjacent
+/// texels per row (one 8-byte load).
+fn pad_level0(t: &[u32], w: u32, h: u32) -> Vec<u32> {
+    let (w, h) = (w as usize, h as usize);
+    let mut out = Vec::with_capacity((w + 2) * (h + 2));
+    for q in 0..h + 2 {
+        let j = q.saturating_sub(1).min(h - 1);
+        for p in 0..w + 2 {
+            out.push(t[j * w + (p + w - 1) % w]);
+        }
+    }
+    out
+}
+
+/// The cells and weights of [`TextureImage::bilinear_level0`]: `x = u·w + ½`,
+/// `fx = ⌊clamp(x, 0, w)⌋`, `tx = x − fx` (and `y`, `fy`, `ty` from `v`, `h`).
+///
+/// Design: on x86_64 in SSE2 registers, because Rust's saturating `as i32` (NaN to 0,
+/// out of range to the bounds) compiles to a compare and selects per lane, which the
+/// clamp has already made unnecessary; `cvttps2dq` is that conversion for values in
+/// range. The portable version is the same numbers.
+#[inline(always)]
+fn cells(
+    u: [f32; LANES],
+    v: [f32; LANES],
+    w: f32,
+    h: f32,
+) -> ([i32; LANES], [i32; LANES], [f32; LANES], [f32; LANES]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        let (mut fx, mut fy) = ([0i32; LANES], [0i32; LANES]);
+        let (mut tx, mut ty) = ([0f32; LANES], [0f32; LANES]);
+        // SAFETY: SSE2 is part of the x86_64 baseline; the loads and stores read and
+        // write arrays of 4 lanes (no alignment needed).
+        unsafe {
+            let one = |t: [f32; LANES], s: f32, f: &mut [i32; LANES], d: &mut [f32; LANES]| {
+                let x = _mm_add_ps(
+                    _mm_mul_ps(_mm_loadu_ps(t.as_ptr()), _mm_set1_ps(s)),
+                    _mm_set1_ps(0.5),
+                );
+                // max then min: `clamp`'s `v > lo`, `v < hi` selects.
+                let c = _mm_min_ps(_mm_max_ps(x, _mm_setzero_ps()), _mm_set1_ps(s));
+                let i = _mm_cvttps_epi32(c);
+                _mm_storeu_si128(f.as_mut_ptr().cast::<__m128i>(), i);
+                _mm_storeu_ps(d.as_mut_ptr(), _mm_sub_ps(x, _mm_cvtepi32_ps(i)));
+            };
+            one(u, w, &mut fx, &mut tx);
+            one(v, h, &mut fy, &mut ty);
+        }
+        (fx, fy, tx, ty)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        use crate::raster::span::clamp;
+        let x: [f32; LANES] = u.map(|u| u * w + 0.5);
+        let y: [f32; LANES] = v.map(|v| v * h + 0.5);
+        let fx: [i32; LANES] = x.map(|x| clamp(x, 0.0, w) as i32);
+        let fy: [i32; LANES] = y.map(|y| clamp(y, 0.0, h) as i32);
+        let tx = std::array::from_fn(|k| x[k] - fx[k] as f32);
+        let ty = std::array::from_fn(|k| y[k] - fy[k] as f32);
+        (fx, fy, tx, ty)
     }
 }
 
@@ -664,6 +736,35 @@ mod tests {
         // Nearest: the cell that holds the point.
         assert!(close(t.sample(Filter::Nearest, 0.99, 0.99, 0.0), [1.0, 1.0, 0.0]));
         assert!(close(t.sample(Filter::Nearest, 1.0, 1.0, 0.0), [0.0, 1.0, 0.0]));
+    }
+
+    #[test]
+    fn the_padded_level_0_blends_the_same_bits_as_the_levels() {
+        // Odd and power-of-two sizes, 1×1 and 1×N; points everywhere, the wrap and the
+        // clamp included (u, v outside [0, 1]).
+        for (w, h) in [(5, 3), (256, 128), (1, 1), (1, 4), (7, 1)] {
+            let t = TextureImage::from_fn(w, h, "t", |i, j| {
+                [
+                    (i * 37 % 256) as f32 / 255.0,
+                    (j * 91 % 256) as f32 / 255.0,
+                    ((i + j) % 3) as f32 / 2.0,
+                ]
+            })
+            .unwrap();
+            for n in 0..2000u32 {
+                let s = |m: u32| ((n.wrapping_mul(m) % 4099) as f32 / 4099.0) * 1.4 - 0.2;
+                let u: [f32; LANES] = std::array::from_fn(|k| s(7919 + k as u32 * 31));
+                let v: [f32; LANES] = std::array::from_fn(|k| s(104_729 + k as u32 * 17));
+                let (uw, vc) = (u.map(wrap), v.map(clamp_v));
+                let want = t.bilinear([t.levels[0]; LANES], uw, vc);
+                let got = t.bilinear_level0(uw, vc);
+                assert_eq!(
+                    got.map(|c| c.map(f32::to_bits)),
+                    want.map(|c| c.map(f32::to_bits)),
+                    "{w}x{h} {u:?} {v:?}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -40,7 +40,10 @@
 //!   their unpacking and the blends cost more per pixel than the untextured Gouraud
 //!   pixel (8 lanes, a few operations); the 1.6x is not reached. What is left to
 //!   try: blending packed texels in 16-bit integers, and a texel layout of 4 floats per
-//!   texel for small textures.
+//!   texel for small textures;
+//! - bilinear through a padded level 0 (one index per pixel) with the cells in SSE2
+//!   (`texture` module notes): on a machine loaded to 6–7 on 2 cores, textured Gouraud
+//!   18.96 → 16.54 ms against 1.8 ms untextured (per-round ratio 10.4 → 7.3).
 
 use super::fill::{by_spans, draw_triangle, faces_in_band, masked_rows, raster_masked, Band};
 use super::{FrameContext, FrameStats, RenderCache};
