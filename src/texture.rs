@@ -29,8 +29,12 @@
 //! - the padded level 0 and the cells in SSE2 (`cvttps2dq` instead of Rust's saturating
 //!   casts, scalar selects per lane): textured 18.96 → 16.54 ms (median; faster in all 5
 //!   rounds), textured/untextured 10.4 → 7.3 (the same bits);
+//!   a second set of 5 rounds: 13.05 → 12.25 ms (4 of 5 rounds faster), over the 10
+//!   rounds 15.10 → 13.42 ms, per-round ratio 8.7 → 7.1;
 //! - lost: the blend per pixel with the three channels in one SSE register (two 8-byte
-//!   loads per pixel, then a transpose to lanes): 18.9 → 23.5 ms.
+//!   loads per pixel, then a transpose to lanes): 18.9 → 23.5 ms;
+//! - lost: the padded texels read unchecked (the clamp keeps every index in range):
+//!   12.4 → 15.2 ms against the checked reads, 5 alternating rounds.
 
 use glam::Vec3;
 use std::fmt;
