@@ -184,12 +184,14 @@ pub fn mark_silhouette(edges: &[[f32; 4]], cov: &mut CoverageRows<'_>, scissor: 
             let (c0, c1) = (floor_in(lo, 0, w - 1), floor_in(hi, 0, w - 1));
             let at = (j - row0) * w;
             for i in c0..=c1 {
-                let a = &mut cov.acc[at + i];
-                if a[3] & MARK == 0 {
-                    a[3] |= MARK;
+                // Tested in the bit map (one bit a pixel), not in the accumulator (8 bytes a
+                // pixel over the image: a cache miss to load): the accumulator is only stored to.
+                let word = &mut cov.bits[(j - row0) * words(w) + i / 64];
+                if *word & (1 << (i % 64)) == 0 {
+                    *word |= 1 << (i % 64);
+                    cov.acc[at + i][3] = MARK;
                     cov.partial.push((at + i) as u32);
                     cov.tiles[((j - row0) / TILE) * tiles_x + i / TILE] = 1;
-                    cov.bits[(j - row0) * words(w) + i / 64] |= 1 << (i % 64);
                 }
             }
         }
