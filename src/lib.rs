@@ -93,6 +93,7 @@ pub mod framebuffer;
 pub mod lod;
 pub mod math;
 pub mod mesh;
+pub mod mesh_levels;
 pub mod obj;
 pub mod optics;
 pub mod reference;

@@ -59,6 +59,12 @@ pub struct SphereLevel {
     pub sag: f64,
     /// Its triangles.
     pub triangles: u64,
+    /// Phong at this level is the reference itself (a model's full mesh, against whose
+    /// Phong render its levels are measured): its interior error is 0.
+    pub phong_is_reference: bool,
+    /// The RMS angle (radians) between the full mesh's normals and this level's
+    /// ([`crate::mesh_levels::normal_deviation`]; 0 for spheres and a model's full mesh).
+    pub normal_deviation: f64,
 }
 
 impl SphereLevel {
@@ -72,13 +78,23 @@ impl SphereLevel {
             step,
             sag: 1.0 - budget::inner_radius(slices, stacks),
             triangles: 2 * u64::from(slices) * u64::from(stacks.saturating_sub(1)),
+            phong_is_reference: false,
+            normal_deviation: 0.0,
         }
     }
 }
 
 /// The meshes an entity may be drawn with, coarsest first; cloning shares them.
 #[derive(Debug, Clone)]
-pub struct Levels(Arc<[SphereLevel]>);
+pub struct Levels(Arc<LevelsInner>);
+
+/// What [`Levels`] shares: the levels' numbers and, for an arbitrary mesh's levels
+/// ([`crate::mesh_levels`]), their meshes.
+#[derive(Debug)]
+pub struct LevelsInner {
+    levels: Vec<SphereLevel>,
+    meshes: Option<Vec<MeshRef>>,
+}
 
 impl Levels {
     /// The UV-sphere ladder ([`SPHERE_LADDER`]), shared by every entity that uses it.
@@ -86,24 +102,61 @@ impl Levels {
         static LADDER: OnceLock<Levels> = OnceLock::new();
         LADDER
             .get_or_init(|| {
-                Levels(
-                    SPHERE_LADDER
+                Levels(Arc::new(LevelsInner {
+                    levels: SPHERE_LADDER
                         .iter()
                         .map(|&s| SphereLevel::new(s, s / 2))
                         .collect(),
-                )
+                    meshes: None,
+                }))
             })
             .clone()
     }
 
     /// One fixed `slices × stacks` sphere: the budget then chooses only the mode.
     pub fn uv_sphere(slices: u32, stacks: u32) -> Levels {
-        Levels(Arc::new([SphereLevel::new(slices, stacks)]))
+        Levels(Arc::new(LevelsInner {
+            levels: vec![SphereLevel::new(slices, stacks)],
+            meshes: None,
+        }))
+    }
+
+    /// The levels of an arbitrary mesh: `levels[i]`'s numbers (`slices` and `stacks`
+    /// 0, `sag` the simplifier's bound per pixel of radius) for `meshes[i]`, coarsest
+    /// first ([`crate::mesh_levels::build`]).
+    ///
+    /// # Panics
+    /// If the two lengths differ or are 0.
+    pub fn from_meshes(levels: Vec<SphereLevel>, meshes: Vec<MeshRef>) -> Levels {
+        assert!(!levels.is_empty() && levels.len() == meshes.len());
+        Levels(Arc::new(LevelsInner {
+            levels,
+            meshes: Some(meshes),
+        }))
+    }
+
+    pub(crate) fn from_inner(inner: Arc<LevelsInner>) -> Levels {
+        Levels(inner)
+    }
+
+    pub(crate) fn downgrade(&self) -> Weak<LevelsInner> {
+        Arc::downgrade(&self.0)
+    }
+
+    /// Whether both share one set of levels.
+    pub fn ptr_eq(&self, o: &Levels) -> bool {
+        Arc::ptr_eq(&self.0, &o.0)
     }
 
     /// The levels, coarsest first.
     pub fn levels(&self) -> &[SphereLevel] {
-        &self.0
+        &self.0.levels
+    }
+
+    /// The meshes of an arbitrary mesh's levels (`None` for UV spheres, built from
+    /// their tessellation by [`sphere_mesh`]).
+    pub fn meshes(&self) -> Option<&[MeshRef]> {
+        self.0.meshes.as_deref()
     }
 }
 
@@ -192,7 +245,7 @@ impl Detail {
     /// first seen inside the view with a budget).
     pub fn chosen(&self) -> Option<(ShadingMode, u32, u32)> {
         self.choice.map(|c| {
-            let l = self.levels.0[c.level];
+            let l = self.levels.levels()[c.level];
             (c.mode, l.slices, l.stacks)
         })
     }
@@ -276,8 +329,14 @@ pub fn choose(
     };
     let evaluate = |level: usize, mode: ShadingMode| {
         let l = levels[level];
-        let error =
-            budget::shading_error(mode, l.step, strength) * budget::perspective_factor(mode, magnification);
+        let error = if l.phong_is_reference && mode == ShadingMode::Phong {
+            0.0
+        } else {
+            let e = budget::shading_error(mode, l.step, strength)
+                * budget::perspective_factor(mode, magnification);
+            let n = crate::mesh_levels::normal_error(l.normal_deviation, strength);
+            (e * e + n * n).sqrt()
+        };
         let silhouette = radius_px * l.sag;
         let meets =
             error <= f64::from(budget.max_error()) && silhouette <= f64::from(budget.max_silhouette());
@@ -330,9 +389,11 @@ pub fn choose(
 /// Puts `budget` in `world` (replacing any there) and gives every drawable entity whose
 /// mesh is a UV sphere, and that has no [`Detail`] yet, the sphere ladder with its mode
 /// chosen ([`Detail::sphere`]); entities without a [`ShadingMode`] get one, so that the
-/// renderer can set it. The one place a scene of the library takes a budget: the window,
-/// `render`, `bench` and scene files go through it. Other meshes (OBJ models) are left
-/// as they are: only UV spheres have levels so far.
+/// renderer can set it. Every other mesh (an OBJ model) gets its own levels, built here
+/// once per mesh and shared ([`crate::mesh_levels::levels_for`]): the budget chooses
+/// its mode and, for a mesh of many triangles, a simplified level. The one place a scene
+/// of the library takes a budget: the window, `render`, `bench` and scene files go
+/// through it.
 pub fn apply_budget(world: &mut World, budget: Budget) {
     // One budget in the world: the first one found takes the new value, the others go.
     let mut held = world.query_mut::<&mut Budget>().into_iter();
@@ -352,16 +413,20 @@ pub fn apply_budget(world: &mut World, budget: Budget) {
     for e in extra {
         let _ = world.remove_one::<Budget>(e);
     }
-    let spheres: Vec<(hecs::Entity, bool)> = world
+    let drawn: Vec<(hecs::Entity, MeshRef, bool)> = world
         .query::<(hecs::Entity, &MeshRef, Option<&ShadingMode>)>()
         .with::<&Transform>()
         .without::<&Detail>()
         .iter()
-        .filter(|(_, m, _)| m.0.is_unit_sphere())
-        .map(|(e, _, mode)| (e, mode.is_some()))
+        .map(|(e, m, mode)| (e, m.clone(), mode.is_some()))
         .collect();
-    for (e, has_mode) in spheres {
-        let _ = world.insert_one(e, Detail::sphere());
+    for (e, mesh, has_mode) in drawn {
+        let detail = if mesh.0.is_unit_sphere() {
+            Detail::sphere()
+        } else {
+            Detail::new(crate::mesh_levels::levels_for(&mesh))
+        };
+        let _ = world.insert_one(e, detail);
         if !has_mode {
             let _ = world.insert_one(e, ShadingMode::default());
         }

@@ -123,11 +123,17 @@ fn choose_all(world: &mut World, budget: &Budget, kappa: f64, stats: &mut FrameS
         let c = lod::choose(detail.levels().levels(), fixed, &share, &seen, detail.choice());
         stats.budget_unmet += u32::from(!c.meets);
         let level = detail.levels().levels()[c.level];
-        let changed = detail
+        if let Some(meshes) = detail.levels().meshes() {
+            // A model's levels, built with it: only a change of level clones an `Arc`.
+            let want = &meshes[c.level];
+            if !std::sync::Arc::ptr_eq(&mesh.0, &want.0) {
+                *mesh = want.clone();
+            }
+        } else if detail
             .chosen()
             .is_none_or(|(_, s, t)| (s, t) != (level.slices, level.stacks))
-            || !mesh.0.is_unit_sphere();
-        if changed {
+            || !mesh.0.is_unit_sphere()
+        {
             match lod::sphere_mesh(level.slices, level.stacks) {
                 Ok(m) => *mesh = m,
                 // A level that cannot be built (too fine) keeps the mesh there is.
