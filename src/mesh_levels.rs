@@ -20,8 +20,9 @@
 //!
 //! **Shading.** The interior error of a mode, against the full-detail Phong render, is
 //! predicted with the sphere's fitted model ([`crate::budget::shading_error`]) at the
-//! level's effective angular step: per triangle `s_t` is the largest angle between two
-//! of its vertex normals (a sphere's step when the mesh is one), and since the colour
+//! level's effective angular step: per triangle `s_t` is the mean angle between its
+//! vertex normals along its edges (about a sphere's step when the mesh is one; the
+//! largest angle over-predicted Gouraud on the full models 2.5 to 3.5 times), and since the colour
 //! error of Gouraud and Phong grows as `s²`, the pixels' RMSE as
 //! `sqrt(mean(s⁴))` over the area, the effective step is `(ΣA_t·s_t⁴ / ΣA_t)^(1/4)`.
 //! The full mesh in Phong is the reference itself (error 0). That alone under-predicts a
@@ -33,10 +34,16 @@
 //! nearest level vertex's), and the prediction is `sqrt(ε_step² + (G·S·θ)²)` with
 //! `G` = [`NORMAL_GAIN`] steps per radian at strength `S`.
 //!
+//! Measured against the full Phong render at 40x30, 160x120 and 640x480 (the seed's view,
+//! normalized models), Gouraud on the full mesh: bunny 1.7 to 2.6 steps (predicted
+//! 3.03), teapot 1.4 to 2.7 (2.71), spot 2.9 to 3.6 (5.25), suzanne 16.4 to 19.1
+//! (30.0); the levels' `G·θ` bounded every level's measured error (the largest
+//! measured/θ, 96 steps per radian, on the bunny's 4339-triangle level at 40x30).
+//!
 //! **What it buys on the shared models.** Their levels (1/4 of the bunny: `θ` 0.12 rad;
 //! of spot: 0.34; of the teapot: 0.53; suzanne: 0.90) all predict more than 3 steps,
 //! so within budgets up to 3 steps the budget keeps the full mesh and chooses only the
-//! mode; a coarser level is taken where a budget or a far entity's share of the frame's
+//! mode (Gouraud for the teapot at 3 steps, Phong elsewhere); a coarser level is taken where a budget or a far entity's share of the frame's
 //! budget allows it (a smooth mesh of many triangles, or a model a few pixels across in
 //! a frame of others).
 //!
@@ -71,7 +78,7 @@ pub fn effective_step(mesh: &Mesh) -> f64 {
         let [a, b, c] = t.map(|i| i as usize);
         let area = f64::from((p[b] - p[a]).cross(p[c] - p[a]).length()) / 2.0;
         let angle = |u: Vec3, v: Vec3| f64::from(u.dot(v).clamp(-1.0, 1.0)).acos();
-        let s = angle(n[a], n[b]).max(angle(n[b], n[c])).max(angle(n[c], n[a]));
+        let s = (angle(n[a], n[b]) + angle(n[b], n[c]) + angle(n[c], n[a])) / 3.0;
         if area.is_finite() && s.is_finite() {
             num += area * s.powi(4);
             den += area;
