@@ -263,30 +263,7 @@ impl Mesh {
         for s in 0..slices {
             triangles.push([ring(stacks - 1, s), south, ring(stacks - 1, s + 1)]);
         }
-        let normals = positions
-            .iter()
-            .map(|p| {
-                let d = p.as_dvec3();
-                (d / d.length()).as_vec3()
-            })
-            .collect();
-        let face_normals = face_normals(&positions, &triangles);
-        Ok(Mesh {
-            positions,
-            normals,
-            triangles,
-            face_normals,
-            bounds: BoundingSphere {
-                center: Vec3::ZERO,
-                radius: 1.0,
-            },
-            // Every vertex lies on the unit sphere, so the polyhedron is convex.
-            convex: true,
-            id: next_id(),
-            normals_given: true,
-            unit_sphere: true,
-            uvs: Vec::new(),
-        })
+        Ok(Self::unit_sphere(positions, triangles, Vec::new()))
     }
 
     /// The unit sphere with texture coordinates, for textured entities (issue 15): the
@@ -363,6 +340,12 @@ impl Mesh {
         for s in 0..slices {
             triangles.push([ring(stacks - 1, s), south0 + s, ring(stacks - 1, s + 1)]);
         }
+        Ok(Self::unit_sphere(positions, triangles, uvs))
+    }
+
+    /// A mesh whose vertices all lie on the unit sphere (the UV spheres): normals are
+    /// the positions normalized (in f64), and the polyhedron is convex.
+    fn unit_sphere(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>, uvs: Vec<Vec2>) -> Mesh {
         let normals = positions
             .iter()
             .map(|p| {
@@ -371,7 +354,7 @@ impl Mesh {
             })
             .collect();
         let face_normals = face_normals(&positions, &triangles);
-        Ok(Mesh {
+        Mesh {
             positions,
             normals,
             triangles,
@@ -380,12 +363,13 @@ impl Mesh {
                 center: Vec3::ZERO,
                 radius: 1.0,
             },
+            // Every vertex lies on the unit sphere, so the polyhedron is convex.
             convex: true,
             id: next_id(),
             normals_given: true,
             unit_sphere: true,
             uvs,
-        })
+        }
     }
 
     /// The same mesh with texture coordinates `uvs`, one per position (a new
