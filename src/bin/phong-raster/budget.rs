@@ -210,37 +210,28 @@ pub fn measure_trade(
     warmup: u32,
     frames: u32,
 ) -> Result<crate::trade::TradeRow, String> {
-    use phong_raster::reference::{compare_area, compare_nonblack, ExactSphere};
     let budget = Budget::new(e, Budget::DEFAULT_SILHOUETTE).map_err(|e| e.to_string())?;
     let (mut world, sphere) = phong_raster::scene::seed(128, 64, &phong_raster::SceneOptions::default())
         .map_err(|e| e.to_string())?;
     lod::apply_budget(&mut world, budget);
-    let mut fb = phong_raster::Framebuffer::new(size.width, size.height).map_err(|e| e.to_string())?;
-    renderer.render(&mut world, &mut fb).map_err(|e| e.to_string())?;
-    let acc = compare_nonblack(&ExactSphere::seed(size.width, size.height), fb.color());
-    let edge = compare_area(area, fb.color());
-    let (mode, slices, stacks) = world
-        .get::<&Detail>(sphere)
-        .ok()
-        .and_then(|d| d.chosen())
-        .ok_or("the budget chose nothing for the seed's sphere")?;
-    let (times, _) = crate::bench::time_frames(&mut world, &mut fb, renderer, warmup, frames, || ())?;
-    Ok(crate::trade::TradeRow {
-        mode,
-        tess: crate::trade::Tessellation { slices, stacks },
-        samples: renderer.antialiasing(),
-        width: size.width,
-        height: size.height,
-        ms: times.median,
-        rmse: acc.rmse,
-        max: acc.max,
-        psnr: acc.psnr,
-        iou: acc.iou,
-        rmse_all: edge.rmse,
-        edge_rmse: edge.edge_rmse,
-        pareto: false,
-        budget: Some(e),
-    })
+    crate::trade::measure_world(
+        &mut world,
+        size,
+        area,
+        renderer,
+        warmup,
+        frames,
+        || (),
+        Some(e),
+        |world| {
+            world
+                .get::<&Detail>(sphere)
+                .ok()
+                .and_then(|d| d.chosen())
+                .map(|(mode, slices, stacks)| (mode, crate::trade::Tessellation { slices, stacks }))
+                .ok_or_else(|| "the budget chose nothing for the seed's sphere".to_string())
+        },
+    )
 }
 
 /// `name`, with the budget and the levels chosen in the last frame when the world has a

@@ -355,11 +355,41 @@ pub fn measure(
         ..Default::default()
     };
     let (mut world, _) = scene::seed(tess.slices, tess.stacks, &opts).map_err(|e| e.to_string())?;
+    measure_world(
+        &mut world,
+        size,
+        area,
+        renderer,
+        warmup,
+        frames,
+        tick,
+        None,
+        |_| Ok((mode, tess)),
+    )
+}
+
+/// Measures the seed scene `world` as a row of the study: frame 0 against the exact
+/// image (at pixel centres, and against `area`), then the median time over `frames`
+/// frames after `warmup`. The row's mode and tessellation are `drawn(world)`, read after
+/// frame 0 (what an error budget chose, for the rows of its curve, marked `budget`).
+#[allow(clippy::too_many_arguments)]
+pub fn measure_world(
+    world: &mut hecs::World,
+    size: Size,
+    area: &AreaImage,
+    renderer: &mut Renderer,
+    warmup: u32,
+    frames: u32,
+    tick: impl FnMut(),
+    budget: Option<f32>,
+    drawn: impl FnOnce(&hecs::World) -> Result<(ShadingMode, Tessellation), String>,
+) -> Result<TradeRow, String> {
     let mut fb = Framebuffer::new(size.width, size.height).map_err(|e| e.to_string())?;
-    renderer.render(&mut world, &mut fb).map_err(|e| e.to_string())?;
+    renderer.render(world, &mut fb).map_err(|e| e.to_string())?;
     let acc = compare_nonblack(&ExactSphere::seed(size.width, size.height), fb.color());
     let edge = compare_area(area, fb.color());
-    let (times, _) = time_frames(&mut world, &mut fb, renderer, warmup, frames, tick)?;
+    let (mode, tess) = drawn(world)?;
+    let (times, _) = time_frames(world, &mut fb, renderer, warmup, frames, tick)?;
     Ok(TradeRow {
         mode,
         tess,
@@ -374,7 +404,7 @@ pub fn measure(
         rmse_all: edge.rmse,
         edge_rmse: edge.edge_rmse,
         pareto: false,
-        budget: None,
+        budget,
     })
 }
 
