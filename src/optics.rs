@@ -51,6 +51,11 @@ pub(crate) mod per_pixel;
 pub mod power;
 #[cfg(not(feature = "internals"))]
 pub(crate) mod power;
+#[cfg(feature = "internals")]
+#[doc(hidden)]
+pub mod rig_lanes;
+#[cfg(not(feature = "internals"))]
+pub(crate) mod rig_lanes;
 
 /// Surface properties of the Phong model. [`Default`] is the lecture's: cyan,
 /// `ka = 0.4`, `kd = 0.6`, `ks = 0.7`, `n = 4`, white highlights.

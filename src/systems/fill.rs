@@ -19,8 +19,10 @@ use crate::framebuffer::Rect;
 use crate::optics::one_light::{self, with_one_light, PhongOneLight, LANES};
 use crate::optics::per_pixel::PhongShader;
 use crate::optics::power::Power;
+use crate::optics::rig_lanes::{with_rig_lanes, RigLanes, RigRows};
 use crate::raster::masked::{self, RowChunks, WIDE};
 use crate::raster::multisample::Multisample;
+use crate::raster::span::{depth_span, write_span, Chunk};
 use crate::raster::{
     begin_triangle, clip_triangle, flat_span, gouraud_span, shade_span, to_screen, ClipVertex, Clipped,
     GouraudChunk, GouraudShader, PixelShader, Scan, Scissor, ScreenVertex, Setup, Solid,
@@ -202,12 +204,110 @@ fn fill_phong<const PERSP: bool, const DEPTH: bool>(
         with_one_light!(material, rig, |shader| {
             fill_phong_one_light::<DEPTH, _>(mesh, prep, ctx, shader, band, stats);
         });
-    } else if ctx.needs_position() {
-        let shader = PhongShader { material, rig };
-        fill_phong_with::<6, PERSP, DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
     } else {
-        let shader = PhongShader { material, rig };
-        fill_phong_with::<3, PERSP, DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
+        with_rig_lanes!(material, rig, |lanes| {
+            match (&lanes, ctx.needs_position()) {
+                (Some(lanes), true) => {
+                    fill_phong_lanes::<6, PERSP, DEPTH, _>(mesh, prep, ctx, lanes, band, stats)
+                }
+                (Some(lanes), false) => {
+                    fill_phong_lanes::<3, PERSP, DEPTH, _>(mesh, prep, ctx, lanes, band, stats)
+                }
+                (None, true) => {
+                    let shader = PhongShader { material, rig };
+                    fill_phong_with::<6, PERSP, DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
+                }
+                (None, false) => {
+                    let shader = PhongShader { material, rig };
+                    fill_phong_with::<3, PERSP, DEPTH, _>(mesh, prep, ctx, &shader, band, stats);
+                }
+            }
+        });
+    }
+}
+
+/// Whether screen triangle `tri` of `prep` (not cut) covers less than [`SMALL`] pixels
+/// of area: its pixels are shaded one at a time rather than in chunks of lanes.
+#[inline(always)]
+fn small_triangle(prep: &RenderCache, tri: [u32; 3]) -> bool {
+    let [a, b, c] = tri.map(|v| prep.screen[v as usize]);
+    let area2 = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
+    area2.abs() < 2.0 * SMALL
+}
+
+/// The area, in pixels, below which [`small_triangle`] holds.
+const SMALL: f32 = 8.0;
+
+/// Per-pixel Phong with the general model at [`LANES`] pixels at once
+/// ([`crate::optics::rig_lanes`]): attributes the normal (`N = 3`) and the view-space
+/// position (`N = 6`), through the masked row writers or the span writers, and the
+/// multisampled storage when the band has one.
+fn fill_phong_lanes<const N: usize, const PERSP: bool, const DEPTH: bool, P: Power>(
+    mesh: &crate::mesh::Mesh,
+    prep: &RenderCache,
+    ctx: &FrameContext,
+    lanes: &RigLanes<P>,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+) {
+    let masked = masked_rows(ctx);
+    let rows = RigRows::<PERSP, P>(lanes);
+    for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
+            continue;
+        }
+        let attrs = tri.map(|v| {
+            let v = v as usize;
+            let mut attrs = [0.0; N];
+            attrs[..3].copy_from_slice(&prep.normal_view[v].to_array());
+            if N >= 6 {
+                attrs[3..6].copy_from_slice(&prep.pos_view[v].to_array());
+            }
+            attrs
+        });
+        if band.aa.is_some() {
+            draw_triangle::<N, PERSP, _>(prep, tri, attrs, cut, ctx, band, stats, |s, band, stats| {
+                fill_samples::fill::<N, LANES, _>(s, band, stats, &rows)
+            });
+        } else if !cut && small_triangle(prep, tri) {
+            // A pixel at a time: a triangle of a few pixels would waste most lanes of
+            // its chunks (one or more per row).
+            let span = |setup: &Setup<N>, j: usize, [i0, i1]: [usize; 2], c: &mut [u32], d: &mut [f32]| {
+                let row = RowChunks::<N, LANES>::row(&rows, setup, j);
+                let zr = setup.row_plane(setup.z, j);
+                let mut written = 0;
+                for i in i0..i1 {
+                    if DEPTH {
+                        let z = zr + setup.z[1] * ((i as f32 + 0.5) - setup.x0);
+                        // NaN never passes.
+                        if !(z < d[i]) {
+                            continue;
+                        }
+                        d[i] = z;
+                    }
+                    c[i] = Chunk::<1>::colors(&row, i)[0];
+                    written += 1;
+                }
+                written
+            };
+            draw_triangle::<N, PERSP, _>(prep, tri, attrs, cut, ctx, band, stats, by_spans(span));
+        } else if masked {
+            draw_triangle::<N, PERSP, _>(prep, tri, attrs, cut, ctx, band, stats, |s, band, stats| {
+                raster_masked::<N, LANES, DEPTH, _>(s, band, stats, &rows)
+            });
+        } else {
+            let span = |setup: &Setup<N>, j: usize, span: [usize; 2], c: &mut [u32], d: &mut [f32]| {
+                let row = RowChunks::<N, LANES>::row(&rows, setup, j);
+                if DEPTH {
+                    let zr = setup.row_plane(setup.z, j);
+                    depth_span(c, d, span, &row, [zr, setup.z[1], setup.x0])
+                } else {
+                    write_span::<LANES, _>(c, span, &row);
+                    (span[1] - span[0]) as u32
+                }
+            };
+            draw_triangle::<N, PERSP, _>(prep, tri, attrs, cut, ctx, band, stats, by_spans(span));
+        }
     }
 }
 
