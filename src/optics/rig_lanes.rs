@@ -102,19 +102,58 @@ impl<P: Power> RigLanes<P> {
     }
 
     /// The packed colours (`0x00RRGGBB`, each channel `round(255·clamp(c, 0, 1))`) at
-    /// [`LANES`] points with interpolated (unnormalized) normals `n` and view-space
+    /// `L` points with interpolated (unnormalized) normals `n` and view-space
     /// positions `p`, as arrays of lanes. A zero or non-finite normal lights nothing (the
-    /// ambient term only), as [`crate::math::unit`] makes it.
-    /// `L` is [`LANES`] for the rows of larger triangles and 1 for the pixels of small
-    /// ones (the same numbers, lane by lane).
+    /// ambient term only), as [`crate::math::unit`] makes it. `L` is [`LANES`] for the
+    /// rows of larger triangles and 1 for the pixels of small ones (the same numbers,
+    /// lane by lane).
     #[inline(always)]
     pub fn colors<const L: usize>(&self, n: [[f32; L]; 3], p: [[f32; L]; 3]) -> [u32; L] {
+        let mut out: [[f32; L]; 3] = self.base.map(|b| [b; L]);
+        self.each_light(n, p, |l, k, d, s| {
+            for c in 0..3 {
+                out[c][k] += l.diffuse[c] * d + l.specular[c] * s;
+            }
+        });
+        let q = |c: usize, k: usize| to_byte(clamp(out[c][k], 0.0, 1.0) * 255.0);
+        std::array::from_fn(|k| (q(0, k) << 16) | (q(1, k) << 8) | q(2, k))
+    }
+
+    /// The model split for a textured surface, `C = texel ⊙ M + S` (as
+    /// [`LightRig::shade_parts`]): `M` the ambient and diffuse terms with the material's
+    /// colour, `S` the specular terms, unclamped, each `[r, g, b]` of lanes.
+    #[inline(always)]
+    pub fn parts<const L: usize>(
+        &self,
+        n: [[f32; L]; 3],
+        p: [[f32; L]; 3],
+    ) -> ([[f32; L]; 3], [[f32; L]; 3]) {
+        let mut m: [[f32; L]; 3] = self.base.map(|b| [b; L]);
+        let mut a = [[0.0f32; L]; 3];
+        self.each_light(n, p, |l, k, d, s| {
+            for c in 0..3 {
+                m[c][k] += l.diffuse[c] * d;
+                a[c][k] += l.specular[c] * s;
+            }
+        });
+        (m, a)
+    }
+
+    /// Calls `f(light, lane, diffuse, specular)` for every light and lane, with the
+    /// diffuse factor `min(N·L, 1)` and the specular factor `clamp(R·V)^n` (both 0 where
+    /// `N·L ≤ 0` or NaN).
+    #[inline(always)]
+    fn each_light<const L: usize>(
+        &self,
+        n: [[f32; L]; 3],
+        p: [[f32; L]; 3],
+        mut f: impl FnMut(&Folded, usize, f32, f32),
+    ) {
         let n = normalized(n);
         let v = match self.eye {
             Some(e) => normalized(std::array::from_fn(|c| std::array::from_fn(|k| e[c] - p[c][k]))),
             None => [[0.0; L], [0.0; L], [1.0; L]],
         };
-        let mut out: [[f32; L]; 3] = self.base.map(|b| [b; L]);
         for l in &self.lights[..self.count] {
             let to: [[f32; L]; 3] = if l.point {
                 normalized(std::array::from_fn(|c| {
@@ -145,13 +184,9 @@ impl<P: Power> RigLanes<P> {
                 let lit = nl[k] > 0.0;
                 let d = if lit { nl[k].min(1.0) } else { 0.0 };
                 let s = if lit { spec[k] } else { 0.0 };
-                for c in 0..3 {
-                    out[c][k] += l.diffuse[c] * d + l.specular[c] * s;
-                }
+                f(l, k, d, s);
             }
         }
-        let q = |c: usize, k: usize| to_byte(clamp(out[c][k], 0.0, 1.0) * 255.0);
-        std::array::from_fn(|k| (q(0, k) << 16) | (q(1, k) << 8) | q(2, k))
     }
 }
 

@@ -52,6 +52,7 @@ use crate::math::unit;
 use crate::mesh::Mesh;
 use crate::optics::one_light::{self, with_one_light, PhongOneLight};
 use crate::optics::power::Power;
+use crate::optics::rig_lanes::{with_rig_lanes, RigLanes};
 use crate::optics::LightRig;
 use crate::raster::masked::RowChunks;
 use crate::raster::span::{clamp, depth_span, pixel_offsets, to_byte, write_span, Chunk};
@@ -117,7 +118,7 @@ impl<P: Power> TexelShader<5> for OneLightTexel<'_, P> {
 }
 
 /// Phong over the whole light rig (`N = 5` without the position, 8 with it), one
-/// pixel at a time.
+/// pixel at a time: for rigs of more lights than [`RigLanes`] takes.
 #[derive(Debug, Clone, Copy)]
 struct RigTexel<'a> {
     material: &'a Material,
@@ -141,6 +142,24 @@ impl<const N: usize> TexelShader<N> for RigTexel<'_> {
             }
         }
         out
+    }
+}
+
+/// Phong with the general model at [`LANES`] pixels ([`RigLanes`]): `N = 5` without the
+/// position, 8 with it.
+#[derive(Debug, Clone, Copy)]
+struct RigLanesTexel<'a, P: Power>(&'a RigLanes<P>);
+
+impl<const N: usize, P: Power> TexelShader<N> for RigLanesTexel<'_, P> {
+    #[inline(always)]
+    fn shade(&self, a: &[[f32; LANES]; N], t: &Texels) -> Texels {
+        let p = if N >= 8 {
+            [a[5], a[6], a[7]]
+        } else {
+            [[0.0; LANES]; 3]
+        };
+        let (m, s) = self.0.parts::<LANES>([a[2], a[3], a[4]], p);
+        modulate(t, |c, k| m[c][k], |c, k| s[c][k])
     }
 }
 
@@ -322,18 +341,59 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
                         OneLightTexel(one)
                     });
                 });
-            } else if ctx.needs_position() {
+            } else {
                 let attrs = |v: u32| {
                     let [u, t, nx, ny, nz] = normal(v);
                     let p = prep.pos_view[v as usize];
                     [u, t, nx, ny, nz, p.x, p.y, p.z]
                 };
-                fill::<8, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, attrs, |_| {
-                    RigTexel { material, rig }
-                });
-            } else {
-                fill::<5, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, normal, |_| {
-                    RigTexel { material, rig }
+                with_rig_lanes!(material, rig, |lanes| {
+                    match (&lanes, ctx.needs_position()) {
+                        (Some(lanes), true) => fill::<8, PERSP, DEPTH, _>(
+                            mesh,
+                            prep,
+                            ctx,
+                            band,
+                            stats,
+                            image,
+                            filter,
+                            attrs,
+                            |_| RigLanesTexel(lanes),
+                        ),
+                        (Some(lanes), false) => fill::<5, PERSP, DEPTH, _>(
+                            mesh,
+                            prep,
+                            ctx,
+                            band,
+                            stats,
+                            image,
+                            filter,
+                            normal,
+                            |_| RigLanesTexel(lanes),
+                        ),
+                        (None, true) => fill::<8, PERSP, DEPTH, _>(
+                            mesh,
+                            prep,
+                            ctx,
+                            band,
+                            stats,
+                            image,
+                            filter,
+                            attrs,
+                            |_| RigTexel { material, rig },
+                        ),
+                        (None, false) => fill::<5, PERSP, DEPTH, _>(
+                            mesh,
+                            prep,
+                            ctx,
+                            band,
+                            stats,
+                            image,
+                            filter,
+                            normal,
+                            |_| RigTexel { material, rig },
+                        ),
+                    }
                 });
             }
         }
