@@ -115,14 +115,15 @@
 //! |---------|---------|---------|------------------|-------|
 //! | flat    | 32.6 ns | 0.59 ns | 0.59 ns          | 9 ns  |
 //! | gouraud | 38.8 ns | 0.98 ns | 1.16 ns          | 9 ns  |
-//! | phong   | 36 ns   | 3.77 ns | 40.7 ns          | 19 ns |
+//! | phong   | 36 ns   | 3.77 ns | 11.8 ns          | 19 ns |
 //!
 //! Per-pixel Phong costs about four times Gouraud's pixel, which is why a coarse Phong
 //! beats a fine Gouraud on small spheres (few pixels, the triangles dominate) and loses
 //! on large ones. When shading needs the surface position (a perspective camera or a
 //! point light: `bench --perspective 20 --slices 16 --stacks 8` at 1920x1080, 288 673
-//! pixels: Phong 11.74 ms, Gouraud 0.336 ms) Phong's pixel takes the general path and
-//! costs ten times more, so Gouraud wins far more often. An entity that has not moved
+//! pixels: Phong 3.72 ms, Gouraud 0.32 ms, with the general model in lanes,
+//! `optics::rig_lanes`; 11.74 ms before it) Phong's pixel takes the general path and
+//! costs three times more, so Gouraud wins more often. An entity that has not moved
 //! since the last frame has its per-vertex work reused by the renderer, so its
 //! triangles cost the fill's set-up only ([`T_TRIANGLE_STILL`], 4 ns).
 
@@ -405,7 +406,7 @@ pub fn cost_fit(mode: ShadingMode) -> CostFit {
         ShadingMode::Phong => CostFit {
             triangle: 36e-9,
             pixel: 3.77e-9,
-            pixel_positional: 40.7e-9,
+            pixel_positional: 11.8e-9,
             row: 19e-9,
         },
     }
