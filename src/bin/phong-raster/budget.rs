@@ -80,25 +80,39 @@ pub fn apply(args: &SceneArgs, scene: &mut Scene) -> Result<(), String> {
 }
 
 /// The levels chosen in the last frame, for messages: `gouraud 24x12` or
-/// `3 levels: phong 16x8 … gouraud 96x48` (with how many entities draw each).
+/// `3 levels: phong 16x8 … gouraud 96x48` (with how many entities draw each); a model's
+/// level (a simplified mesh, not a tessellation) by its triangles: `phong 8 680 triangles`.
 pub fn chosen(world: &hecs::World) -> String {
-    let mut seen: Vec<((phong_raster::ShadingMode, u32, u32), usize)> = Vec::new();
+    // (mode, slices, stacks, triangles of a model's level or 0) and how many draw it.
+    let mut seen: Vec<((phong_raster::ShadingMode, u32, u32, u64), usize)> = Vec::new();
     for d in world.query::<&Detail>().iter() {
-        if let Some(c) = d.chosen() {
-            match seen.iter_mut().find(|(k, _)| *k == c) {
+        if let (Some((m, s, t)), Some(c)) = (d.chosen(), d.choice()) {
+            let model = d.levels().meshes().is_some();
+            let triangles = if model {
+                d.levels().levels()[c.level].triangles
+            } else {
+                0
+            };
+            let key = (m, s, t, triangles);
+            match seen.iter_mut().find(|(k, _)| *k == key) {
                 Some((_, n)) => *n += 1,
-                None => seen.push((c, 1)),
+                None => seen.push((key, 1)),
             }
         }
     }
-    seen.sort_by_key(|((m, s, t), _)| (*s, *t, *m as u8));
+    seen.sort_by_key(|((m, s, t, tri), _)| (*s, *t, *tri, *m as u8));
     let parts: Vec<String> = seen
         .iter()
-        .map(|((m, s, t), n)| {
-            if *n > 1 {
-                format!("{m} {s}x{t} ×{n}")
+        .map(|((m, s, t, tri), n)| {
+            let level = if *tri > 0 {
+                format!("{m} {} triangles", thousands(*tri))
             } else {
                 format!("{m} {s}x{t}")
+            };
+            if *n > 1 {
+                format!("{level} ×{n}")
+            } else {
+                level
             }
         })
         .collect();
@@ -107,6 +121,19 @@ pub fn chosen(world: &hecs::World) -> String {
     } else {
         parts.join(", ")
     }
+}
+
+/// `n` with a thin space between thousands: `69 451`.
+fn thousands(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(' ');
+        }
+        out.push(c);
+    }
+    out
 }
 
 /// `what`, with the budget and the levels chosen appended when the world has a budget;
