@@ -8,8 +8,6 @@
 //! exponent by squaring costs `⌈log₂ n⌉` multiplications where `powf` is a call, and
 //! `k_s = 0` (a matte surface) skips the power altogether (517b9ab, b12a21f).
 
-use super::one_light::LANES;
-
 /// `clamp(x, 0, 1)^n`, the specular power, chosen once per entity.
 pub trait Power: Copy {
     /// The power of `x` clamped to `[0, 1]` (NaN counts as 0).
@@ -17,7 +15,7 @@ pub trait Power: Copy {
 
     /// [`Power::pow`] of each lane, in place.
     #[inline(always)]
-    fn pow_lanes(self, x: &mut [f32; LANES]) {
+    fn pow_lanes<const L: usize>(self, x: &mut [f32; L]) {
         for v in x.iter_mut() {
             *v = self.pow(*v);
         }
@@ -33,9 +31,9 @@ impl Power for IntPower {
     /// The exponent's bits drive the loop, the same for every lane, so each step is one
     /// multiply across all lanes.
     #[inline(always)]
-    fn pow_lanes(self, x: &mut [f32; LANES]) {
+    fn pow_lanes<const L: usize>(self, x: &mut [f32; L]) {
         let mut base = x.map(|v| crate::raster::span::clamp(v, 0.0, 1.0));
-        let mut r = [1.0f32; LANES];
+        let mut r = [1.0f32; L];
         let mut e = self.0;
         while e > 0 {
             if e & 1 == 1 {

@@ -177,7 +177,7 @@ impl<P: Power> RigLanes<P> {
                     ];
                     spec[k] = r[0] * v[0][k] + r[1] * v[1][k] + r[2] * v[2][k];
                 }
-                pow_each(self.power, &mut spec);
+                self.power.pow_lanes(&mut spec);
             }
             for k in 0..L {
                 // NaN fails the test: unlit.
@@ -186,18 +186,6 @@ impl<P: Power> RigLanes<P> {
                 let s = if lit { spec[k] } else { 0.0 };
                 f(l, k, d, s);
             }
-        }
-    }
-}
-
-/// [`Power::pow`] of every lane (through [`Power::pow_lanes`] for [`LANES`] lanes).
-#[inline(always)]
-fn pow_each<P: Power, const L: usize>(power: P, x: &mut [f32; L]) {
-    if let Ok(lanes) = <&mut [f32; LANES]>::try_from(&mut x[..]) {
-        power.pow_lanes(lanes);
-    } else {
-        for v in x.iter_mut() {
-            *v = power.pow(*v);
         }
     }
 }
