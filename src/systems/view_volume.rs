@@ -2,8 +2,10 @@
 //! frame; it clips nothing. A face is kept, flagged [`CUT`] (it crosses the near or far
 //! plane or the guard band: the fill clips it, with [`crate::raster::clip_triangle`], in
 //! each band it reaches), or dropped and counted: outside one plane, of zero area on
-//! screen, or covering no pixel centre. A kept face carries the rows it can touch
-//! (`RenderCache::face_rows`), so that a band skips it without reading its vertices.
+//! screen, or covering no pixel centre (its extent holds none or, for a face of at most
+//! four rows, the fill's own walk of it yields no span). A kept face carries the rows it
+//! can touch (`RenderCache::face_rows`), so that a band skips it without reading its
+//! vertices.
 //!
 //! Design: done once here, from the per-vertex outcodes and screen positions of the
 //! normal transformation ([`super::normals`]), rather than in each band of the fill, so
@@ -14,12 +16,29 @@
 //! and compacted stably ([`super::classify_chunks`], [`super::gather`]); where the CPU
 //! has AVX2, eight faces at a time by the kernel in `view_volume/avx2.rs`, whose
 //! specification is the scalar `Faces::class`.
+//!
+//! The exact test (issue 16): the extent test keeps every face whose bounding box holds
+//! a pixel centre, but a third of those of a 512x256 sphere at 640x480 (36 k of 110 k a
+//! frame) hold none inside the triangle, and each went through the fill's per-face
+//! fetch and walk to write nothing. A kept face of at most four rows (one batch of the
+//! walk: nearly every face of a fine mesh) is now walked here, by the walk itself in
+//! the scalar code ([`begin_triangle`], [`Walk::next_span`](crate::raster::Walk)) and
+//! by the same float operations eight faces at a time in the AVX2 kernel, and dropped
+//! as empty when it yields no span; so the fill draws exactly what it drew, and the
+//! images are bit-identical. Measured with `examples/stage_profile.rs` under callgrind
+//! (5 frames, one thread, Gouraud, 640x480), instructions per input triangle:
+//! sphere 512x256: view volume 29.5 → 36.1, fill 264.3 → 195.2, frame 412.7 → 350.2;
+//! bunny: view volume 33.2 → 43.1, fill 359.6 → 322.3, frame 520 → 493. `bench`
+//! medians of 5 alternated runs of 200 frames against main: sphere 9.96 → 8.19 ms
+//! (1.22x), bunny 3.63 → 3.43 ms (1.06x). With more than one sample per pixel a face
+//! that covers a sample but no centre is drawn, so the test is off there.
 
 use super::{classify_chunks, gather, tally, FrameContext, FrameStats, RenderCache, CUT};
 use crate::components::MeshRef;
 use crate::raster::masked;
+use crate::raster::scan::BATCH;
 use crate::raster::span::{max_by_compare, min_by_compare};
-use crate::raster::{has_column_centre, row_range};
+use crate::raster::{begin_triangle, has_column_centre, row_range, Scan, Scissor, ScreenVertex};
 use glam::Vec2;
 use hecs::World;
 
@@ -32,6 +51,10 @@ const CUT_FLAG: u8 = 1;
 const OUTSIDE: u8 = 2;
 const DEGENERATE: u8 = 3;
 const EMPTY: u8 = 4;
+
+/// The most rows a kept face may have for [`Faces::class`] to walk it ([`BATCH`]: the
+/// walk's first batch of rows holds all of them).
+const WALKED_ROWS: u32 = BATCH as u32;
 
 /// For every visible entity, drops from `RenderCache::faces` the front faces that
 /// cannot draw: entirely outside one plane of the view volume (near, far or the guard
@@ -137,7 +160,9 @@ impl Faces<'_> {
     /// 0`), [`CUT_FLAG`] when one is set; else, from the screen positions, [`DEGENERATE`]
     /// when the signed area `(p₁ − p₀) ⊥· (p₂ − p₀)` is zero or not finite, [`EMPTY`]
     /// when its extent (widened by [`Faces::pad`]) holds no row centre or no column
-    /// centre, [`KEEP`] with its [`row_range`] otherwise. The specification of [`avx2::chunk`].
+    /// centre, or when, with no padding and at most [`WALKED_ROWS`] rows, the fill's walk
+    /// of it yields no span ([`Faces::walk_has_span`]), [`KEEP`] with its [`row_range`]
+    /// otherwise. The specification of [`avx2::chunk`].
     #[inline(always)]
     fn class(&self, k: usize) -> (u8, [u32; 2]) {
         let (width, height) = (self.width, self.height);
@@ -167,9 +192,36 @@ impl Faces<'_> {
                 // Covers no pixel centre (most triangles of a mesh finer than the
                 // pixels): nothing for any band to do.
                 (EMPTY, all_rows)
+            } else if self.pad == 0.0 && r[1] - r[0] <= WALKED_ROWS && !self.walk_has_span([p0, p1, p2]) {
+                // Its extent holds a pixel centre, but the triangle none.
+                (EMPTY, all_rows)
             } else {
                 (KEEP, r)
             }
+        }
+    }
+
+    /// Whether the fill's walk of the screen triangle `p` ([`begin_triangle`] over the
+    /// whole image, then [`Walk::next_span`](crate::raster::Walk::next_span)) yields a
+    /// span: the exact test of [`Faces::class`] for a face of at most [`WALKED_ROWS`]
+    /// rows, which the walk covers in one batch of rows.
+    #[inline(always)]
+    fn walk_has_span(&self, p: [Vec2; 3]) -> bool {
+        let v = p.map(|p| ScreenVertex {
+            x: p.x,
+            y: p.y,
+            z: 0.0,
+            inv_w: 1.0,
+            attrs: [],
+        });
+        let scissor = Scissor {
+            width: self.width,
+            row0: 0,
+            row1: self.height,
+        };
+        match begin_triangle(&v, scissor) {
+            Scan::Rows(mut walk) => walk.next_span().is_some(),
+            Scan::Degenerate | Scan::Empty => false,
         }
     }
 
@@ -256,6 +308,17 @@ mod tests {
         };
         let (want, want_kept, want_hist) = run(false);
         assert!(want_hist[..5].iter().all(|&n| n > 0), "{want_hist:?}");
+        // Some faces are empty by the walk alone: their extent holds a pixel centre.
+        let walked = (0..faces.len())
+            .filter(|&k| {
+                let [a, b, c] = tris[faces[k] as usize].map(|v| screen[v as usize]);
+                let (lo, hi) = (a[1].min(b[1]).min(c[1]), a[1].max(b[1]).max(c[1]));
+                let (left, right) = (a[0].min(b[0]).min(c[0]), a[0].max(b[0]).max(c[0]));
+                let r = row_range(lo, hi, height);
+                want[k].0 == EMPTY && r[0] < r[1] && has_column_centre(left, right, width)
+            })
+            .count();
+        assert!(walked > 0);
         let (got, got_kept, got_hist) = run(masked::available());
         for (k, (g, w)) in got.iter().zip(&want).enumerate() {
             assert_eq!(g, w, "face {k}");

@@ -12,8 +12,14 @@
 //! face at a time the classification was the largest serial cost of a fine mesh: with
 //! this kernel the 512x256 sphere at 640x480 went from 11.4 to 9.7 ms a frame (15 %,
 //! one thread), the 128x64 sphere at 1080p from 1.97 to 1.87 ms (328541a).
+//!
+//! With one sample per pixel the kept faces of at most [`WALKED_ROWS`] rows are walked
+//! too (`Faces::walk_has_span`): sorted by y with three compare-and-swaps, the edge
+//! slopes divided, the crossings and columns of each row up to the tallest lane's last
+//! computed as `raster::scan`'s `begin` and `Walk::spans` compute them, and the faces
+//! whose walk yields no span made EMPTY (see the parent module for the figures).
 
-use super::{Faces, CUT_FLAG, DEGENERATE, EMPTY, KEEP, OUTSIDE};
+use super::{Faces, CUT_FLAG, DEGENERATE, EMPTY, KEEP, OUTSIDE, WALKED_ROWS};
 
 /// Whether [`chunk`] can take these arrays: its gathers take signed
 /// 32-bit offsets (`3·triangle + 2` into the triangles, `2·vertex + 1` into the
@@ -71,6 +77,75 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
         _mm256_set1_ps(input.height as f32),
     );
     let all_rows_end = _mm256_set1_epi32(input.height as i32);
+    // `Faces::class`'s walk of the small kept faces, with one sample per pixel.
+    let exact = input.pad == 0.0;
+    let walked_rows = _mm256_set1_ps(WALKED_ROWS as f32);
+    let col_end = _mm256_set1_ps(input.width as f32 + 0.5);
+    // `column::<true>` of the walk (`raster::scan`): `⌈clamp(x, 0, width + ½) − ½⌉`,
+    // the clamp by compares (`v > 0 ? v : 0`, then `v < hi ? v : hi`).
+    let column = |x: __m256| {
+        _mm256_ceil_ps(_mm256_sub_ps(
+            _mm256_min_ps(_mm256_max_ps(x, zero), col_end),
+            half,
+        ))
+    };
+    // The lanes whose walk (`begin_triangle`, then the spans of the rows
+    // `r0..r0 + WALKED_ROWS`, those from `r1` on empty) yields a span: the same
+    // float operations as `scan::begin` and `Walk::spans`, in the same order.
+    let walk_has_span = |x: [__m256; 3], y: [__m256; 3], r0: __m256, r1: __m256| {
+        // `sort_by_y`: three compare-and-swaps (`b.y < a.y` swaps; ties keep order).
+        let cas = |a: (__m256, __m256), b: (__m256, __m256)| {
+            let swap = _mm256_cmp_ps::<_CMP_LT_OQ>(b.1, a.1);
+            (
+                (_mm256_blendv_ps(a.0, b.0, swap), _mm256_blendv_ps(a.1, b.1, swap)),
+                (_mm256_blendv_ps(b.0, a.0, swap), _mm256_blendv_ps(b.1, a.1, swap)),
+            )
+        };
+        let (a, b) = cas((x[0], y[0]), (x[1], y[1]));
+        let (b, c) = cas(b, (x[2], y[2]));
+        let (a, b) = cas(a, b);
+        let ((x0, y0), (x1, y1), (x2, y2)) = (a, b, c);
+        let (e1x, e1y) = (_mm256_sub_ps(x1, x0), _mm256_sub_ps(y1, y0));
+        let (e2x, e2y) = (_mm256_sub_ps(x2, x0), _mm256_sub_ps(y2, y0));
+        let area = _mm256_sub_ps(_mm256_mul_ps(e1x, e2y), _mm256_mul_ps(e2x, e1y));
+        let abs_area = _mm256_and_ps(area, magnitude);
+        let proper = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_GT_OQ>(abs_area, zero),
+            _mm256_cmp_ps::<_CMP_LT_OQ>(abs_area, infinity),
+        );
+        // `dy > 0 ? dx / dy : 0`.
+        let slope = |dx: __m256, dy: __m256| {
+            _mm256_and_ps(_mm256_div_ps(dx, dy), _mm256_cmp_ps::<_CMP_GT_OQ>(dy, zero))
+        };
+        let s02 = slope(e2x, e2y);
+        let s01 = slope(e1x, e1y);
+        let s12 = slope(_mm256_sub_ps(x2, x1), _mm256_sub_ps(y2, y1));
+        // `centre_at(y1)`: the first row of the lower edge.
+        let split = _mm256_ceil_ps(_mm256_sub_ps(y1, half));
+        let right_long = _mm256_cmp_ps::<_CMP_LT_OQ>(area, zero);
+        let mut any = _mm256_setzero_ps();
+        // Rows past every lane's last add nothing: the loop stops at the tallest face.
+        let tallest = _mm256_sub_ps(r1, r0);
+        for k in 0..WALKED_ROWS {
+            let k = _mm256_set1_ps(k as f32);
+            if _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(k, tallest)) == 0 {
+                break;
+            }
+            let rows = _mm256_add_ps(r0, k);
+            let yc = _mm256_add_ps(rows, half);
+            let long = _mm256_add_ps(x0, _mm256_mul_ps(_mm256_sub_ps(yc, y0), s02));
+            let upper = _mm256_add_ps(x0, _mm256_mul_ps(_mm256_sub_ps(yc, y0), s01));
+            let lower = _mm256_add_ps(x1, _mm256_mul_ps(_mm256_sub_ps(yc, y1), s12));
+            let short = _mm256_blendv_ps(lower, upper, _mm256_cmp_ps::<_CMP_LT_OQ>(rows, split));
+            let xl = _mm256_blendv_ps(long, short, right_long);
+            let xr = _mm256_blendv_ps(short, long, right_long);
+            let first = column(xl);
+            // Rows from `r1` on have the empty span `[first, 0)`.
+            let last = _mm256_and_ps(column(xr), _mm256_cmp_ps::<_CMP_LT_OQ>(rows, r1));
+            any = _mm256_or_ps(any, _mm256_cmp_ps::<_CMP_LT_OQ>(first, last));
+        }
+        _mm256_and_ps(proper, any)
+    };
     let class = |c: u8| _mm256_set1_epi32(i32::from(c));
     let mut counts = [_mm256_setzero_si256(); 5];
     let mut extra = [0u64; 8];
@@ -174,7 +249,18 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
         let geometric = _mm256_andnot_si256(_mm256_castps_si256(covers), class(EMPTY));
         let geometric = _mm256_blendv_epi8(class(DEGENERATE), geometric, _mm256_castps_si256(proper));
         let cls = _mm256_blendv_epi8(class(CUT_FLAG), geometric, none_any);
-        let cls = _mm256_blendv_epi8(class(OUTSIDE), cls, none_all);
+        let mut cls = _mm256_blendv_epi8(class(OUTSIDE), cls, none_all);
+        if exact {
+            // The kept faces of at most `WALKED_ROWS` rows whose walk yields no span
+            // become EMPTY (`Faces::walk_has_span`).
+            let small = _mm256_cmp_ps::<_CMP_LE_OQ>(_mm256_sub_ps(r1, r0), walked_rows);
+            let candidates = _mm256_and_si256(_mm256_cmpeq_epi32(cls, zero_i), _mm256_castps_si256(small));
+            if _mm256_movemask_epi8(candidates) != 0 {
+                let spans = walk_has_span(x, y, r0, r1);
+                let drop = _mm256_andnot_si256(_mm256_castps_si256(spans), candidates);
+                cls = _mm256_blendv_epi8(cls, class(EMPTY), drop);
+            }
+        }
         let keep = _mm256_cmpeq_epi32(cls, zero_i);
         let rows0 = _mm256_and_si256(_mm256_cvttps_epi32(r0), keep);
         let rows1 = _mm256_blendv_epi8(all_rows_end, _mm256_cvttps_epi32(r1), keep);
