@@ -8,9 +8,13 @@
 //! normal and the eye (the transform system gives the eye in model space). The test per
 //! face is independent, so it runs in parallel chunks into one byte per face, and a
 //! stable compaction (parallel too) builds the face list in face order (5dc45c9,
-//! 9f241b3).
+//! 9f241b3). On one thread (or for a mesh of one chunk) the two passes are one
+//! (`front_faces`): the list pushed in face order, the same list and counts (issue 16:
+//! 60.0 → 36.5 instructions per input triangle on the 512x256 sphere at 640x480 under
+//! callgrind, the frame 8.44 → 7.68 ms, the bunny 3.42 → 3.14 ms, one thread, medians
+//! of 5 alternated `bench` runs of 200 frames).
 
-use super::{classify, gather, FrameStats, RenderCache};
+use super::{classify, gather, FrameStats, Marks, RenderCache, CHUNK};
 use crate::components::MeshRef;
 use glam::Vec3;
 use hecs::World;
@@ -54,6 +58,17 @@ pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
             no_output,
             ..
         } = prep;
+        if !parallel || tris.len() <= CHUNK {
+            // One thread: one pass, the list pushed in face order (the same list and
+            // counts as the two passes below).
+            let (back, degenerate) =
+                front_faces(tris, normals, positions, eye_pos, ortho, faces, marks, stamp);
+            counts.triangles_back = back;
+            counts.triangles_degenerate = degenerate;
+            stats.add(&counts);
+            prep.counts = counts;
+            continue;
+        }
         // The test per face is independent: in parallel into one byte per face, then a
         // stable compaction (parallel too) builds the list and marks the vertices.
         // Classes: 1 front, 2 back with a zero normal (degenerate), 0 other back faces.
@@ -86,4 +101,40 @@ pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
         stats.add(&counts);
         prep.counts = counts;
     }
+}
+
+/// The one-thread pass of [`run`]: the front faces of `tris` into `faces` (in order),
+/// their vertices marked with `stamp`; returns the back faces and, among them, those
+/// with a zero normal. The same test as the parallel passes.
+#[allow(clippy::too_many_arguments)]
+fn front_faces(
+    tris: &[[u32; 3]],
+    normals: &[Vec3],
+    positions: &[Vec3],
+    eye_pos: Vec3,
+    ortho: bool,
+    faces: &mut Vec<u32>,
+    marks: &Marks,
+    stamp: u32,
+) -> (u64, u64) {
+    faces.clear();
+    // Room for every face: after the first frame, pushing never allocates.
+    faces.reserve(tris.len());
+    let mut degenerate = 0u64;
+    for (f, (t, &n)) in tris.iter().zip(normals).enumerate() {
+        let toward = if ortho {
+            n.dot(eye_pos)
+        } else {
+            n.dot(positions[t[0] as usize] - eye_pos)
+        };
+        if toward < 0.0 {
+            faces.push(f as u32);
+            for &v in t {
+                marks.set(v as usize, stamp);
+            }
+        } else {
+            degenerate += u64::from(n == Vec3::ZERO);
+        }
+    }
+    ((tris.len() - faces.len()) as u64, degenerate)
 }
