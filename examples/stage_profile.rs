@@ -16,7 +16,12 @@
 //!
 //! Arguments: `--obj FILE` (else the UV sphere of `--slices`, `--stacks`, 512x256 by
 //! default), `--size WxH` (640x480), `--mode flat|gouraud|phong` (gouraud), `--frames N`
-//! (5, after one untimed frame). Prints the frame's counts and the mean time of each
+//! (5, after one untimed frame), `--threads N` (1: the per-vertex and per-face systems
+//! on a pool of N threads, in parallel chunks as the renderer runs them). After the
+//! stages, each frame also fills the top and bottom halves of the image as two bands
+//! and a band of one row, one after the other on this thread (`fill top`, `fill
+//! bottom`, `fill 1 row`: what the renderer's bands cost, and what each band pays for
+//! walking the face list whatever its rows). Prints the frame's counts and the mean time of each
 //! stage (one run: for shares, not for A/B comparisons).
 
 use phong_raster::components::{ShadingMode, Spin, Transform};
@@ -49,8 +54,8 @@ fn stage_transform(w: &mut hecs::World, ctx: &FrameContext, stats: &mut FrameSta
 }
 
 #[inline(never)]
-fn stage_back_faces(w: &mut hecs::World, stats: &mut FrameStats) {
-    systems::back_faces::run(w, false, stats);
+fn stage_back_faces(w: &mut hecs::World, parallel: bool, stats: &mut FrameStats) {
+    systems::back_faces::run(w, parallel, stats);
 }
 
 #[inline(never)]
@@ -74,23 +79,30 @@ fn stage_clear(fb: &mut Framebuffer) {
 }
 
 #[inline(never)]
-fn stage_fill(
+fn stage_fill(w: &hecs::World, ctx: &FrameContext, fb: &mut Framebuffer, depth: bool, s: &mut FrameStats) {
+    let height = fb.height() as usize;
+    fill_rows(w, ctx, fb, depth, [0, height], s);
+}
+
+/// The fill of rows `row0..row1` alone, as one band of the renderer fills them.
+fn fill_rows(
     w: &hecs::World,
     ctx: &FrameContext,
     fb: &mut Framebuffer,
     depth: bool,
+    [row0, row1]: [usize; 2],
     stats: &mut FrameStats,
 ) {
-    let (width, height) = (fb.width() as usize, fb.height() as usize);
+    let width = fb.width() as usize;
     let (color, d) = buffers_mut(fb);
     let mut band = Band {
-        color,
-        depth: if depth { d } else { &mut [] },
-        scissor: Scissor {
-            width,
-            row0: 0,
-            row1: height,
+        color: &mut color[row0 * width..row1 * width],
+        depth: if depth {
+            &mut d[row0 * width..row1 * width]
+        } else {
+            &mut []
         },
+        scissor: Scissor { width, row0, row1 },
         touched: Rect::EMPTY,
         aa: None,
     };
@@ -105,6 +117,11 @@ fn main() {
     );
     let frames: u32 = arg(&args, "--frames").unwrap_or(5);
     let size: String = arg(&args, "--size").unwrap_or_else(|| "640x480".into());
+    let threads: usize = arg(&args, "--threads").unwrap_or(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool");
     let (width, height) = size
         .split_once('x')
         .and_then(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?)))
@@ -133,10 +150,11 @@ fn main() {
     let first = Renderer::new().frame(w, DT, &mut fb).expect("a frame");
     let depth = first.depth_test;
     let spinning = w.query::<(&Spin, &Transform)>().iter().count();
-    let mut times = [0.0f64; 8];
+    let mut times = [0.0f64; 11];
     let mut stats = FrameStats::default();
     for _ in 0..frames {
-        let ctx = frame_context(w, width, height).expect("a camera");
+        let mut ctx = frame_context(w, width, height).expect("a camera");
+        ctx.parallel = threads > 1;
         stats = FrameStats::default();
         let mut t = Instant::now();
         let mut lap = |k: usize| {
@@ -148,19 +166,30 @@ fn main() {
         lap(0);
         stage_transform(w, &ctx, &mut stats);
         lap(1);
-        stage_back_faces(w, &mut stats);
+        pool.install(|| stage_back_faces(w, ctx.parallel, &mut stats));
         lap(2);
-        stage_normals(w, &ctx);
+        pool.install(|| stage_normals(w, &ctx));
         lap(3);
-        stage_view_volume(w, &ctx, &mut stats);
+        pool.install(|| stage_view_volume(w, &ctx, &mut stats));
         lap(4);
-        stage_shading(w, &ctx);
+        pool.install(|| stage_shading(w, &ctx));
         lap(5);
         stage_clear(&mut fb);
         lap(6);
         stage_fill(w, &ctx, &mut fb, depth, &mut stats);
         lap(7);
         black_box(fb.color());
+        // The fill in two even bands of rows, and in a band of one row (which walks
+        // the face list and skips nearly every face: what each band pays whatever its
+        // rows), each on this thread.
+        let mut s = FrameStats::default();
+        let (h, half) = (height as usize, height as usize / 2);
+        fill_rows(w, &ctx, &mut fb, depth, [0, half], &mut s);
+        lap(8);
+        fill_rows(w, &ctx, &mut fb, depth, [half, h], &mut s);
+        lap(9);
+        fill_rows(w, &ctx, &mut fb, depth, [h - 1, h], &mut s);
+        lap(10);
     }
     let drawn: usize = w.query::<&RenderCache>().iter().map(|_| 1).sum::<usize>();
     println!(
@@ -192,19 +221,24 @@ fn main() {
         "shading",
         "clear",
         "fill",
+        "fill top",
+        "fill bottom",
+        "fill 1 row",
     ];
-    let total: f64 = times.iter().sum();
-    for (n, t) in names.iter().zip(times) {
+    let total: f64 = times[..8].iter().sum();
+    for (k, (n, t)) in names.iter().zip(times).enumerate() {
+        if k == 8 {
+            println!(
+                "{:>12}: {:.3} ms, {:.1} ns per input triangle",
+                "total",
+                total / f64::from(frames),
+                total / f64::from(frames) * 1e6 / stats.triangles_in as f64
+            );
+        }
         let ms = t / f64::from(frames);
         println!(
             "{n:>12}: {ms:.3} ms, {:.1} ns per input triangle",
             ms * 1e6 / stats.triangles_in as f64
         );
     }
-    println!(
-        "{:>12}: {:.3} ms, {:.1} ns per input triangle",
-        "total",
-        total / f64::from(frames),
-        total / f64::from(frames) * 1e6 / stats.triangles_in as f64
-    );
 }

@@ -38,6 +38,39 @@
 //! once per frame (exact counts at any thread count, bands that only scan), the clipping
 //! of the few faces that need it in the fill.
 //!
+//! ## What a frame of small triangles costs, per stage (issue 16)
+//!
+//! Instructions per input triangle (and per written pixel), callgrind over 5 frames of
+//! `examples/stage_profile.rs` (each system behind its own non-inlined function), one
+//! thread, Gouraud, 640x480; "before" is main at 63771e3, "after" this layout (the exact
+//! empty test of [`view_volume`], the one-pass [`back_faces`]). The fill's three parts
+//! are attributed by the source of the inlined code: the per-face fetch in [`fill`]
+//! (face list, vertex colours and screen positions, colour bounds), the set-up and
+//! walk of `raster::scan` (sort, edges, rows, slopes, the spans of each batch of rows,
+//! the plane equations) and the row writers (`raster::masked`, `raster::span`).
+//!
+//! | stage | sphere 512x256, before | after (per pixel) | bunny, before | after (per pixel) |
+//! |---|---|---|---|---|
+//! | back faces | 60.0 | 36.5 (82) | 61.2 | 37.0 (51) |
+//! | normals (vertex transform, screen) | 40.0 | 40.0 (90) | 42.7 | 42.7 (59) |
+//! | view volume | 29.5 | 36.1 (81) | 33.2 | 43.1 (59) |
+//! | shading | 17.4 | 17.4 (39) | 17.8 | 17.8 (25) |
+//! | fill: per-face fetch | 70.9 | 49.2 (111) | 83.5 | 72.0 (99) |
+//! | fill: set-up and walk | 133.1 | 95.9 (216) | 162.5 | 144.5 (199) |
+//! | fill: row writes | 60.3 | 50.1 (113) | 113.4 | 106.5 (147) |
+//! | frame | 412.7 | 326.7 (737) | 520.0 | 468.5 (645) |
+//!
+//! (rotation and transform are per entity: nothing per triangle.) The sphere has 261 120
+//! triangles, 130 560 front faces, 115 816 pixels written, 73 800 faces drawn after
+//! the exact empty test (110 200 before it); the bunny 69 451, 32 800, 50 400, 27 000
+//! (31 300). Time shares (perf, cpu-clock) after: sphere fill 57 %, view volume 16 %,
+//! normals 10 %, back faces 9 %, shading 4 %, clear 3 %; bunny fill 74 %, normals,
+//! back faces and view volume 5 % each. One thread, `bench` medians of 7 alternated runs
+//! of 200 frames against main (load average 1.3–2.2): sphere 11.09 → 8.39 ms (1.32x;
+//! 32 ns per input triangle), bunny 3.84 → 3.49 ms (1.10x; 50 ns). What is left
+//! toward 15 ns: a drawn face of about 1.6 pixels still costs about 690 instructions
+//! in the fill, half of them in the set-up and walk of one triangle at a time.
+//!
 //! The systems keep their per-entity results in a [`RenderCache`] component ([`cache`])
 //! that the renderer adds on first sight and reuses, so steady-state frames do not
 //! allocate; [`compaction`] holds the parallel passes they share and [`stats`] their
