@@ -118,10 +118,18 @@ fn main() {
     let frames: u32 = arg(&args, "--frames").unwrap_or(5);
     let size: String = arg(&args, "--size").unwrap_or_else(|| "640x480".into());
     let threads: usize = arg(&args, "--threads").unwrap_or(1);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .expect("a thread pool");
+    // With one thread the stages run on this one (as the renderer runs them), so that
+    // callgrind's inclusive cost of each `stage_*` function is all of its work.
+    let pool = (threads > 1).then(|| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool")
+    });
+    let install = |f: &mut (dyn FnMut() + Send)| match &pool {
+        Some(pool) => pool.install(f),
+        None => f(),
+    };
     let (width, height) = size
         .split_once('x')
         .and_then(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?)))
@@ -166,13 +174,13 @@ fn main() {
         lap(0);
         stage_transform(w, &ctx, &mut stats);
         lap(1);
-        pool.install(|| stage_back_faces(w, ctx.parallel, &mut stats));
+        install(&mut || stage_back_faces(w, ctx.parallel, &mut stats));
         lap(2);
-        pool.install(|| stage_normals(w, &ctx));
+        install(&mut || stage_normals(w, &ctx));
         lap(3);
-        pool.install(|| stage_view_volume(w, &ctx, &mut stats));
+        install(&mut || stage_view_volume(w, &ctx, &mut stats));
         lap(4);
-        pool.install(|| stage_shading(w, &ctx));
+        install(&mut || stage_shading(w, &ctx));
         lap(5);
         stage_clear(&mut fb);
         lap(6);

@@ -8,13 +8,18 @@
 //! normal and the eye (the transform system gives the eye in model space). The test per
 //! face is independent, so it runs in parallel chunks into one byte per face, and a
 //! stable compaction (parallel too) builds the face list in face order (5dc45c9,
-//! 9f241b3). On one thread (or for a mesh of one chunk) the two passes are one
-//! (`front_faces`): the list pushed in face order, the same list and counts (issue 16:
-//! 60.0 → 36.5 instructions per input triangle on the 512x256 sphere at 640x480 under
-//! callgrind, the frame 8.44 → 7.68 ms, the bunny 3.42 → 3.14 ms, one thread, medians
-//! of 5 alternated `bench` runs of 200 frames).
+//! 9f241b3). Issue 16 made it one pass: on one thread (or for a mesh of one chunk) the
+//! front faces are pushed in face order (`FaceTest::front_faces`); with threads each
+//! chunk writes its own front faces into its part of a scratch list
+//! (`FaceTest::chunk`), and the parts are joined in chunk order: the same list and
+//! counts as the one-thread pass, so the same image at every thread count. The two
+//! passes cost 60.0 instructions per input triangle (512x256 sphere at 640x480,
+//! callgrind), the one pass 36.5; one thread, the frame went 8.44 → 7.68 ms and the
+//! bunny 3.42 → 3.14 ms (medians of 5 alternated `bench` runs of 200 frames); two
+//! threads, at 1920x1080, the bunny 5.38 → 5.14 ms and the 1024x512 sphere 42.5 → 40.5
+//! ms (medians of 9 alternated runs; the machine's second core was mostly busy).
 
-use super::{classify, gather, FrameStats, Marks, RenderCache, CHUNK};
+use super::{FrameStats, Marks, RenderCache, CHUNK};
 use crate::components::MeshRef;
 use glam::Vec3;
 use hecs::World;
@@ -52,89 +57,123 @@ pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
         let (tris, normals) = (mesh.triangles(), mesh.face_normals());
         let RenderCache {
             faces,
-            face_front,
+            front_scratch,
             marks,
             kept_per_chunk,
-            no_output,
             ..
         } = prep;
-        if !parallel || tris.len() <= CHUNK {
-            // One thread: one pass, the list pushed in face order (the same list and
-            // counts as the two passes below).
-            let (back, degenerate) =
-                front_faces(tris, normals, positions, eye_pos, ortho, faces, marks, stamp);
-            counts.triangles_back = back;
-            counts.triangles_degenerate = degenerate;
-            stats.add(&counts);
-            prep.counts = counts;
-            continue;
-        }
-        // The test per face is independent: in parallel into one byte per face, then a
-        // stable compaction (parallel too) builds the list and marks the vertices.
-        // Classes: 1 front, 2 back with a zero normal (degenerate), 0 other back faces.
-        face_front.resize(tris.len(), 0);
-        let hist = classify(parallel, face_front, kept_per_chunk, |f, front| {
-            let n = normals[f];
-            let toward = if ortho {
-                n.dot(eye_pos)
-            } else {
-                n.dot(positions[tris[f][0] as usize] - eye_pos)
-            };
-            *front = u8::from(toward < 0.0);
-            match (*front, n == Vec3::ZERO) {
-                (1, _) => (1, true),
-                (_, true) => (2, false),
-                _ => (0, false),
+        let test = FaceTest {
+            tris,
+            normals,
+            positions,
+            eye_pos,
+            ortho,
+            marks,
+            stamp,
+        };
+        let degenerate = if !parallel || tris.len() <= CHUNK {
+            // One thread: one pass, the list pushed in face order.
+            test.front_faces(faces)
+        } else {
+            // Each chunk of faces writes its front faces into its own part of the
+            // scratch, in order, in parallel; the parts are then joined in chunk order,
+            // so the list is the one-thread list.
+            use rayon::prelude::*;
+            front_scratch.resize(tris.len(), 0);
+            kept_per_chunk.clear();
+            kept_per_chunk.resize(tris.len().div_ceil(CHUNK), 0);
+            let degenerate = front_scratch
+                .par_chunks_mut(CHUNK)
+                .zip(kept_per_chunk.par_iter_mut())
+                .enumerate()
+                .map(|(c, (out, kept))| {
+                    let (k, degenerate) = test.chunk(c * CHUNK, out);
+                    *kept = k as u32;
+                    degenerate
+                })
+                .sum();
+            faces.clear();
+            faces.reserve(tris.len());
+            for (part, &k) in front_scratch.chunks(CHUNK).zip(kept_per_chunk.iter()) {
+                faces.extend_from_slice(&part[..k as usize]);
             }
-        });
-        let (face_front, marks) = (&*face_front, &*marks);
-        gather(parallel, tris.len(), kept_per_chunk, faces, no_output, |f| {
-            (face_front[f] != 0).then(|| {
-                for &v in &tris[f] {
-                    marks.set(v as usize, stamp);
-                }
-                (f as u32, ())
-            })
-        });
-        counts.triangles_back = hist[0] + hist[2];
-        counts.triangles_degenerate = hist[2];
+            degenerate
+        };
+        counts.triangles_back = (tris.len() - faces.len()) as u64;
+        counts.triangles_degenerate = degenerate;
         stats.add(&counts);
         prep.counts = counts;
     }
 }
 
-/// The one-thread pass of [`run`]: the front faces of `tris` into `faces` (in order),
-/// their vertices marked with `stamp`; returns the back faces and, among them, those
-/// with a zero normal. The same test as the parallel passes.
-#[allow(clippy::too_many_arguments)]
-fn front_faces(
-    tris: &[[u32; 3]],
-    normals: &[Vec3],
-    positions: &[Vec3],
+/// What the back-face test of a face reads, and the vertex marks it sets.
+struct FaceTest<'a> {
+    tris: &'a [[u32; 3]],
+    normals: &'a [Vec3],
+    positions: &'a [Vec3],
     eye_pos: Vec3,
     ortho: bool,
-    faces: &mut Vec<u32>,
-    marks: &Marks,
+    marks: &'a Marks,
     stamp: u32,
-) -> (u64, u64) {
-    faces.clear();
-    // Room for every face: after the first frame, pushing never allocates.
-    faces.reserve(tris.len());
-    let mut degenerate = 0u64;
-    for (f, (t, &n)) in tris.iter().zip(normals).enumerate() {
-        let toward = if ortho {
-            n.dot(eye_pos)
+}
+
+impl FaceTest<'_> {
+    /// Whether the face with vertices `t` and normal `n` is front-facing.
+    #[inline(always)]
+    fn front(&self, t: &[u32; 3], n: Vec3) -> bool {
+        let toward = if self.ortho {
+            n.dot(self.eye_pos)
         } else {
-            n.dot(positions[t[0] as usize] - eye_pos)
+            n.dot(self.positions[t[0] as usize] - self.eye_pos)
         };
-        if toward < 0.0 {
-            faces.push(f as u32);
-            for &v in t {
-                marks.set(v as usize, stamp);
-            }
-        } else {
-            degenerate += u64::from(n == Vec3::ZERO);
+        toward < 0.0
+    }
+
+    /// Marks the vertices of `t`.
+    #[inline(always)]
+    fn mark(&self, t: &[u32; 3]) {
+        for &v in t {
+            self.marks.set(v as usize, self.stamp);
         }
     }
-    ((tris.len() - faces.len()) as u64, degenerate)
+
+    /// The one-thread pass of [`run`]: the front faces into `faces` (in order), their
+    /// vertices marked; returns how many back faces have a zero normal.
+    fn front_faces(&self, faces: &mut Vec<u32>) -> u64 {
+        faces.clear();
+        // Room for every face: after the first frame, pushing never allocates.
+        faces.reserve(self.tris.len());
+        let mut degenerate = 0u64;
+        for (f, (t, &n)) in self.tris.iter().zip(self.normals).enumerate() {
+            if self.front(t, n) {
+                faces.push(f as u32);
+                self.mark(t);
+            } else {
+                degenerate += u64::from(n == Vec3::ZERO);
+            }
+        }
+        degenerate
+    }
+
+    /// One chunk of the parallel pass: the front faces among `first..first +
+    /// out.len()` into the start of `out` (in order), their vertices marked; returns
+    /// how many there are and how many of the others have a zero normal.
+    fn chunk(&self, first: usize, out: &mut [u32]) -> (usize, u64) {
+        let end = first + out.len();
+        let (mut kept, mut degenerate) = (0, 0u64);
+        for (f, (t, &n)) in self.tris[first..end]
+            .iter()
+            .zip(&self.normals[first..end])
+            .enumerate()
+        {
+            if self.front(t, n) {
+                out[kept] = (first + f) as u32;
+                kept += 1;
+                self.mark(t);
+            } else {
+                degenerate += u64::from(n == Vec3::ZERO);
+            }
+        }
+        (kept, degenerate)
+    }
 }

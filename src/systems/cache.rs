@@ -95,16 +95,14 @@ pub struct RenderCache {
     pub(crate) faces: Vec<u32>,
     /// Per-vertex clip outcodes (valid where marked), see [`crate::raster::outcode`].
     pub(crate) outcodes: Vec<u8>,
-    /// Scratch of the back-face culling: 1 for each front-facing triangle.
-    pub(crate) face_front: Vec<u8>,
+    /// Scratch of the back-face culling with threads: each chunk's front faces.
+    pub(crate) front_scratch: Vec<u32>,
     /// Scratch of the view-volume system: one class and row range per front face.
     pub(crate) face_class: Vec<(u8, [u32; 2])>,
-    /// Scratch of the back-face and view-volume compactions: items kept per chunk.
+    /// Scratch of the back-face culling and view-volume compaction: items kept per chunk.
     pub(crate) kept_per_chunk: Vec<u32>,
     /// Scratch of the view-volume system: the next face list.
     pub(crate) faces_next: Vec<u32>,
-    /// Scratch of the back-face compaction (zero-sized: never allocates).
-    pub(crate) no_output: Vec<()>,
     /// The rows `[first, end)` each entry of `faces` can touch (all rows for a cut
     /// face), so that a band skips the faces outside it without reading their vertices.
     pub(crate) face_rows: Vec<[u32; 2]>,
