@@ -71,6 +71,20 @@
 //! toward 15 ns: a drawn face of about 1.6 pixels still costs about 690 instructions
 //! in the fill, half of them in the set-up and walk of one triangle at a time.
 //!
+//! Two threads (issue 16 point 3; `bench`, 1920x1080, Gouraud, 5 alternated rounds in a
+//! quiet spell of the shared 2-core machine, medians, at 63963a1): the bunny 5.06 →
+//! 3.07 ms (1.65x), the 1024x512 sphere (a million triangles) 38.65 → 21.17 ms
+//! (1.83x). Read as Amdahl's law, `s = 2/S₂ − 1` is 0.21 and 0.093, which would give
+//! 3.2x and 4.9x on 8 cores, 4.5x and 9.3x on 64. The code that runs on one thread is
+//! far less: the context, transform and band split (a few µs), joining the back-face
+//! parts (a copy of the front list) and, in every band, the walk of the whole face list
+//! to skip the faces outside it (`stage_profile`'s one-row band: 0.015 ms for the bunny,
+//! 0.24 ms for the million-triangle sphere); about 0.6 % and 1 % of the frame. The rest
+//! of the deficit grows with the thread count rather than being serial: about ten
+//! fork-joins a frame (each per-vertex pass, the bands), chunks of 4096 vertices or
+//! faces (the bunny's stages have 9 to 17, which bounds them at that many threads), band
+//! imbalance, and the memory bandwidth the cores share.
+//!
 //! The systems keep their per-entity results in a [`RenderCache`] component ([`cache`])
 //! that the renderer adds on first sight and reuses, so steady-state frames do not
 //! allocate; [`compaction`] holds the parallel passes they share and [`stats`] their
