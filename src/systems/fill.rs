@@ -226,6 +226,41 @@ fn fill_phong<const PERSP: bool, const DEPTH: bool>(
     }
 }
 
+/// Writes row `j` of the chunked rows `rows` over `span` of the row's colours `c` (and,
+/// with `DEPTH`, depth-tests against `d`): the span writer of the rows of [`LANES`]
+/// lanes, for [`by_spans`]. Returns the pixels written.
+#[inline(always)]
+pub(super) fn chunk_span<const N: usize, const DEPTH: bool, R: RowChunks<N, LANES>>(
+    rows: &R,
+    setup: &Setup<N>,
+    j: usize,
+    span: [usize; 2],
+    c: &mut [u32],
+    d: &mut [f32],
+) -> u32 {
+    let row = rows.row(setup, j);
+    if DEPTH {
+        let zr = setup.row_plane(setup.z, j);
+        depth_span(c, d, span, &row, [zr, setup.z[1], setup.x0])
+    } else {
+        write_span::<LANES, _>(c, span, &row);
+        (span[1] - span[0]) as u32
+    }
+}
+
+/// The per-pixel Phong attributes of vertex `v`: its view-space normal, then (`N = 6`)
+/// its view-space position.
+#[inline(always)]
+fn phong_attrs<const N: usize>(prep: &RenderCache, v: u32) -> [f32; N] {
+    let v = v as usize;
+    let mut attrs = [0.0; N];
+    attrs[..3].copy_from_slice(&prep.normal_view[v].to_array());
+    if N >= 6 {
+        attrs[3..6].copy_from_slice(&prep.pos_view[v].to_array());
+    }
+    attrs
+}
+
 /// Whether screen triangle `tri` of `prep` (not cut) covers less than [`SMALL`] pixels
 /// of area: its pixels are shaded one at a time rather than in chunks of lanes.
 #[inline(always)]
@@ -256,15 +291,7 @@ fn fill_phong_lanes<const N: usize, const PERSP: bool, const DEPTH: bool, P: Pow
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;
         }
-        let attrs = tri.map(|v| {
-            let v = v as usize;
-            let mut attrs = [0.0; N];
-            attrs[..3].copy_from_slice(&prep.normal_view[v].to_array());
-            if N >= 6 {
-                attrs[3..6].copy_from_slice(&prep.pos_view[v].to_array());
-            }
-            attrs
-        });
+        let attrs = tri.map(|v| phong_attrs::<N>(prep, v));
         if band.aa.is_some() {
             draw_triangle::<N, PERSP, _>(prep, tri, attrs, cut, ctx, band, stats, |s, band, stats| {
                 fill_samples::fill::<N, LANES, _>(s, band, stats, &rows)
@@ -297,14 +324,7 @@ fn fill_phong_lanes<const N: usize, const PERSP: bool, const DEPTH: bool, P: Pow
             });
         } else {
             let span = |setup: &Setup<N>, j: usize, span: [usize; 2], c: &mut [u32], d: &mut [f32]| {
-                let row = RowChunks::<N, LANES>::row(&rows, setup, j);
-                if DEPTH {
-                    let zr = setup.row_plane(setup.z, j);
-                    depth_span(c, d, span, &row, [zr, setup.z[1], setup.x0])
-                } else {
-                    write_span::<LANES, _>(c, span, &row);
-                    (span[1] - span[0]) as u32
-                }
+                chunk_span::<N, DEPTH, _>(&rows, setup, j, span, c, d)
             };
             draw_triangle::<N, PERSP, _>(prep, tri, attrs, cut, ctx, band, stats, by_spans(span));
         }
@@ -360,15 +380,7 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;
         }
-        let attrs = tri.map(|v| {
-            let v = v as usize;
-            let mut attrs = [0.0; N];
-            attrs[..3].copy_from_slice(&prep.normal_view[v].to_array());
-            if N >= 6 {
-                attrs[3..6].copy_from_slice(&prep.pos_view[v].to_array());
-            }
-            attrs
-        });
+        let attrs = tri.map(|v| phong_attrs::<N>(prep, v));
         if band.aa.is_some() {
             let rows = ShaderRows::<PERSP, S>(shader);
             draw_triangle::<N, PERSP, _>(prep, tri, attrs, cut, ctx, band, stats, |s, band, stats| {

@@ -45,7 +45,7 @@
 //!   (`texture` module notes): on a machine loaded to 6–7 on 2 cores, textured Gouraud
 //!   18.96 → 16.54 ms against 1.8 ms untextured (per-round ratio 10.4 → 7.3).
 
-use super::fill::{by_spans, draw_triangle, faces_in_band, masked_rows, raster_masked, Band};
+use super::fill::{by_spans, chunk_span, draw_triangle, faces_in_band, masked_rows, raster_masked, Band};
 use super::{FrameContext, FrameStats, RenderCache};
 use crate::components::{Material, ShadingMode};
 use crate::math::unit;
@@ -55,7 +55,7 @@ use crate::optics::power::Power;
 use crate::optics::rig_lanes::{with_rig_lanes, RigLanes};
 use crate::optics::LightRig;
 use crate::raster::masked::RowChunks;
-use crate::raster::span::{clamp, depth_span, pixel_offsets, to_byte, write_span, Chunk};
+use crate::raster::span::{clamp, pixel_offsets, to_byte, Chunk};
 use crate::raster::Setup;
 use crate::texture::{Filter, Texels, Texture, TextureImage, LANES};
 use glam::Vec3;
@@ -436,14 +436,7 @@ fn fill<const N: usize, const PERSP: bool, const DEPTH: bool, S: TexelShader<N>>
             });
         } else {
             let span = |setup: &Setup<N>, j: usize, span: [usize; 2], c: &mut [u32], d: &mut [f32]| {
-                let row = rows.row_of(setup, j);
-                if DEPTH {
-                    let zr = setup.row_plane(setup.z, j);
-                    depth_span(c, d, span, &row, [zr, setup.z[1], setup.x0])
-                } else {
-                    write_span::<LANES, _>(c, span, &row);
-                    (span[1] - span[0]) as u32
-                }
+                chunk_span::<N, DEPTH, _>(&rows, setup, j, span, c, d)
             };
             draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, by_spans(span));
         }
