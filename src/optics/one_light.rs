@@ -96,17 +96,13 @@ impl<P: Power> PhongOneLight<P> {
         (self.base + self.diffuse * l, self.specular * self.power.pow(rv))
     }
 
-    /// [`PhongOneLight::parts`] at [`LANES`] unnormalized normals at once (structure
-    /// of arrays, renormalized here as [`PhongRow`] does): `(M, S)`, each `[r, g, b]`
-    /// of lanes.
+    /// At [`LANES`] unnormalized normals `n` (renormalized here): `N·L` capped at 1, and
+    /// the specular factor `clamp(R·V)^n` with `R·V = 2(N·L)N_z − L_z` (both still to
+    /// be zeroed where `N·L ≤ 0`): the per-pixel part of [`PhongRow`] and of
+    /// [`PhongOneLight::parts_lanes`].
     #[inline(always)]
-    pub fn parts_lanes(&self, n: [[f32; LANES]; 3]) -> ([[f32; LANES]; 3], [[f32; LANES]; 3]) {
+    fn cosines(&self, n: [[f32; LANES]; 3]) -> ([f32; LANES], [f32; LANES]) {
         let [lx, ly, lz] = self.l.to_array();
-        let (base, dif, spe) = (
-            self.base.to_array(),
-            self.diffuse.to_array(),
-            self.specular.to_array(),
-        );
         let mut nl = [0.0f32; LANES];
         let mut rv = [0.0f32; LANES];
         for k in 0..LANES {
@@ -119,6 +115,20 @@ impl<P: Power> PhongOneLight<P> {
             rv[k] = 2.0 * l * (nz * inv) - lz;
         }
         self.power.pow_lanes(&mut rv);
+        (nl, rv)
+    }
+
+    /// [`PhongOneLight::parts`] at [`LANES`] unnormalized normals at once (structure
+    /// of arrays, renormalized here as [`PhongRow`] does): `(M, S)`, each `[r, g, b]`
+    /// of lanes.
+    #[inline(always)]
+    pub fn parts_lanes(&self, n: [[f32; LANES]; 3]) -> ([[f32; LANES]; 3], [[f32; LANES]; 3]) {
+        let (base, dif, spe) = (
+            self.base.to_array(),
+            self.diffuse.to_array(),
+            self.specular.to_array(),
+        );
+        let (nl, rv) = self.cosines(n);
         let mut m = [[0.0f32; LANES]; 3];
         let mut s = [[0.0f32; LANES]; 3];
         for k in 0..LANES {
@@ -185,22 +195,10 @@ impl<P: Power> Chunk<LANES> for PhongRow<P> {
         use crate::raster::span::{clamp, to_byte};
         let s = &self.shader;
         let (ar, d) = (self.ar, self.d);
-        let [lx, ly, lz] = s.l.to_array();
         let (base, dif, spe) = (s.base.to_array(), s.diffuse.to_array(), s.specular.to_array());
         let xs = crate::raster::span::pixel_offsets::<LANES>(p, self.x0);
-        let mut nl = [0.0f32; LANES];
-        let mut rv = [0.0f32; LANES];
-        for k in 0..LANES {
-            let x = xs[k];
-            let (nx, ny, nz) = (ar[0] + d[0] * x, ar[1] + d[1] * x, ar[2] + d[2] * x);
-            let len2 = nx * nx + ny * ny + nz * nz;
-            let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
-            let l = (nx * lx + ny * ly + nz * lz) * inv;
-            let l = if l < 1.0 { l } else { 1.0 };
-            nl[k] = l;
-            rv[k] = 2.0 * l * (nz * inv) - lz;
-        }
-        s.power.pow_lanes(&mut rv);
+        let n: [[f32; LANES]; 3] = std::array::from_fn(|c| std::array::from_fn(|k| ar[c] + d[c] * xs[k]));
+        let (nl, rv) = s.cosines(n);
         // A plain loop: `array::from_fn` with this body is not always inlined.
         let mut out = [0u32; LANES];
         for k in 0..LANES {
