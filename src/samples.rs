@@ -15,17 +15,28 @@
 //! with its own x offset. The offsets are dyadic (`k/2N`), exact in f32 next to any pixel
 //! coordinate below 2¹⁸, so sample positions are computed without rounding.
 //!
-//! | N | π | closest pair (toroidal, pixels) |
-//! |---|---|---|
-//! | 4 | 1 3 0 2 (the rotated grid) | 0.354 |
-//! | 8 | 0 3 6 1 4 7 2 5 | 0.354 |
-//! | 16 | 14 9 5 12 0 8 4 13 1 6 10 3 15 7 11 2 | 0.225 |
+//! | N | π | edge error | closest pair (toroidal, pixels) |
+//! |---|---|---|---|
+//! | 4 | 1 3 0 2 (the rotated grid) | 0.0912 | 0.354 |
+//! | 8 | 1 5 7 2 4 0 6 3 | 0.0553 | 0.280 |
+//! | 16 | 6 11 2 15 9 5 0 12 8 4 14 1 10 7 3 13 | 0.0319 | 0.177 |
 //!
-//! The 8- and 16-sample permutations were found by a small search (hill climbing over
-//! swaps from 200 random starts) for the largest smallest distance between two samples on
-//! the torus (the pattern repeats from pixel to pixel), ties broken by fewer closest
-//! pairs; Direct3D's standard 8x pattern scores 0.280 by the same measure. A test below
-//! checks the table's figures.
+//! The *edge error* is what anti-aliasing is for: the RMS difference between the
+//! fraction of the samples a straight edge leaves inside and the pixel area it leaves
+//! inside, over edges at every angle and every offset that crosses the pixel (in units
+//! of the colour step across the edge; [`edge_error`]). The 8-sample permutation is the
+//! best of all 8! = 40 320 on 6000 random edges (and within 0.5 % of the best on
+//! [`edge_error`]'s edges); the 16-sample one the best of 60 hill climbs over swaps from
+//! random starts on the random edges. The earlier patterns, chosen for the largest
+//! closest pair instead (0 3 6 1 4 7 2 5, a lattice, and
+//! 14 9 5 12 0 8 4 13 1 6 10 3 15 7 11 2), score 0.0609 and 0.0348:
+//! lattices line their samples up along a few directions, and an edge along one of them
+//! crosses several samples at once. On the seed scene (640x480, Gouraud 512x256, against
+//! the 16x16 area image) the edge RMSE went 7.93 → 7.12 at 8 samples and 4.42 → 4.12 at
+//! 16. Direct3D's standard 8x pattern scores 0.0567. No 8 points, in rooks or not, do much
+//! better: a search over free positions (40 climbs) found 0.0493 against 0.0545 for
+//! this pattern on the same random edges, and one sample per sub-row is what the
+//! scanline walk needs. A test below checks the table.
 
 use std::fmt;
 use std::str::FromStr;
@@ -59,8 +70,8 @@ pub enum Samples {
 pub struct SamplesError(pub u32);
 
 const PI4: [u8; 4] = [1, 3, 0, 2];
-const PI8: [u8; 8] = [0, 3, 6, 1, 4, 7, 2, 5];
-const PI16: [u8; 16] = [14, 9, 5, 12, 0, 8, 4, 13, 1, 6, 10, 3, 15, 7, 11, 2];
+const PI8: [u8; 8] = [1, 5, 7, 2, 4, 0, 6, 3];
+const PI16: [u8; 16] = [6, 11, 2, 15, 9, 5, 0, 12, 8, 4, 14, 1, 10, 7, 3, 13];
 
 impl Samples {
     /// Every supported count, in increasing order.
@@ -109,6 +120,77 @@ impl Samples {
         let pi = self.permutation()[s];
         [(f32::from(pi) + 0.5) / n, (s as f32 + 0.5) / n]
     }
+}
+
+/// The edge error of `samples` (see the module doc): over `M = 16 384` edges
+/// `x cos θ + y sin θ < d` that cross the unit pixel, the RMS of
+/// `(samples inside)/N − (area inside)`, the area computed exactly. Edge `k` has
+/// `θ = 2π·frac(½ + k/g)` and `d` at the fraction `frac(½ + k/g²)` of the offsets that
+/// cross the pixel, `g = 1.3247…` the plastic number (Roberts' R2 sequence: well spread
+/// over directions and offsets, and unlike a regular grid of them, in step with no
+/// pattern).
+///
+/// ```
+/// use phong_raster::samples::edge_error;
+/// use phong_raster::Samples;
+/// // One sample at the centre: in or out, whatever the area the edge leaves.
+/// assert!((edge_error(Samples::X1) - 0.249).abs() < 0.001);
+/// assert!(edge_error(Samples::X16) < edge_error(Samples::X8));
+/// ```
+pub fn edge_error(samples: Samples) -> f64 {
+    edge_error_of(samples.permutation())
+}
+
+/// [`edge_error`] of the N-rooks pattern of any permutation `pi` of `0..N` (sample `s` at
+/// `[(π(s) + ½)/N, (s + ½)/N]`, as [`Samples::position`]).
+fn edge_error_of(pi: &[u8]) -> f64 {
+    let n = pi.len();
+    let points: Vec<[f64; 2]> = (0..n)
+        .map(|k| [(f64::from(pi[k]) + 0.5) / n as f64, (k as f64 + 0.5) / n as f64])
+        .collect();
+    const M: usize = 16_384;
+    const G: f64 = 1.324_717_957_244_746;
+    let mut sum = 0.0;
+    for k in 0..M {
+        let t = (0.5 + k as f64 / G).fract() * std::f64::consts::TAU;
+        let f = (0.5 + k as f64 / (G * G)).fract();
+        let (c, s) = (t.cos(), t.sin());
+        let corners = [0.0, c, s, c + s];
+        let lo = corners.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = corners.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let d = lo + f * (hi - lo);
+        let inside = points.iter().filter(|p| p[0] * c + p[1] * s < d).count();
+        let e = inside as f64 / n as f64 - half_plane_area(c, s, d);
+        sum += e * e;
+    }
+    (sum / M as f64).sqrt()
+}
+
+/// The area of `{x cos θ + y sin θ < d}` within the unit square: the square clipped by
+/// the half-plane (one Sutherland–Hodgman step), then the shoelace formula.
+fn half_plane_area(c: f64, s: f64, d: f64) -> f64 {
+    let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let f = |p: [f64; 2]| d - (p[0] * c + p[1] * s);
+    let mut poly: Vec<[f64; 2]> = Vec::with_capacity(5);
+    for k in 0..4 {
+        let (p, q) = (square[k], square[(k + 1) % 4]);
+        let (fp, fq) = (f(p), f(q));
+        if fp >= 0.0 {
+            poly.push(p);
+        }
+        if (fp >= 0.0) != (fq >= 0.0) {
+            let t = fp / (fp - fq);
+            poly.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
+        }
+    }
+    let m = poly.len();
+    let twice: f64 = (0..m)
+        .map(|k| {
+            let (p, q) = (poly[k], poly[(k + 1) % m]);
+            p[0] * q[1] - q[0] * p[1]
+        })
+        .sum();
+    twice.abs() / 2.0
 }
 
 impl TryFrom<u32> for Samples {
@@ -177,9 +259,41 @@ mod tests {
                 assert_eq!((x * 64.0).fract(), 0.0);
             }
         }
-        for (s, want) in [(Samples::X4, 0.354), (Samples::X8, 0.354), (Samples::X16, 0.225)] {
-            assert!((closest(s) - want).abs() < 1e-3, "{s}: {}", closest(s));
+        for (s, want, pair) in [
+            (Samples::X4, 0.0912, 0.354),
+            (Samples::X8, 0.0553, 0.280),
+            (Samples::X16, 0.0319, 0.177),
+        ] {
+            assert!((closest(s) - pair).abs() < 1e-3, "{s}: {}", closest(s));
+            assert!((edge_error(s) - want).abs() < 1e-4, "{s}: {}", edge_error(s));
         }
+    }
+
+    #[test]
+    fn the_patterns_beat_the_lattices_and_direct3d_at_edges() {
+        // (pattern, another, the largest ratio of their edge errors)
+        for (s, old, ratio) in [
+            (Samples::X8, &[0u8, 3, 6, 1, 4, 7, 2, 5][..], 0.95), // the lattice before
+            (Samples::X8, &[7, 2, 4, 0, 6, 3, 1, 5], 1.0),        // Direct3D 8x
+            (
+                Samples::X16,
+                &[14, 9, 5, 12, 0, 8, 4, 13, 1, 6, 10, 3, 15, 7, 11, 2],
+                0.95,
+            ),
+        ] {
+            let (new, old_error) = (edge_error(s), edge_error_of(old));
+            assert!(new < ratio * old_error, "{s}: {new} against {old:?}: {old_error}");
+        }
+    }
+
+    #[test]
+    fn half_plane_areas_are_exact() {
+        assert!((half_plane_area(1.0, 0.0, 0.25) - 0.25).abs() < 1e-12);
+        assert!((half_plane_area(0.0, 1.0, 2.0) - 1.0).abs() < 1e-12);
+        assert_eq!(half_plane_area(0.0, 1.0, -1.0), 0.0);
+        let r = std::f64::consts::FRAC_1_SQRT_2;
+        // The diagonal x + y < 1 halves the square.
+        assert!((half_plane_area(r, r, r) - 0.5).abs() < 1e-12);
     }
 
     #[test]

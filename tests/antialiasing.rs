@@ -32,10 +32,11 @@ fn renderer(samples: Samples, threads: usize) -> Renderer {
 /// The targets of issue 14, point 4: seed scene 640x480, Gouraud, against the 16x16 box
 /// filter: edge RMSE N=4 ≤ 14, N=8 ≤ 8, N=16 ≤ 5, overall ≤ 0.6 at N=16.
 ///
-/// At the issue's 128x64 tessellation N=4 meets its target (13.7) but N=8 (9.6) and
+/// At the issue's 128x64 tessellation N=4 meets its target (13.7) but N=8 (8.8) and
 /// N=16 (7.1) cannot: the mesh's silhouette is a polygon inscribed in the exact circle,
-/// on average about 0.04 pixel inside it at 640x480, an error of coverage that no
-/// sampling of the mesh removes (about 5.5 of the edge RMSE, whatever N). With a 512x256
+/// on average about 0.04 pixel inside it at 640x480, an error that no sampling of the
+/// mesh removes (5.61 of the edge RMSE and 0.685 of the overall, whatever N: see
+/// [`no_sampling_of_the_128x64_mesh_meets_the_16_sample_targets`]). With a 512x256
 /// sphere, whose polygon is 16 times closer, the targets hold; both are asserted, the
 /// 128x64 figures as the bounds they now are (so a regression fails), the 512x256 ones as
 /// the issue's targets. Also: pixels wholly inside the disc mostly keep their
@@ -49,8 +50,8 @@ fn the_silhouette_error_meets_the_targets() {
             (128, 64),
             [
                 (Samples::X4, 14.0, 1.6),
-                (Samples::X8, 9.7, 1.2),
-                (Samples::X16, 7.2, 0.9),
+                (Samples::X8, 8.9, 1.1),
+                (Samples::X16, 7.1, 0.9),
             ],
         ),
         (
@@ -102,6 +103,53 @@ fn the_silhouette_error_meets_the_targets() {
         }
     }
     assert!(missed.is_empty(), "{missed:#?}");
+}
+
+/// What any box-filtered renderer of a mesh tends to as its samples grow: the mesh drawn
+/// 16 times larger each way, one sample per pixel, and averaged over each 16x16 block,
+/// which puts its 256 samples of a pixel exactly on the 16x16 area image's own sample
+/// points, so that what is left is the mesh against the sphere (its polygon silhouette,
+/// and its Gouraud colours), not sampling. For 128x64 at 640x480 that floor is above the
+/// issue's 16-sample targets (edge 5.61 > 5, overall 0.685 > 0.6): no sample pattern
+/// reaches them with that mesh, and at 8 samples (target 8) the pattern's own error would
+/// have to be below √(8² − 5.61²) = 5.7, where the best 8-rooks pattern of all 8! gives
+/// about 6.8 on this mesh (`samples::edge_error`). The 512x256 mesh's floor is far below.
+#[test]
+fn no_sampling_of_the_128x64_mesh_meets_the_16_sample_targets() {
+    let (w, h, k) = (640u32, 480u32, 16u32);
+    let area = ExactScene::from_world(&seed_world(128, 64, ShadingMode::Gouraud), w, h)
+        .unwrap()
+        .area_image(k);
+    for ((slices, stacks), floor_above) in [((128, 64), true), ((512, 256), false)] {
+        let mut world = seed_world(slices, stacks, ShadingMode::Gouraud);
+        let (big, _) = render(&mut world, &mut Renderer::new(), (w * k, h * k));
+        let n = k * k;
+        let mut out = vec![0u32; (w * h) as usize];
+        for (p, o) in out.iter_mut().enumerate() {
+            let (i, j) = (p as u32 % w, p as u32 / w);
+            let mut sum = [0u32; 3];
+            for y in 0..k {
+                let row = ((j * k + y) * w * k + i * k) as usize;
+                for &c in &big[row..row + k as usize] {
+                    sum[0] += (c >> 16) & 0xff;
+                    sum[1] += (c >> 8) & 0xff;
+                    sum[2] += c & 0xff;
+                }
+            }
+            let r = sum.map(|s| (s + n / 2) / n);
+            *o = (r[0] << 16) | (r[1] << 8) | r[2];
+        }
+        let got = compare_area(&area, &out);
+        eprintln!(
+            "{slices}x{stacks} with {n} samples per pixel: edge {:.2} (max {}), overall {:.3}",
+            got.edge_rmse, got.edge_max, got.rmse
+        );
+        if floor_above {
+            assert!(got.edge_rmse > 5.0 && got.rmse > 0.6, "{got:?}");
+        } else {
+            assert!(got.edge_rmse < 1.0 && got.rmse < 0.2, "{got:?}");
+        }
+    }
 }
 
 /// The coverage storage (no depth test) against the per-sample storage (the depth test
