@@ -1,7 +1,10 @@
 //! Steady-state frames allocate nothing: a counting global allocator around the
 //! renderer, after warm-up frames that size every buffer.
 
+mod common;
+
 use phong_raster::prelude::*;
+use phong_raster::texture::{self, Filter, Texture};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -125,23 +128,83 @@ fn steady_state_frames_allocate_nothing() {
     // With an error budget (issue 13): the level-of-detail system chooses every frame,
     // and a steady view (the seed spins in place) keeps its level, so nothing is built.
     for e in [0.3, 1.0, 3.0] {
-        let n = allocations_with_budget(e);
+        let (world, _) = scene::seed(128, 64, &SceneOptions::default()).unwrap();
+        let n = allocations_with_budget(world, e);
         assert_eq!(n, 0, "budget {e}: {n} allocations in 200 frames");
+    }
+    // Textured entities (issue 15): every mode and filter (trilinear reads the mip
+    // chain, built once with the texture), orthographic and in perspective.
+    let tex = texture::smooth(64, 32).unwrap();
+    for mode in ShadingMode::ALL {
+        for filter in Filter::ALL {
+            for persp in [false, true] {
+                let n = allocations_textured(mode, Texture::new(tex.clone(), filter), persp);
+                assert_eq!(
+                    n, 0,
+                    "textured {mode} {filter} perspective {persp}: {n} allocations in 200 frames"
+                );
+            }
+        }
+    }
+    // A model under a budget (issue 13): its coarser levels are built once (in the
+    // warm-up frames) and the level chosen for a steady view is kept.
+    if let Some(dir) = common::models_dir("no_alloc") {
+        let mesh = MeshRef::new(
+            Mesh::from_obj_file(dir.join("stanford-bunny.obj"))
+                .unwrap()
+                .normalized(),
+        );
+        for e in [0.3, 3.0, 30.0] {
+            let (world, ent) = scene::model(Mesh::uv_sphere(4, 2).unwrap(), &SceneOptions::default());
+            *world.get::<&mut MeshRef>(ent).unwrap() = mesh.clone();
+            let n = allocations_with_budget(world, e);
+            assert_eq!(n, 0, "bunny, budget {e}: {n} allocations in 200 frames");
+        }
     }
 }
 
-/// Allocations on this thread during 200 steady frames of the seed with a budget of `e`.
-fn allocations_with_budget(e: f32) -> u64 {
-    let (mut world, _) = scene::seed(128, 64, &SceneOptions::default()).unwrap();
-    phong_raster::lod::apply_budget(&mut world, phong_raster::budget::Budget::new(e, 0.5).unwrap());
-    let mut r = Renderer::new();
+/// Allocations on this thread during 200 steady frames of the seed sphere (64x32, with
+/// texture coordinates) textured with `tex` in `mode`, seen by the seed's camera or
+/// (`perspective`) a perspective one.
+fn allocations_textured(mode: ShadingMode, tex: Texture, perspective: bool) -> u64 {
+    let opts = SceneOptions {
+        mode,
+        ..Default::default()
+    };
+    let (mut world, e) = scene::seed(3, 2, &opts).unwrap();
+    let mesh = MeshRef::new(Mesh::uv_sphere_textured(64, 32).unwrap());
+    world.insert(e, (mesh, tex)).unwrap();
+    if perspective {
+        let cams: Vec<Entity> = world
+            .query::<(Entity, &Camera)>()
+            .iter()
+            .map(|(e, _)| e)
+            .collect();
+        for c in cams {
+            world.despawn(c).unwrap();
+        }
+        world.spawn((
+            Camera::perspective(35f32.to_radians()).look_at(DVec3::new(0.3, 0.8, 3.2), DVec3::ZERO),
+        ));
+    }
+    steady_frames(&mut world, &mut Renderer::new())
+}
+
+/// Allocations on this thread during 200 frames, after 20 that size every buffer.
+fn steady_frames(world: &mut World, r: &mut Renderer) -> u64 {
     let mut fb = Framebuffer::new(320, 240).unwrap();
     for _ in 0..20 {
-        r.frame(&mut world, 1.0 / 60.0, &mut fb).unwrap();
+        r.frame(world, 1.0 / 60.0, &mut fb).unwrap();
     }
     let before = ON_THIS_THREAD.with(Cell::get);
     for _ in 0..200 {
-        r.frame(&mut world, 1.0 / 60.0, &mut fb).unwrap();
+        r.frame(world, 1.0 / 60.0, &mut fb).unwrap();
     }
     ON_THIS_THREAD.with(Cell::get) - before
+}
+
+/// Allocations on this thread during 200 steady frames of `world` with a budget of `e`.
+fn allocations_with_budget(mut world: World, e: f32) -> u64 {
+    phong_raster::lod::apply_budget(&mut world, phong_raster::budget::Budget::new(e, 0.5).unwrap());
+    steady_frames(&mut world, &mut Renderer::new())
 }

@@ -52,6 +52,11 @@ const OUTSIDE: u8 = 2;
 const DEGENERATE: u8 = 3;
 const EMPTY: u8 = 4;
 
+/// Capacity for `n` items in `v` (one allocation the first time; none after).
+fn for_every_face<T>(v: &mut Vec<T>, n: usize) {
+    v.reserve(n.saturating_sub(v.len()));
+}
+
 /// The most rows a kept face may have for [`Faces::class`] to walk it ([`BATCH`]: the
 /// walk's first batch of rows holds all of them).
 const WALKED_ROWS: u32 = BATCH as u32;
@@ -78,6 +83,12 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             faces_next,
             ..
         } = prep;
+        // Room for every face of the mesh, once: the front faces of a turning model
+        // vary in number, and a new largest count would otherwise grow these in a
+        // steady view (tests/no_alloc.rs).
+        for_every_face(face_class, tris.len());
+        for_every_face(faces_next, tris.len());
+        for_every_face(face_rows, tris.len());
         // Classify in parallel (pure per face), then compact, in parallel too.
         face_class.resize(faces.len(), (KEEP, [0, 0]));
         let input = Faces {
