@@ -68,21 +68,7 @@ fn allocations_with(
         .skip_depth_when_convex(!depth)
         .build()
         .unwrap();
-    let mut fb = Framebuffer::new(320, 240).unwrap();
-    for _ in 0..20 {
-        r.frame(&mut world, 1.0 / 60.0, &mut fb).unwrap();
-    }
-    let before = (
-        ALLOCATIONS.load(Ordering::Relaxed),
-        ON_THIS_THREAD.with(Cell::get),
-    );
-    for _ in 0..200 {
-        r.frame(&mut world, 1.0 / 60.0, &mut fb).unwrap();
-    }
-    (
-        ALLOCATIONS.load(Ordering::Relaxed) - before.0,
-        ON_THIS_THREAD.with(Cell::get) - before.1,
-    )
+    steady_frames(&mut world, &mut r)
 }
 
 /// One test in this binary, so the test harness allocates nothing (no other test's
@@ -175,36 +161,33 @@ fn allocations_textured(mode: ShadingMode, tex: Texture, perspective: bool) -> u
     let mesh = MeshRef::new(Mesh::uv_sphere_textured(64, 32).unwrap());
     world.insert(e, (mesh, tex)).unwrap();
     if perspective {
-        let cams: Vec<Entity> = world
-            .query::<(Entity, &Camera)>()
-            .iter()
-            .map(|(e, _)| e)
-            .collect();
-        for c in cams {
-            world.despawn(c).unwrap();
-        }
-        world.spawn((
-            Camera::perspective(35f32.to_radians()).look_at(DVec3::new(0.3, 0.8, 3.2), DVec3::ZERO),
-        ));
+        common::perspective(&mut world);
     }
-    steady_frames(&mut world, &mut Renderer::new())
+    steady_frames(&mut world, &mut Renderer::new()).1
 }
 
-/// Allocations on this thread during 200 frames, after 20 that size every buffer.
-fn steady_frames(world: &mut World, r: &mut Renderer) -> u64 {
+/// Allocations during 200 frames, after 20 that size every buffer: `(on every thread,
+/// on this thread)`.
+fn steady_frames(world: &mut World, r: &mut Renderer) -> (u64, u64) {
     let mut fb = Framebuffer::new(320, 240).unwrap();
     for _ in 0..20 {
         r.frame(world, 1.0 / 60.0, &mut fb).unwrap();
     }
-    let before = ON_THIS_THREAD.with(Cell::get);
+    let before = (
+        ALLOCATIONS.load(Ordering::Relaxed),
+        ON_THIS_THREAD.with(Cell::get),
+    );
     for _ in 0..200 {
         r.frame(world, 1.0 / 60.0, &mut fb).unwrap();
     }
-    ON_THIS_THREAD.with(Cell::get) - before
+    (
+        ALLOCATIONS.load(Ordering::Relaxed) - before.0,
+        ON_THIS_THREAD.with(Cell::get) - before.1,
+    )
 }
 
 /// Allocations on this thread during 200 steady frames of `world` with a budget of `e`.
 fn allocations_with_budget(mut world: World, e: f32) -> u64 {
     phong_raster::lod::apply_budget(&mut world, phong_raster::budget::Budget::new(e, 0.5).unwrap());
-    steady_frames(&mut world, &mut Renderer::new())
+    steady_frames(&mut world, &mut Renderer::new()).1
 }

@@ -6,6 +6,8 @@
 //! perspective views; a checkerboard shows no seam at `u = 0` and does not swim as the
 //! sphere turns.
 
+mod common;
+
 use phong_raster::prelude::*;
 use phong_raster::reference::{compare_interior, ExactScene};
 use phong_raster::texture::{self, Filter, Texture, TextureImage};
@@ -26,18 +28,6 @@ fn textured_seed(slices: u32, stacks: u32, mode: ShadingMode, frame: f64, tex: T
     world
 }
 
-fn perspective(world: &mut World) {
-    let cams: Vec<Entity> = world
-        .query::<(Entity, &Camera)>()
-        .iter()
-        .map(|(e, _)| e)
-        .collect();
-    for c in cams {
-        world.despawn(c).unwrap();
-    }
-    world.spawn((Camera::perspective(35f32.to_radians()).look_at(DVec3::new(0.3, 0.8, 3.2), DVec3::ZERO),));
-}
-
 fn render(world: &mut World, w: u32, h: u32) -> Framebuffer {
     let mut fb = Framebuffer::new(w, h).unwrap();
     Renderer::new().render(world, &mut fb).unwrap();
@@ -51,7 +41,7 @@ fn textured_phong_sphere_is_within_rmse_1_of_the_exact_answer() {
         for frame in [0.0, 17.0] {
             let mut world = textured_seed(256, 128, ShadingMode::Phong, frame, tex.clone());
             if persp {
-                perspective(&mut world);
+                common::perspective(&mut world);
             }
             let fb = render(&mut world, 640, 480);
             let exact = ExactScene::from_world(&world, 640, 480).unwrap();
@@ -259,7 +249,7 @@ fn textured_frames_are_the_same_through_both_row_writers_and_any_thread_count() 
                 for (masked, threads) in [(true, 1), (false, 1), (true, 2)] {
                     let mut world = textured_seed(24, 12, mode, 7.0, Texture::new(image.clone(), filter));
                     if persp {
-                        perspective(&mut world);
+                        common::perspective(&mut world);
                     }
                     let mut r = Renderer::builder()
                         .masked_rows(masked)
