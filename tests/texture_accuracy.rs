@@ -282,18 +282,10 @@ fn clipped_textured_triangles_keep_their_coordinates() {
     let tex = Texture::new(texture::smooth(256, 128).unwrap(), Filter::Bilinear);
     for (eye, near) in [(1.5, 0.1), (2.5, 1.8)] {
         let mut world = textured_seed(256, 128, ShadingMode::Phong, 11.0, tex.clone());
-        let cams: Vec<Entity> = world
-            .query::<(Entity, &Camera)>()
-            .iter()
-            .map(|(e, _)| e)
-            .collect();
-        for c in cams {
-            world.despawn(c).unwrap();
-        }
         let cam = Camera::perspective(60f32.to_radians())
             .look_at(DVec3::new(0.2, 0.3, eye), DVec3::ZERO)
             .with_depth(near, 100.0);
-        world.spawn((cam,));
+        common::set_camera(&mut world, cam);
         let fb = render(&mut world, 320, 240);
         let exact = ExactScene::from_world(&world, 320, 240).unwrap();
         let acc = compare_interior(&exact, fb.color(), 2.0);

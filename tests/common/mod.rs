@@ -198,9 +198,8 @@ pub fn flat_world(mesh: Mesh, mode: ShadingMode) -> World {
     world
 }
 
-/// Replaces the cameras of `world` with a perspective one (35° vertical field of view,
-/// at (0.3, 0.8, 3.2) looking at the origin): the textured and perspective tests' view.
-pub fn perspective(world: &mut World) {
+/// Replaces the cameras of `world` with `camera`.
+pub fn set_camera(world: &mut World, camera: Camera) {
     let cams: Vec<Entity> = world
         .query::<(Entity, &Camera)>()
         .iter()
@@ -209,5 +208,14 @@ pub fn perspective(world: &mut World) {
     for c in cams {
         world.despawn(c).unwrap();
     }
-    world.spawn((Camera::perspective(35f32.to_radians()).look_at(DVec3::new(0.3, 0.8, 3.2), DVec3::ZERO),));
+    world.spawn((camera,));
+}
+
+/// Replaces the cameras of `world` with a perspective one (35° vertical field of view,
+/// at (0.3, 0.8, 3.2) looking at the origin): the textured and perspective tests' view.
+pub fn perspective(world: &mut World) {
+    set_camera(
+        world,
+        Camera::perspective(35f32.to_radians()).look_at(DVec3::new(0.3, 0.8, 3.2), DVec3::ZERO),
+    );
 }
