@@ -112,8 +112,9 @@ fn the_silhouette_error_meets_the_targets() {
 /// and its Gouraud colours), not sampling. For 128x64 at 640x480 that floor is above the
 /// issue's 16-sample targets (edge 5.61 > 5, overall 0.685 > 0.6): no sample pattern
 /// reaches them with that mesh, and at 8 samples (target 8) the pattern's own error would
-/// have to be below √(8² − 5.61²) = 5.7, where the best 8-rooks pattern of all 8! gives
-/// about 6.8 on this mesh (`samples::edge_error`). The 512x256 mesh's floor is far below.
+/// have to be below √(8² − 5.61²) = 5.7, where the pattern in use (the best 8-rooks
+/// pattern of all 8! by `samples::edge_error`) gives about √(8.82² − 5.61²) = 6.8 (its
+/// 8.82 in the test above). The 512x256 mesh's floor is far below.
 #[test]
 fn no_sampling_of_the_128x64_mesh_meets_the_16_sample_targets() {
     let (w, h, k) = (640u32, 480u32, 16u32);
