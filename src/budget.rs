@@ -445,6 +445,13 @@ pub fn cost(
 /// triangles is what is left. Measured on `assets/scenes/lod_field.toml` at 1920x1080
 /// (two threads, under load): Phong 128x64 everywhere 151.3 ms against 64x32's
 /// 127.2 ms, 12.2 million triangles more, 2.0 ns each; taken as 4 ns.
+///
+/// That figure is for the triangles of far spheres, most of which cover no pixel
+/// centre. A triangle that is drawn costs far more, which the model leaves to its row
+/// term: on a 2-core AMD EPYC VM the same field in Gouraud at 8x4 to 128x64 everywhere
+/// (one thread) fits `5.9 ms + 0.53 ns · triangles in + 115 ns · triangles drawn`,
+/// with `T_f·(1 − e^(−P/T_f))` drawn of a sphere's `T_f` front triangles over `P`
+/// pixels. The field with every sphere turning is `assets/scenes/lod_field_moving.toml`.
 pub const T_TRIANGLE_STILL: f64 = 4e-9;
 
 #[cfg(test)]

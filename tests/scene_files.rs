@@ -230,6 +230,50 @@ fn a_field_of_a_thousand_spheres_sharing_one_mesh() {
     assert_eq!(std::sync::Arc::strong_count(&first.0), 1000);
 }
 
+/// The level-of-detail fields: the same 1000 spheres, standing still in `lod_field.toml`
+/// and each turning about its own Y axis at 30°/s in `lod_field_moving.toml` (so the
+/// renderer cannot reuse their per-vertex work), in the same places.
+#[test]
+fn the_level_of_detail_fields_are_one_field_still_and_turning() {
+    let load = |name: &str| file::load(example(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (mut still, mut moving) = (load("lod_field.toml"), load("lod_field_moving.toml"));
+    assert_eq!((still.summary.entities, moving.summary.entities), (1000, 1000));
+    let transforms = |scene: &mut Scene, frame: f64| {
+        scene.set_frame(frame);
+        let mut t: Vec<Transform> = scene
+            .entities
+            .iter()
+            .map(|e| *scene.world.get::<&Transform>(e.entity).unwrap())
+            .collect();
+        t.sort_by(|a, b| {
+            a.translation
+                .to_array()
+                .partial_cmp(&b.translation.to_array())
+                .unwrap()
+        });
+        t
+    };
+    let (s0, s1) = (transforms(&mut still, 0.0), transforms(&mut still, 60.0));
+    let (m0, m1) = (transforms(&mut moving, 0.0), transforms(&mut moving, 60.0));
+    for k in 0..1000 {
+        assert_eq!(s0[k], s1[k], "a still sphere moved");
+        assert_eq!(s0[k].translation, m0[k].translation);
+        assert_eq!(
+            m0[k].translation, m1[k].translation,
+            "a turning sphere left its place"
+        );
+        // One second (frame 60) turns it by 30° about Y.
+        let turn = m1[k].rotation * m0[k].rotation.inverse();
+        let (axis, angle) = turn.to_axis_angle();
+        assert!(
+            (angle.to_degrees() - 30.0).abs() < 1e-3,
+            "turned by {}°",
+            angle.to_degrees()
+        );
+        assert!(axis.abs_diff_eq(Vec3::Y, 1e-5), "about {axis}");
+    }
+}
+
 #[test]
 fn equal_meshes_are_loaded_once() {
     let text = "[[light]]\ntowards = [0, 1, 1]\n\
