@@ -25,7 +25,7 @@
 use super::power::Power;
 use super::{LightRig, Material};
 use crate::raster::masked::RowChunks;
-use crate::raster::span::Chunk;
+use crate::raster::span::{keep, Chunk};
 use crate::raster::Setup;
 use glam::Vec3;
 
@@ -108,7 +108,9 @@ impl<P: Power> PhongOneLight<P> {
         for k in 0..LANES {
             let (nx, ny, nz) = (n[0][k], n[1][k], n[2][k]);
             let len2 = nx * nx + ny * ny + nz * nz;
-            let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
+            // Masked rather than branched on, so that the lanes stay one SIMD register
+            // (see `rig_lanes::normalized`).
+            let inv = keep(1.0 / len2.sqrt(), len2 > 0.0);
             let l = (nx * lx + ny * ly + nz * lz) * inv;
             let l = if l < 1.0 { l } else { 1.0 };
             nl[k] = l;
@@ -133,8 +135,7 @@ impl<P: Power> PhongOneLight<P> {
         let mut s = [[0.0f32; LANES]; 3];
         for k in 0..LANES {
             let lit = nl[k] > 0.0;
-            let dn = if lit { nl[k] } else { 0.0 };
-            let sp = if lit { rv[k] } else { 0.0 };
+            let (dn, sp) = (keep(nl[k], lit), keep(rv[k], lit));
             for ch in 0..3 {
                 m[ch][k] = base[ch] + dif[ch] * dn;
                 s[ch][k] = spe[ch] * sp;
@@ -203,8 +204,7 @@ impl<P: Power> Chunk<LANES> for PhongRow<P> {
         let mut out = [0u32; LANES];
         for k in 0..LANES {
             let lit = nl[k] > 0.0;
-            let dn = if lit { nl[k] } else { 0.0 };
-            let sp = if lit { rv[k] } else { 0.0 };
+            let (dn, sp) = (keep(nl[k], lit), keep(rv[k], lit));
             let q = |ch: usize| to_byte(clamp(base[ch] + dif[ch] * dn + spe[ch] * sp, 0.0, 1.0) * 255.0);
             out[k] = (q(0) << 16) | (q(1) << 8) | q(2);
         }

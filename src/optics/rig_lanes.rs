@@ -28,12 +28,18 @@
 //!   waste most lanes of their chunks;
 //! - so a triangle below 8 pixels of area is shaded a pixel at a time (the same
 //!   numbers, one lane): seed 1080p 0.62x, seed 640x480 0.79x, field 0.76x, teapot
-//!   0.54x; a threshold of 16 measured the same (0.99–1.01x).
+//!   0.54x; a threshold of 16 measured the same (0.99–1.01x);
+//! - the bad lanes masked off after the square roots and divisions rather than
+//!   branched around ([`keep`]: the compiler had turned each lane of
+//!   `if ok { 1.0 / len2.sqrt() } else { 0.0 }` into branches and scalar `sqrtss` and
+//!   `divss`): the seed sphere 32x16 in Phong with `--perspective 40` at 1920x1080, one
+//!   thread, 1.50 → 1.07 ms (0.71x, five alternating rounds on an AMD EPYC VM; the
+//!   128x64 sphere 0.76x on a loaded machine), the same images bit for bit.
 
 use super::power::Power;
 use super::{LightRig, Material};
 use crate::raster::masked::RowChunks;
-use crate::raster::span::{clamp, pixel_offsets, to_byte, Chunk};
+use crate::raster::span::{clamp, keep, pixel_offsets, to_byte, Chunk};
 use crate::raster::Setup;
 
 /// Pixels shaded together (the one-light model's width).
@@ -110,9 +116,11 @@ impl<P: Power> RigLanes<P> {
     #[inline(always)]
     pub fn colors<const L: usize>(&self, n: [[f32; L]; 3], p: [[f32; L]; 3]) -> [u32; L] {
         let mut out: [[f32; L]; 3] = self.base.map(|b| [b; L]);
-        self.each_light(n, p, |l, k, d, s| {
+        self.each_light(n, p, |l, d, s| {
             for c in 0..3 {
-                out[c][k] += l.diffuse[c] * d + l.specular[c] * s;
+                for k in 0..L {
+                    out[c][k] += l.diffuse[c] * d[k] + l.specular[c] * s[k];
+                }
             }
         });
         let q = |c: usize, k: usize| to_byte(clamp(out[c][k], 0.0, 1.0) * 255.0);
@@ -130,24 +138,26 @@ impl<P: Power> RigLanes<P> {
     ) -> ([[f32; L]; 3], [[f32; L]; 3]) {
         let mut m: [[f32; L]; 3] = self.base.map(|b| [b; L]);
         let mut a = [[0.0f32; L]; 3];
-        self.each_light(n, p, |l, k, d, s| {
+        self.each_light(n, p, |l, d, s| {
             for c in 0..3 {
-                m[c][k] += l.diffuse[c] * d;
-                a[c][k] += l.specular[c] * s;
+                for k in 0..L {
+                    m[c][k] += l.diffuse[c] * d[k];
+                    a[c][k] += l.specular[c] * s[k];
+                }
             }
         });
         (m, a)
     }
 
-    /// Calls `f(light, lane, diffuse, specular)` for every light and lane, with the
-    /// diffuse factor `min(N·L, 1)` and the specular factor `clamp(R·V)^n` (both 0 where
-    /// `N·L ≤ 0` or NaN).
+    /// Calls `f(light, diffuse, specular)` for every light with the lanes' diffuse
+    /// factors `min(N·L, 1)` and specular factors `clamp(R·V)^n` (both 0 where `N·L ≤ 0`
+    /// or NaN): whole arrays of lanes, so that the caller's loops over them stay SIMD.
     #[inline(always)]
     fn each_light<const L: usize>(
         &self,
         n: [[f32; L]; 3],
         p: [[f32; L]; 3],
-        mut f: impl FnMut(&Folded, usize, f32, f32),
+        mut f: impl FnMut(&Folded, &[f32; L], &[f32; L]),
     ) {
         let n = normalized(n);
         let v = match self.eye {
@@ -179,28 +189,26 @@ impl<P: Power> RigLanes<P> {
                 }
                 self.power.pow_lanes(&mut spec);
             }
-            for k in 0..L {
-                // NaN fails the test: unlit.
-                let lit = nl[k] > 0.0;
-                let d = if lit { nl[k].min(1.0) } else { 0.0 };
-                let s = if lit { spec[k] } else { 0.0 };
-                f(l, k, d, s);
-            }
+            // NaN fails the test: unlit.
+            let d: [f32; L] = std::array::from_fn(|k| keep(nl[k].min(1.0), nl[k] > 0.0));
+            let s: [f32; L] = std::array::from_fn(|k| keep(spec[k], nl[k] > 0.0));
+            f(l, &d, &s);
         }
     }
 }
 
 /// `v / |v|` lane by lane, and 0 where `|v|` is 0 or not finite.
+///
+/// Every lane computes the square root and the quotient, and the bad lanes are then
+/// masked off bit by bit ([`keep`]): written as `if ok { … } else { 0.0 }` the compiler
+/// turns each lane into branches around a scalar square root and division.
 #[inline(always)]
 fn normalized<const L: usize>(v: [[f32; L]; 3]) -> [[f32; L]; 3] {
-    let mut inv = [0.0f32; L];
-    for k in 0..L {
-        let len2 = v[0][k] * v[0][k] + v[1][k] * v[1][k] + v[2][k] * v[2][k];
-        // `len2` is NaN or infinite for a non-finite vector: both fail.
-        let ok = len2 > 0.0 && len2 < f32::INFINITY;
-        inv[k] = if ok { 1.0 / len2.sqrt() } else { 0.0 };
-    }
-    std::array::from_fn(|c| std::array::from_fn(|k| if inv[k] > 0.0 { v[c][k] * inv[k] } else { 0.0 }))
+    let len2: [f32; L] = std::array::from_fn(|k| v[0][k] * v[0][k] + v[1][k] * v[1][k] + v[2][k] * v[2][k]);
+    // `len2` is NaN or infinite for a non-finite vector: both fail.
+    let ok: [bool; L] = std::array::from_fn(|k| len2[k] > 0.0 && len2[k] < f32::INFINITY);
+    let inv: [f32; L] = std::array::from_fn(|k| 1.0 / len2[k].sqrt());
+    std::array::from_fn(|c| std::array::from_fn(|k| keep(v[c][k] * inv[k], ok[k])))
 }
 
 /// The rows of a triangle shaded with [`RigLanes`]: attributes `N = 3` (the normal) or

@@ -178,6 +178,21 @@ pub fn pixel_offsets<const C: usize>(p: usize, x0: f32) -> [f32; C] {
     std::array::from_fn(|l| ((p + LANE_INDEX[l]) as f32 + 0.5) - x0)
 }
 
+/// `x` where `ok`, else `+0.0`: a mask on the bits, so a loop of it over lanes stays
+/// SIMD. Written `if ok { x } else { 0.0 }`, with a square root or a division in `x`,
+/// the compiler may branch around that work lane by lane instead (per-pixel Phong in
+/// perspective took 1.41 times as long so, `optics::rig_lanes`).
+///
+/// ```
+/// use phong_raster::raster::span::keep;
+/// assert_eq!(keep(2.5, true), 2.5);
+/// assert_eq!(keep(f32::NAN, false).to_bits(), 0.0f32.to_bits());
+/// ```
+#[inline(always)]
+pub fn keep(x: f32, ok: bool) -> f32 {
+    f32::from_bits(x.to_bits() & 0u32.wrapping_sub(u32::from(ok)))
+}
+
 /// `new` where `mask` is set, `old` elsewhere: bitwise, so it is one SIMD select.
 #[inline(always)]
 pub fn select(mask: u32, new: u32, old: u32) -> u32 {
