@@ -124,9 +124,9 @@
 //! pixels: Phong 3.72 ms, Gouraud 0.32 ms, with the general model in lanes,
 //! `optics::rig_lanes`; 11.74 ms before it; on an AMD EPYC VM 2.94 ms, and 1.86 ms
 //! once its lanes were masked rather than branched, not refitted here) Phong's pixel
-//! takes the general path and costs three times more, so Gouraud wins more often. An entity that has not moved
-//! since the last frame has its per-vertex work reused by the renderer, so its
-//! triangles cost the fill's set-up only ([`T_TRIANGLE_STILL`], 4 ns).
+//! takes the general path and costs three times more, so Gouraud wins more often. An
+//! entity that has not moved since the last frame has its per-vertex work reused by the
+//! renderer, so its triangles cost the fill's set-up only ([`T_TRIANGLE_STILL`], 4 ns).
 
 use crate::components::ShadingMode;
 use crate::optics::Material;

@@ -108,8 +108,7 @@ impl<P: Power> PhongOneLight<P> {
         for k in 0..LANES {
             let (nx, ny, nz) = (n[0][k], n[1][k], n[2][k]);
             let len2 = nx * nx + ny * ny + nz * nz;
-            // Masked rather than branched on, so that the lanes stay one SIMD register
-            // (see `rig_lanes::normalized`).
+            // Masked rather than branched on, as in `rig_lanes::normalized`.
             let inv = keep(1.0 / len2.sqrt(), len2 > 0.0);
             let l = (nx * lx + ny * ly + nz * lz) * inv;
             let l = if l < 1.0 { l } else { 1.0 };
