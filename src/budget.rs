@@ -452,7 +452,9 @@ pub fn cost(
 /// term: on a 2-core AMD EPYC VM the same field in Gouraud at 8x4 to 128x64 everywhere
 /// (one thread) fits `5.9 ms + 0.53 ns · triangles in + 115 ns · triangles drawn`,
 /// with `T_f·(1 − e^(−P/T_f))` drawn of a sphere's `T_f` front triangles over `P`
-/// pixels. The field with every sphere turning is `assets/scenes/lod_field_moving.toml`.
+/// pixels. The field with every sphere turning is `assets/scenes/lod_field_moving.toml`;
+/// `scripts/field_bound.py` finds the cheapest choice the error model allows for either
+/// under costs like these.
 pub const T_TRIANGLE_STILL: f64 = 4e-9;
 
 #[cfg(test)]
