@@ -35,6 +35,14 @@
 //!   loads per pixel, then a transpose to lanes): 18.9 → 23.5 ms;
 //! - lost: the padded texels read unchecked (the clamp keeps every index in range):
 //!   12.4 → 15.2 ms against the checked reads, 5 alternating rounds.
+//! - bilinear lookups of 4 and 8 lanes on CPUs with AVX2 in one function of AVX2
+//!   registers (`bilinear_level0_avx2`: the wrap, the clamp, the cells, the two texel
+//!   pairs of each lane by 8-byte loads, the blends), where the portable code had the
+//!   wrap and the clamp lane by lane in scalar registers and 16 checked loads per 4
+//!   pixels; flat and Gouraud rows 8 lanes wide. On an AMD EPYC (Zen 4) VM, 2 threads,
+//!   5 alternating rounds: Gouraud textured/untextured 3.42 → 2.85, Phong 2.18 → 1.94,
+//!   the same bits (PNGs compared). Lost on the way: the four corners by AVX2 gathers
+//!   (Gouraud 3.42 → 3.64: gathers are slow on this CPU too).
 
 use glam::Vec3;
 use std::fmt;
@@ -149,8 +157,8 @@ struct Level {
 /// The lanes of a chunk of pixels sampled together (the fill's chunk width).
 pub const LANES: usize = 4;
 
-/// `[r, g, b]` of [`LANES`] texels, each channel an array of lanes.
-pub type Texels = [[f32; LANES]; 3];
+/// `[r, g, b]` of `W` texels ([`LANES`] unless named), each channel an array of lanes.
+pub type Texels<const W: usize = LANES> = [[f32; W]; 3];
 
 /// `v` as an index in `0..=max` (`v` already in `[0, max + 1)` but for rounding; NaN
 /// gives 0): a float compare and a truncation, which vectorize.
@@ -371,23 +379,36 @@ impl TextureImage {
         Vec3::new(t[0][0], t[1][0], t[2][0])
     }
 
-    /// [`TextureImage::sample`] at [`LANES`] points at once, as arrays of lanes
-    /// (structure of arrays, so the arithmetic vectorizes).
+    /// [`TextureImage::sample`] at `W` points at once (any `W`; the fill uses [`LANES`]
+    /// and, for flat and Gouraud rows, 8), as arrays of lanes (structure of arrays, so
+    /// the arithmetic vectorizes). Every lane is the same function of its own
+    /// coordinates, whatever `W`.
     #[inline(always)]
-    pub fn sample_lanes(
+    pub fn sample_lanes<const W: usize>(
         &self,
         filter: Filter,
-        u: [f32; LANES],
-        v: [f32; LANES],
-        rho: [f32; LANES],
-    ) -> Texels {
+        u: [f32; W],
+        v: [f32; W],
+        rho: [f32; W],
+    ) -> Texels<W> {
+        #[cfg(target_arch = "x86_64")]
+        if (W == 8 || W == 4) && filter == Filter::Bilinear && crate::raster::masked::available() {
+            // Four lanes are looked up twice over (an 8-lane register costs no more).
+            let (u8, v8) = (
+                std::array::from_fn(|k| u[k % W]),
+                std::array::from_fn(|k| v[k % W]),
+            );
+            // SAFETY: AVX2 is available.
+            let t = unsafe { self.bilinear_level0_avx2(u8, v8) };
+            return t.map(|c| std::array::from_fn(|k| c[k % 8]));
+        }
         let u = u.map(wrap);
         let v = v.map(clamp_v);
         match filter {
             Filter::Nearest => {
                 let l = self.levels[0];
                 let (w, h) = (l.width as f32, l.height as f32);
-                let at: [u32; LANES] = std::array::from_fn(|k| {
+                let at: [u32; W] = std::array::from_fn(|k| {
                     let i = index(u[k] * w, l.width - 1);
                     let j = index(v[k] * h, l.height - 1);
                     j * l.width + i
@@ -408,7 +429,7 @@ impl TextureImage {
                     }
                 });
                 let k0 = lambda.map(|l| l as usize);
-                let t: [f32; LANES] = std::array::from_fn(|k| lambda[k] - k0[k] as f32);
+                let t: [f32; W] = std::array::from_fn(|k| lambda[k] - k0[k] as f32);
                 let top = self.levels.len() - 1;
                 let a = self.bilinear(k0.map(|k| self.levels[k]), u, v);
                 if t.iter().all(|&t| t == 0.0) {
@@ -426,9 +447,10 @@ impl TextureImage {
     ///
     /// Design: one load per lane and texel. AVX2 gathers (one instruction per texel of
     /// the 2×2 footprint) measured slower here: bilinear Gouraud at 1080p, one thread,
-    /// 9.3 → 11.6 ms (this Xeon's gathers are microcoded).
+    /// 9.3 → 11.6 ms (this Xeon's gathers are microcoded), and on a Zen 4 as well
+    /// (module notes).
     #[inline(always)]
-    fn fetch(&self, at: [u32; LANES]) -> Texels {
+    fn fetch<const W: usize>(&self, at: [u32; W]) -> Texels<W> {
         unpack_lanes(at.map(|a| self.texels[a as usize]))
     }
 
@@ -436,7 +458,7 @@ impl TextureImage {
     /// indices computed on whole arrays of lanes (integer selects, minima and maxima,
     /// which vectorize).
     #[inline(always)]
-    fn bilinear_level0(&self, u: [f32; LANES], v: [f32; LANES]) -> Texels {
+    fn bilinear_level0<const W: usize>(&self, u: [f32; W], v: [f32; W]) -> Texels<W> {
         let Level { width, height, .. } = self.levels[0];
         let (w, h) = (width as f32, height as f32);
         // x = u·w + ½ in [½, w + ½), y in [½, h + ½] (u, v wrapped and clamped), their
@@ -446,9 +468,8 @@ impl TextureImage {
         // The padded level 0: column fx holds texel fx − 1 (wrapped), row fy row
         // fy − 1 (clamped), so the footprint is the 2×2 block at fy·(w + 2) + fx.
         let stride = width as usize + 2;
-        let base: [usize; LANES] = std::array::from_fn(|k| fy[k] as usize * stride + fx[k] as usize);
-        let fetch = |off: usize| unpack_lanes(std::array::from_fn(|k| self.padded[base[k] + off]));
-        let (a, b, c, d) = (fetch(0), fetch(1), fetch(stride), fetch(stride + 1));
+        let base: [usize; W] = std::array::from_fn(|k| fy[k] as usize * stride + fx[k] as usize);
+        let [a, b, c, d] = footprint(&self.padded, base, stride);
         std::array::from_fn(|ch| {
             std::array::from_fn(|k| {
                 let top = a[ch][k] + (b[ch][k] - a[ch][k]) * tx[k];
@@ -458,17 +479,111 @@ impl TextureImage {
         })
     }
 
+    /// [`TextureImage::sample_lanes`] with [`Filter::Bilinear`] at 8 lanes in AVX2
+    /// registers: [`wrap`], [`clamp_v`] and [`TextureImage::bilinear_level0`] by the same
+    /// operations lane by lane, in the same order (no fused multiply-adds), so the same
+    /// bits; the footprint's two texel pairs by two 8-byte loads per lane.
+    ///
+    /// # Safety
+    ///
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn bilinear_level0_avx2(&self, u: [f32; 8], v: [f32; 8]) -> Texels<8> {
+        use std::arch::x86_64::*;
+        let Level { width, height, .. } = self.levels[0];
+        let (w, h) = (width as f32, height as f32);
+        let stride = width as usize + 2;
+        // SAFETY (whole block): AVX2 is available; loads and stores are of 8-lane
+        // arrays, unaligned.
+        unsafe {
+            let zero = _mm256_setzero_ps();
+            let one = _mm256_set1_ps(1.0);
+            // wrap: t = u − ⌊u⌋, then 0 unless 0 < t < 1 (NaN fails both).
+            let u = _mm256_loadu_ps(u.as_ptr());
+            let t = _mm256_sub_ps(u, _mm256_floor_ps(u));
+            let t = _mm256_and_ps(t, _mm256_cmp_ps::<_CMP_GT_OQ>(t, zero));
+            let u = _mm256_and_ps(t, _mm256_cmp_ps::<_CMP_LT_OQ>(t, one));
+            // clamp_v: v < 1 ? v : 1, then 0 unless v > 0 (NaN fails).
+            let v = _mm256_loadu_ps(v.as_ptr());
+            let gt = _mm256_cmp_ps::<_CMP_GT_OQ>(v, zero);
+            let v = _mm256_and_ps(_mm256_blendv_ps(one, v, _mm256_cmp_ps::<_CMP_LT_OQ>(v, one)), gt);
+            let cell = |t: __m256, s: f32| {
+                let x = _mm256_add_ps(_mm256_mul_ps(t, _mm256_set1_ps(s)), _mm256_set1_ps(0.5));
+                let c = _mm256_min_ps(_mm256_max_ps(x, _mm256_setzero_ps()), _mm256_set1_ps(s));
+                let i = _mm256_cvttps_epi32(c);
+                (i, _mm256_sub_ps(x, _mm256_cvtepi32_ps(i)))
+            };
+            let (fx, tx) = cell(u, w);
+            let (fy, ty) = cell(v, h);
+            // In range: fx ≤ w and fy ≤ h, so the last corner, base + stride + 1, is at
+            // most (h + 1)(w + 2) + w + 1 < (w + 2)(h + 2), the padded length (below
+            // 2³¹ for sides up to MAX_SIDE); the minimum makes it so whatever happened
+            // before, without a branch.
+            let last = (self.padded.len() - 1 - (stride + 1)) as i32;
+            let base = _mm256_min_epi32(
+                _mm256_add_epi32(_mm256_mullo_epi32(fy, _mm256_set1_epi32(stride as i32)), fx),
+                _mm256_set1_epi32(last),
+            );
+            let src = self.padded.as_ptr();
+            let k = _mm256_set1_ps(1.0 / 255.0);
+            let mask = _mm256_set1_epi32(0xff);
+            let ch = |t: __m256i| {
+                [
+                    _mm256_mul_ps(
+                        _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32::<16>(t), mask)),
+                        k,
+                    ),
+                    _mm256_mul_ps(
+                        _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32::<8>(t), mask)),
+                        k,
+                    ),
+                    _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(t, mask)), k),
+                ]
+            };
+            let mut at = [0i32; 8];
+            _mm256_storeu_si256(at.as_mut_ptr().cast::<__m256i>(), base);
+            // The pair of texels at `padded[i + off]`, `padded[i + off + 1]`: with `i ≤
+            // last`, the second is at most `last + stride + 1 = padded.len() − 1`.
+            let pair = |i: i32, off: usize| _mm_loadl_epi64(src.add(i as usize + off).cast::<__m128i>());
+            // Lanes [0, 1 | 4, 5] and [2, 3 | 6, 7] of the pairs of a row, so that one
+            // shuffle of the two splits them into the left and right texels in order.
+            let row = |off: usize| {
+                let lo = |k: usize| _mm_unpacklo_epi64(pair(at[k], off), pair(at[k + 1], off));
+                let x = _mm256_setr_m128i(lo(0), lo(4));
+                let y = _mm256_setr_m128i(lo(2), lo(6));
+                let (x, y) = (_mm256_castsi256_ps(x), _mm256_castsi256_ps(y));
+                (
+                    _mm256_castps_si256(_mm256_shuffle_ps::<0b10_00_10_00>(x, y)),
+                    _mm256_castps_si256(_mm256_shuffle_ps::<0b11_01_11_01>(x, y)),
+                )
+            };
+            let ((ta, tb), (tc, td)) = (row(0), row(stride));
+            let (a, b, c, d) = (ch(ta), ch(tb), ch(tc), ch(td));
+            let lerp =
+                |p: __m256, q: __m256, t: __m256| _mm256_add_ps(p, _mm256_mul_ps(_mm256_sub_ps(q, p), t));
+            let mut out = [[0.0f32; 8]; 3];
+            for ch in 0..3 {
+                let top = lerp(a[ch], b[ch], tx);
+                let bottom = lerp(c[ch], d[ch], tx);
+                _mm256_storeu_ps(out[ch].as_mut_ptr(), lerp(top, bottom, ty));
+            }
+            out
+        }
+    }
+
     /// Bilinear lookups, lane `k` in level `l[k]` (see the module docs): `x = u·w − ½`,
     /// texels `⌊x⌋` and `⌊x⌋ + 1` wrapped, weight `x − ⌊x⌋`; rows likewise, clamped.
     #[inline(always)]
-    fn bilinear(&self, l: [Level; LANES], u: [f32; LANES], v: [f32; LANES]) -> Texels {
-        let mut i0 = [0u32; LANES];
-        let mut i1 = [0u32; LANES];
-        let mut r0 = [0u32; LANES];
-        let mut r1 = [0u32; LANES];
-        let mut tx = [0f32; LANES];
-        let mut ty = [0f32; LANES];
-        for k in 0..LANES {
+    fn bilinear<const W: usize>(&self, l: [Level; W], u: [f32; W], v: [f32; W]) -> Texels<W> {
+        let mut i0 = [0u32; W];
+        let mut i1 = [0u32; W];
+        let mut r0 = [0u32; W];
+        let mut r1 = [0u32; W];
+        let mut tx = [0f32; W];
+        let mut ty = [0f32; W];
+        for k in 0..W {
             let Level {
                 width,
                 height,
@@ -489,10 +604,10 @@ impl TextureImage {
             r0[k] = offset + j0 * width;
             r1[k] = offset + j1 * width;
         }
-        let a = self.fetch(std::array::from_fn(|k| r0[k] + i0[k]));
-        let b = self.fetch(std::array::from_fn(|k| r0[k] + i1[k]));
-        let c = self.fetch(std::array::from_fn(|k| r1[k] + i0[k]));
-        let d = self.fetch(std::array::from_fn(|k| r1[k] + i1[k]));
+        let a = self.fetch::<W>(std::array::from_fn(|k| r0[k] + i0[k]));
+        let b = self.fetch::<W>(std::array::from_fn(|k| r0[k] + i1[k]));
+        let c = self.fetch::<W>(std::array::from_fn(|k| r1[k] + i0[k]));
+        let d = self.fetch::<W>(std::array::from_fn(|k| r1[k] + i1[k]));
         std::array::from_fn(|ch| {
             std::array::from_fn(|k| {
                 let top = a[ch][k] + (b[ch][k] - a[ch][k]) * tx[k];
@@ -529,52 +644,63 @@ fn pad_level0(t: &[u32], w: u32, h: u32) -> Vec<u32> {
 /// clamp has already made unnecessary; `cvttps2dq` is that conversion for values in
 /// range. The portable version is the same numbers.
 #[inline(always)]
-fn cells(
-    u: [f32; LANES],
-    v: [f32; LANES],
+fn cells<const W: usize>(
+    u: [f32; W],
+    v: [f32; W],
     w: f32,
     h: f32,
-) -> ([i32; LANES], [i32; LANES], [f32; LANES], [f32; LANES]) {
+) -> ([i32; W], [i32; W], [f32; W], [f32; W]) {
+    let (mut fx, mut fy) = ([0i32; W], [0i32; W]);
+    let (mut tx, mut ty) = ([0f32; W], [0f32; W]);
     #[cfg(target_arch = "x86_64")]
-    {
+    if W.is_multiple_of(4) {
         use std::arch::x86_64::*;
-        let (mut fx, mut fy) = ([0i32; LANES], [0i32; LANES]);
-        let (mut tx, mut ty) = ([0f32; LANES], [0f32; LANES]);
         // SAFETY: SSE2 is part of the x86_64 baseline; the loads and stores read and
-        // write arrays of 4 lanes (no alignment needed).
+        // write 4 lanes at `k..k + 4`, inside arrays of `W` (a multiple of 4) lanes, and
+        // need no alignment.
         unsafe {
-            let one = |t: [f32; LANES], s: f32, f: &mut [i32; LANES], d: &mut [f32; LANES]| {
+            let one = |t: &[f32; W], s: f32, f: &mut [i32; W], d: &mut [f32; W], k: usize| {
                 let x = _mm_add_ps(
-                    _mm_mul_ps(_mm_loadu_ps(t.as_ptr()), _mm_set1_ps(s)),
+                    _mm_mul_ps(_mm_loadu_ps(t.as_ptr().add(k)), _mm_set1_ps(s)),
                     _mm_set1_ps(0.5),
                 );
                 // max then min: `clamp`'s `v > lo`, `v < hi` selects.
                 let c = _mm_min_ps(_mm_max_ps(x, _mm_setzero_ps()), _mm_set1_ps(s));
                 let i = _mm_cvttps_epi32(c);
-                _mm_storeu_si128(f.as_mut_ptr().cast::<__m128i>(), i);
-                _mm_storeu_ps(d.as_mut_ptr(), _mm_sub_ps(x, _mm_cvtepi32_ps(i)));
+                _mm_storeu_si128(f.as_mut_ptr().add(k).cast::<__m128i>(), i);
+                _mm_storeu_ps(d.as_mut_ptr().add(k), _mm_sub_ps(x, _mm_cvtepi32_ps(i)));
             };
-            one(u, w, &mut fx, &mut tx);
-            one(v, h, &mut fy, &mut ty);
+            for k in (0..W).step_by(4) {
+                one(&u, w, &mut fx, &mut tx, k);
+                one(&v, h, &mut fy, &mut ty, k);
+            }
         }
-        (fx, fy, tx, ty)
+        return (fx, fy, tx, ty);
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        use crate::raster::span::clamp;
-        let x: [f32; LANES] = u.map(|u| u * w + 0.5);
-        let y: [f32; LANES] = v.map(|v| v * h + 0.5);
-        let fx: [i32; LANES] = x.map(|x| clamp(x, 0.0, w) as i32);
-        let fy: [i32; LANES] = y.map(|y| clamp(y, 0.0, h) as i32);
-        let tx = std::array::from_fn(|k| x[k] - fx[k] as f32);
-        let ty = std::array::from_fn(|k| y[k] - fy[k] as f32);
-        (fx, fy, tx, ty)
+    use crate::raster::span::clamp;
+    for k in 0..W {
+        let x = u[k] * w + 0.5;
+        let y = v[k] * h + 0.5;
+        fx[k] = clamp(x, 0.0, w) as i32;
+        fy[k] = clamp(y, 0.0, h) as i32;
+        tx[k] = x - fx[k] as f32;
+        ty[k] = y - fy[k] as f32;
     }
+    (fx, fy, tx, ty)
+}
+
+/// The four texels of each lane's bilinear footprint in the padded level 0 `padded`:
+/// `[base, base + 1, base + stride, base + stride + 1]`, unpacked (one checked load per
+/// lane and corner).
+#[inline(always)]
+fn footprint<const W: usize>(padded: &[u32], base: [usize; W], stride: usize) -> [Texels<W>; 4] {
+    let one = |off: usize| unpack_lanes(std::array::from_fn(|k| padded[base[k] + off]));
+    [one(0), one(1), one(stride), one(stride + 1)]
 }
 
 /// Packed texels as linear channels, lane by lane.
 #[inline(always)]
-fn unpack_lanes(t: [u32; LANES]) -> Texels {
+fn unpack_lanes<const W: usize>(t: [u32; W]) -> Texels<W> {
     const K: f32 = 1.0 / 255.0;
     [
         t.map(|t| ((t >> 16) & 0xff) as f32 * K),
@@ -670,6 +796,73 @@ mod tests {
 
     fn close(a: Vec3, b: [f32; 3]) -> bool {
         (a - Vec3::from(b)).abs().max_element() < 1e-6
+    }
+
+    /// The AVX2 bilinear lookup is the portable one, bit for bit, at 4 and 8 lanes:
+    /// coordinates in and far outside `[0, 1]`, on texel centres and cell edges, NaN and
+    /// infinities, on textures from 1×1 to 256×128.
+    #[test]
+    fn the_avx2_bilinear_lookup_is_the_portable_one() {
+        if !crate::raster::masked::available() {
+            return;
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for (w, h) in [(1, 1), (2, 1), (3, 2), (7, 5), (256, 128)] {
+            let t = TextureImage::from_fn(w, h, "random", |i, j| {
+                [(i * 37 + j * 11) % 256, (i * 5 + j * 71) % 256, (i ^ j) * 3 % 256].map(|c| c as f32 / 255.0)
+            })
+            .unwrap();
+            let special = [
+                0.0,
+                -0.0,
+                1.0,
+                0.5 / w as f32,
+                1.0 / w as f32,
+                -1e-9,
+                1.0 + 1e-7,
+                7.25,
+                -3.75,
+                1e20,
+                -1e20,
+                f32::NAN,
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+            ];
+            for round in 0..2000 {
+                let mut coord = || {
+                    let r = next();
+                    if r % 5 == 0 {
+                        special[(r >> 8) as usize % special.len()]
+                    } else {
+                        (r >> 11) as f32 / (1u64 << 53) as f32 * 3.0 - 1.0
+                    }
+                };
+                let u: [f32; 8] = std::array::from_fn(|_| coord());
+                let v: [f32; 8] = std::array::from_fn(|_| coord());
+                // SAFETY: AVX2 is available (checked above).
+                let got = unsafe { t.bilinear_level0_avx2(u, v) };
+                let want = t.bilinear_level0(u.map(wrap), v.map(clamp_v));
+                let bits = |x: Texels<8>| x.map(|c| c.map(f32::to_bits));
+                assert_eq!(bits(got), bits(want), "{w}x{h} round {round}: u {u:?} v {v:?}");
+                let four = t.sample_lanes(
+                    Filter::Bilinear,
+                    [u[0], u[1], u[2], u[3]],
+                    [v[0], v[1], v[2], v[3]],
+                    [0.0; 4],
+                );
+                let want4: Texels<4> = std::array::from_fn(|c| std::array::from_fn(|k| want[c][k]));
+                assert_eq!(
+                    four.map(|c| c.map(f32::to_bits)),
+                    want4.map(|c| c.map(f32::to_bits))
+                );
+            }
+        }
     }
 
     #[test]

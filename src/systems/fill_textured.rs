@@ -44,6 +44,16 @@
 //! - bilinear through a padded level 0 (one index per pixel) with the cells in SSE2
 //!   (`texture` module notes): on a machine loaded to 6–7 on 2 cores, textured Gouraud
 //!   18.96 → 16.54 ms against 1.8 ms untextured (per-round ratio 10.4 → 7.3).
+//! - with the bilinear lookup in AVX2 registers (`texture` module notes), flat and
+//!   Gouraud rows are [`WIDE`] lanes through the masked writers (4 lanes through the
+//!   portable span writers and the multisampled fill: the same numbers per pixel);
+//!   Phong rows stay at [`LANES`]. AMD EPYC (Zen 4) VM, `bench --size 1920x1080
+//!   --threads 2` with `--texture assets/textures/smooth.png`, 5 alternating rounds:
+//!   Gouraud 6.36 → 5.32 ms against 1.85 ms untextured (3.42 → 2.85x), Phong 6.79 →
+//!   6.33 ms against 3.18 ms (2.18 → 1.94x). The 1.6x is not reached: most
+//!   of a Gouraud row's lanes are in chunks the span only partly fills (spans of a
+//!   128x64 sphere at 1080p are a few pixels long), and the masked store is slow on
+//!   this CPU.
 
 use super::fill::{by_spans, chunk_span, draw_triangle, faces_in_band, masked_rows, raster_masked, Band};
 use super::{FrameContext, FrameStats, RenderCache};
@@ -54,7 +64,7 @@ use crate::optics::one_light::{self, with_one_light, PhongOneLight};
 use crate::optics::power::Power;
 use crate::optics::rig_lanes::{with_rig_lanes, RigLanes};
 use crate::optics::LightRig;
-use crate::raster::masked::RowChunks;
+use crate::raster::masked::{RowChunks, WIDE};
 use crate::raster::span::{clamp, pixel_offsets, to_byte, Chunk};
 use crate::raster::Setup;
 use crate::texture::{Filter, Texels, Texture, TextureImage, LANES};
@@ -67,16 +77,20 @@ pub fn textured<'a>(mesh: &Mesh, texture: Option<&'a Texture>) -> Option<&'a Tex
     texture.filter(|_| mesh.uvs().is_some())
 }
 
-/// The colours of [`LANES`] pixels from their attributes (divided by `1/w`; each an
-/// array of lanes) and their texels.
-pub trait TexelShader<const N: usize>: Copy {
+/// The colours of `W` pixels ([`LANES`] unless named) from their attributes (divided
+/// by `1/w`; each an array of lanes) and their texels.
+pub trait TexelShader<const N: usize, const W: usize = LANES>: Copy {
     /// The unclamped colours, `[r, g, b]` of lanes.
-    fn shade(&self, a: &[[f32; LANES]; N], texel: &Texels) -> Texels;
+    fn shade(&self, a: &[[f32; W]; N], texel: &Texels<W>) -> Texels<W>;
 }
 
 /// `t ⊙ m + s` lane by lane.
 #[inline(always)]
-fn modulate(t: &Texels, m: impl Fn(usize, usize) -> f32, s: impl Fn(usize, usize) -> f32) -> Texels {
+fn modulate<const W: usize>(
+    t: &Texels<W>,
+    m: impl Fn(usize, usize) -> f32,
+    s: impl Fn(usize, usize) -> f32,
+) -> Texels<W> {
     std::array::from_fn(|c| std::array::from_fn(|k| t[c][k] * m(c, k) + s(c, k)))
 }
 
@@ -87,9 +101,9 @@ struct FlatTexel {
     add: [f32; 3],
 }
 
-impl TexelShader<2> for FlatTexel {
+impl<const W: usize> TexelShader<2, W> for FlatTexel {
     #[inline(always)]
-    fn shade(&self, _: &[[f32; LANES]; 2], t: &Texels) -> Texels {
+    fn shade(&self, _: &[[f32; W]; 2], t: &Texels<W>) -> Texels<W> {
         modulate(t, |c, _| self.mul[c], |c, _| self.add[c])
     }
 }
@@ -98,9 +112,9 @@ impl TexelShader<2> for FlatTexel {
 #[derive(Debug, Clone, Copy)]
 struct GouraudTexel;
 
-impl TexelShader<8> for GouraudTexel {
+impl<const W: usize> TexelShader<8, W> for GouraudTexel {
     #[inline(always)]
-    fn shade(&self, a: &[[f32; LANES]; 8], t: &Texels) -> Texels {
+    fn shade(&self, a: &[[f32; W]; 8], t: &Texels<W>) -> Texels<W> {
         modulate(t, |c, k| a[2 + c][k], |c, k| a[5 + c][k])
     }
 }
@@ -163,9 +177,10 @@ impl<const N: usize, P: Power> TexelShader<N> for RigLanesTexel<'_, P> {
     }
 }
 
-/// A triangle's textured rows: the shader, the texture and its filter.
+/// A triangle's textured rows in chunks of `W` lanes: the shader, the texture and its
+/// filter.
 #[derive(Debug, Clone, Copy)]
-pub struct TexRows<'a, const N: usize, const PERSP: bool, S> {
+pub struct TexRows<'a, const N: usize, const PERSP: bool, S, const W: usize = LANES> {
     shader: S,
     image: &'a TextureImage,
     filter: Filter,
@@ -174,8 +189,8 @@ pub struct TexRows<'a, const N: usize, const PERSP: bool, S> {
 /// One row of a [`TexRows`]: attributes `ar + d·x`, `1/w` `wr + dw·x`, and the y
 /// gradients trilinear filtering needs.
 #[derive(Debug, Clone, Copy)]
-pub struct TexRow<'a, const N: usize, const PERSP: bool, S> {
-    rows: TexRows<'a, N, PERSP, S>,
+pub struct TexRow<'a, const N: usize, const PERSP: bool, S, const W: usize = LANES> {
+    rows: TexRows<'a, N, PERSP, S, W>,
     ar: [f32; N],
     d: [f32; N],
     /// `∂(u/w)/∂y`, `∂(v/w)/∂y`, `∂(1/w)/∂y`.
@@ -185,9 +200,11 @@ pub struct TexRow<'a, const N: usize, const PERSP: bool, S> {
     x0: f32,
 }
 
-impl<'a, const N: usize, const PERSP: bool, S: TexelShader<N>> TexRows<'a, N, PERSP, S> {
+impl<'a, const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize>
+    TexRows<'a, N, PERSP, S, W>
+{
     #[inline(always)]
-    fn row_of(&self, setup: &Setup<N>, j: usize) -> TexRow<'a, N, PERSP, S> {
+    fn row_of(&self, setup: &Setup<N>, j: usize) -> TexRow<'a, N, PERSP, S, W> {
         TexRow {
             rows: *self,
             ar: setup.row_attrs(j),
@@ -200,26 +217,28 @@ impl<'a, const N: usize, const PERSP: bool, S: TexelShader<N>> TexRows<'a, N, PE
     }
 }
 
-impl<const N: usize, const PERSP: bool, S: TexelShader<N>> Chunk<LANES> for TexRow<'_, N, PERSP, S> {
+impl<const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> Chunk<W>
+    for TexRow<'_, N, PERSP, S, W>
+{
     /// Structure of arrays: each loop is one operation on every lane.
     #[inline(always)]
-    fn colors(&self, p: usize) -> [u32; LANES] {
-        let x = pixel_offsets::<LANES>(p, self.x0);
+    fn colors(&self, p: usize) -> [u32; W] {
+        let x = pixel_offsets::<W>(p, self.x0);
         let TexRows {
             shader,
             image,
             filter,
         } = self.rows;
-        let mut a: [[f32; LANES]; N] =
+        let mut a: [[f32; W]; N] =
             std::array::from_fn(|n| std::array::from_fn(|k| self.ar[n] + self.d[n] * x[k]));
-        let q: [f32; LANES] = if PERSP {
+        let q: [f32; W] = if PERSP {
             std::array::from_fn(|k| 1.0 / (self.wr + self.dw * x[k]))
         } else {
-            [1.0; LANES]
+            [1.0; W]
         };
         if PERSP {
             for ch in &mut a {
-                for k in 0..LANES {
+                for k in 0..W {
                     ch[k] *= q[k];
                 }
             }
@@ -245,7 +264,7 @@ impl<const N: usize, const PERSP: bool, S: TexelShader<N>> Chunk<LANES> for TexR
                 (if fx > fy { fx } else { fy }).sqrt()
             })
         } else {
-            [0.0; LANES]
+            [0.0; W]
         };
         let t = image.sample_lanes(filter, u, v, rho);
         let c = shader.shade(&a, &t);
@@ -254,10 +273,10 @@ impl<const N: usize, const PERSP: bool, S: TexelShader<N>> Chunk<LANES> for TexR
     }
 }
 
-impl<'a, const N: usize, const PERSP: bool, S: TexelShader<N>> RowChunks<N, LANES>
-    for TexRows<'a, N, PERSP, S>
+impl<'a, const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> RowChunks<N, W>
+    for TexRows<'a, N, PERSP, S, W>
 {
-    type Row = TexRow<'a, N, PERSP, S>;
+    type Row = TexRow<'a, N, PERSP, S, W>;
     #[inline(always)]
     fn row(&self, setup: &Setup<N>, j: usize) -> Self::Row {
         self.row_of(setup, j)
@@ -308,7 +327,7 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
             if prep.face_parts.len() < prep.faces.len() {
                 return;
             }
-            fill::<2, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, uv, |k| {
+            fill::<2, WIDE, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, uv, |k| {
                 let p = prep.face_parts[k];
                 FlatTexel {
                     mul: [p[0], p[1], p[2]],
@@ -325,7 +344,7 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
                 let p = prep.vertex_parts[v as usize];
                 [u, t, p[0], p[1], p[2], p[3], p[4], p[5]]
             };
-            fill::<8, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, attrs, |_| {
+            fill::<8, WIDE, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, attrs, |_| {
                 GouraudTexel
             });
         }
@@ -337,9 +356,17 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
             };
             if !PERSP && one_light::applies(rig) {
                 with_one_light!(material, rig, |one| {
-                    fill::<5, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, normal, |_| {
-                        OneLightTexel(one)
-                    });
+                    fill::<5, LANES, PERSP, DEPTH, _>(
+                        mesh,
+                        prep,
+                        ctx,
+                        band,
+                        stats,
+                        image,
+                        filter,
+                        normal,
+                        |_| OneLightTexel(one),
+                    );
                 });
             } else {
                 let attrs = |v: u32| {
@@ -349,7 +376,7 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
                 };
                 with_rig_lanes!(material, rig, |lanes| {
                     match (&lanes, ctx.needs_position()) {
-                        (Some(lanes), true) => fill::<8, PERSP, DEPTH, _>(
+                        (Some(lanes), true) => fill::<8, LANES, PERSP, DEPTH, _>(
                             mesh,
                             prep,
                             ctx,
@@ -360,7 +387,7 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
                             attrs,
                             |_| RigLanesTexel(lanes),
                         ),
-                        (Some(lanes), false) => fill::<5, PERSP, DEPTH, _>(
+                        (Some(lanes), false) => fill::<5, LANES, PERSP, DEPTH, _>(
                             mesh,
                             prep,
                             ctx,
@@ -371,7 +398,7 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
                             normal,
                             |_| RigLanesTexel(lanes),
                         ),
-                        (None, true) => fill::<8, PERSP, DEPTH, _>(
+                        (None, true) => fill::<8, LANES, PERSP, DEPTH, _>(
                             mesh,
                             prep,
                             ctx,
@@ -382,7 +409,7 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
                             attrs,
                             |_| RigTexel { material, rig },
                         ),
-                        (None, false) => fill::<5, PERSP, DEPTH, _>(
+                        (None, false) => fill::<5, LANES, PERSP, DEPTH, _>(
                             mesh,
                             prep,
                             ctx,
@@ -404,7 +431,7 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
 /// corners and the shader `shader(entry)` (entry: its index in `RenderCache::faces`).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn fill<const N: usize, const PERSP: bool, const DEPTH: bool, S: TexelShader<N>>(
+fn fill<const N: usize, const W: usize, const PERSP: bool, const DEPTH: bool, S>(
     mesh: &Mesh,
     prep: &RenderCache,
     ctx: &FrameContext,
@@ -414,11 +441,18 @@ fn fill<const N: usize, const PERSP: bool, const DEPTH: bool, S: TexelShader<N>>
     filter: Filter,
     attrs: impl Fn(u32) -> [f32; N],
     shader: impl Fn(usize) -> S,
-) {
+) where
+    S: TexelShader<N> + TexelShader<N, W>,
+{
     let masked = masked_rows(ctx);
     for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
         let rows = TexRows::<N, PERSP, S> {
             shader: shader(k),
+            image,
+            filter,
+        };
+        let wide = TexRows::<N, PERSP, S, W> {
+            shader: rows.shader,
             image,
             filter,
         };
@@ -432,7 +466,7 @@ fn fill<const N: usize, const PERSP: bool, const DEPTH: bool, S: TexelShader<N>>
             }
         } else if masked {
             draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, |s, band, stats| {
-                raster_masked::<N, LANES, DEPTH, _>(s, band, stats, &rows)
+                raster_masked::<N, W, DEPTH, _>(s, band, stats, &wide)
             });
         } else {
             let span = |setup: &Setup<N>, j: usize, span: [usize; 2], c: &mut [u32], d: &mut [f32]| {
