@@ -50,10 +50,13 @@
 //!   Phong rows stay at [`LANES`]. AMD EPYC (Zen 4) VM, `bench --size 1920x1080
 //!   --threads 2` with `--texture assets/textures/smooth.png`, 5 alternating rounds:
 //!   Gouraud 6.36 → 5.32 ms against 1.85 ms untextured (3.42 → 2.85x), Phong 6.79 →
-//!   6.33 ms against 3.18 ms (2.18 → 1.94x). The 1.6x is not reached: most
-//!   of a Gouraud row's lanes are in chunks the span only partly fills (spans of a
-//!   128x64 sphere at 1080p are a few pixels long), and the masked store is slow on
-//!   this CPU.
+//!   6.33 ms against 3.18 ms (2.18 → 1.94x). The 1.6x is not reached. With
+//!   the lookup replaced by a constant (an experiment, 5 more rounds), textured
+//!   Gouraud takes 2.91 ms against 2.07 ms untextured and 5.32 ms with the lookup:
+//!   the eight interpolated attributes alone cost 1.54x, and the lookup itself as much
+//!   again (Phong: 4.29 and 6.64 ms against 3.44 ms). Lost: extracting each channel
+//!   with one byte shuffle instead of a shift and a mask (Gouraud 1.04x, Phong 1.01x,
+//!   9 and 7 rounds: noise).
 
 use super::fill::{by_spans, chunk_span, draw_triangle, faces_in_band, masked_rows, raster_masked, Band};
 use super::{FrameContext, FrameStats, RenderCache};
