@@ -26,6 +26,14 @@
 //! - the masked depth test: with the steps above, the depth-tested meshes went from the
 //!   build before them (8a6a1f9) to the bunny in Gouraud at 1080p 7.2 → 4.9 ms and the
 //!   teapot in Phong 2.07 → 1.5 ms (one thread).
+//! - rows with an empty span skipped (a branch) instead of written by a masked store
+//!   of no lanes: a third of the rows of the drawn faces of a 512x256 sphere at 640x480
+//!   are empty (149 505 rows for 115 816 pixels). Callgrind, 5 frames, one thread:
+//!   sphere 512x256 489.9 → 477.0 M instructions, bunny 752.3 → 742.1 M, seed 1080p
+//!   152.3 → 153.9 M. AMD EPYC (Zen 4) VM, medians of 7 alternating rounds: sphere
+//!   512x256 one thread 12.60 → 11.31 ms (per-round ratio 0.92), bunny one thread 4.65
+//!   → 4.16 ms (0.895), seed Gouraud 1080p two threads 1.41 → 1.34 ms (0.94); Phong
+//!   1080p and the teapot in Phong within noise (0.997 and 1.05, 9 rounds).
 //! - Lost: always two masked chunks per row for narrow triangles (1.87 → 2.83 ms, the
 //!   colours went through the stack); beginning the next triangle before writing the
 //!   current one (1.65 → 2.0 ms as a call, 1.71 inlined); eager plane set-up (no
@@ -124,6 +132,11 @@ pub unsafe fn fill_triangle<const N: usize, const W: usize, const DEPTH: bool, R
         let setup = &*setup.get_or_insert_with(|| walk.setup(v));
         // Only the rows up to the triangle's last (rows past it have empty spans).
         for k in 0..ROWS.min(end - j0) {
+            // A row whose centre line misses the triangle (a third of the rows of a
+            // sub-pixel mesh's drawn faces) costs no colours and no store.
+            if n[k] == 0 {
+                continue;
+            }
             let j = j0 + k;
             let row = rows.row(setup, j);
             // SAFETY: `j < end <= scissor.row1` is a row of the band, inside `color`
