@@ -798,58 +798,38 @@ mod tests {
         (a - Vec3::from(b)).abs().max_element() < 1e-6
     }
 
-    /// The AVX2 bilinear lookup is the portable one, bit for bit, at 4 and 8 lanes:
-    /// coordinates in and far outside `[0, 1]`, on texel centres and cell edges, NaN and
-    /// infinities, on textures from 1×1 to 256×128.
-    #[test]
-    fn the_avx2_bilinear_lookup_is_the_portable_one() {
-        if !crate::raster::masked::available() {
-            return;
-        }
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
-        for (w, h) in [(1, 1), (2, 1), (3, 2), (7, 5), (256, 128)] {
-            let t = TextureImage::from_fn(w, h, "random", |i, j| {
-                [(i * 37 + j * 11) % 256, (i * 5 + j * 71) % 256, (i ^ j) * 3 % 256].map(|c| c as f32 / 255.0)
-            })
-            .unwrap();
-            let special = [
-                0.0,
-                -0.0,
-                1.0,
-                0.5 / w as f32,
-                1.0 / w as f32,
-                -1e-9,
-                1.0 + 1e-7,
-                7.25,
-                -3.75,
-                1e20,
-                -1e20,
-                f32::NAN,
-                f32::INFINITY,
-                f32::NEG_INFINITY,
-            ];
-            for round in 0..2000 {
-                let mut coord = || {
-                    let r = next();
-                    if r % 5 == 0 {
-                        special[(r >> 8) as usize % special.len()]
-                    } else {
-                        (r >> 11) as f32 / (1u64 << 53) as f32 * 3.0 - 1.0
-                    }
-                };
-                let u: [f32; 8] = std::array::from_fn(|_| coord());
-                let v: [f32; 8] = std::array::from_fn(|_| coord());
+    /// A texture coordinate for the lookup's properties: mostly in `[−1, 2)`, often on
+    /// a texel centre or cell edge of a power-of-two texture (`k/512`), sometimes far
+    /// outside, NaN, infinite or any bit pattern at all.
+    fn coordinate() -> impl proptest::strategy::Strategy<Value = f32> {
+        use proptest::prelude::*;
+        prop_oneof![
+            4 => -1.0f32..2.0,
+            2 => (0u32..=1024).prop_map(|k| k as f32 / 512.0),
+            1 => prop::sample::select(vec![-0.0, -1e-9, 1.0 + 1e-7, 7.25, -3.75, 1e20, -1e20, f32::NAN,
+                f32::INFINITY, f32::NEG_INFINITY]),
+            1 => any::<f32>(),
+        ]
+    }
+
+    proptest::proptest! {
+        /// The AVX2 bilinear lookup is the portable one, bit for bit, at 8 lanes and
+        /// (through `sample_lanes`) at 4, on textures from 1×1 to 256×128.
+        #[test]
+        fn the_avx2_bilinear_lookup_is_the_portable_one(
+            (w, h) in proptest::sample::select(vec![(1u32, 1u32), (2, 1), (3, 2), (7, 5), (256, 128)]),
+            u in proptest::array::uniform8(coordinate()),
+            v in proptest::array::uniform8(coordinate()),
+        ) {
+            if crate::raster::masked::available() {
+                let t = TextureImage::from_fn(w, h, "pattern", |i, j| {
+                    [(i * 37 + j * 11) % 256, (i * 5 + j * 71) % 256, (i ^ j) * 3 % 256].map(|c| c as f32 / 255.0)
+                })
+                .unwrap();
                 // SAFETY: AVX2 is available (checked above).
                 let got = unsafe { t.bilinear_level0_avx2(u, v) };
                 let want = t.bilinear_level0(u.map(wrap), v.map(clamp_v));
-                let bits = |x: Texels<8>| x.map(|c| c.map(f32::to_bits));
-                assert_eq!(bits(got), bits(want), "{w}x{h} round {round}: u {u:?} v {v:?}");
+                proptest::prop_assert_eq!(got.map(|c| c.map(f32::to_bits)), want.map(|c| c.map(f32::to_bits)));
                 let four = t.sample_lanes(
                     Filter::Bilinear,
                     [u[0], u[1], u[2], u[3]],
@@ -857,10 +837,7 @@ mod tests {
                     [0.0; 4],
                 );
                 let want4: Texels<4> = std::array::from_fn(|c| std::array::from_fn(|k| want[c][k]));
-                assert_eq!(
-                    four.map(|c| c.map(f32::to_bits)),
-                    want4.map(|c| c.map(f32::to_bits))
-                );
+                proptest::prop_assert_eq!(four.map(|c| c.map(f32::to_bits)), want4.map(|c| c.map(f32::to_bits)));
             }
         }
     }

@@ -323,14 +323,20 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
         return;
     }
     let uv = |v: u32| uvs[v as usize].to_array();
-    let (image, filter) = (&*texture.image, texture.filter);
+    let e = Entity {
+        mesh,
+        prep,
+        ctx,
+        image: &texture.image,
+        filter: texture.filter,
+    };
     let rig = &ctx.rig;
     match mode {
         ShadingMode::Flat => {
             if prep.face_parts.len() < prep.faces.len() {
                 return;
             }
-            fill::<2, WIDE, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, uv, |k| {
+            fill::<2, WIDE, PERSP, DEPTH, _>(&e, band, stats, uv, |k| {
                 let p = prep.face_parts[k];
                 FlatTexel {
                     mul: [p[0], p[1], p[2]],
@@ -347,9 +353,7 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
                 let p = prep.vertex_parts[v as usize];
                 [u, t, p[0], p[1], p[2], p[3], p[4], p[5]]
             };
-            fill::<8, WIDE, PERSP, DEPTH, _>(mesh, prep, ctx, band, stats, image, filter, attrs, |_| {
-                GouraudTexel
-            });
+            fill::<8, WIDE, PERSP, DEPTH, _>(&e, band, stats, attrs, |_| GouraudTexel);
         }
         ShadingMode::Phong => {
             let normal = |v: u32| {
@@ -359,17 +363,7 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
             };
             if !PERSP && one_light::applies(rig) {
                 with_one_light!(material, rig, |one| {
-                    fill::<5, LANES, PERSP, DEPTH, _>(
-                        mesh,
-                        prep,
-                        ctx,
-                        band,
-                        stats,
-                        image,
-                        filter,
-                        normal,
-                        |_| OneLightTexel(one),
-                    );
+                    fill::<5, LANES, PERSP, DEPTH, _>(&e, band, stats, normal, |_| OneLightTexel(one));
                 });
             } else {
                 let attrs = |v: u32| {
@@ -379,50 +373,22 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
                 };
                 with_rig_lanes!(material, rig, |lanes| {
                     match (&lanes, ctx.needs_position()) {
-                        (Some(lanes), true) => fill::<8, LANES, PERSP, DEPTH, _>(
-                            mesh,
-                            prep,
-                            ctx,
-                            band,
-                            stats,
-                            image,
-                            filter,
-                            attrs,
-                            |_| RigLanesTexel(lanes),
-                        ),
-                        (Some(lanes), false) => fill::<5, LANES, PERSP, DEPTH, _>(
-                            mesh,
-                            prep,
-                            ctx,
-                            band,
-                            stats,
-                            image,
-                            filter,
-                            normal,
-                            |_| RigLanesTexel(lanes),
-                        ),
-                        (None, true) => fill::<8, LANES, PERSP, DEPTH, _>(
-                            mesh,
-                            prep,
-                            ctx,
-                            band,
-                            stats,
-                            image,
-                            filter,
-                            attrs,
-                            |_| RigTexel { material, rig },
-                        ),
-                        (None, false) => fill::<5, LANES, PERSP, DEPTH, _>(
-                            mesh,
-                            prep,
-                            ctx,
-                            band,
-                            stats,
-                            image,
-                            filter,
-                            normal,
-                            |_| RigTexel { material, rig },
-                        ),
+                        (Some(lanes), true) => {
+                            fill::<8, LANES, PERSP, DEPTH, _>(&e, band, stats, attrs, |_| {
+                                RigLanesTexel(lanes)
+                            })
+                        }
+                        (Some(lanes), false) => {
+                            fill::<5, LANES, PERSP, DEPTH, _>(&e, band, stats, normal, |_| {
+                                RigLanesTexel(lanes)
+                            })
+                        }
+                        (None, true) => fill::<8, LANES, PERSP, DEPTH, _>(&e, band, stats, attrs, |_| {
+                            RigTexel { material, rig }
+                        }),
+                        (None, false) => fill::<5, LANES, PERSP, DEPTH, _>(&e, band, stats, normal, |_| {
+                            RigTexel { material, rig }
+                        }),
                     }
                 });
             }
@@ -430,23 +396,36 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
     }
 }
 
+/// What every face of one textured entity is filled with: its mesh and per-frame
+/// results, the frame, and its texture image and filter.
+#[derive(Clone, Copy)]
+struct Entity<'a> {
+    mesh: &'a Mesh,
+    prep: &'a RenderCache,
+    ctx: &'a FrameContext,
+    image: &'a TextureImage,
+    filter: Filter,
+}
+
 /// The faces of `prep` in the band, each with the attributes `attrs(vertex)` at its
 /// corners and the shader `shader(entry)` (entry: its index in `RenderCache::faces`).
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn fill<const N: usize, const W: usize, const PERSP: bool, const DEPTH: bool, S>(
-    mesh: &Mesh,
-    prep: &RenderCache,
-    ctx: &FrameContext,
+    e: &Entity<'_>,
     band: &mut Band<'_>,
     stats: &mut FrameStats,
-    image: &TextureImage,
-    filter: Filter,
     attrs: impl Fn(u32) -> [f32; N],
     shader: impl Fn(usize) -> S,
 ) where
     S: TexelShader<N> + TexelShader<N, W>,
 {
+    let Entity {
+        mesh,
+        prep,
+        ctx,
+        image,
+        filter,
+    } = *e;
     let masked = masked_rows(ctx);
     for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
         let rows = TexRows::<N, PERSP, S> {
