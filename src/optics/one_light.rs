@@ -96,16 +96,16 @@ impl<P: Power> PhongOneLight<P> {
         (self.base + self.diffuse * l, self.specular * self.power.pow(rv))
     }
 
-    /// At [`LANES`] unnormalized normals `n` (renormalized here): `N·L` capped at 1, and
+    /// At `W` unnormalized normals `n` (renormalized here): `N·L` capped at 1, and
     /// the specular factor `clamp(R·V)^n` with `R·V = 2(N·L)N_z − L_z` (both still to
     /// be zeroed where `N·L ≤ 0`): the per-pixel part of [`PhongRow`] and of
     /// [`PhongOneLight::parts_lanes`].
     #[inline(always)]
-    fn cosines(&self, n: [[f32; LANES]; 3]) -> ([f32; LANES], [f32; LANES]) {
+    fn cosines<const W: usize>(&self, n: [[f32; W]; 3]) -> ([f32; W], [f32; W]) {
         let [lx, ly, lz] = self.l.to_array();
-        let mut nl = [0.0f32; LANES];
-        let mut rv = [0.0f32; LANES];
-        for k in 0..LANES {
+        let mut nl = [0.0f32; W];
+        let mut rv = [0.0f32; W];
+        for k in 0..W {
             let (nx, ny, nz) = (n[0][k], n[1][k], n[2][k]);
             let len2 = nx * nx + ny * ny + nz * nz;
             // Masked rather than branched on, as in `rig_lanes::normalized`.
@@ -119,20 +119,20 @@ impl<P: Power> PhongOneLight<P> {
         (nl, rv)
     }
 
-    /// [`PhongOneLight::parts`] at [`LANES`] unnormalized normals at once (structure
+    /// [`PhongOneLight::parts`] at `W` unnormalized normals at once (structure
     /// of arrays, renormalized here as [`PhongRow`] does): `(M, S)`, each `[r, g, b]`
     /// of lanes.
     #[inline(always)]
-    pub fn parts_lanes(&self, n: [[f32; LANES]; 3]) -> ([[f32; LANES]; 3], [[f32; LANES]; 3]) {
+    pub fn parts_lanes<const W: usize>(&self, n: [[f32; W]; 3]) -> ([[f32; W]; 3], [[f32; W]; 3]) {
         let (base, dif, spe) = (
             self.base.to_array(),
             self.diffuse.to_array(),
             self.specular.to_array(),
         );
         let (nl, rv) = self.cosines(n);
-        let mut m = [[0.0f32; LANES]; 3];
-        let mut s = [[0.0f32; LANES]; 3];
-        for k in 0..LANES {
+        let mut m = [[0.0f32; W]; 3];
+        let mut s = [[0.0f32; W]; 3];
+        for k in 0..W {
             let lit = nl[k] > 0.0;
             let (dn, sp) = (keep(nl[k], lit), keep(rv[k], lit));
             for ch in 0..3 {
@@ -213,6 +213,12 @@ impl<P: Power> Chunk<LANES> for PhongRow<P> {
 
 /// Rows of per-pixel Phong under one light, for the masked writers, in chunks of
 /// [`LANES`] (a pixel costs enough that wider chunks lose on short spans).
+///
+/// Measured again on an AMD EPYC (Zen 4) VM, one thread, 1920x1080, 7 alternating
+/// rounds, 8 lanes against 4: the seed sphere 0.90 and 0.99 (two sets), the teapot
+/// 0.98, the bunny 1.02, a small sphere (`--orthographic 6`) 1.05; callgrind 0.91 on
+/// the seed and 1.016 on the small sphere. Not a clear gain, so 4 lanes stay (textured
+/// Phong, whose lookup is 8 lanes wide, uses 8: `systems::fill_textured`).
 impl<P: Power> RowChunks<3, LANES> for PhongOneLight<P> {
     type Row = PhongRow<P>;
     #[inline(always)]

@@ -47,7 +47,7 @@
 //! - with the bilinear lookup in AVX2 registers (`texture` module notes), flat and
 //!   Gouraud rows are [`WIDE`] lanes through the masked writers (4 lanes through the
 //!   portable span writers and the multisampled fill: the same numbers per pixel);
-//!   Phong rows stay at [`LANES`]. AMD EPYC (Zen 4) VM, `bench --size 1920x1080
+//!   Phong rows stayed at [`LANES`]. AMD EPYC (Zen 4) VM, `bench --size 1920x1080
 //!   --threads 2` with `--texture assets/textures/smooth.png`, 5 alternating rounds:
 //!   Gouraud 6.36 → 5.32 ms against 1.85 ms untextured (3.42 → 2.85x), Phong 6.79 →
 //!   6.33 ms against 3.18 ms (2.18 → 1.94x). The 1.6x is not reached. With
@@ -57,6 +57,17 @@
 //!   again (Phong: 4.29 and 6.64 ms against 3.44 ms). Lost: extracting each channel
 //!   with one byte shuffle instead of a shift and a mask (Gouraud 1.04x, Phong 1.01x,
 //!   9 and 7 rounds: noise).
+//! - Phong under one light (the folded model, orthographic) at [`WIDE`] lanes through
+//!   the masked writers, where its 4-lane rows had looked each lane up twice in the
+//!   8-lane lookup: callgrind, `bench --size 1920x1080 --threads 1 --frames 5 --mode
+//!   phong --texture assets/textures/smooth.png`, 440.2 → 366.6 M instructions; one
+//!   thread, 9 alternating rounds of 200 frames, textured Phong 14.31 → 13.07 ms
+//!   (per-round ratio 0.858), textured/untextured 1.95 → 1.77x (the same pixels:
+//!   PNGs of every filter, `--aa 4`, Spot and odd sizes compared). The whole-rig
+//!   shaders (perspective, point lights) stay at [`LANES`]: at 8 lanes the perspective
+//!   seed took 220.8 → 251.2 M instructions (eight attributes and the rig's lanes
+//!   spill), and a small sphere (`--orthographic 6`) 124.8 → 127.1 M with the folded
+//!   model, so short spans still lose a little.
 
 use super::fill::{by_spans, chunk_span, draw_triangle, faces_in_band, masked_rows, raster_masked, Band};
 use super::{FrameContext, FrameStats, RenderCache};
@@ -122,13 +133,14 @@ impl<const W: usize> TexelShader<8, W> for GouraudTexel {
     }
 }
 
-/// Phong under one directional light, viewer at infinity (the folded model).
+/// Phong under one directional light, viewer at infinity (the folded model), at any
+/// lane count (the masked rows use [`WIDE`]).
 #[derive(Debug, Clone, Copy)]
 struct OneLightTexel<'a, P: Power>(&'a PhongOneLight<P>);
 
-impl<P: Power> TexelShader<5> for OneLightTexel<'_, P> {
+impl<P: Power, const W: usize> TexelShader<5, W> for OneLightTexel<'_, P> {
     #[inline(always)]
-    fn shade(&self, a: &[[f32; LANES]; 5], t: &Texels) -> Texels {
+    fn shade(&self, a: &[[f32; W]; 5], t: &Texels<W>) -> Texels<W> {
         let (m, s) = self.0.parts_lanes([a[2], a[3], a[4]]);
         modulate(t, |c, k| m[c][k], |c, k| s[c][k])
     }
@@ -142,11 +154,11 @@ struct RigTexel<'a> {
     rig: &'a LightRig,
 }
 
-impl<const N: usize> TexelShader<N> for RigTexel<'_> {
+impl<const N: usize, const W: usize> TexelShader<N, W> for RigTexel<'_> {
     #[inline(always)]
-    fn shade(&self, a: &[[f32; LANES]; N], t: &Texels) -> Texels {
-        let mut out = [[0.0; LANES]; 3];
-        for k in 0..LANES {
+    fn shade(&self, a: &[[f32; W]; N], t: &Texels<W>) -> Texels<W> {
+        let mut out = [[0.0; W]; 3];
+        for k in 0..W {
             let n = unit(Vec3::new(a[2][k], a[3][k], a[4][k]));
             let p = if N >= 8 {
                 Vec3::new(a[5][k], a[6][k], a[7][k])
@@ -167,15 +179,11 @@ impl<const N: usize> TexelShader<N> for RigTexel<'_> {
 #[derive(Debug, Clone, Copy)]
 struct RigLanesTexel<'a, P: Power>(&'a RigLanes<P>);
 
-impl<const N: usize, P: Power> TexelShader<N> for RigLanesTexel<'_, P> {
+impl<const N: usize, const W: usize, P: Power> TexelShader<N, W> for RigLanesTexel<'_, P> {
     #[inline(always)]
-    fn shade(&self, a: &[[f32; LANES]; N], t: &Texels) -> Texels {
-        let p = if N >= 8 {
-            [a[5], a[6], a[7]]
-        } else {
-            [[0.0; LANES]; 3]
-        };
-        let (m, s) = self.0.parts::<LANES>([a[2], a[3], a[4]], p);
+    fn shade(&self, a: &[[f32; W]; N], t: &Texels<W>) -> Texels<W> {
+        let p = if N >= 8 { [a[5], a[6], a[7]] } else { [[0.0; W]; 3] };
+        let (m, s) = self.0.parts::<W>([a[2], a[3], a[4]], p);
         modulate(t, |c, k| m[c][k], |c, k| s[c][k])
     }
 }
@@ -363,7 +371,7 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
             };
             if !PERSP && one_light::applies(rig) {
                 with_one_light!(material, rig, |one| {
-                    fill::<5, LANES, PERSP, DEPTH, _>(&e, band, stats, normal, |_| OneLightTexel(one));
+                    fill::<5, WIDE, PERSP, DEPTH, _>(&e, band, stats, normal, |_| OneLightTexel(one));
                 });
             } else {
                 let attrs = |v: u32| {
