@@ -1,8 +1,8 @@
-//! Row writers with masked stores (AVX2, chosen at run time): a triangle's rows are
-//! walked four at a time, each row in chunks of [`WIDE`] lanes (4 for per-pixel
-//! Phong) whose store is masked to the span, so a span of any length up to a chunk
-//! (and an empty one) takes
-//! one chunk and no branch on its length. The scalar writers of [`super::span`] spend
+//! Row writers with masked stores (AVX2, and AVX-512's where the CPU has them, chosen
+//! at run time): a triangle's rows are walked four at a time, each row in chunks of
+//! [`WIDE`] lanes (4 for per-pixel Phong) whose store is masked to the span, so a span
+//! of any length up to a chunk (and an empty one) takes one chunk and no branch on its
+//! length. The scalar writers of [`super::span`] spend
 //! most of a short span's time on such branches, which the span lengths of a fine mesh
 //! (1 to 20 pixels, changing from row to row) make unpredictable.
 //!
@@ -34,6 +34,16 @@
 //!   512x256 one thread 12.60 → 11.31 ms (per-round ratio 0.92), bunny one thread 4.65
 //!   → 4.16 ms (0.895), seed Gouraud 1080p two threads 1.41 → 1.34 ms (0.94); Phong
 //!   1080p and the teapot in Phong within noise (0.997 and 1.05, 9 rounds).
+//! - on CPUs with AVX-512 (F and VL), the same masked stores and loads by mask
+//!   registers (`vmovdqu32`/`vmovups` under `k`; [`avx512`], chosen per triangle by
+//!   [`fill_triangle`]): on AMD's Zen 4 AVX2's `vpmaskmovd` store was the hottest
+//!   instruction of the textured rows (perf), where a store under a mask register
+//!   costs about a plain one. The same lanes are written (a proptest holds the two
+//!   store sets to each other bit for bit). AMD EPYC (Zen 4) VM, one thread, 7
+//!   alternating rounds of 200 frames, per-round ratios: seed Gouraud 1080p 0.882,
+//!   the bunny 640x480 (depth-tested) 0.911, the teapot in Phong 1080p 0.827, the
+//!   512x256 sphere 640x480 0.895, textured Gouraud 1080p 0.941 (a scratch build
+//!   with the plain stores only).
 //! - Lost: always two masked chunks per row for narrow triangles (1.87 → 2.83 ms, the
 //!   colours went through the stack); beginning the next triangle before writing the
 //!   current one (1.65 → 2.0 ms as a call, 1.71 inlined); eager plane set-up (no
@@ -96,8 +106,75 @@ pub struct Written {
 ///
 /// The CPU must support AVX2 ([`available`]).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[inline]
 pub unsafe fn fill_triangle<const N: usize, const W: usize, const DEPTH: bool, R: RowChunks<N, W>>(
+    v: &[ScreenVertex<N>; 3],
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+    rows: &R,
+) -> Option<Written> {
+    // SAFETY: the caller's AVX2, and AVX-512 F and VL where `avx512` found them.
+    unsafe {
+        if avx512() {
+            fill_avx512::<N, W, DEPTH, R>(v, color, depth, scissor, rows)
+        } else {
+            fill_avx2::<N, W, DEPTH, R>(v, color, depth, scissor, rows)
+        }
+    }
+}
+
+/// Whether this CPU has the AVX-512 masked stores (F and VL: the 256- and 128-bit forms
+/// that [`fill_triangle`] uses instead of AVX2's `vpmaskmovd`; std caches the check).
+#[inline]
+pub fn avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512vl")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// [`fill_triangle`] with AVX2's masked stores.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn fill_avx2<const N: usize, const W: usize, const DEPTH: bool, R: RowChunks<N, W>>(
+    v: &[ScreenVertex<N>; 3],
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+    rows: &R,
+) -> Option<Written> {
+    // SAFETY: AVX2 is enabled here.
+    unsafe { fill_rows::<N, W, DEPTH, false, R>(v, color, depth, scissor, rows) }
+}
+
+/// [`fill_triangle`] with AVX-512's masked stores (the same lanes written).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx512f,avx512vl")]
+unsafe fn fill_avx512<const N: usize, const W: usize, const DEPTH: bool, R: RowChunks<N, W>>(
+    v: &[ScreenVertex<N>; 3],
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+    rows: &R,
+) -> Option<Written> {
+    // SAFETY: AVX2, AVX-512 F and VL are enabled here.
+    unsafe { fill_rows::<N, W, DEPTH, true, R>(v, color, depth, scissor, rows) }
+}
+
+/// The body of [`fill_triangle`], inlined into each of its two instruction sets; `K`
+/// picks the AVX-512 stores.
+///
+/// # Safety
+///
+/// AVX2, and with `K` AVX-512 F and VL, enabled in the caller.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn fill_rows<const N: usize, const W: usize, const DEPTH: bool, const K: bool, R: RowChunks<N, W>>(
     v: &[ScreenVertex<N>; 3],
     color: &mut [u32],
     depth: &mut [f32],
@@ -152,9 +229,15 @@ pub unsafe fn fill_triangle<const N: usize, const W: usize, const DEPTH: bool, R
                 loop {
                     let x = super::span::pixel_offsets::<W>(p, x0);
                     let z = x.map(|x| zr + dz * x);
-                    // SAFETY: AVX2 is enabled here; the lanes used lie in the row.
+                    let (d, zd, c) = (dst.wrapping_add(p), zdst.wrapping_add(p), row.colors(p));
+                    // SAFETY: AVX2 (and with `K` AVX-512) is enabled in the caller; the
+                    // lanes used lie in the row.
                     pixels += u64::from(unsafe {
-                        store_depth_tested(dst.wrapping_add(p), zdst.wrapping_add(p), left, row.colors(p), z)
+                        if K {
+                            store_depth_tested_k(d, zd, left, c, z)
+                        } else {
+                            store_depth_tested(d, zd, left, c, z)
+                        }
                     });
                     if left <= W as i32 {
                         break;
@@ -164,8 +247,16 @@ pub unsafe fn fill_triangle<const N: usize, const W: usize, const DEPTH: bool, R
                 }
             } else {
                 loop {
-                    // SAFETY: AVX2 is enabled here; the stored lanes lie in the row.
-                    unsafe { store_masked(dst.wrapping_add(p), left, row.colors(p)) };
+                    let (d, c) = (dst.wrapping_add(p), row.colors(p));
+                    // SAFETY: AVX2 (and with `K` AVX-512) is enabled in the caller; the
+                    // stored lanes lie in the row.
+                    unsafe {
+                        if K {
+                            store_masked_k(d, left, c)
+                        } else {
+                            store_masked(d, left, c)
+                        }
+                    };
                     if left <= W as i32 {
                         break;
                     }
@@ -256,6 +347,85 @@ unsafe fn store_masked<const W: usize>(dst: *mut u32, n: i32, v: [u32; W]) {
         unsafe {
             let v = _mm_loadu_si128(v.as_ptr().cast::<__m128i>());
             _mm_maskstore_epi32(dst.cast::<i32>(), mask, v);
+        }
+    }
+}
+
+/// The mask of lanes `0..n` of `W` (none for `n ≤ 0`, all for `n ≥ W`).
+#[inline(always)]
+fn lanes_mask<const W: usize>(n: i32) -> u8 {
+    ((1u32 << n.clamp(0, W as i32)) - 1) as u8
+}
+
+/// [`store_depth_tested`] with AVX-512's masked loads and stores (`vmovups` under a
+/// mask register), which on AMD's Zen 4 cost a plain store where AVX2's `vmaskmovps`
+/// and `vpmaskmovd` are slow microcoded ones; the same lanes are tested and written,
+/// and masked-off lanes are neither read nor written (nor fault).
+///
+/// # Safety
+///
+/// AVX2, AVX-512 F and VL, and the lanes `0..min(n, W)` as in [`store_depth_tested`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx512f,avx512vl")]
+#[inline]
+unsafe fn store_depth_tested_k<const W: usize>(
+    dst: *mut u32,
+    zdst: *mut f32,
+    n: i32,
+    v: [u32; W],
+    z: [f32; W],
+) -> u32 {
+    use std::arch::x86_64::*;
+    const { assert!(W == 4 || W == 8) };
+    let span = lanes_mask::<W>(n);
+    // SAFETY (both widths): `v` and `z` are `W` lanes each; masked-off lanes are
+    // neither read nor written.
+    if W == 8 {
+        unsafe {
+            let z = _mm256_loadu_ps(z.as_ptr());
+            let old = _mm256_maskz_loadu_ps(span, zdst.cast_const());
+            let pass = _mm256_mask_cmp_ps_mask::<_CMP_LT_OQ>(span, z, old);
+            _mm256_mask_storeu_ps(zdst, pass, z);
+            let v = _mm256_loadu_si256(v.as_ptr().cast::<__m256i>());
+            _mm256_mask_storeu_epi32(dst.cast::<i32>(), pass, v);
+            u32::from(pass).count_ones()
+        }
+    } else {
+        unsafe {
+            let z = _mm_loadu_ps(z.as_ptr());
+            let old = _mm_maskz_loadu_ps(span, zdst.cast_const());
+            let pass = _mm_mask_cmp_ps_mask::<_CMP_LT_OQ>(span, z, old);
+            _mm_mask_storeu_ps(zdst, pass, z);
+            let v = _mm_loadu_si128(v.as_ptr().cast::<__m128i>());
+            _mm_mask_storeu_epi32(dst.cast::<i32>(), pass, v);
+            u32::from(pass).count_ones()
+        }
+    }
+}
+
+/// [`store_masked`] with AVX-512's masked store (see [`store_depth_tested_k`]).
+///
+/// # Safety
+///
+/// AVX2, AVX-512 F and VL, and `dst..dst + min(n, W)` writable.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx512f,avx512vl")]
+#[inline]
+unsafe fn store_masked_k<const W: usize>(dst: *mut u32, n: i32, v: [u32; W]) {
+    use std::arch::x86_64::*;
+    const { assert!(W == 4 || W == 8) };
+    let mask = lanes_mask::<W>(n);
+    // SAFETY (both widths): `v` is `W` lanes; masked-off lanes are neither read nor
+    // written.
+    if W == 8 {
+        unsafe {
+            let v = _mm256_loadu_si256(v.as_ptr().cast::<__m256i>());
+            _mm256_mask_storeu_epi32(dst.cast::<i32>(), mask, v);
+        }
+    } else {
+        unsafe {
+            let v = _mm_loadu_si128(v.as_ptr().cast::<__m128i>());
+            _mm_mask_storeu_epi32(dst.cast::<i32>(), mask, v);
         }
     }
 }
@@ -415,6 +585,71 @@ mod tests {
                 depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
                 spans_depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
             );
+        }
+    }
+
+    /// Flat rows of 4 lanes (the width of the per-pixel Phong rows).
+    struct Flat4(u32);
+
+    impl RowChunks<0, 4> for Flat4 {
+        type Row = Solid;
+        fn row(&self, _: &Setup<0>, _: usize) -> Solid {
+            Solid(self.0)
+        }
+    }
+
+    /// The triangle through both store sets (AVX2's and AVX-512's), at rows of `W`
+    /// lanes: the buffers must be equal, bit for bit, with the same count and rectangle.
+    fn both_store_sets_agree<const N: usize, const W: usize, const DEPTH: bool, R: RowChunks<N, W>>(
+        v: &[ScreenVertex<N>; 3],
+        s: Scissor,
+        rows: &R,
+        z: Option<&[f32]>,
+    ) -> Result<(), TestCaseError> {
+        let (mut c2, mut d2) = buffers(s, z);
+        let (mut c5, mut d5) = buffers(s, z);
+        // SAFETY: the caller checked AVX2 and AVX-512 F and VL.
+        let (w2, w5) = unsafe {
+            (
+                fill_avx2::<N, W, DEPTH, R>(v, &mut c2, &mut d2, s, rows).unwrap(),
+                fill_avx512::<N, W, DEPTH, R>(v, &mut c5, &mut d5, s, rows).unwrap(),
+            )
+        };
+        prop_assert_eq!(&c5, &c2);
+        prop_assert_eq!(
+            d5.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
+            d2.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
+        );
+        prop_assert_eq!(w5, w2);
+        Ok(())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// Any triangle, as in [`masked_rows_equal_the_span_writers`]: the AVX-512 masked
+        /// stores write what AVX2's write, at 8 lanes (Gouraud) and 4 (flat rows of the
+        /// Phong width), with and without the depth test. Skipped (passes) on a CPU
+        /// without AVX-512 F and VL, where the renderer never takes them.
+        #[test]
+        fn the_avx512_stores_write_what_the_avx2_stores_write(
+            p in prop::collection::vec((-30.0f32..90.0, -30.0f32..70.0, 0.0f32..1.0), 3),
+            c in prop::collection::vec((0.0f32..300.0, -20.0f32..255.0, 0.0f32..255.0), 3),
+            (w, h) in (1usize..70, 1usize..50),
+            rows in (0usize..50, 1usize..50),
+            z in prop::collection::vec(0.0f32..1.0, 1..40),
+        ) {
+            prop_assume!(available() && avx512());
+            let v: [ScreenVertex<3>; 3] =
+                std::array::from_fn(|k| vertex(p[k].0, p[k].1, p[k].2, [c[k].0, c[k].1, c[k].2]));
+            let row0 = rows.0.min(h - 1);
+            let s = Scissor { width: w, row0, row1: (row0 + rows.1).min(h) };
+            let shader = Gouraud(GouraudShader::new(v.map(|v| v.attrs)));
+            both_store_sets_agree::<3, WIDE, false, _>(&v, s, &shader, None)?;
+            both_store_sets_agree::<3, WIDE, true, _>(&v, s, &shader, Some(&z))?;
+            let flat: [ScreenVertex<0>; 3] = std::array::from_fn(|k| vertex(v[k].x, v[k].y, v[k].z, []));
+            both_store_sets_agree::<0, 4, false, _>(&flat, s, &Flat4(7), None)?;
+            both_store_sets_agree::<0, 4, true, _>(&flat, s, &Flat4(7), Some(&z))?;
         }
     }
 
