@@ -391,8 +391,23 @@ impl TextureImage {
         v: [f32; W],
         rho: [f32; W],
     ) -> Texels<W> {
+        self.sample_lanes_on(crate::raster::masked::available(), filter, u, v, rho)
+    }
+
+    /// [`TextureImage::sample_lanes`] with the AVX2 check made by the caller (once per
+    /// entity in the fill, not once per chunk of lanes): `avx2` must be
+    /// [`crate::raster::masked::available`]'s answer.
+    #[inline(always)]
+    pub(crate) fn sample_lanes_on<const W: usize>(
+        &self,
+        avx2: bool,
+        filter: Filter,
+        u: [f32; W],
+        v: [f32; W],
+        rho: [f32; W],
+    ) -> Texels<W> {
         #[cfg(target_arch = "x86_64")]
-        if (W == 8 || W == 4) && filter == Filter::Bilinear && crate::raster::masked::available() {
+        if (W == 8 || W == 4) && filter == Filter::Bilinear && avx2 {
             // Four lanes are looked up twice over (an 8-lane register costs no more).
             let (u8, v8) = (
                 std::array::from_fn(|k| u[k % W]),

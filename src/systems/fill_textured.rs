@@ -195,6 +195,8 @@ pub struct TexRows<'a, const N: usize, const PERSP: bool, S, const W: usize = LA
     shader: S,
     image: &'a TextureImage,
     filter: Filter,
+    /// Whether the CPU has AVX2 (asked once per entity, for the lookup).
+    avx2: bool,
 }
 
 /// One row of a [`TexRows`]: attributes `ar + d·x`, `1/w` `wr + dw·x`, and the y
@@ -239,6 +241,7 @@ impl<const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> Ch
             shader,
             image,
             filter,
+            avx2,
         } = self.rows;
         let mut a: [[f32; W]; N] =
             std::array::from_fn(|n| std::array::from_fn(|k| self.ar[n] + self.d[n] * x[k]));
@@ -277,7 +280,7 @@ impl<const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> Ch
         } else {
             [0.0; W]
         };
-        let t = image.sample_lanes(filter, u, v, rho);
+        let t = image.sample_lanes_on(avx2, filter, u, v, rho);
         let c = shader.shade(&a, &t);
         let q = |ch: usize, k: usize| to_byte(clamp(c[ch][k], 0.0, 1.0) * 255.0);
         std::array::from_fn(|k| (q(0, k) << 16) | (q(1, k) << 8) | q(2, k))
@@ -435,16 +438,19 @@ fn fill<const N: usize, const W: usize, const PERSP: bool, const DEPTH: bool, S>
         filter,
     } = *e;
     let masked = masked_rows(ctx);
+    let avx2 = crate::raster::masked::available();
     for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
         let rows = TexRows::<N, PERSP, S> {
             shader: shader(k),
             image,
             filter,
+            avx2,
         };
         let wide = TexRows::<N, PERSP, S, W> {
             shader: rows.shader,
             image,
             filter,
+            avx2,
         };
         let a = tri.map(&attrs);
         if band.aa.is_some() {
