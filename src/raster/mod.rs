@@ -26,6 +26,7 @@ pub mod clip;
 pub mod coverage;
 pub mod masked;
 pub mod multisample;
+pub mod packed;
 pub mod scan;
 pub mod span;
 

@@ -1,9 +1,11 @@
 //! The fill of textured entities (issue 15): every front face of an entity that has a
 //! [`Texture`] and a mesh with texture coordinates ([`Mesh::uvs`]), the texel sampled
-//! per pixel. The faces go through the same projection, clipping and row writers as the
-//! untextured fill ([`super::fill::draw_triangle`], the masked AVX2 rows through
-//! [`RowChunks`] or the portable span writers through [`Chunk`]); only the colour of a
-//! pixel differs, so whatever those writers do (anti-aliasing, issue 14) textures get too.
+//! per pixel. The faces go through the same projection, clipping and walk as the
+//! untextured fill ([`super::fill::draw_triangle`]); with AVX2 their pixels are shaded
+//! in packed chunks ([`crate::raster::packed`], through [`PixelChunks`]: the pixels of
+//! several rows in one chunk of lanes, the same colours as the masked rows of
+//! [`RowChunks`] give), otherwise by the portable span writers through [`Chunk`], and
+//! anti-aliased by the multisampled fill through [`RowChunks`].
 //!
 //! Per pixel, with `x = i + ½ − x₀` on row `j`: the attributes `a = a_row + ∂a/∂x·x`
 //! (premultiplied by `1/w` under perspective and divided by the interpolated `1/w`
@@ -68,8 +70,21 @@
 //!   seed took 220.8 → 251.2 M instructions (eight attributes and the rig's lanes
 //!   spill), and a small sphere (`--orthographic 6`) 124.8 → 127.1 M with the folded
 //!   model, so short spans still lose a little.
+//! - packed chunks ([`crate::raster::packed`]) instead of the masked rows: a row of a
+//!   triangle of the textured seed at 1080p holds 5 pixels, so its 8-lane chunk looked
+//!   up 8 texels for them (4.2 pixels a chunk); packed, only a triangle's last chunk is
+//!   partial. The colours reach the rows by one rotation and one masked store per run
+//!   of a row (stored pixel by pixel, the colour packing was no longer vectorized and
+//!   the frame took more instructions than before). Callgrind, `bench --size 1920x1080
+//!   --threads 1 --frames 5 --warmup 0 --texture assets/textures/smooth.png`: Gouraud
+//!   412.3 → 365.9 M instructions, Phong 367.1 → 346.9 M. AMD EPYC (Zen 4) VM, one
+//!   thread, alternating rounds of 200 frames, per-round ratios packed/rows: Gouraud
+//!   0.875 (5 rounds), Phong 1.05 and 1.012 (5 and 7 rounds: no gain), flat 1.015,
+//!   `assets/scenes/spot.toml` (trilinear, depth-tested: a row chunk wholly hidden
+//!   is no longer shaded) 0.876. The same pixels: PNGs of every mode, perspective, trilinear and
+//!   the spot scene compared with `cmp`.
 
-use super::fill::{by_spans, chunk_span, draw_triangle, faces_in_band, masked_rows, raster_masked, Band};
+use super::fill::{by_spans, chunk_span, draw_triangle, faces_in_band, masked_rows, Band};
 use super::{FrameContext, FrameStats, RenderCache};
 use crate::components::{Material, ShadingMode};
 use crate::math::unit;
@@ -79,6 +94,7 @@ use crate::optics::power::Power;
 use crate::optics::rig_lanes::{with_rig_lanes, RigLanes};
 use crate::optics::LightRig;
 use crate::raster::masked::{RowChunks, WIDE};
+use crate::raster::packed::{column_offsets, row_offsets, PixelChunks};
 use crate::raster::span::{clamp, pixel_offsets, to_byte, Chunk};
 use crate::raster::Setup;
 use crate::texture::{Filter, Texels, Texture, TextureImage, LANES};
@@ -233,20 +249,44 @@ impl<'a, const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize
 impl<const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> Chunk<W>
     for TexRow<'_, N, PERSP, S, W>
 {
-    /// Structure of arrays: each loop is one operation on every lane.
     #[inline(always)]
     fn colors(&self, p: usize) -> [u32; W] {
         let x = pixel_offsets::<W>(p, self.x0);
+        self.rows.shade(
+            self.ar.map(|a| [a; W]),
+            [self.wr; W],
+            x,
+            &self.d,
+            self.dw,
+            self.dy,
+        )
+    }
+}
+
+impl<const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> TexRows<'_, N, PERSP, S, W> {
+    /// The colours of `W` pixels from their row values of the attributes `ar` and of
+    /// `1/w` `wr` (lanes), their column offsets `x = i + ½ − x₀`, the x gradients `d`
+    /// and `dw`, and the y gradients `dy` (see [`TexRow`]). Structure of arrays: each
+    /// loop is one operation on every lane.
+    #[inline(always)]
+    fn shade(
+        &self,
+        ar: [[f32; W]; N],
+        wr: [f32; W],
+        x: [f32; W],
+        d: &[f32; N],
+        dw: f32,
+        dy: [f32; 3],
+    ) -> [u32; W] {
         let TexRows {
             shader,
             image,
             filter,
             avx2,
-        } = self.rows;
-        let mut a: [[f32; W]; N] =
-            std::array::from_fn(|n| std::array::from_fn(|k| self.ar[n] + self.d[n] * x[k]));
+        } = *self;
+        let mut a: [[f32; W]; N] = std::array::from_fn(|n| std::array::from_fn(|k| ar[n][k] + d[n] * x[k]));
         let q: [f32; W] = if PERSP {
-            std::array::from_fn(|k| 1.0 / (self.wr + self.dw * x[k]))
+            std::array::from_fn(|k| 1.0 / (wr[k] + dw * x[k]))
         } else {
             [1.0; W]
         };
@@ -263,13 +303,13 @@ impl<const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> Ch
             std::array::from_fn(|k| {
                 let (dux, dvx, duy, dvy) = if PERSP {
                     (
-                        (self.d[0] - u[k] * self.dw) * q[k],
-                        (self.d[1] - v[k] * self.dw) * q[k],
-                        (self.dy[0] - u[k] * self.dy[2]) * q[k],
-                        (self.dy[1] - v[k] * self.dy[2]) * q[k],
+                        (d[0] - u[k] * dw) * q[k],
+                        (d[1] - v[k] * dw) * q[k],
+                        (dy[0] - u[k] * dy[2]) * q[k],
+                        (dy[1] - v[k] * dy[2]) * q[k],
                     )
                 } else {
-                    (self.d[0], self.d[1], self.dy[0], self.dy[1])
+                    (d[0], d[1], dy[0], dy[1])
                 };
                 let (fx, fy) = (
                     dux * dux * w * w + dvx * dvx * h * h,
@@ -284,6 +324,27 @@ impl<const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> Ch
         let c = shader.shade(&a, &t);
         let q = |ch: usize, k: usize| to_byte(clamp(c[ch][k], 0.0, 1.0) * 255.0);
         std::array::from_fn(|k| (q(0, k) << 16) | (q(1, k) << 8) | q(2, k))
+    }
+}
+
+impl<const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> PixelChunks<N, W>
+    for TexRows<'_, N, PERSP, S, W>
+{
+    /// The row values lane by lane (`a₀ + ∂a/∂y·(y_c − y₀)`, as [`Setup::row_attrs`]),
+    /// then [`TexRows::shade`]: the bits a row of [`TexRows::row_of`] gives.
+    #[inline(always)]
+    fn colors_at(&self, setup: &Setup<N>, i: [i32; W], j: [i32; W]) -> [u32; W] {
+        let dy = row_offsets(j, setup.y0);
+        let ar = std::array::from_fn(|n| std::array::from_fn(|k| setup.a0[n] + setup.dady[n] * dy[k]));
+        let wr = std::array::from_fn(|k| setup.inv_w[0] + setup.inv_w[2] * dy[k]);
+        self.shade(
+            ar,
+            wr,
+            column_offsets(i, setup.x0),
+            &setup.dadx,
+            setup.inv_w[1],
+            [setup.dady[0], setup.dady[1], setup.inv_w[2]],
+        )
     }
 }
 
@@ -462,7 +523,7 @@ fn fill<const N: usize, const W: usize, const PERSP: bool, const DEPTH: bool, S>
             }
         } else if masked {
             draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, |s, band, stats| {
-                raster_masked::<N, W, DEPTH, _>(s, band, stats, &wide)
+                raster_packed::<N, W, DEPTH, _>(s, band, stats, &wide)
             });
         } else {
             let span = |setup: &Setup<N>, j: usize, span: [usize; 2], c: &mut [u32], d: &mut [f32]| {
@@ -471,4 +532,37 @@ fn fill<const N: usize, const W: usize, const PERSP: bool, const DEPTH: bool, S>
             draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, by_spans(span));
         }
     }
+}
+
+/// Sets up one screen triangle and writes its pixels in packed chunks
+/// ([`crate::raster::packed::fill_triangle`], depth-tested with `DEPTH`); only called
+/// where [`masked_rows`] holds.
+#[inline(always)]
+fn raster_packed<const N: usize, const W: usize, const DEPTH: bool, R: PixelChunks<N, W>>(
+    s: &[crate::raster::ScreenVertex<N>; 3],
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+    rows: &R,
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: `masked_rows` checked that the CPU has AVX2.
+        let w = unsafe {
+            crate::raster::packed::fill_triangle::<N, W, DEPTH, R>(
+                s,
+                band.color,
+                band.depth,
+                band.scissor,
+                rows,
+            )
+        }
+        .expect("a band's colour rows cover its scissor");
+        stats.pixels_written += w.pixels;
+        let [x0, x1, y0, y1] = w.rect;
+        if y0 < y1 {
+            band.touched = band.touched.union(crate::framebuffer::Rect { x0, y0, x1, y1 });
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (s, band, stats, rows);
 }
