@@ -23,7 +23,11 @@
 //! `systems::fill_textured`'s notes. Lost: storing a chunk's colours pixel by pixel
 //! (an index per lane): the compiler no longer vectorized the colour packing feeding
 //! those stores, and the frame took more instructions than the masked rows (Gouraud
-//! 412.3 → 472.2 M, five frames).
+//! 412.3 → 472.2 M, five frames). Lost too: untextured per-pixel Phong under one light
+//! in packed chunks, where a pixel is too cheap for the packing to pay (one thread, five
+//! alternating rounds of 200 frames, packed/rows, the same pixels): the seed in Phong at
+//! 1920x1080 1.31x the time at 8 lanes and 1.91x at 4, the teapot 1.35x and the bunny
+//! 1.28x (8 lanes, 1080p).
 
 use super::masked::Written;
 use super::scan::{begin, Scan};
