@@ -86,7 +86,7 @@ pub unsafe fn fill_triangle<const N: usize, const W: usize, const DEPTH: bool, R
     }
 }
 
-/// [`fill_triangle`] with AVX2's masked depth loads and stores.
+/// [`fill_triangle`] with AVX2's masked loads and stores (depths and colours).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn fill_avx2<const N: usize, const W: usize, const DEPTH: bool, R: PixelChunks<N, W>>(
@@ -100,7 +100,7 @@ unsafe fn fill_avx2<const N: usize, const W: usize, const DEPTH: bool, R: PixelC
     unsafe { fill_packed::<N, W, DEPTH, false, R>(v, color, depth, scissor, rows) }
 }
 
-/// [`fill_triangle`] with AVX-512's masked depth loads and stores.
+/// [`fill_triangle`] with AVX-512's masked loads and stores (depths and colours).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,avx512f,avx512vl")]
 unsafe fn fill_avx512<const N: usize, const W: usize, const DEPTH: bool, R: PixelChunks<N, W>>(
@@ -259,7 +259,6 @@ unsafe fn fill_packed<
                 (0.0, 0.0, 0.0)
             };
             loop {
-                let take = (left as usize).min(W);
                 let at = row + p as usize;
                 if DEPTH {
                     let x = super::span::pixel_offsets::<W>(p as usize, x0);
@@ -282,6 +281,7 @@ unsafe fn fill_packed<
                         pixels += u64::from(pass.count_ones());
                     }
                 } else {
+                    let take = (left as usize).min(W);
                     pending.push(p, j as i32, at, take, (1 << take) - 1, &lane);
                     pixels += take as u64;
                 }
