@@ -29,6 +29,7 @@ pub mod multisample;
 pub mod packed;
 pub mod scan;
 pub mod span;
+pub mod tiny;
 
 // The whole set is public with `internals` (property tests and benches reach it there).
 #[cfg_attr(not(feature = "internals"), allow(unused_imports))]

@@ -11,6 +11,10 @@
 //! by the masked AVX2 writers ([`crate::raster::masked`]) where the CPU has them and
 //! the renderer allows them, by the portable span writers of [`crate::raster::span`]
 //! otherwise: the same pixels and colours either way (proptests in `raster::masked`).
+//! With the masked writers, Gouraud faces of at most four rows and a few columns (most
+//! faces of a fine mesh) wait in a batch and are filled eight at a time
+//! ([`crate::raster::tiny`]); a batch is written before any other face is drawn, so the
+//! faces reach the band in their order and the image is the same.
 
 use super::fill_samples::{self, ShaderRows};
 use super::{FrameContext, FrameStats, RenderCache, CUT};
@@ -23,6 +27,7 @@ use crate::optics::rig_lanes::{with_rig_lanes, RigLanes, RigRows};
 use crate::raster::masked::{self, RowChunks, WIDE};
 use crate::raster::multisample::Multisample;
 use crate::raster::span::{depth_span, write_span, Chunk};
+use crate::raster::tiny;
 use crate::raster::{
     begin_triangle, clip_triangle, flat_span, gouraud_span, shade_span, to_screen, ClipVertex, Clipped,
     GouraudChunk, GouraudShader, PixelShader, Scan, Scissor, ScreenVertex, Setup, Solid,
@@ -159,8 +164,29 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
     stats: &mut FrameStats,
 ) {
     let masked = masked_rows(ctx);
-    for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+    // Tiny triangles eight at a time (`raster::tiny`), in the faces' order: a batch is
+    // written before any other triangle is drawn.
+    let batched = masked && band.aa.is_none();
+    let mut batch = tiny::Batch::default();
+    for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
+            continue;
+        }
+        if batched
+            && !cut
+            && tiny::fits_rows(prep.face_rows[k])
+            && tiny::fits_columns(tri.map(|v| prep.screen[v as usize][0]))
+        {
+            if batch.push(tri) {
+                flush_gouraud::<PERSP, DEPTH>(&mut batch, prep, ctx, band, stats);
+            }
+            continue;
+        }
+        if !batch.is_empty() {
+            flush_gouraud::<PERSP, DEPTH>(&mut batch, prep, ctx, band, stats);
+        }
+        if band.aa.is_none() && masked {
+            gouraud_masked::<PERSP, DEPTH>(prep, tri, cut, ctx, band, stats);
             continue;
         }
         // Colours in 8-bit steps, scaled at the vertices rather than per span or pixel.
@@ -170,11 +196,6 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
             let rows = GouraudRows::<PERSP>(shader);
             draw_triangle::<3, PERSP, _>(prep, tri, colors, cut, ctx, band, stats, |s, band, stats| {
                 fill_samples::fill::<3, WIDE, _>(s, band, stats, &rows)
-            });
-        } else if masked {
-            let rows = GouraudRows::<PERSP>(shader);
-            draw_triangle::<3, PERSP, _>(prep, tri, colors, cut, ctx, band, stats, |s, band, stats| {
-                raster_masked::<3, WIDE, DEPTH, _>(s, band, stats, &rows)
             });
         } else {
             draw_triangle::<3, PERSP, _>(
@@ -189,6 +210,68 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
             );
         }
     }
+    if !batch.is_empty() {
+        flush_gouraud::<PERSP, DEPTH>(&mut batch, prep, ctx, band, stats);
+    }
+}
+
+/// One Gouraud triangle through the masked row writers (only where [`masked_rows`]
+/// holds and the band has one sample per pixel).
+#[inline(always)]
+fn gouraud_masked<const PERSP: bool, const DEPTH: bool>(
+    prep: &RenderCache,
+    tri: [u32; 3],
+    cut: bool,
+    ctx: &FrameContext,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+) {
+    // Colours in 8-bit steps, scaled at the vertices rather than per span or pixel.
+    let colors = tri.map(|v| prep.vertex_color[v as usize].map(|c| c * 255.0));
+    let rows = GouraudRows::<PERSP>(GouraudShader::new(colors));
+    draw_triangle::<3, PERSP, _>(prep, tri, colors, cut, ctx, band, stats, |s, band, stats| {
+        raster_masked::<3, WIDE, DEPTH, _>(s, band, stats, &rows)
+    });
+}
+
+/// Writes the waiting tiny Gouraud triangles of `batch` ([`tiny::fill_gouraud`]), or,
+/// where that kernel declines them, each through [`gouraud_masked`]; empties `batch`.
+/// Only where [`masked_rows`] holds (AVX2) and the band has one sample per pixel.
+#[inline(never)]
+fn flush_gouraud<const PERSP: bool, const DEPTH: bool>(
+    batch: &mut tiny::Batch,
+    prep: &RenderCache,
+    ctx: &FrameContext,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if batch.len() >= tiny::MIN_BATCH {
+        // SAFETY: `masked_rows` checked that the CPU has AVX2.
+        let filled = unsafe {
+            tiny::fill_gouraud::<PERSP, DEPTH>(
+                batch,
+                &prep.screen,
+                &prep.vertex_color,
+                band.color,
+                band.depth,
+                band.scissor,
+            )
+        };
+        if let tiny::Filled::Done(w) = filled {
+            stats.pixels_written += w.pixels;
+            let [x0, x1, y0, y1] = w.rect;
+            if y0 < y1 {
+                band.touched = band.touched.union(Rect { x0, y0, x1, y1 });
+            }
+            batch.clear();
+            return;
+        }
+    }
+    for l in 0..batch.len() {
+        gouraud_masked::<PERSP, DEPTH>(prep, batch.triangle(l), false, ctx, band, stats);
+    }
+    batch.clear();
 }
 
 fn fill_phong<const PERSP: bool, const DEPTH: bool>(

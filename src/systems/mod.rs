@@ -70,6 +70,10 @@
 //! 32 ns per input triangle), bunny 3.84 → 3.49 ms (1.10x; 50 ns). What is left
 //! toward 15 ns: a drawn face of about 1.6 pixels still costs about 690 instructions
 //! in the fill, half of them in the set-up and walk of one triangle at a time.
+//! Since then the fill takes such faces eight at a time ([`crate::raster::tiny`]):
+//! callgrind, 3 frames, the same counts, fill instructions per input triangle: sphere
+//! 512x256 195 → 87, bunny at 640x480 309 → 145, bunny at 1920x1080 511 → 495 (its
+//! faces are larger there, and few join a batch).
 //!
 //! Two threads (issue 16 point 3; `bench`, 1920x1080, Gouraud, 5 alternated rounds in a
 //! quiet spell of the shared 2-core machine, medians, at 63963a1): the bunny 5.06 →

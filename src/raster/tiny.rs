@@ -1,0 +1,694 @@
+//! Tiny Gouraud triangles eight at a time (issue 16): the set-up, the walk and the
+//! colours of a batch of triangles of at most [`ROWS`] rows and a few columns each
+//! computed in the lanes of AVX2 registers, one triangle a lane, then their pixels
+//! written one triangle after the other in the batch's order, so that the image is the
+//! one the masked row writers ([`super::masked`]) give triangle by triangle, bit for
+//! bit (the proptest below holds the two to each other).
+//!
+//! Why: on a fine mesh nearly every drawn triangle covers one or two pixels (a 512x256
+//! sphere at 640x480 draws 73 820 triangles a frame for 115 816 pixels), and the masked
+//! writers spend most of such a triangle's time on its own set-up (the sort by y, the
+//! edge slopes, the plane equations) and on the branches that pick its rows, all of it
+//! scalar. Here those operations are the same float operations in the same order as
+//! [`super::scan`]'s `begin`, `Walk::spans` and `plane_setup`, done on eight triangles
+//! at once; the per-pixel values are those of [`super::span::GouraudChunk`]
+//! (`a_row + ∂a/∂x·(i + ½ − x₀)`, clamped to the triangle's colour bounds and rounded).
+//!
+//! A triangle joins a batch when [`fits`] holds: at most [`ROWS`] rows (the walk's
+//! first batch of rows holds all of them) and an x extent below `COLS − 1` pixels, so
+//! no span is longer than [`COLS`]. The kernel checks that again on the spans it
+//! computes and, should one be longer, writes nothing and says so
+//! ([`Filled::Fallback`]): the caller then draws the batch triangle by triangle.
+//!
+//! ## Design notes
+//! Measured on a 2-core AMD EPYC (Zen 4) VM against the build before (60eaaae), Gouraud,
+//! `bench --frames 200 --warmup 20`, 5 alternating rounds, medians of per-round ratios;
+//! the images are the same (`cmp` of `render --out` PNGs: the 512x256 sphere, the bunny
+//! at 640x480 and 1080p, the seed at 1080p, the cow in perspective):
+//! - the 512x256 sphere at 640x480: one thread 11.67 → 7.41 ms (0.686), two threads
+//!   7.13 → 5.24 ms (0.794); the bunny at 640x480: 4.46 → 3.25 ms (0.715), two threads
+//!   2.75 → 2.21 ms (0.839); the bunny at 1080p 0.931 (one thread) and 0.918, 1.027
+//!   (two threads, two sets); the seed at 1080p 0.998 and 1.081 (two threads, two sets:
+//!   noise, and 0.8 % more fill instructions, the cost of testing each face and of the
+//!   batches cut short near the outline); the teapot 0.955.
+//! - callgrind, `examples/stage_profile.rs`, 3 frames, fill instructions: sphere 512x256
+//!   152.7 → 68.1 M, bunny 640x480 64.3 → 30.1 M, bunny 1080p 106.5 → 102.4 M, seed 1080p
+//!   44.0 → 44.3 M. A full batch costs about 1650 instructions, 206 a triangle, where the
+//!   masked writers spent about 520 on each of the sphere's drawn faces.
+//! - the limits: at most 4 rows and an extent under 7 columns; 4 rows by under 4 columns
+//!   and 3 by under 3 were no better on the sphere and the bunny at 640x480 and no
+//!   different at 1080p within noise. A batch cut short with fewer than [`MIN_BATCH`]
+//!   triangles goes one by one (callgrind, bunny 1080p: 106.9 → 104.7 M; a minimum of 5:
+//!   105.7 M).
+//! - lost: the set-up as closures inside the `target_feature` function. They were not
+//!   inlined (the gathers were a call a corner), and the colour buffers were zeroed by a
+//!   `memset` each batch: about 2780 instructions a batch, against 1650 with
+//!   `#[inline(always)]` helpers and uninitialised buffers.
+//! - left: the pixels are written by a scalar loop per triangle (the order must be the
+//!   faces' order, so no scatter across lanes); flat and per-pixel Phong faces do not
+//!   take batches yet.
+
+use super::masked::Written;
+use super::Scissor;
+
+/// Triangles in a batch (the lanes of one AVX2 register).
+pub const LANES: usize = 8;
+/// The most rows a triangle of a batch may have.
+pub const ROWS: usize = 4;
+/// The most pixels a row span of a batch's triangle may have.
+pub const COLS: usize = 8;
+/// The fewest triangles worth a batch: fewer (a batch cut short by a larger triangle
+/// that must be drawn after it) are drawn one by one, which costs them less.
+pub const MIN_BATCH: usize = 3;
+
+/// Whether a triangle whose rows are `rows` (`[first, end)`, as the view-volume system
+/// found them) and whose vertices' x coordinates are `xs` may join a batch:
+/// [`fits_rows`] and [`fits_columns`]. NaN coordinates may pass: such a triangle has a
+/// NaN area and draws nothing either way.
+#[inline(always)]
+pub fn fits(rows: [u32; 2], xs: [f32; 3]) -> bool {
+    fits_rows(rows) && fits_columns(xs)
+}
+
+/// The first half of [`fits`], which reads no vertex: at most [`ROWS`] rows.
+#[inline(always)]
+pub fn fits_rows(rows: [u32; 2]) -> bool {
+    rows[1].wrapping_sub(rows[0]) <= ROWS as u32
+}
+
+/// The second half of [`fits`]: an x extent below `COLS − 1` pixels, so that no row
+/// span is longer than [`COLS`].
+#[inline(always)]
+pub fn fits_columns(xs: [f32; 3]) -> bool {
+    let lo = xs[0].min(xs[1]).min(xs[2]);
+    let hi = xs[0].max(xs[1]).max(xs[2]);
+    hi - lo < (COLS - 1) as f32
+}
+
+/// Up to [`LANES`] triangles (vertex indices) waiting to be filled together.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Batch {
+    /// Corner `k` of triangle `l` at `tris[k][l]`.
+    tris: [[u32; LANES]; 3],
+    len: usize,
+}
+
+impl Batch {
+    /// Adds a triangle; returns whether the batch is now full.
+    #[inline(always)]
+    pub fn push(&mut self, tri: [u32; 3]) -> bool {
+        let l = self.len;
+        self.tris[0][l] = tri[0];
+        self.tris[1][l] = tri[1];
+        self.tris[2][l] = tri[2];
+        self.len += 1;
+        self.len == LANES
+    }
+
+    /// Triangle `l` of the batch (`l < len`).
+    #[inline(always)]
+    pub fn triangle(&self, l: usize) -> [u32; 3] {
+        [self.tris[0][l], self.tris[1][l], self.tris[2][l]]
+    }
+
+    /// How many triangles wait.
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Empties the batch.
+    #[inline(always)]
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Whether no triangle waits.
+    #[inline(always)]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+/// What [`fill_gouraud`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Filled {
+    /// The batch is written: the pixels and the rectangle that holds them (the union of
+    /// the walks' bounds of the triangles that wrote pixels, as the masked writers give
+    /// each).
+    Done(Written),
+    /// Nothing was written (a triangle of more than [`ROWS`] rows or with a span longer
+    /// than [`COLS`], an index outside the vertex arrays, or buffers too short for the
+    /// scissor): draw the triangles one by one.
+    Fallback,
+}
+
+/// Fills the Gouraud triangles of `batch` (in their order) whose vertex `v` has the
+/// screen position `screen[v]` (`[x, y, z, 1/w]`) and the colour `colors[v]` (in
+/// `[0, 1]`; scaled to 8-bit steps and, with `PERSP`, multiplied by `1/w` here, as the
+/// fill does for the masked writers) into `color` (and, with `DEPTH`, depth-tested
+/// against `depth`), which hold the rows of `scissor`: the same pixels, colours and
+/// depths as [`super::masked::fill_triangle`] with Gouraud rows gives for each
+/// triangle in turn.
+///
+/// # Safety
+///
+/// The CPU must support AVX2 ([`super::masked::available`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub unsafe fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
+    batch: &Batch,
+    screen: &[[f32; 4]],
+    colors: &[[f32; 3]],
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+) -> Filled {
+    // SAFETY: AVX2 is enabled here.
+    unsafe { gouraud_batch::<PERSP, DEPTH>(batch, screen, colors, color, depth, scissor) }
+}
+
+#[cfg(target_arch = "x86_64")]
+use std::arch::x86_64::*;
+
+/// `v < lo ? … : …` clamps by compares: `min(max(v, lo), hi)` (`vmaxps`, `vminps`), as
+/// [`super::span::clamp`] (NaN to `lo`).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn clamp8(v: __m256, lo: __m256, hi: __m256) -> __m256 {
+    unsafe { _mm256_min_ps(_mm256_max_ps(v, lo), hi) }
+}
+
+/// One compare-and-swap of [`super::scan`]'s `sort_by_y` on eight triangles' corners
+/// `[x, y, z, 1/w, r, g, b]`: swapped where `b.y < a.y`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn sort_pair(a: &mut [__m256; 7], b: &mut [__m256; 7]) {
+    unsafe {
+        let swap = _mm256_cmp_ps::<_CMP_LT_OQ>(b[1], a[1]);
+        for k in 0..7 {
+            let (p, q) = (a[k], b[k]);
+            a[k] = _mm256_blendv_ps(p, q, swap);
+            b[k] = _mm256_blendv_ps(q, p, swap);
+        }
+    }
+}
+
+/// Corner `k` of the eight triangles: `[x, y, z, 1/w, r, g, b]` (colours in 8-bit
+/// steps, times `1/w` with `PERSP`) and the colours without the `1/w`.
+///
+/// # Safety
+///
+/// AVX2, and every index of `idx` below `screen`'s and `colors`' lengths, which are at
+/// most `i32::MAX / 4` and `i32::MAX / 3`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn corner<const PERSP: bool>(
+    idx: &[u32; LANES],
+    screen: &[[f32; 4]],
+    colors: &[[f32; 3]],
+) -> ([__m256; 7], [__m256; 3]) {
+    unsafe {
+        let v = _mm256_loadu_si256(idx.as_ptr().cast());
+        let (v4, v3) = (
+            _mm256_slli_epi32::<2>(v),
+            _mm256_add_epi32(_mm256_add_epi32(v, v), v),
+        );
+        let (sp, cp) = (screen.as_ptr().cast::<f32>(), colors.as_ptr().cast::<f32>());
+        let steps = _mm256_set1_ps(255.0);
+        let x = _mm256_i32gather_ps::<4>(sp, v4);
+        let y = _mm256_i32gather_ps::<4>(sp.add(1), v4);
+        let z = _mm256_i32gather_ps::<4>(sp.add(2), v4);
+        let w = _mm256_i32gather_ps::<4>(sp.add(3), v4);
+        let c = [
+            _mm256_mul_ps(_mm256_i32gather_ps::<4>(cp, v3), steps),
+            _mm256_mul_ps(_mm256_i32gather_ps::<4>(cp.add(1), v3), steps),
+            _mm256_mul_ps(_mm256_i32gather_ps::<4>(cp.add(2), v3), steps),
+        ];
+        let a = if PERSP {
+            [
+                _mm256_mul_ps(c[0], w),
+                _mm256_mul_ps(c[1], w),
+                _mm256_mul_ps(c[2], w),
+            ]
+        } else {
+            c
+        };
+        ([x, y, z, w, a[0], a[1], a[2]], c)
+    }
+}
+
+/// `[∂q/∂x, ∂q/∂y]` of `plane_setup` for value `k` of the sorted corners.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn gradient(
+    a: &[__m256; 7],
+    b: &[__m256; 7],
+    c: &[__m256; 7],
+    k: usize,
+    e: [__m256; 4],
+    inv: __m256,
+) -> [__m256; 2] {
+    unsafe {
+        let [e1x, e1y, e2x, e2y] = e;
+        let (d1, d2) = (_mm256_sub_ps(b[k], a[k]), _mm256_sub_ps(c[k], a[k]));
+        [
+            _mm256_mul_ps(_mm256_sub_ps(_mm256_mul_ps(d1, e2y), _mm256_mul_ps(d2, e1y)), inv),
+            _mm256_mul_ps(_mm256_sub_ps(_mm256_mul_ps(d2, e1x), _mm256_mul_ps(d1, e2x)), inv),
+        ]
+    }
+}
+
+/// Stores eight lanes.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn store_i(dst: &mut [i32; LANES], v: __m256i) {
+    unsafe { _mm256_storeu_si256(dst.as_mut_ptr().cast(), v) }
+}
+
+/// The body of [`fill_gouraud`].
+///
+/// # Safety
+///
+/// AVX2 enabled in the caller.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn gouraud_batch<const PERSP: bool, const DEPTH: bool>(
+    batch: &Batch,
+    screen: &[[f32; 4]],
+    colors: &[[f32; 3]],
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+) -> Filled {
+    let count = batch.len;
+    let len = (scissor.row1 - scissor.row0) * scissor.width;
+    let nv = screen.len().min(colors.len());
+    if count == 0
+        || color.len() < len
+        || (DEPTH && depth.len() < len)
+        || screen.len() > i32::MAX as usize / 4
+        || colors.len() > i32::MAX as usize / 3
+        || scissor.width > 1 << 24
+        || scissor.row1 > 1 << 24
+    {
+        return Filled::Fallback;
+    }
+    // The unused lanes repeat the first triangle; their pixels are not written.
+    let mut idx = batch.tris;
+    let mut bad = 0u32;
+    for k in 0..3 {
+        for l in 0..LANES {
+            if l >= count {
+                idx[k][l] = idx[k][0];
+            }
+            bad |= u32::from(idx[k][l] as usize >= nv);
+        }
+    }
+    if bad != 0 {
+        return Filled::Fallback;
+    }
+    // SAFETY (the rest): AVX2 is enabled in the caller; the indices are in bounds.
+    unsafe {
+        let (zero, half) = (_mm256_setzero_ps(), _mm256_set1_ps(0.5));
+        let (mut a, c0) = corner::<PERSP>(&idx[0], screen, colors);
+        let (mut b, c1) = corner::<PERSP>(&idx[1], screen, colors);
+        let (mut c, c2) = corner::<PERSP>(&idx[2], screen, colors);
+        // `GouraudShader::new`: `clamp(min(min(c0, c1), c2), 0, 255)` by compares
+        // (`min_by_compare(a, b)` is `vminps(b, a)`).
+        let bound = _mm256_set1_ps(255.0);
+        let lo = [0, 1, 2].map(|k| clamp8(_mm256_min_ps(c2[k], _mm256_min_ps(c1[k], c0[k])), zero, bound));
+        let hi = [0, 1, 2].map(|k| clamp8(_mm256_max_ps(c2[k], _mm256_max_ps(c1[k], c0[k])), zero, bound));
+        sort_pair(&mut a, &mut b);
+        sort_pair(&mut b, &mut c);
+        sort_pair(&mut a, &mut b);
+        let (x0, y0, x1, y1, x2, y2) = (a[0], a[1], b[0], b[1], c[0], c[1]);
+        let (e1x, e1y) = (_mm256_sub_ps(x1, x0), _mm256_sub_ps(y1, y0));
+        let (e2x, e2y) = (_mm256_sub_ps(x2, x0), _mm256_sub_ps(y2, y0));
+        let area = _mm256_sub_ps(_mm256_mul_ps(e1x, e2y), _mm256_mul_ps(e2x, e1y));
+        let magnitude = _mm256_castsi256_ps(_mm256_set1_epi32(i32::MAX));
+        let abs_area = _mm256_and_ps(area, magnitude);
+        let proper = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_GT_OQ>(abs_area, zero),
+            _mm256_cmp_ps::<_CMP_LT_OQ>(abs_area, _mm256_set1_ps(f32::INFINITY)),
+        );
+        // `begin`: the rows, within the scissor, and the padded columns
+        // (`column_range`).
+        let row0 = _mm256_max_ps(
+            _mm256_ceil_ps(_mm256_sub_ps(y0, half)),
+            _mm256_set1_ps(scissor.row0 as f32),
+        );
+        let row1 = _mm256_min_ps(
+            _mm256_ceil_ps(_mm256_sub_ps(y2, half)),
+            _mm256_set1_ps(scissor.row1 as f32),
+        );
+        let w = _mm256_set1_ps(scissor.width as f32);
+        let (xmin, xmax) = (
+            _mm256_min_ps(x2, _mm256_min_ps(x1, x0)),
+            _mm256_max_ps(x2, _mm256_max_ps(x1, x0)),
+        );
+        let m = _mm256_max_ps(_mm256_and_ps(xmin, magnitude), _mm256_and_ps(xmax, magnitude));
+        let pad = _mm256_mul_ps(_mm256_set1_ps(1e-5), _mm256_add_ps(_mm256_set1_ps(1.0), m));
+        let col0 = clamp8(
+            _mm256_ceil_ps(_mm256_sub_ps(_mm256_sub_ps(xmin, pad), half)),
+            zero,
+            w,
+        );
+        let col1 = clamp8(
+            _mm256_ceil_ps(_mm256_sub_ps(_mm256_add_ps(xmax, pad), half)),
+            zero,
+            w,
+        );
+        let live = _mm256_and_ps(
+            proper,
+            _mm256_and_ps(
+                _mm256_cmp_ps::<_CMP_LT_OQ>(row0, row1),
+                _mm256_cmp_ps::<_CMP_LT_OQ>(col0, col1),
+            ),
+        );
+        // Edge slopes `dy > 0 ? dx / dy : 0`, each from its upper endpoint.
+        let s02 = _mm256_and_ps(_mm256_div_ps(e2x, e2y), _mm256_cmp_ps::<_CMP_GT_OQ>(e2y, zero));
+        let s01 = _mm256_and_ps(_mm256_div_ps(e1x, e1y), _mm256_cmp_ps::<_CMP_GT_OQ>(e1y, zero));
+        let (e3x, e3y) = (_mm256_sub_ps(x2, x1), _mm256_sub_ps(y2, y1));
+        let s12 = _mm256_and_ps(_mm256_div_ps(e3x, e3y), _mm256_cmp_ps::<_CMP_GT_OQ>(e3y, zero));
+        let split = _mm256_ceil_ps(_mm256_sub_ps(y1, half));
+        let right_long = _mm256_cmp_ps::<_CMP_LT_OQ>(area, zero);
+        // `plane_setup`, relative to the top corner.
+        let inv_area = _mm256_div_ps(_mm256_set1_ps(1.0), area);
+        let e = [e1x, e1y, e2x, e2y];
+        let [dzdx, dzdy] = gradient(&a, &b, &c, 2, e, inv_area);
+        let [dwdx, dwdy] = gradient(&a, &b, &c, 3, e, inv_area);
+        let attr = [
+            gradient(&a, &b, &c, 4, e, inv_area),
+            gradient(&a, &b, &c, 5, e, inv_area),
+            gradient(&a, &b, &c, 6, e, inv_area),
+        ];
+        let col_end = _mm256_set1_ps(scissor.width as f32 + 0.5);
+        let magic = _mm256_set1_ps(12_582_912.0);
+        let byte = _mm256_set1_epi32(0xFF);
+        // Where each row span starts in the band (`(row − row0)·width + first`), its
+        // length, and the colours (and depths) of its pixels, `[row][pixel][lane]`.
+        let mut at = [[0i32; LANES]; ROWS];
+        let mut n = [[0i32; LANES]; ROWS];
+        // Not initialised: only the pixels of the spans are written, then read.
+        let mut rgb = std::mem::MaybeUninit::<[[[u32; LANES]; COLS]; ROWS]>::uninit();
+        let mut zs = std::mem::MaybeUninit::<[[[f32; LANES]; COLS]; ROWS]>::uninit();
+        let (rgb, zs) = (rgb.as_mut_ptr(), zs.as_mut_ptr());
+        let band_row = _mm256_cvttps_epi32(_mm256_sub_ps(row0, _mm256_set1_ps(scissor.row0 as f32)));
+        let width = _mm256_set1_epi32(scissor.width as i32);
+        // Rows: only as many as the tallest triangle has, and no more than `ROWS`.
+        let tallest = _mm256_and_ps(_mm256_sub_ps(row1, row0), live);
+        if _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_GT_OQ>(tallest, _mm256_set1_ps(ROWS as f32))) != 0 {
+            return Filled::Fallback;
+        }
+        for k in 0..ROWS {
+            let kf = _mm256_set1_ps(k as f32);
+            if _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(kf, tallest)) == 0 {
+                break;
+            }
+            let rows = _mm256_add_ps(row0, kf);
+            let yc = _mm256_add_ps(rows, half);
+            let dy = _mm256_sub_ps(yc, y0);
+            let long = _mm256_add_ps(x0, _mm256_mul_ps(dy, s02));
+            let upper = _mm256_add_ps(x0, _mm256_mul_ps(dy, s01));
+            let lower = _mm256_add_ps(x1, _mm256_mul_ps(_mm256_sub_ps(yc, y1), s12));
+            let short = _mm256_blendv_ps(lower, upper, _mm256_cmp_ps::<_CMP_LT_OQ>(rows, split));
+            let xl = _mm256_blendv_ps(long, short, right_long);
+            let xr = _mm256_blendv_ps(short, long, right_long);
+            // `column::<true>`: `⌈clamp(x, 0, width + ½) − ½⌉`.
+            let b0 = _mm256_cvttps_epi32(_mm256_ceil_ps(_mm256_sub_ps(clamp8(xl, zero, col_end), half)));
+            let b1 = _mm256_cvttps_epi32(_mm256_ceil_ps(_mm256_sub_ps(clamp8(xr, zero, col_end), half)));
+            // Rows from `row1` on (and lanes that draw nothing) have empty spans.
+            let on = _mm256_castps_si256(_mm256_and_ps(live, _mm256_cmp_ps::<_CMP_LT_OQ>(rows, row1)));
+            let len = _mm256_max_epi32(
+                _mm256_sub_epi32(_mm256_and_si256(b1, on), b0),
+                _mm256_setzero_si256(),
+            );
+            let row_at = _mm256_mullo_epi32(_mm256_add_epi32(band_row, _mm256_set1_epi32(k as i32)), width);
+            store_i(&mut at[k], _mm256_add_epi32(row_at, b0));
+            store_i(&mut n[k], len);
+            // The longest span of the row, over all lanes (the unused ones repeat lane 0).
+            let l4 = _mm_max_epi32(_mm256_castsi256_si128(len), _mm256_extracti128_si256::<1>(len));
+            let l2 = _mm_max_epi32(l4, _mm_shuffle_epi32::<0b00_00_11_10>(l4));
+            let longest = _mm_cvtsi128_si32(_mm_max_epi32(l2, _mm_shuffle_epi32::<0b00_00_00_01>(l2)));
+            if longest > COLS as i32 {
+                return Filled::Fallback;
+            }
+            // `Setup::row_attrs` and `row_plane` at `y_c`.
+            let ar = [0, 1, 2].map(|ch| _mm256_add_ps(a[4 + ch], _mm256_mul_ps(attr[ch][1], dy)));
+            let zr = _mm256_add_ps(a[2], _mm256_mul_ps(dzdy, dy));
+            let wr = _mm256_add_ps(a[3], _mm256_mul_ps(dwdy, dy));
+            for p in 0..longest as usize {
+                // `pixel_offsets`: `(i + ½) − x0` for column `i = first + p`.
+                let i = _mm256_add_epi32(b0, _mm256_set1_epi32(p as i32));
+                let x = _mm256_sub_ps(_mm256_add_ps(_mm256_cvtepi32_ps(i), half), x0);
+                let mut ch = [0, 1, 2].map(|ch| _mm256_add_ps(ar[ch], _mm256_mul_ps(attr[ch][0], x)));
+                if PERSP {
+                    let inv = _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_add_ps(wr, _mm256_mul_ps(dwdx, x)));
+                    ch = ch.map(|v| _mm256_mul_ps(v, inv));
+                }
+                // `to_byte(clamp(a, lo, hi))`, packed `0x00RRGGBB`.
+                let q = [0, 1, 2].map(|k| {
+                    _mm256_and_si256(
+                        _mm256_castps_si256(_mm256_add_ps(clamp8(ch[k], lo[k], hi[k]), magic)),
+                        byte,
+                    )
+                });
+                let packed = _mm256_or_si256(
+                    _mm256_or_si256(_mm256_slli_epi32::<16>(q[0]), _mm256_slli_epi32::<8>(q[1])),
+                    q[2],
+                );
+                // `k < ROWS` and `p < longest <= COLS`: inside the arrays.
+                _mm256_storeu_si256((&raw mut (*rgb)[k][p]).cast(), packed);
+                if DEPTH {
+                    let z = _mm256_add_ps(zr, _mm256_mul_ps(dzdx, x));
+                    _mm256_storeu_ps((&raw mut (*zs)[k][p]).cast(), z);
+                }
+            }
+        }
+        let mut r = [[0i32; LANES]; 4];
+        store_i(&mut r[0], _mm256_cvttps_epi32(row0));
+        store_i(&mut r[1], _mm256_cvttps_epi32(row1));
+        store_i(&mut r[2], _mm256_cvttps_epi32(col0));
+        store_i(&mut r[3], _mm256_cvttps_epi32(col1));
+        // The pixels, triangle by triangle in the batch's order.
+        let mut pixels = 0u64;
+        let mut rect = [i32::MAX, 0, i32::MAX, 0];
+        for l in 0..count {
+            let mut wrote = 0u32;
+            for k in 0..ROWS {
+                let len = n[k][l] as usize;
+                if len == 0 {
+                    continue;
+                }
+                let at = at[k][l] as usize;
+                let c = &mut color[at..at + len];
+                // The lanes read were written above: pixel `p < len` of row `k`,
+                // `len` at most that row's longest span.
+                if DEPTH {
+                    let d = &mut depth[at..at + len];
+                    for p in 0..len {
+                        let z = (*zs)[k][p][l];
+                        // NaN never passes.
+                        if z < d[p] {
+                            d[p] = z;
+                            c[p] = (*rgb)[k][p][l];
+                            wrote += 1;
+                        }
+                    }
+                } else {
+                    for (p, c) in c.iter_mut().enumerate() {
+                        *c = (*rgb)[k][p][l];
+                    }
+                    wrote += len as u32;
+                }
+            }
+            if wrote > 0 {
+                pixels += u64::from(wrote);
+                rect = [
+                    rect[0].min(r[2][l]),
+                    rect[1].max(r[3][l]),
+                    rect[2].min(r[0][l]),
+                    rect[3].max(r[1][l]),
+                ];
+            }
+        }
+        let rect = if pixels > 0 {
+            rect.map(|v| v as usize)
+        } else {
+            [0; 4]
+        };
+        Filled::Done(Written { pixels, rect })
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use crate::raster::masked::{self, RowChunks, WIDE};
+    use crate::raster::span::{GouraudChunk, GouraudShader};
+    use crate::raster::{ScreenVertex, Setup};
+    use proptest::prelude::*;
+
+    struct Gouraud<const PERSP: bool>(GouraudShader);
+
+    impl<const PERSP: bool> RowChunks<3, WIDE> for Gouraud<PERSP> {
+        type Row = GouraudChunk<PERSP>;
+        fn row(&self, setup: &Setup<3>, j: usize) -> Self::Row {
+            GouraudChunk::new(setup, j, &self.0)
+        }
+    }
+
+    const SENTINEL: u32 = 0xDEAD_BEEF;
+
+    /// The batch triangle by triangle through the masked writers, with the vertices the
+    /// fill builds for them: colour rows, depth rows, pixels and the union of the
+    /// rectangles.
+    fn one_by_one<const PERSP: bool, const DEPTH: bool>(
+        tris: &[[u32; 3]],
+        screen: &[[f32; 4]],
+        colors: &[[f32; 3]],
+        mut color: Vec<u32>,
+        mut depth: Vec<f32>,
+        s: Scissor,
+    ) -> (Vec<u32>, Vec<f32>, u64, [usize; 4]) {
+        let (mut pixels, mut rect) = (0, [usize::MAX, 0, usize::MAX, 0]);
+        for tri in tris {
+            let c = tri.map(|v| colors[v as usize].map(|c| c * 255.0));
+            let v: [ScreenVertex<3>; 3] = std::array::from_fn(|k| {
+                let [x, y, z, inv_w] = screen[tri[k] as usize];
+                let attrs = if PERSP { c[k].map(|a| a * inv_w) } else { c[k] };
+                ScreenVertex {
+                    x,
+                    y,
+                    z,
+                    inv_w,
+                    attrs,
+                }
+            });
+            let rows = Gouraud::<PERSP>(GouraudShader::new(c));
+            // SAFETY: the caller checked for AVX2.
+            let w =
+                unsafe { masked::fill_triangle::<3, WIDE, DEPTH, _>(&v, &mut color, &mut depth, s, &rows) }
+                    .unwrap();
+            if w.pixels > 0 {
+                pixels += w.pixels;
+                rect = [
+                    rect[0].min(w.rect[0]),
+                    rect[1].max(w.rect[1]),
+                    rect[2].min(w.rect[2]),
+                    rect[3].max(w.rect[3]),
+                ];
+            }
+        }
+        (color, depth, pixels, if pixels > 0 { rect } else { [0; 4] })
+    }
+
+    /// A coordinate near `base`: anywhere within `±reach`, or on the quarter-pixel grid
+    /// (centres and ties of `⌈x − ½⌉`).
+    fn near(reach: f32) -> impl Strategy<Value = f32> {
+        prop_oneof![
+            3 => -reach..reach,
+            1 => (-(4.0 * reach) as i32..=(4.0 * reach) as i32).prop_map(|q| q as f32 * 0.25),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(3000))]
+
+        /// One to eight small triangles (both windings, slivers, shared and repeated
+        /// corners, partly outside the band or the image, corners on pixel centres,
+        /// colours outside `[0, 1]`, equal depths), orthographic and perspective, with
+        /// and without the depth test against random depths: the batch writes exactly
+        /// what the masked writers write triangle by triangle in the batch's order
+        /// (colours, depth bits, the pixel count and the rectangle), or, where it
+        /// declines the batch, nothing at all.
+        #[test]
+        fn a_batch_writes_what_the_masked_writers_write_one_by_one(
+            tris in prop::collection::vec(
+                ((-6.0f32..70.0, -6.0f32..50.0), prop::collection::vec((near(3.6), near(2.4)), 3)),
+                1..=LANES,
+            ),
+            corners in prop::collection::vec(
+                (0.0f32..1.0, 0.2f32..3.0, (-0.2f32..1.3, 0.0f32..1.0, 0.0f32..1.2)),
+                24,
+            ),
+            share in prop::collection::vec(0usize..40, 24),
+            (w, h) in (1usize..70, 1usize..50),
+            band in (0.0f64..1.0, 0.0f64..1.0),
+            z in prop::collection::vec(0.0f32..1.0, 1..40),
+            depth_test in any::<bool>(),
+            persp in any::<bool>(),
+            level in any::<bool>(),
+        ) {
+            prop_assume!(masked::available());
+            // Corner `3t + k` of triangle `t`; some triangles take an earlier corner
+            // instead (a shared vertex, or a repeated one: a degenerate triangle).
+            let mut screen = Vec::new();
+            let mut colors = Vec::new();
+            for (t, ((bx, by), offsets)) in tris.iter().enumerate() {
+                for (k, &(dx, dy)) in offsets.iter().enumerate() {
+                    let (zc, inv_w, c) = corners[3 * t + k];
+                    let zc = if level { z[0] } else { zc };
+                    screen.push([bx + dx, by + dy, zc, if persp { inv_w } else { 1.0 }]);
+                    colors.push([c.0, c.1, c.2]);
+                }
+            }
+            let tris: Vec<[u32; 3]> = (0..tris.len())
+                .map(|t| std::array::from_fn(|k| {
+                    let own = 3 * t + k;
+                    let other = share[own];
+                    (if other < own { other } else { own }) as u32
+                }))
+                .collect();
+            let (a, b) = ((band.0 * h as f64) as usize, (band.1 * h as f64) as usize);
+            let s = Scissor { width: w, row0: a.min(b), row1: a.max(b).max(a.min(b) + 1).min(h) };
+            prop_assume!(s.row0 < s.row1);
+            let len = (s.row1 - s.row0) * w;
+            let depth: Vec<f32> = if depth_test { (0..len).map(|k| z[k % z.len()]).collect() } else { Vec::new() };
+            let mut batch = Batch::default();
+            for &t in &tris {
+                batch.push(t);
+            }
+            let (mut color_b, mut depth_b) = (vec![SENTINEL; len], depth.clone());
+            // SAFETY: AVX2 is available (assumed above).
+            let (filled, expected) = unsafe {
+                macro_rules! both {
+                    ($p:literal, $d:literal) => {
+                        (
+                            fill_gouraud::<$p, $d>(&batch, &screen, &colors, &mut color_b, &mut depth_b, s),
+                            one_by_one::<$p, $d>(&tris, &screen, &colors, vec![SENTINEL; len], depth.clone(), s),
+                        )
+                    };
+                }
+                match (persp, depth_test) {
+                    (false, false) => both!(false, false),
+                    (false, true) => both!(false, true),
+                    (true, false) => both!(true, false),
+                    (true, true) => both!(true, true),
+                }
+            };
+            let bits = |d: &[f32]| d.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+            match filled {
+                Filled::Done(written) => {
+                    prop_assert_eq!(&color_b, &expected.0);
+                    prop_assert_eq!(bits(&depth_b), bits(&expected.1));
+                    prop_assert_eq!(written.pixels, expected.2);
+                    prop_assert_eq!(written.rect, expected.3);
+                }
+                Filled::Fallback => {
+                    prop_assert!(color_b.iter().all(|&c| c == SENTINEL));
+                    prop_assert_eq!(bits(&depth_b), bits(&depth));
+                    // Only for a triangle taller or wider than a batch takes.
+                    let declined = tris.iter().any(|t| {
+                        let ys = t.map(|v| screen[v as usize][1]);
+                        let lo = ys[0].min(ys[1]).min(ys[2]);
+                        let hi = ys[0].max(ys[1]).max(ys[2]);
+                        !fits(crate::raster::row_range(lo, hi, h), t.map(|v| screen[v as usize][0]))
+                    });
+                    prop_assert!(declined);
+                }
+            }
+        }
+    }
+}
