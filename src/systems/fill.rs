@@ -185,7 +185,7 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
         if !batch.is_empty() {
             flush_gouraud::<PERSP, DEPTH>(&mut batch, prep, ctx, band, stats);
         }
-        if band.aa.is_none() && masked {
+        if batched {
             gouraud_masked::<PERSP, DEPTH>(prep, tri, cut, ctx, band, stats);
             continue;
         }
@@ -259,11 +259,7 @@ fn flush_gouraud<const PERSP: bool, const DEPTH: bool>(
             )
         };
         if let tiny::Filled::Done(w) = filled {
-            stats.pixels_written += w.pixels;
-            let [x0, x1, y0, y1] = w.rect;
-            if y0 < y1 {
-                band.touched = band.touched.union(Rect { x0, y0, x1, y1 });
-            }
+            record(w, band, stats);
             batch.clear();
             return;
         }
@@ -611,14 +607,21 @@ pub(super) fn raster_masked<const N: usize, const W: usize, const DEPTH: bool, R
         let w =
             unsafe { masked::fill_triangle::<N, W, DEPTH, R>(s, band.color, band.depth, band.scissor, rows) }
                 .expect("a band's colour rows cover its scissor");
-        stats.pixels_written += w.pixels;
-        let [x0, x1, y0, y1] = w.rect;
-        if y0 < y1 {
-            band.touched = band.touched.union(Rect { x0, y0, x1, y1 });
-        }
+        record(w, band, stats);
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = (s, band, stats, rows);
+}
+
+/// Counts the pixels the masked writers (or a batch of tiny triangles) wrote and grows
+/// the band's touched rectangle by theirs.
+#[inline(always)]
+pub(super) fn record(w: masked::Written, band: &mut Band<'_>, stats: &mut FrameStats) {
+    stats.pixels_written += w.pixels;
+    let [x0, x1, y0, y1] = w.rect;
+    if y0 < y1 {
+        band.touched = band.touched.union(Rect { x0, y0, x1, y1 });
+    }
 }
 
 /// Sets up and walks one screen triangle, calling `span` for each row span. Not

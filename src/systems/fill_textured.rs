@@ -557,11 +557,7 @@ fn raster_packed<const N: usize, const W: usize, const DEPTH: bool, R: PixelChun
             )
         }
         .expect("a band's colour rows cover its scissor");
-        stats.pixels_written += w.pixels;
-        let [x0, x1, y0, y1] = w.rect;
-        if y0 < y1 {
-            band.touched = band.touched.union(crate::framebuffer::Rect { x0, y0, x1, y1 });
-        }
+        super::fill::record(w, band, stats);
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = (s, band, stats, rows);
