@@ -1,5 +1,5 @@
-//! Tiny Gouraud triangles eight at a time (issue 16): the set-up, the walk and the
-//! colours of a batch of triangles of at most [`ROWS`] rows and a few columns each
+//! Tiny Gouraud and flat triangles eight at a time (issue 16): the set-up, the walk and
+//! the colours of a batch of triangles of at most [`ROWS`] rows and a few columns each
 //! computed in the lanes of AVX2 registers, one triangle a lane, then their pixels
 //! written one triangle after the other in the batch's order, so that the image is the
 //! one the masked row writers ([`super::masked`]) give triangle by triangle, bit for
@@ -44,9 +44,15 @@
 //!   inlined (the gathers were a call a corner), and the colour buffers were zeroed by a
 //!   `memset` each batch: about 2780 instructions a batch, against 1650 with
 //!   `#[inline(always)]` helpers and uninitialised buffers.
+//! - flat faces ([`fill_flat`]), one thread, 7 alternating rounds, per-round ratios
+//!   against 60eaaae: the 512x256 sphere 11.96 → 8.87 ms (0.763), the bunny at 640x480
+//!   4.82 → 3.94 ms (0.761), the bunny at 1080p 0.996, the seed at 1080p 1.040 (its
+//!   fastest frames equal: 1.33 ms both); the same PNGs (`cmp`: those five scenes above
+//!   in flat).
 //! - left: the pixels are written by a scalar loop per triangle (the order must be the
-//!   faces' order, so no scatter across lanes); flat and per-pixel Phong faces do not
-//!   take batches yet.
+//!   faces' order, so no scatter across lanes); per-pixel Phong faces do not take
+//!   batches yet. Flat faces take them too ([`fill_flat`]: no vertex colours, and
+//!   without the depth test no per-pixel work at all).
 
 use super::masked::Written;
 use super::Scissor;
@@ -90,6 +96,8 @@ pub fn fits_columns(xs: [f32; 3]) -> bool {
 pub struct Batch {
     /// Corner `k` of triangle `l` at `tris[k][l]`.
     tris: [[u32; LANES]; 3],
+    /// Each triangle's colour, for flat shading ([`fill_flat`]).
+    colors: [u32; LANES],
     len: usize,
 }
 
@@ -103,6 +111,20 @@ impl Batch {
         self.tris[2][l] = tri[2];
         self.len += 1;
         self.len == LANES
+    }
+
+    /// Adds a flat triangle of colour `color` (`0x00RRGGBB`); returns whether the
+    /// batch is now full.
+    #[inline(always)]
+    pub fn push_flat(&mut self, tri: [u32; 3], color: u32) -> bool {
+        self.colors[self.len] = color;
+        self.push(tri)
+    }
+
+    /// The colour of flat triangle `l` (`l < len`).
+    #[inline(always)]
+    pub fn color(&self, l: usize) -> u32 {
+        self.colors[l]
     }
 
     /// Triangle `l` of the batch (`l < len`).
@@ -165,7 +187,27 @@ pub unsafe fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
     scissor: Scissor,
 ) -> Filled {
     // SAFETY: AVX2 is enabled here.
-    unsafe { gouraud_batch::<PERSP, DEPTH>(batch, screen, colors, color, depth, scissor) }
+    unsafe { fill_batch::<false, PERSP, DEPTH>(batch, screen, colors, color, depth, scissor) }
+}
+
+/// [`fill_gouraud`] for flat triangles, each in its colour ([`Batch::push_flat`]): the
+/// same pixels and depths as [`super::masked::fill_triangle`] with one colour per
+/// triangle (the depth is interpolated on screen, so the projection does not matter).
+///
+/// # Safety
+///
+/// The CPU must support AVX2 ([`super::masked::available`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub unsafe fn fill_flat<const DEPTH: bool>(
+    batch: &Batch,
+    screen: &[[f32; 4]],
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+) -> Filled {
+    // SAFETY: AVX2 is enabled here.
+    unsafe { fill_batch::<true, false, DEPTH>(batch, screen, &[], color, depth, scissor) }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -195,7 +237,8 @@ unsafe fn sort_pair(a: &mut [__m256; 7], b: &mut [__m256; 7]) {
 }
 
 /// Corner `k` of the eight triangles: `[x, y, z, 1/w, r, g, b]` (colours in 8-bit
-/// steps, times `1/w` with `PERSP`) and the colours without the `1/w`.
+/// steps, times `1/w` with `PERSP`; zero, and not read, with `FLAT`) and the colours
+/// without the `1/w`.
 ///
 /// # Safety
 ///
@@ -203,7 +246,7 @@ unsafe fn sort_pair(a: &mut [__m256; 7], b: &mut [__m256; 7]) {
 /// most `i32::MAX / 4` and `i32::MAX / 3`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn corner<const PERSP: bool>(
+unsafe fn corner<const FLAT: bool, const PERSP: bool>(
     idx: &[u32; LANES],
     screen: &[[f32; 4]],
     colors: &[[f32; 3]],
@@ -220,6 +263,10 @@ unsafe fn corner<const PERSP: bool>(
         let y = _mm256_i32gather_ps::<4>(sp.add(1), v4);
         let z = _mm256_i32gather_ps::<4>(sp.add(2), v4);
         let w = _mm256_i32gather_ps::<4>(sp.add(3), v4);
+        if FLAT {
+            let zero = _mm256_setzero_ps();
+            return ([x, y, z, w, zero, zero, zero], [zero; 3]);
+        }
         let c = [
             _mm256_mul_ps(_mm256_i32gather_ps::<4>(cp, v3), steps),
             _mm256_mul_ps(_mm256_i32gather_ps::<4>(cp.add(1), v3), steps),
@@ -266,14 +313,15 @@ unsafe fn store_i(dst: &mut [i32; LANES], v: __m256i) {
     unsafe { _mm256_storeu_si256(dst.as_mut_ptr().cast(), v) }
 }
 
-/// The body of [`fill_gouraud`].
+/// The body of [`fill_gouraud`] and (`FLAT`: no vertex colours, `colors` unused)
+/// [`fill_flat`].
 ///
 /// # Safety
 ///
 /// AVX2 enabled in the caller.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn gouraud_batch<const PERSP: bool, const DEPTH: bool>(
+unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool>(
     batch: &Batch,
     screen: &[[f32; 4]],
     colors: &[[f32; 3]],
@@ -283,7 +331,11 @@ unsafe fn gouraud_batch<const PERSP: bool, const DEPTH: bool>(
 ) -> Filled {
     let count = batch.len;
     let len = (scissor.row1 - scissor.row0) * scissor.width;
-    let nv = screen.len().min(colors.len());
+    let nv = if FLAT {
+        screen.len()
+    } else {
+        screen.len().min(colors.len())
+    };
     if count == 0
         || color.len() < len
         || (DEPTH && depth.len() < len)
@@ -311,9 +363,9 @@ unsafe fn gouraud_batch<const PERSP: bool, const DEPTH: bool>(
     // SAFETY (the rest): AVX2 is enabled in the caller; the indices are in bounds.
     unsafe {
         let (zero, half) = (_mm256_setzero_ps(), _mm256_set1_ps(0.5));
-        let (mut a, c0) = corner::<PERSP>(&idx[0], screen, colors);
-        let (mut b, c1) = corner::<PERSP>(&idx[1], screen, colors);
-        let (mut c, c2) = corner::<PERSP>(&idx[2], screen, colors);
+        let (mut a, c0) = corner::<FLAT, PERSP>(&idx[0], screen, colors);
+        let (mut b, c1) = corner::<FLAT, PERSP>(&idx[1], screen, colors);
+        let (mut c, c2) = corner::<FLAT, PERSP>(&idx[2], screen, colors);
         // `GouraudShader::new`: `clamp(min(min(c0, c1), c2), 0, 255)` by compares
         // (`min_by_compare(a, b)` is `vminps(b, a)`).
         let bound = _mm256_set1_ps(255.0);
@@ -438,10 +490,20 @@ unsafe fn gouraud_batch<const PERSP: bool, const DEPTH: bool>(
             let ar = [0, 1, 2].map(|ch| _mm256_add_ps(a[4 + ch], _mm256_mul_ps(attr[ch][1], dy)));
             let zr = _mm256_add_ps(a[2], _mm256_mul_ps(dzdy, dy));
             let wr = _mm256_add_ps(a[3], _mm256_mul_ps(dwdy, dy));
-            for p in 0..longest as usize {
+            // Flat colours need no per-pixel work, nor, without the depth test, do
+            // their pixels.
+            let per_pixel = if FLAT && !DEPTH { 0 } else { longest as usize };
+            for p in 0..per_pixel {
                 // `pixel_offsets`: `(i + ½) − x0` for column `i = first + p`.
                 let i = _mm256_add_epi32(b0, _mm256_set1_epi32(p as i32));
                 let x = _mm256_sub_ps(_mm256_add_ps(_mm256_cvtepi32_ps(i), half), x0);
+                if DEPTH {
+                    let z = _mm256_add_ps(zr, _mm256_mul_ps(dzdx, x));
+                    _mm256_storeu_ps((&raw mut (*zs)[k][p]).cast(), z);
+                }
+                if FLAT {
+                    continue;
+                }
                 let mut ch = [0, 1, 2].map(|ch| _mm256_add_ps(ar[ch], _mm256_mul_ps(attr[ch][0], x)));
                 if PERSP {
                     let inv = _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_add_ps(wr, _mm256_mul_ps(dwdx, x)));
@@ -460,10 +522,6 @@ unsafe fn gouraud_batch<const PERSP: bool, const DEPTH: bool>(
                 );
                 // `k < ROWS` and `p < longest <= COLS`: inside the arrays.
                 _mm256_storeu_si256((&raw mut (*rgb)[k][p]).cast(), packed);
-                if DEPTH {
-                    let z = _mm256_add_ps(zr, _mm256_mul_ps(dzdx, x));
-                    _mm256_storeu_ps((&raw mut (*zs)[k][p]).cast(), z);
-                }
             }
         }
         let mut r = [[0i32; LANES]; 4];
@@ -492,10 +550,13 @@ unsafe fn gouraud_batch<const PERSP: bool, const DEPTH: bool>(
                         // NaN never passes.
                         if z < d[p] {
                             d[p] = z;
-                            c[p] = (*rgb)[k][p][l];
+                            c[p] = if FLAT { batch.colors[l] } else { (*rgb)[k][p][l] };
                             wrote += 1;
                         }
                     }
+                } else if FLAT {
+                    c.fill(batch.colors[l]);
+                    wrote += len as u32;
                 } else {
                     for (p, c) in c.iter_mut().enumerate() {
                         *c = (*rgb)[k][p][l];
@@ -526,7 +587,7 @@ unsafe fn gouraud_batch<const PERSP: bool, const DEPTH: bool>(
 mod tests {
     use super::*;
     use crate::raster::masked::{self, RowChunks, WIDE};
-    use crate::raster::span::{GouraudChunk, GouraudShader};
+    use crate::raster::span::{GouraudChunk, GouraudShader, Solid};
     use crate::raster::{ScreenVertex, Setup};
     use proptest::prelude::*;
 
@@ -539,7 +600,56 @@ mod tests {
         }
     }
 
+    struct Flat(u32);
+
+    impl RowChunks<0, WIDE> for Flat {
+        type Row = Solid;
+        fn row(&self, _: &Setup<0>, _: usize) -> Solid {
+            Solid(self.0)
+        }
+    }
+
     const SENTINEL: u32 = 0xDEAD_BEEF;
+
+    /// The flat batch (`colors[t]` for triangle `t`) triangle by triangle through the
+    /// masked writers: as [`one_by_one`].
+    fn flat_one_by_one<const DEPTH: bool>(
+        tris: &[[u32; 3]],
+        screen: &[[f32; 4]],
+        colors: &[u32],
+        mut color: Vec<u32>,
+        mut depth: Vec<f32>,
+        s: Scissor,
+    ) -> (Vec<u32>, Vec<f32>, u64, [usize; 4]) {
+        let (mut pixels, mut rect) = (0, [usize::MAX, 0, usize::MAX, 0]);
+        for (tri, &c) in tris.iter().zip(colors) {
+            let v: [ScreenVertex<0>; 3] = std::array::from_fn(|k| {
+                let [x, y, z, inv_w] = screen[tri[k] as usize];
+                ScreenVertex {
+                    x,
+                    y,
+                    z,
+                    inv_w,
+                    attrs: [],
+                }
+            });
+            // SAFETY: the caller checked for AVX2.
+            let w = unsafe {
+                masked::fill_triangle::<0, WIDE, DEPTH, _>(&v, &mut color, &mut depth, s, &Flat(c))
+            }
+            .unwrap();
+            if w.pixels > 0 {
+                pixels += w.pixels;
+                rect = [
+                    rect[0].min(w.rect[0]),
+                    rect[1].max(w.rect[1]),
+                    rect[2].min(w.rect[2]),
+                    rect[3].max(w.rect[3]),
+                ];
+            }
+        }
+        (color, depth, pixels, if pixels > 0 { rect } else { [0; 4] })
+    }
 
     /// The batch triangle by triangle through the masked writers, with the vertices the
     /// fill builds for them: colour rows, depth rows, pixels and the union of the
@@ -598,7 +708,8 @@ mod tests {
 
         /// One to eight small triangles (both windings, slivers, shared and repeated
         /// corners, partly outside the band or the image, corners on pixel centres,
-        /// colours outside `[0, 1]`, equal depths), orthographic and perspective, with
+        /// colours outside `[0, 1]`, equal depths), Gouraud (orthographic and
+        /// perspective) and flat, with
         /// and without the depth test against random depths: the batch writes exactly
         /// what the masked writers write triangle by triangle in the batch's order
         /// (colours, depth bits, the pixel count and the rectangle), or, where it
@@ -620,6 +731,7 @@ mod tests {
             depth_test in any::<bool>(),
             persp in any::<bool>(),
             level in any::<bool>(),
+            flat in any::<bool>(),
         ) {
             prop_assume!(masked::available());
             // Corner `3t + k` of triangle `t`; some triangles take an earlier corner
@@ -647,8 +759,13 @@ mod tests {
             let len = (s.row1 - s.row0) * w;
             let depth: Vec<f32> = if depth_test { (0..len).map(|k| z[k % z.len()]).collect() } else { Vec::new() };
             let mut batch = Batch::default();
-            for &t in &tris {
-                batch.push(t);
+            let face_colors: Vec<u32> = (0..tris.len() as u32).map(|t| 0x10_2030 * (t + 1)).collect();
+            for (&t, &c) in tris.iter().zip(&face_colors) {
+                if flat {
+                    batch.push_flat(t, c);
+                } else {
+                    batch.push(t);
+                }
             }
             let (mut color_b, mut depth_b) = (vec![SENTINEL; len], depth.clone());
             // SAFETY: AVX2 is available (assumed above).
@@ -662,6 +779,14 @@ mod tests {
                     };
                 }
                 match (persp, depth_test) {
+                    _ if flat && depth_test => (
+                        fill_flat::<true>(&batch, &screen, &mut color_b, &mut depth_b, s),
+                        flat_one_by_one::<true>(&tris, &screen, &face_colors, vec![SENTINEL; len], depth.clone(), s),
+                    ),
+                    _ if flat => (
+                        fill_flat::<false>(&batch, &screen, &mut color_b, &mut depth_b, s),
+                        flat_one_by_one::<false>(&tris, &screen, &face_colors, vec![SENTINEL; len], depth.clone(), s),
+                    ),
                     (false, false) => both!(false, false),
                     (false, true) => both!(false, true),
                     (true, false) => both!(true, false),

@@ -11,7 +11,7 @@
 //! by the masked AVX2 writers ([`crate::raster::masked`]) where the CPU has them and
 //! the renderer allows them, by the portable span writers of [`crate::raster::span`]
 //! otherwise: the same pixels and colours either way (proptests in `raster::masked`).
-//! With the masked writers, Gouraud faces of at most four rows and a few columns (most
+//! With the masked writers, Gouraud and flat faces of at most four rows and a few columns (most
 //! faces of a fine mesh) wait in a batch and are filled eight at a time
 //! ([`crate::raster::tiny`]); a batch is written before any other face is drawn, so the
 //! faces reach the band in their order and the image is the same.
@@ -128,19 +128,33 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
     stats: &mut FrameStats,
 ) {
     let masked = masked_rows(ctx);
+    // Tiny triangles eight at a time, as in `fill_gouraud`.
+    let batched = masked && band.aa.is_none();
+    let mut batch = tiny::Batch::default();
     for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;
         }
         let color = prep.face_color[k];
+        if batched
+            && !cut
+            && tiny::fits_rows(prep.face_rows[k])
+            && tiny::fits_columns(tri.map(|v| prep.screen[v as usize][0]))
+        {
+            if batch.push_flat(tri, color) {
+                flush_flat::<PERSP, DEPTH>(&mut batch, prep, ctx, band, stats);
+            }
+            continue;
+        }
+        if !batch.is_empty() {
+            flush_flat::<PERSP, DEPTH>(&mut batch, prep, ctx, band, stats);
+        }
         if band.aa.is_some() {
             draw_triangle::<0, PERSP, _>(prep, tri, [[]; 3], cut, ctx, band, stats, |s, band, stats| {
                 fill_samples::fill::<0, WIDE, _>(s, band, stats, &FlatRows(color))
             });
         } else if masked {
-            draw_triangle::<0, PERSP, _>(prep, tri, [[]; 3], cut, ctx, band, stats, |s, band, stats| {
-                raster_masked::<0, WIDE, DEPTH, _>(s, band, stats, &FlatRows(color))
-            });
+            flat_masked::<PERSP, DEPTH>(prep, tri, color, cut, ctx, band, stats);
         } else {
             draw_triangle::<0, PERSP, _>(
                 prep,
@@ -154,6 +168,53 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
             );
         }
     }
+    if !batch.is_empty() {
+        flush_flat::<PERSP, DEPTH>(&mut batch, prep, ctx, band, stats);
+    }
+}
+
+/// One flat triangle of colour `color` through the masked row writers (only where
+/// [`masked_rows`] holds and the band has one sample per pixel).
+#[inline(always)]
+fn flat_masked<const PERSP: bool, const DEPTH: bool>(
+    prep: &RenderCache,
+    tri: [u32; 3],
+    color: u32,
+    cut: bool,
+    ctx: &FrameContext,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+) {
+    draw_triangle::<0, PERSP, _>(prep, tri, [[]; 3], cut, ctx, band, stats, |s, band, stats| {
+        raster_masked::<0, WIDE, DEPTH, _>(s, band, stats, &FlatRows(color))
+    });
+}
+
+/// [`flush_gouraud`] for flat triangles ([`tiny::fill_flat`], or each through
+/// [`flat_masked`]).
+#[inline(never)]
+fn flush_flat<const PERSP: bool, const DEPTH: bool>(
+    batch: &mut tiny::Batch,
+    prep: &RenderCache,
+    ctx: &FrameContext,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if batch.len() >= tiny::MIN_BATCH {
+        // SAFETY: `masked_rows` checked that the CPU has AVX2.
+        let filled =
+            unsafe { tiny::fill_flat::<DEPTH>(batch, &prep.screen, band.color, band.depth, band.scissor) };
+        if let tiny::Filled::Done(w) = filled {
+            record(w, band, stats);
+            batch.clear();
+            return;
+        }
+    }
+    for l in 0..batch.len() {
+        flat_masked::<PERSP, DEPTH>(prep, batch.triangle(l), batch.color(l), false, ctx, band, stats);
+    }
+    batch.clear();
 }
 
 fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
