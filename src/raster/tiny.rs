@@ -611,33 +611,18 @@ mod tests {
 
     const SENTINEL: u32 = 0xDEAD_BEEF;
 
-    /// The flat batch (`colors[t]` for triangle `t`) triangle by triangle through the
-    /// masked writers: as [`one_by_one`].
-    fn flat_one_by_one<const DEPTH: bool>(
-        tris: &[[u32; 3]],
-        screen: &[[f32; 4]],
-        colors: &[u32],
+    /// Triangles `0..n` one after the other by `draw(t, color, depth)`, each through
+    /// the masked writers: colour rows, depth rows, pixels and the union of the
+    /// rectangles.
+    fn sequential(
+        n: usize,
         mut color: Vec<u32>,
         mut depth: Vec<f32>,
-        s: Scissor,
+        mut draw: impl FnMut(usize, &mut [u32], &mut [f32]) -> Written,
     ) -> (Vec<u32>, Vec<f32>, u64, [usize; 4]) {
         let (mut pixels, mut rect) = (0, [usize::MAX, 0, usize::MAX, 0]);
-        for (tri, &c) in tris.iter().zip(colors) {
-            let v: [ScreenVertex<0>; 3] = std::array::from_fn(|k| {
-                let [x, y, z, inv_w] = screen[tri[k] as usize];
-                ScreenVertex {
-                    x,
-                    y,
-                    z,
-                    inv_w,
-                    attrs: [],
-                }
-            });
-            // SAFETY: the caller checked for AVX2.
-            let w = unsafe {
-                masked::fill_triangle::<0, WIDE, DEPTH, _>(&v, &mut color, &mut depth, s, &Flat(c))
-            }
-            .unwrap();
+        for t in 0..n {
+            let w = draw(t, &mut color, &mut depth);
             if w.pixels > 0 {
                 pixels += w.pixels;
                 rect = [
@@ -651,47 +636,56 @@ mod tests {
         (color, depth, pixels, if pixels > 0 { rect } else { [0; 4] })
     }
 
-    /// The batch triangle by triangle through the masked writers, with the vertices the
-    /// fill builds for them: colour rows, depth rows, pixels and the union of the
-    /// rectangles.
+    /// The screen vertex of corner `v` with attributes `attrs`.
+    fn at<const N: usize>(screen: &[[f32; 4]], v: u32, attrs: [f32; N]) -> ScreenVertex<N> {
+        let [x, y, z, inv_w] = screen[v as usize];
+        ScreenVertex {
+            x,
+            y,
+            z,
+            inv_w,
+            attrs,
+        }
+    }
+
+    /// The Gouraud batch triangle by triangle, with the vertices the fill builds for
+    /// the masked writers.
     fn one_by_one<const PERSP: bool, const DEPTH: bool>(
         tris: &[[u32; 3]],
         screen: &[[f32; 4]],
         colors: &[[f32; 3]],
-        mut color: Vec<u32>,
-        mut depth: Vec<f32>,
+        color: Vec<u32>,
+        depth: Vec<f32>,
         s: Scissor,
     ) -> (Vec<u32>, Vec<f32>, u64, [usize; 4]) {
-        let (mut pixels, mut rect) = (0, [usize::MAX, 0, usize::MAX, 0]);
-        for tri in tris {
+        sequential(tris.len(), color, depth, |t, color, depth| {
+            let tri = tris[t];
             let c = tri.map(|v| colors[v as usize].map(|c| c * 255.0));
             let v: [ScreenVertex<3>; 3] = std::array::from_fn(|k| {
-                let [x, y, z, inv_w] = screen[tri[k] as usize];
-                let attrs = if PERSP { c[k].map(|a| a * inv_w) } else { c[k] };
-                ScreenVertex {
-                    x,
-                    y,
-                    z,
-                    inv_w,
-                    attrs,
-                }
+                let inv_w = screen[tri[k] as usize][3];
+                at(screen, tri[k], if PERSP { c[k].map(|a| a * inv_w) } else { c[k] })
             });
             let rows = Gouraud::<PERSP>(GouraudShader::new(c));
             // SAFETY: the caller checked for AVX2.
-            let w =
-                unsafe { masked::fill_triangle::<3, WIDE, DEPTH, _>(&v, &mut color, &mut depth, s, &rows) }
-                    .unwrap();
-            if w.pixels > 0 {
-                pixels += w.pixels;
-                rect = [
-                    rect[0].min(w.rect[0]),
-                    rect[1].max(w.rect[1]),
-                    rect[2].min(w.rect[2]),
-                    rect[3].max(w.rect[3]),
-                ];
-            }
-        }
-        (color, depth, pixels, if pixels > 0 { rect } else { [0; 4] })
+            unsafe { masked::fill_triangle::<3, WIDE, DEPTH, _>(&v, color, depth, s, &rows) }.unwrap()
+        })
+    }
+
+    /// The flat batch (`colors[t]` for triangle `t`) triangle by triangle.
+    fn flat_one_by_one<const DEPTH: bool>(
+        tris: &[[u32; 3]],
+        screen: &[[f32; 4]],
+        colors: &[u32],
+        color: Vec<u32>,
+        depth: Vec<f32>,
+        s: Scissor,
+    ) -> (Vec<u32>, Vec<f32>, u64, [usize; 4]) {
+        sequential(tris.len(), color, depth, |t, color, depth| {
+            let v = tris[t].map(|v| at(screen, v, []));
+            // SAFETY: the caller checked for AVX2.
+            unsafe { masked::fill_triangle::<0, WIDE, DEPTH, _>(&v, color, depth, s, &Flat(colors[t])) }
+                .unwrap()
+        })
     }
 
     /// A coordinate near `base`: anywhere within `±reach`, or on the quarter-pixel grid

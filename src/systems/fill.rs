@@ -136,11 +136,7 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
             continue;
         }
         let color = prep.face_color[k];
-        if batched
-            && !cut
-            && tiny::fits_rows(prep.face_rows[k])
-            && tiny::fits_columns(tri.map(|v| prep.screen[v as usize][0]))
-        {
+        if batched && joins_batch(prep, k, tri, cut) {
             if batch.push_flat(tri, color) {
                 flush_flat::<PERSP, DEPTH>(&mut batch, prep, ctx, band, stats);
             }
@@ -171,6 +167,14 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
     if !batch.is_empty() {
         flush_flat::<PERSP, DEPTH>(&mut batch, prep, ctx, band, stats);
     }
+}
+
+/// Whether face `tri` (entry `k` of the face list; `cut`: flagged for clipping) is
+/// small enough to wait in a batch of tiny triangles ([`tiny::fits`]); its vertices
+/// are read only when its rows fit.
+#[inline(always)]
+fn joins_batch(prep: &RenderCache, k: usize, tri: [u32; 3], cut: bool) -> bool {
+    !cut && tiny::fits_rows(prep.face_rows[k]) && tiny::fits_columns(tri.map(|v| prep.screen[v as usize][0]))
 }
 
 /// One flat triangle of colour `color` through the masked row writers (only where
@@ -233,11 +237,7 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;
         }
-        if batched
-            && !cut
-            && tiny::fits_rows(prep.face_rows[k])
-            && tiny::fits_columns(tri.map(|v| prep.screen[v as usize][0]))
-        {
+        if batched && joins_batch(prep, k, tri, cut) {
             if batch.push(tri) {
                 flush_gouraud::<PERSP, DEPTH>(&mut batch, prep, ctx, band, stats);
             }
