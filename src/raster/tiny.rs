@@ -14,9 +14,8 @@
 //! at once; the per-pixel values are those of [`super::span::GouraudChunk`]
 //! (`a_row + ∂a/∂x·(i + ½ − x₀)`, clamped to the triangle's colour bounds and rounded).
 //!
-//! A triangle joins a batch when [`fits`] holds: at most [`ROWS`] rows (the walk's
-//! first batch of rows holds all of them) and an x extent below `COLS − 1` pixels, so
-//! no span is longer than [`COLS`]. The kernel checks that again on the spans it
+//! A triangle joins a batch when [`fits`] holds: at most [`ROWS`] rows and an x
+//! extent below `COLS − 1` pixels, so no span is longer than [`COLS`]. The kernel checks that again on the spans it
 //! computes and, should one be longer, writes nothing and says so
 //! ([`Filled::Fallback`]): the caller then draws the batch triangle by triangle.
 //!
@@ -35,9 +34,19 @@
 //!   152.7 → 68.1 M, bunny 640x480 64.3 → 30.1 M, bunny 1080p 106.5 → 102.4 M, seed 1080p
 //!   44.0 → 44.3 M. A full batch costs about 1650 instructions, 206 a triangle, where the
 //!   masked writers spent about 520 on each of the sphere's drawn faces.
-//! - the limits: at most 4 rows and an extent under 7 columns; 4 rows by under 4 columns
-//!   and 3 by under 3 were no better on the sphere and the bunny at 640x480 and no
-//!   different at 1080p within noise. A batch cut short with fewer than [`MIN_BATCH`]
+//! - the limits: first at most 4 rows and an extent under 7 columns (4 rows by under 4
+//!   columns and 3 by under 3 were no better on the sphere and the bunny at 640x480 and
+//!   no different at 1080p within noise). Then 8 rows by under 15 columns, for the
+//!   faces of a few pixels at 1080p, which the 4-by-7 limit left to the masked writers
+//!   one face at a time (callgrind, 3 frames, fill instructions, 4x8 → 8x16: the bunny
+//!   at 1080p 103.9 → 68.2 M, the teapot at 1080p 18.4 → 17.9 M, the seed at 1080p
+//!   44.4 → 43.7 M, the cow at 1080p 18.0 → 17.7 M, the bunny and the 512x256 sphere at
+//!   640x480 unchanged; 8 by 8 gave 69.5 M on the bunny at 1080p, 12 by 16 and 16 by 24
+//!   nothing more). Larger slot arrays cost more than they save: with room for 16 rows
+//!   of 24 the same 8-by-16 limit took 80.4 M (stack probes of the bigger frame). Time,
+//!   `bench --obj stanford-bunny.obj --size 1920x1080 --frames 100 --warmup 10`, 5
+//!   alternating rounds, per-round ratios: 0.870 on one thread, 0.885 on two; the seed
+//!   at 1080p on two threads 0.914. A batch cut short with fewer than [`MIN_BATCH`]
 //!   triangles goes one by one (callgrind, bunny 1080p: 106.9 → 104.7 M; a minimum of 5:
 //!   105.7 M).
 //! - lost: the set-up as closures inside the `target_feature` function. They were not
@@ -60,9 +69,9 @@ use super::Scissor;
 /// Triangles in a batch (the lanes of one AVX2 register).
 pub const LANES: usize = 8;
 /// The most rows a triangle of a batch may have.
-pub const ROWS: usize = 4;
+pub const ROWS: usize = 8;
 /// The most pixels a row span of a batch's triangle may have.
-pub const COLS: usize = 8;
+pub const COLS: usize = 16;
 /// The fewest triangles worth a batch: fewer (a batch cut short by a larger triangle
 /// that must be drawn after it) are drawn one by one, which costs them less.
 pub const MIN_BATCH: usize = 3;
@@ -697,6 +706,11 @@ mod tests {
         ]
     }
 
+    /// How far the corners of a generated triangle lie from its base point: most
+    /// triangles fit a batch ([`fits`]), some are too wide or too tall.
+    const REACH_X: f32 = 0.49 * COLS as f32;
+    const REACH_Y: f32 = 0.6 * ROWS as f32;
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(3000))]
 
@@ -711,7 +725,7 @@ mod tests {
         #[test]
         fn a_batch_writes_what_the_masked_writers_write_one_by_one(
             tris in prop::collection::vec(
-                ((-6.0f32..70.0, -6.0f32..50.0), prop::collection::vec((near(3.6), near(2.4)), 3)),
+                ((-8.0f32..76.0, -8.0f32..56.0), prop::collection::vec((near(REACH_X), near(REACH_Y)), 3)),
                 1..=LANES,
             ),
             corners in prop::collection::vec(

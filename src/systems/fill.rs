@@ -11,8 +11,8 @@
 //! by the masked AVX2 writers ([`crate::raster::masked`]) where the CPU has them and
 //! the renderer allows them, by the portable span writers of [`crate::raster::span`]
 //! otherwise: the same pixels and colours either way (proptests in `raster::masked`).
-//! With the masked writers, Gouraud and flat faces of at most four rows and a few columns (most
-//! faces of a fine mesh) wait in a batch and are filled eight at a time
+//! With the masked writers, Gouraud and flat faces of at most eight rows and fifteen columns
+//! (most faces of a fine mesh, and of a model of a few pixels a face at 1080p) wait in a batch and are filled eight at a time
 //! ([`crate::raster::tiny`]); a batch is written before any other face is drawn, so the
 //! faces reach the band in their order and the image is the same.
 
