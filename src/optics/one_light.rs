@@ -192,22 +192,44 @@ impl<P: Power> Chunk<LANES> for PhongRow<P> {
     /// arrays), so each loop below is one SIMD loop.
     #[inline(always)]
     fn colors(&self, p: usize) -> [u32; LANES] {
-        use crate::raster::span::{clamp, to_byte};
-        let s = &self.shader;
         let (ar, d) = (self.ar, self.d);
-        let (base, dif, spe) = (s.base.to_array(), s.diffuse.to_array(), s.specular.to_array());
         let xs = crate::raster::span::pixel_offsets::<LANES>(p, self.x0);
         let n: [[f32; LANES]; 3] = std::array::from_fn(|c| std::array::from_fn(|k| ar[c] + d[c] * xs[k]));
-        let (nl, rv) = s.cosines(n);
+        self.shader.colors_at(n)
+    }
+}
+
+impl<P: Power> PhongOneLight<P> {
+    /// The packed colours (`0x00RRGGBB`, each channel `round(255·clamp(c, 0, 1))`) at
+    /// `W` unnormalized normals `n` (renormalized here): the per-pixel part of
+    /// [`PhongRow`], and the same bits lane by lane for any `W`.
+    #[inline(always)]
+    pub fn colors_at<const W: usize>(&self, n: [[f32; W]; 3]) -> [u32; W] {
+        use crate::raster::span::{clamp, to_byte};
+        let (base, dif, spe) = (
+            self.base.to_array(),
+            self.diffuse.to_array(),
+            self.specular.to_array(),
+        );
+        let (nl, rv) = self.cosines(n);
         // A plain loop: `array::from_fn` with this body is not always inlined.
-        let mut out = [0u32; LANES];
-        for k in 0..LANES {
+        let mut out = [0u32; W];
+        for k in 0..W {
             let lit = nl[k] > 0.0;
             let (dn, sp) = (keep(nl[k], lit), keep(rv[k], lit));
             let q = |ch: usize| to_byte(clamp(base[ch] + dif[ch] * dn + spe[ch] * sp, 0.0, 1.0) * 255.0);
             out[k] = (q(0) << 16) | (q(1) << 8) | q(2);
         }
         out
+    }
+}
+
+/// The per-pixel rows' colours at the interpolated normals of [`crate::raster::tiny`]'s
+/// batches.
+impl<P: Power> crate::raster::tiny::PointColors<3> for PhongOneLight<P> {
+    #[inline(always)]
+    fn point_colors(&self, a: &[[f32; crate::raster::tiny::LANES]; 3]) -> [u32; crate::raster::tiny::LANES] {
+        self.colors_at(*a)
     }
 }
 

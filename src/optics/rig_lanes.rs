@@ -263,6 +263,22 @@ impl<const N: usize, const L: usize, const PERSP: bool, P: Power> Chunk<L> for R
     }
 }
 
+/// [`RigRow`]'s colours at the interpolated attributes of [`crate::raster::tiny`]'s
+/// batches: the normal, then (`N = 6`) the view-space position, zero otherwise, as
+/// [`RigRow`] takes them.
+impl<const N: usize, P: Power> crate::raster::tiny::PointColors<N> for RigLanes<P> {
+    #[inline(always)]
+    fn point_colors(&self, a: &[[f32; crate::raster::tiny::LANES]; N]) -> [u32; crate::raster::tiny::LANES] {
+        let n = [a[0], a[1], a[2]];
+        let pos = if N >= 6 {
+            [a[3], a[4], a[5]]
+        } else {
+            [[0.0; crate::raster::tiny::LANES]; 3]
+        };
+        self.colors(n, pos)
+    }
+}
+
 /// Runs `$body` with `$lanes` bound to `Option<RigLanes<_>>` for `$material` under
 /// `$rig`, the specular power chosen once as `with_one_light!` chooses it (none when
 /// `ks = 0`, repeated squaring for an integer exponent up to 1024, `powf` otherwise).

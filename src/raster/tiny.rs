@@ -1,9 +1,15 @@
-//! Tiny Gouraud and flat triangles eight at a time (issue 16): the set-up, the walk and
-//! the colours of a batch of triangles of at most [`ROWS`] rows and a few columns each
-//! computed in the lanes of AVX2 registers, one triangle a lane, then their pixels
-//! written one triangle after the other in the batch's order, so that the image is the
-//! one the masked row writers ([`super::masked`]) give triangle by triangle, bit for
-//! bit (the proptest below holds the two to each other).
+//! Tiny triangles eight at a time (issue 16): the set-up, the walk and the colours of a
+//! batch of triangles of at most [`ROWS`] rows and a few columns each computed in the
+//! lanes of AVX2 registers, one triangle a lane, then their pixels written one
+//! triangle after the other in the batch's order, so that the image is the one the
+//! masked row writers ([`super::masked`]) give triangle by triangle, bit for bit (the
+//! proptests below hold the two to each other). Gouraud ([`fill_gouraud`]) and flat
+//! ([`fill_flat`]) batches compute their colours in the lanes; per-pixel Phong batches
+//! ([`fill_points`]) set up and walk in the lanes, interpolate each pixel's attributes
+//! as it is written, and shade the pixels that pass the depth test eight at a time
+//! whatever triangle they belong to ([`PointColors`]), so the shading's lanes are
+//! full where a triangle of one or two pixels would leave most of a row's chunk
+//! empty.
 //!
 //! Why: on a fine mesh nearly every drawn triangle covers one or two pixels (a 512x256
 //! sphere at 640x480 draws 73 820 triangles a frame for 115 816 pixels), and the masked
@@ -58,10 +64,21 @@
 //!   4.82 → 3.94 ms (0.761), the bunny at 1080p 0.996, the seed at 1080p 1.040 (its
 //!   fastest frames equal: 1.33 ms both); the same PNGs (`cmp`: those five scenes above
 //!   in flat).
+//! - per-pixel Phong ([`fill_points`]), the one-light model and the general one: the
+//!   same images bit for bit (`cmp` of `render --out` PNGs of 16 scenes in Phong:
+//!   the bunny at 640x480 and 1080p, the teapot, the cow and suzanne in perspective,
+//!   fandisk, beetle, spot, the seed at 160x120 and 1080p (orthographic and
+//!   perspective), the 512x256 sphere, and the scene files `lod_field`, `field`,
+//!   `teapot` and `modes`). Callgrind, 3 frames, fill instructions, one light: the
+//!   bunny at 640x480 70.1 → 43.0 M, at 1080p 129.3 → 95.3 M. `bench --mode phong
+//!   --size 1920x1080 --threads 2`, 5 alternating rounds, per-round ratios: the bunny
+//!   0.822 (Mesa's llvmpipe, two threads, in the same rounds: 5.11 times the new
+//!   frame, 4.05 the old), the teapot 0.993, the seed (faces too large for a batch)
+//!   1.04; one thread, the bunny at 640x480 0.756.
 //! - left: the pixels are written by a scalar loop per triangle (the order must be the
-//!   faces' order, so no scatter across lanes); per-pixel Phong faces do not take
-//!   batches yet. Flat faces take them too ([`fill_flat`]: no vertex colours, and
-//!   without the depth test no per-pixel work at all).
+//!   faces' order, so no scatter across lanes). Flat faces take batches too
+//!   ([`fill_flat`]: no vertex colours, and without the depth test no per-pixel work
+//!   at all).
 
 use super::masked::Written;
 use super::Scissor;
@@ -231,17 +248,67 @@ unsafe fn clamp8(v: __m256, lo: __m256, hi: __m256) -> __m256 {
 }
 
 /// One compare-and-swap of [`super::scan`]'s `sort_by_y` on eight triangles' corners
-/// `[x, y, z, 1/w, r, g, b]`: swapped where `b.y < a.y`.
+/// `[x, y, z, 1/w, attributes…]`: swapped where `b.y < a.y`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn sort_pair(a: &mut [__m256; 7], b: &mut [__m256; 7]) {
+unsafe fn sort_pair<const K: usize>(a: &mut [__m256; K], b: &mut [__m256; K]) {
     unsafe {
         let swap = _mm256_cmp_ps::<_CMP_LT_OQ>(b[1], a[1]);
-        for k in 0..7 {
+        for k in 0..K {
             let (p, q) = (a[k], b[k]);
             a[k] = _mm256_blendv_ps(p, q, swap);
             b[k] = _mm256_blendv_ps(q, p, swap);
         }
+    }
+}
+
+/// Lanes `3·v + c` (`c < 3`) of `values`, for the indices `v3 = 3·v`.
+///
+/// # Safety
+///
+/// AVX2, and every `v3 + 2` below `3·values.len()`, which is at most `i32::MAX`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn gather3(values: &[[f32; 3]], v3: __m256i) -> [__m256; 3] {
+    unsafe {
+        let p = values.as_ptr().cast::<f32>();
+        [
+            _mm256_i32gather_ps::<4>(p, v3),
+            _mm256_i32gather_ps::<4>(p.add(1), v3),
+            _mm256_i32gather_ps::<4>(p.add(2), v3),
+        ]
+    }
+}
+
+/// The indices of corner `k` of the eight triangles, times 4 and times 3.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn indices(idx: &[u32; LANES]) -> (__m256i, __m256i) {
+    unsafe {
+        let v = _mm256_loadu_si256(idx.as_ptr().cast());
+        (
+            _mm256_slli_epi32::<2>(v),
+            _mm256_add_epi32(_mm256_add_epi32(v, v), v),
+        )
+    }
+}
+
+/// The screen position `[x, y, z, 1/w]` of the vertices `v4 / 4`.
+///
+/// # Safety
+///
+/// AVX2, and every `v4 + 3` below `4·screen.len()`, which is at most `i32::MAX`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn position(screen: &[[f32; 4]], v4: __m256i) -> [__m256; 4] {
+    unsafe {
+        let sp = screen.as_ptr().cast::<f32>();
+        [
+            _mm256_i32gather_ps::<4>(sp, v4),
+            _mm256_i32gather_ps::<4>(sp.add(1), v4),
+            _mm256_i32gather_ps::<4>(sp.add(2), v4),
+            _mm256_i32gather_ps::<4>(sp.add(3), v4),
+        ]
     }
 }
 
@@ -261,46 +328,60 @@ unsafe fn corner<const FLAT: bool, const PERSP: bool>(
     colors: &[[f32; 3]],
 ) -> ([__m256; 7], [__m256; 3]) {
     unsafe {
-        let v = _mm256_loadu_si256(idx.as_ptr().cast());
-        let (v4, v3) = (
-            _mm256_slli_epi32::<2>(v),
-            _mm256_add_epi32(_mm256_add_epi32(v, v), v),
-        );
-        let (sp, cp) = (screen.as_ptr().cast::<f32>(), colors.as_ptr().cast::<f32>());
-        let steps = _mm256_set1_ps(255.0);
-        let x = _mm256_i32gather_ps::<4>(sp, v4);
-        let y = _mm256_i32gather_ps::<4>(sp.add(1), v4);
-        let z = _mm256_i32gather_ps::<4>(sp.add(2), v4);
-        let w = _mm256_i32gather_ps::<4>(sp.add(3), v4);
+        let (v4, v3) = indices(idx);
+        let [x, y, z, w] = position(screen, v4);
         if FLAT {
             let zero = _mm256_setzero_ps();
             return ([x, y, z, w, zero, zero, zero], [zero; 3]);
         }
-        let c = [
-            _mm256_mul_ps(_mm256_i32gather_ps::<4>(cp, v3), steps),
-            _mm256_mul_ps(_mm256_i32gather_ps::<4>(cp.add(1), v3), steps),
-            _mm256_mul_ps(_mm256_i32gather_ps::<4>(cp.add(2), v3), steps),
-        ];
-        let a = if PERSP {
-            [
-                _mm256_mul_ps(c[0], w),
-                _mm256_mul_ps(c[1], w),
-                _mm256_mul_ps(c[2], w),
-            ]
-        } else {
-            c
-        };
+        let steps = _mm256_set1_ps(255.0);
+        let c = gather3(colors, v3).map(|c| _mm256_mul_ps(c, steps));
+        let a = if PERSP { c.map(|c| _mm256_mul_ps(c, w)) } else { c };
         ([x, y, z, w, a[0], a[1], a[2]], c)
+    }
+}
+
+/// Corner `k` of the eight triangles for [`fill_points`]: `[x, y, z, 1/w, n…, p…]`,
+/// the normal `n` from `normals` and (`N = 6`) the position `p` from `positions`,
+/// each times `1/w` with `PERSP`; the lanes past `4 + N` are zero.
+///
+/// # Safety
+///
+/// AVX2, and every index of `idx` below the lengths of `screen`, `normals` and (`N =
+/// 6`) `positions`, which are at most `i32::MAX / 4` and `i32::MAX / 3`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn corner_points<const N: usize, const PERSP: bool>(
+    idx: &[u32; LANES],
+    screen: &[[f32; 4]],
+    normals: &[[f32; 3]],
+    positions: &[[f32; 3]],
+) -> [__m256; 10] {
+    unsafe {
+        let (v4, v3) = indices(idx);
+        let [x, y, z, w] = position(screen, v4);
+        let mut out = [_mm256_setzero_ps(); 10];
+        out[..4].copy_from_slice(&[x, y, z, w]);
+        out[4..7].copy_from_slice(&gather3(normals, v3));
+        if N == 6 {
+            out[7..10].copy_from_slice(&gather3(positions, v3));
+        }
+        if PERSP {
+            for a in &mut out[4..4 + N] {
+                *a = _mm256_mul_ps(*a, w);
+            }
+        }
+        out
     }
 }
 
 /// `[∂q/∂x, ∂q/∂y]` of `plane_setup` for value `k` of the sorted corners.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn gradient(
-    a: &[__m256; 7],
-    b: &[__m256; 7],
-    c: &[__m256; 7],
+unsafe fn gradient<const K: usize>(
+    a: &[__m256; K],
+    b: &[__m256; K],
+    c: &[__m256; K],
     k: usize,
     e: [__m256; 4],
     inv: __m256,
@@ -322,67 +403,60 @@ unsafe fn store_i(dst: &mut [i32; LANES], v: __m256i) {
     unsafe { _mm256_storeu_si256(dst.as_mut_ptr().cast(), v) }
 }
 
-/// The body of [`fill_gouraud`] and (`FLAT`: no vertex colours, `colors` unused)
-/// [`fill_flat`].
+/// Stores eight lanes.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn store_f(dst: &mut [f32; LANES], v: __m256) {
+    unsafe { _mm256_storeu_ps(dst.as_mut_ptr(), v) }
+}
+
+/// What the set-up of [`super::scan`]'s `begin` gives for eight sorted triangles, the
+/// same for every kind of batch: the corners, the edges and their slopes, the rows and
+/// padded columns, and which lanes draw.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+struct Edges {
+    x0: __m256,
+    y0: __m256,
+    x1: __m256,
+    y1: __m256,
+    /// `[e1x, e1y, e2x, e2y]`: corner 1 and corner 2 less corner 0.
+    e: [__m256; 4],
+    area: __m256,
+    s01: __m256,
+    s02: __m256,
+    s12: __m256,
+    split: __m256,
+    right_long: __m256,
+    row0: __m256,
+    row1: __m256,
+    col0: __m256,
+    col1: __m256,
+    live: __m256,
+    /// `row0` less the band's first row, as integers.
+    band_row: __m256i,
+    /// Rows of the tallest triangle that draws.
+    tallest: __m256,
+}
+
+/// Sorts the corners by `y` and sets up their walk ([`Edges`]).
 ///
 /// # Safety
 ///
-/// AVX2 enabled in the caller.
+/// AVX2.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool>(
-    batch: &Batch,
-    screen: &[[f32; 4]],
-    colors: &[[f32; 3]],
-    color: &mut [u32],
-    depth: &mut [f32],
+unsafe fn edges<const K: usize>(
+    a: &mut [__m256; K],
+    b: &mut [__m256; K],
+    c: &mut [__m256; K],
     scissor: Scissor,
-) -> Filled {
-    let count = batch.len;
-    let len = (scissor.row1 - scissor.row0) * scissor.width;
-    let nv = if FLAT {
-        screen.len()
-    } else {
-        screen.len().min(colors.len())
-    };
-    if count == 0
-        || color.len() < len
-        || (DEPTH && depth.len() < len)
-        || screen.len() > i32::MAX as usize / 4
-        || colors.len() > i32::MAX as usize / 3
-        || scissor.width > 1 << 24
-        || scissor.row1 > 1 << 24
-    {
-        return Filled::Fallback;
-    }
-    // The unused lanes repeat the first triangle; their pixels are not written.
-    let mut idx = batch.tris;
-    let mut bad = 0u32;
-    for k in 0..3 {
-        for l in 0..LANES {
-            if l >= count {
-                idx[k][l] = idx[k][0];
-            }
-            bad |= u32::from(idx[k][l] as usize >= nv);
-        }
-    }
-    if bad != 0 {
-        return Filled::Fallback;
-    }
-    // SAFETY (the rest): AVX2 is enabled in the caller; the indices are in bounds.
+) -> Edges {
     unsafe {
         let (zero, half) = (_mm256_setzero_ps(), _mm256_set1_ps(0.5));
-        let (mut a, c0) = corner::<FLAT, PERSP>(&idx[0], screen, colors);
-        let (mut b, c1) = corner::<FLAT, PERSP>(&idx[1], screen, colors);
-        let (mut c, c2) = corner::<FLAT, PERSP>(&idx[2], screen, colors);
-        // `GouraudShader::new`: `clamp(min(min(c0, c1), c2), 0, 255)` by compares
-        // (`min_by_compare(a, b)` is `vminps(b, a)`).
-        let bound = _mm256_set1_ps(255.0);
-        let lo = [0, 1, 2].map(|k| clamp8(_mm256_min_ps(c2[k], _mm256_min_ps(c1[k], c0[k])), zero, bound));
-        let hi = [0, 1, 2].map(|k| clamp8(_mm256_max_ps(c2[k], _mm256_max_ps(c1[k], c0[k])), zero, bound));
-        sort_pair(&mut a, &mut b);
-        sort_pair(&mut b, &mut c);
-        sort_pair(&mut a, &mut b);
+        sort_pair(a, b);
+        sort_pair(b, c);
+        sort_pair(a, b);
         let (x0, y0, x1, y1, x2, y2) = (a[0], a[1], b[0], b[1], c[0], c[1]);
         let (e1x, e1y) = (_mm256_sub_ps(x1, x0), _mm256_sub_ps(y1, y0));
         let (e2x, e2y) = (_mm256_sub_ps(x2, x0), _mm256_sub_ps(y2, y0));
@@ -432,19 +506,230 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool>(
         let s01 = _mm256_and_ps(_mm256_div_ps(e1x, e1y), _mm256_cmp_ps::<_CMP_GT_OQ>(e1y, zero));
         let (e3x, e3y) = (_mm256_sub_ps(x2, x1), _mm256_sub_ps(y2, y1));
         let s12 = _mm256_and_ps(_mm256_div_ps(e3x, e3y), _mm256_cmp_ps::<_CMP_GT_OQ>(e3y, zero));
-        let split = _mm256_ceil_ps(_mm256_sub_ps(y1, half));
-        let right_long = _mm256_cmp_ps::<_CMP_LT_OQ>(area, zero);
-        // `plane_setup`, relative to the top corner.
-        let inv_area = _mm256_div_ps(_mm256_set1_ps(1.0), area);
-        let e = [e1x, e1y, e2x, e2y];
-        let [dzdx, dzdy] = gradient(&a, &b, &c, 2, e, inv_area);
-        let [dwdx, dwdy] = gradient(&a, &b, &c, 3, e, inv_area);
-        let attr = [
-            gradient(&a, &b, &c, 4, e, inv_area),
-            gradient(&a, &b, &c, 5, e, inv_area),
-            gradient(&a, &b, &c, 6, e, inv_area),
-        ];
+        Edges {
+            x0,
+            y0,
+            x1,
+            y1,
+            e: [e1x, e1y, e2x, e2y],
+            area,
+            s01,
+            s02,
+            s12,
+            split: _mm256_ceil_ps(_mm256_sub_ps(y1, half)),
+            right_long: _mm256_cmp_ps::<_CMP_LT_OQ>(area, zero),
+            row0,
+            row1,
+            col0,
+            col1,
+            live,
+            band_row: _mm256_cvttps_epi32(_mm256_sub_ps(row0, _mm256_set1_ps(scissor.row0 as f32))),
+            tallest: _mm256_and_ps(_mm256_sub_ps(row1, row0), live),
+        }
+    }
+}
+
+/// Row `k` of the eight triangles' walks.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+struct RowSpans {
+    /// `y_c − y0` of the row's centre.
+    dy: __m256,
+    /// The first column of each span.
+    first: __m256i,
+    /// Each span's length (0 past a triangle's last row, and where it draws nothing).
+    len: __m256i,
+    /// Where each span starts in the band: `(row − scissor.row0)·width + first`.
+    at: __m256i,
+    /// The longest span over the lanes.
+    longest: i32,
+}
+
+/// Whether row `k` is one of the tallest triangle's (else no lane has it).
+///
+/// # Safety
+///
+/// AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn has_row(e: &Edges, k: usize) -> bool {
+    unsafe { _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(_mm256_set1_ps(k as f32), e.tallest)) != 0 }
+}
+
+/// The spans of row `k` of the walks of `e` (`Walk::spans`).
+///
+/// # Safety
+///
+/// AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn row_spans(e: &Edges, k: usize, scissor: Scissor) -> RowSpans {
+    unsafe {
+        let (zero, half) = (_mm256_setzero_ps(), _mm256_set1_ps(0.5));
         let col_end = _mm256_set1_ps(scissor.width as f32 + 0.5);
+        let rows = _mm256_add_ps(e.row0, _mm256_set1_ps(k as f32));
+        let yc = _mm256_add_ps(rows, half);
+        let dy = _mm256_sub_ps(yc, e.y0);
+        let long = _mm256_add_ps(e.x0, _mm256_mul_ps(dy, e.s02));
+        let upper = _mm256_add_ps(e.x0, _mm256_mul_ps(dy, e.s01));
+        let lower = _mm256_add_ps(e.x1, _mm256_mul_ps(_mm256_sub_ps(yc, e.y1), e.s12));
+        let short = _mm256_blendv_ps(lower, upper, _mm256_cmp_ps::<_CMP_LT_OQ>(rows, e.split));
+        let xl = _mm256_blendv_ps(long, short, e.right_long);
+        let xr = _mm256_blendv_ps(short, long, e.right_long);
+        // `column::<true>`: `⌈clamp(x, 0, width + ½) − ½⌉`.
+        let b0 = _mm256_cvttps_epi32(_mm256_ceil_ps(_mm256_sub_ps(clamp8(xl, zero, col_end), half)));
+        let b1 = _mm256_cvttps_epi32(_mm256_ceil_ps(_mm256_sub_ps(clamp8(xr, zero, col_end), half)));
+        // Rows from `row1` on (and lanes that draw nothing) have empty spans.
+        let on = _mm256_castps_si256(_mm256_and_ps(e.live, _mm256_cmp_ps::<_CMP_LT_OQ>(rows, e.row1)));
+        let len = _mm256_max_epi32(
+            _mm256_sub_epi32(_mm256_and_si256(b1, on), b0),
+            _mm256_setzero_si256(),
+        );
+        let width = _mm256_set1_epi32(scissor.width as i32);
+        let row_at = _mm256_mullo_epi32(_mm256_add_epi32(e.band_row, _mm256_set1_epi32(k as i32)), width);
+        // The longest span of the row, over all lanes (the unused ones repeat lane 0).
+        let l4 = _mm_max_epi32(_mm256_castsi256_si128(len), _mm256_extracti128_si256::<1>(len));
+        let l2 = _mm_max_epi32(l4, _mm_shuffle_epi32::<0b00_00_11_10>(l4));
+        let longest = _mm_cvtsi128_si32(_mm_max_epi32(l2, _mm_shuffle_epi32::<0b00_00_00_01>(l2)));
+        RowSpans {
+            dy,
+            first: b0,
+            len,
+            at: _mm256_add_epi32(row_at, b0),
+            longest,
+        }
+    }
+}
+
+/// Each triangle's walk bounds `[row0, row1, col0, col1]`, lane by lane.
+///
+/// # Safety
+///
+/// AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn bounds(e: &Edges) -> [[i32; LANES]; 4] {
+    let mut r = [[0i32; LANES]; 4];
+    unsafe {
+        store_i(&mut r[0], _mm256_cvttps_epi32(e.row0));
+        store_i(&mut r[1], _mm256_cvttps_epi32(e.row1));
+        store_i(&mut r[2], _mm256_cvttps_epi32(e.col0));
+        store_i(&mut r[3], _mm256_cvttps_epi32(e.col1));
+    }
+    r
+}
+
+/// The checks every kernel makes before reading a vertex: `None` (draw one by one)
+/// when the batch is empty, a buffer is short, an array or the scissor too large for
+/// the lanes' `i32` offsets, or an index is outside `vertices`; else the indices with
+/// the unused lanes repeating the first triangle (their pixels are not written).
+#[inline(always)]
+fn checked_indices(
+    batch: &Batch,
+    vertices: usize,
+    longest_array: usize,
+    color: &[u32],
+    depth: Option<&[f32]>,
+    scissor: Scissor,
+) -> Option<[[u32; LANES]; 3]> {
+    let len = (scissor.row1 - scissor.row0) * scissor.width;
+    if batch.len == 0
+        || color.len() < len
+        || depth.is_some_and(|d| d.len() < len)
+        || longest_array > i32::MAX as usize / 4
+        || scissor.width > 1 << 24
+        || scissor.row1 > 1 << 24
+    {
+        return None;
+    }
+    let mut idx = batch.tris;
+    let mut bad = 0u32;
+    for k in 0..3 {
+        for l in 0..LANES {
+            if l >= batch.len {
+                idx[k][l] = idx[k][0];
+            }
+            bad |= u32::from(idx[k][l] as usize >= vertices);
+        }
+    }
+    (bad == 0).then_some(idx)
+}
+
+/// Adds triangle `l`'s `wrote` pixels and walk bounds (`r`, from [`bounds`]) to the
+/// batch's count and rectangle.
+#[inline(always)]
+fn grow(pixels: &mut u64, rect: &mut [i32; 4], wrote: u32, r: &[[i32; LANES]; 4], l: usize) {
+    if wrote > 0 {
+        *pixels += u64::from(wrote);
+        *rect = [
+            rect[0].min(r[2][l]),
+            rect[1].max(r[3][l]),
+            rect[2].min(r[0][l]),
+            rect[3].max(r[1][l]),
+        ];
+    }
+}
+
+/// The batch's [`Filled::Done`] from its count and rectangle.
+#[inline(always)]
+fn done(pixels: u64, rect: [i32; 4]) -> Filled {
+    let rect = if pixels > 0 {
+        rect.map(|v| v as usize)
+    } else {
+        [0; 4]
+    };
+    Filled::Done(Written { pixels, rect })
+}
+
+/// The body of [`fill_gouraud`] and (`FLAT`: no vertex colours, `colors` unused)
+/// [`fill_flat`].
+///
+/// # Safety
+///
+/// AVX2 enabled in the caller.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool>(
+    batch: &Batch,
+    screen: &[[f32; 4]],
+    colors: &[[f32; 3]],
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+) -> Filled {
+    let count = batch.len;
+    let nv = if FLAT {
+        screen.len()
+    } else {
+        screen.len().min(colors.len())
+    };
+    let Some(idx) = checked_indices(
+        batch,
+        nv,
+        screen.len().max(colors.len()),
+        color,
+        DEPTH.then_some(&*depth),
+        scissor,
+    ) else {
+        return Filled::Fallback;
+    };
+    // SAFETY (the rest): AVX2 is enabled in the caller; the indices are in bounds.
+    unsafe {
+        let (zero, half) = (_mm256_setzero_ps(), _mm256_set1_ps(0.5));
+        let (mut a, c0) = corner::<FLAT, PERSP>(&idx[0], screen, colors);
+        let (mut b, c1) = corner::<FLAT, PERSP>(&idx[1], screen, colors);
+        let (mut c, c2) = corner::<FLAT, PERSP>(&idx[2], screen, colors);
+        // `GouraudShader::new`: `clamp(min(min(c0, c1), c2), 0, 255)` by compares
+        // (`min_by_compare(a, b)` is `vminps(b, a)`).
+        let bound = _mm256_set1_ps(255.0);
+        let lo = [0, 1, 2].map(|k| clamp8(_mm256_min_ps(c2[k], _mm256_min_ps(c1[k], c0[k])), zero, bound));
+        let hi = [0, 1, 2].map(|k| clamp8(_mm256_max_ps(c2[k], _mm256_max_ps(c1[k], c0[k])), zero, bound));
+        let e = edges(&mut a, &mut b, &mut c, scissor);
+        // `plane_setup`, relative to the top corner.
+        let inv_area = _mm256_div_ps(_mm256_set1_ps(1.0), e.area);
+        let [dzdx, dzdy] = gradient(&a, &b, &c, 2, e.e, inv_area);
+        let [dwdx, dwdy] = gradient(&a, &b, &c, 3, e.e, inv_area);
+        let attr = [4, 5, 6].map(|k| gradient(&a, &b, &c, k, e.e, inv_area));
         let magic = _mm256_set1_ps(12_582_912.0);
         let byte = _mm256_set1_epi32(0xFF);
         // Where each row span starts in the band (`(row − row0)·width + first`), its
@@ -455,57 +740,36 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool>(
         let mut rgb = std::mem::MaybeUninit::<[[[u32; LANES]; COLS]; ROWS]>::uninit();
         let mut zs = std::mem::MaybeUninit::<[[[f32; LANES]; COLS]; ROWS]>::uninit();
         let (rgb, zs) = (rgb.as_mut_ptr(), zs.as_mut_ptr());
-        let band_row = _mm256_cvttps_epi32(_mm256_sub_ps(row0, _mm256_set1_ps(scissor.row0 as f32)));
-        let width = _mm256_set1_epi32(scissor.width as i32);
         // Rows: only as many as the tallest triangle has, and no more than `ROWS`.
-        let tallest = _mm256_and_ps(_mm256_sub_ps(row1, row0), live);
-        if _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_GT_OQ>(tallest, _mm256_set1_ps(ROWS as f32))) != 0 {
+        if _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_GT_OQ>(
+            e.tallest,
+            _mm256_set1_ps(ROWS as f32),
+        )) != 0
+        {
             return Filled::Fallback;
         }
         for k in 0..ROWS {
-            let kf = _mm256_set1_ps(k as f32);
-            if _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(kf, tallest)) == 0 {
+            if !has_row(&e, k) {
                 break;
             }
-            let rows = _mm256_add_ps(row0, kf);
-            let yc = _mm256_add_ps(rows, half);
-            let dy = _mm256_sub_ps(yc, y0);
-            let long = _mm256_add_ps(x0, _mm256_mul_ps(dy, s02));
-            let upper = _mm256_add_ps(x0, _mm256_mul_ps(dy, s01));
-            let lower = _mm256_add_ps(x1, _mm256_mul_ps(_mm256_sub_ps(yc, y1), s12));
-            let short = _mm256_blendv_ps(lower, upper, _mm256_cmp_ps::<_CMP_LT_OQ>(rows, split));
-            let xl = _mm256_blendv_ps(long, short, right_long);
-            let xr = _mm256_blendv_ps(short, long, right_long);
-            // `column::<true>`: `⌈clamp(x, 0, width + ½) − ½⌉`.
-            let b0 = _mm256_cvttps_epi32(_mm256_ceil_ps(_mm256_sub_ps(clamp8(xl, zero, col_end), half)));
-            let b1 = _mm256_cvttps_epi32(_mm256_ceil_ps(_mm256_sub_ps(clamp8(xr, zero, col_end), half)));
-            // Rows from `row1` on (and lanes that draw nothing) have empty spans.
-            let on = _mm256_castps_si256(_mm256_and_ps(live, _mm256_cmp_ps::<_CMP_LT_OQ>(rows, row1)));
-            let len = _mm256_max_epi32(
-                _mm256_sub_epi32(_mm256_and_si256(b1, on), b0),
-                _mm256_setzero_si256(),
-            );
-            let row_at = _mm256_mullo_epi32(_mm256_add_epi32(band_row, _mm256_set1_epi32(k as i32)), width);
-            store_i(&mut at[k], _mm256_add_epi32(row_at, b0));
-            store_i(&mut n[k], len);
-            // The longest span of the row, over all lanes (the unused ones repeat lane 0).
-            let l4 = _mm_max_epi32(_mm256_castsi256_si128(len), _mm256_extracti128_si256::<1>(len));
-            let l2 = _mm_max_epi32(l4, _mm_shuffle_epi32::<0b00_00_11_10>(l4));
-            let longest = _mm_cvtsi128_si32(_mm_max_epi32(l2, _mm_shuffle_epi32::<0b00_00_00_01>(l2)));
-            if longest > COLS as i32 {
+            let s = row_spans(&e, k, scissor);
+            store_i(&mut at[k], s.at);
+            store_i(&mut n[k], s.len);
+            if s.longest > COLS as i32 {
                 return Filled::Fallback;
             }
+            let dy = s.dy;
             // `Setup::row_attrs` and `row_plane` at `y_c`.
             let ar = [0, 1, 2].map(|ch| _mm256_add_ps(a[4 + ch], _mm256_mul_ps(attr[ch][1], dy)));
             let zr = _mm256_add_ps(a[2], _mm256_mul_ps(dzdy, dy));
             let wr = _mm256_add_ps(a[3], _mm256_mul_ps(dwdy, dy));
             // Flat colours need no per-pixel work, nor, without the depth test, do
             // their pixels.
-            let per_pixel = if FLAT && !DEPTH { 0 } else { longest as usize };
+            let per_pixel = if FLAT && !DEPTH { 0 } else { s.longest as usize };
             for p in 0..per_pixel {
                 // `pixel_offsets`: `(i + ½) − x0` for column `i = first + p`.
-                let i = _mm256_add_epi32(b0, _mm256_set1_epi32(p as i32));
-                let x = _mm256_sub_ps(_mm256_add_ps(_mm256_cvtepi32_ps(i), half), x0);
+                let i = _mm256_add_epi32(s.first, _mm256_set1_epi32(p as i32));
+                let x = _mm256_sub_ps(_mm256_add_ps(_mm256_cvtepi32_ps(i), half), e.x0);
                 if DEPTH {
                     let z = _mm256_add_ps(zr, _mm256_mul_ps(dzdx, x));
                     _mm256_storeu_ps((&raw mut (*zs)[k][p]).cast(), z);
@@ -533,11 +797,7 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool>(
                 _mm256_storeu_si256((&raw mut (*rgb)[k][p]).cast(), packed);
             }
         }
-        let mut r = [[0i32; LANES]; 4];
-        store_i(&mut r[0], _mm256_cvttps_epi32(row0));
-        store_i(&mut r[1], _mm256_cvttps_epi32(row1));
-        store_i(&mut r[2], _mm256_cvttps_epi32(col0));
-        store_i(&mut r[3], _mm256_cvttps_epi32(col1));
+        let r = bounds(&e);
         // The pixels, triangle by triangle in the batch's order.
         let mut pixels = 0u64;
         let mut rect = [i32::MAX, 0, i32::MAX, 0];
@@ -573,22 +833,217 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool>(
                     wrote += len as u32;
                 }
             }
-            if wrote > 0 {
-                pixels += u64::from(wrote);
-                rect = [
-                    rect[0].min(r[2][l]),
-                    rect[1].max(r[3][l]),
-                    rect[2].min(r[0][l]),
-                    rect[3].max(r[1][l]),
-                ];
+            grow(&mut pixels, &mut rect, wrote, &r, l);
+        }
+        done(pixels, rect)
+    }
+}
+
+/// The colours of [`LANES`] points of a surface from their interpolated attributes
+/// (`a[attribute][lane]`, after the perspective division), for [`fill_points`]: the
+/// per-pixel shading of the fill's per-pixel Phong rows, which must give the same bits
+/// lane by lane as those rows give pixel by pixel.
+pub trait PointColors<const N: usize> {
+    /// The packed colours (`0x00RRGGBB`) of the points `a`.
+    fn point_colors(&self, a: &[[f32; LANES]; N]) -> [u32; LANES];
+}
+
+/// Fills the triangles of `batch` (in their order) shaded per pixel by `shader`, whose
+/// vertex `v` has the screen position `screen[v]` and the attributes `normals[v]` and
+/// (`N = 6`) `positions[v]`, interpolated as the masked writers' per-pixel Phong rows
+/// interpolate them (with `PERSP`, times `1/w` at the corners and divided by the
+/// interpolated `1/w` at the pixel): the same pixels, colours and depths as
+/// [`super::masked::fill_triangle`] with those rows gives for each triangle in turn.
+/// The pixels that pass the depth test wait in a queue of [`LANES`] and are shaded
+/// together, so the shading's lanes are full whatever the triangles' shapes.
+///
+/// # Safety
+///
+/// The CPU must support AVX2 ([`super::masked::available`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn fill_points<const N: usize, const PERSP: bool, const DEPTH: bool, S: PointColors<N>>(
+    batch: &Batch,
+    screen: &[[f32; 4]],
+    normals: &[[f32; 3]],
+    positions: &[[f32; 3]],
+    shader: &S,
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+) -> Filled {
+    const { assert!(N == 3 || N == 6) };
+    let count = batch.len;
+    let mut nv = screen.len().min(normals.len());
+    let mut longest_array = screen.len().max(normals.len());
+    if N == 6 {
+        nv = nv.min(positions.len());
+        longest_array = longest_array.max(positions.len());
+    }
+    let Some(idx) = checked_indices(batch, nv, longest_array, color, DEPTH.then_some(&*depth), scissor)
+    else {
+        return Filled::Fallback;
+    };
+    // SAFETY (the rest): AVX2 is enabled here; the indices are in bounds.
+    unsafe {
+        let mut a = corner_points::<N, PERSP>(&idx[0], screen, normals, positions);
+        let mut b = corner_points::<N, PERSP>(&idx[1], screen, normals, positions);
+        let mut c = corner_points::<N, PERSP>(&idx[2], screen, normals, positions);
+        let e = edges(&mut a, &mut b, &mut c, scissor);
+        if _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_GT_OQ>(
+            e.tallest,
+            _mm256_set1_ps(ROWS as f32),
+        )) != 0
+        {
+            return Filled::Fallback;
+        }
+        // `plane_setup`, relative to the top corner: the `x` gradients per triangle,
+        // and per row the values at the row's centre line (`row_attrs`, `row_plane`).
+        let inv_area = _mm256_div_ps(_mm256_set1_ps(1.0), e.area);
+        let [dzdx, dzdy] = gradient(&a, &b, &c, 2, e.e, inv_area);
+        let [dwdx, dwdy] = gradient(&a, &b, &c, 3, e.e, inv_area);
+        let mut dx = [[0.0f32; LANES]; 3];
+        store_f(&mut dx[0], e.x0);
+        store_f(&mut dx[1], dzdx);
+        store_f(&mut dx[2], dwdx);
+        let mut dady = [_mm256_setzero_ps(); 6];
+        let mut dadx = [[0.0f32; LANES]; 6];
+        for ch in 0..N {
+            let [gx, gy] = gradient(&a, &b, &c, 4 + ch, e.e, inv_area);
+            dady[ch] = gy;
+            store_f(&mut dadx[ch], gx);
+        }
+        // Per row: the spans, and `[z, 1/w, attributes…]` at the row's centre line.
+        let mut at = [[0i32; LANES]; ROWS];
+        let mut n = [[0i32; LANES]; ROWS];
+        let mut first = [[0i32; LANES]; ROWS];
+        // Not initialised: a row's values are read only where its span is not empty,
+        // which only the rows written below have.
+        let mut rowv = std::mem::MaybeUninit::<[[[f32; LANES]; 8]; ROWS]>::uninit();
+        let rowv = rowv.as_mut_ptr();
+        for k in 0..ROWS {
+            if !has_row(&e, k) {
+                break;
+            }
+            let s = row_spans(&e, k, scissor);
+            if s.longest > COLS as i32 {
+                return Filled::Fallback;
+            }
+            store_i(&mut at[k], s.at);
+            store_i(&mut n[k], s.len);
+            store_i(&mut first[k], s.first);
+            let row = &mut (*rowv)[k];
+            store_f(&mut row[0], _mm256_add_ps(a[2], _mm256_mul_ps(dzdy, s.dy)));
+            store_f(&mut row[1], _mm256_add_ps(a[3], _mm256_mul_ps(dwdy, s.dy)));
+            for ch in 0..N {
+                store_f(
+                    &mut row[2 + ch],
+                    _mm256_add_ps(a[4 + ch], _mm256_mul_ps(dady[ch], s.dy)),
+                );
             }
         }
-        let rect = if pixels > 0 {
-            rect.map(|v| v as usize)
-        } else {
-            [0; 4]
-        };
-        Filled::Done(Written { pixels, rect })
+        let r = bounds(&e);
+        // The pixels, triangle by triangle in the batch's order: each depth-tested
+        // (and its depth written) at once, its colour queued, the queue shaded and
+        // written whenever it is full and at the end, in the order of the queue (so a
+        // pixel written twice keeps the later triangle's colour).
+        let mut queue = Queue::<N>::new();
+        let mut pixels = 0u64;
+        let mut rect = [i32::MAX, 0, i32::MAX, 0];
+        for l in 0..count {
+            let mut wrote = 0u32;
+            let (x0, dz, dw) = (dx[0][l], dx[1][l], dx[2][l]);
+            let d: [f32; N] = std::array::from_fn(|ch| dadx[ch][l]);
+            for k in 0..ROWS {
+                let len = n[k][l] as usize;
+                if len == 0 {
+                    continue;
+                }
+                let (at, i0) = (at[k][l] as usize, first[k][l]);
+                // Written above: row `k` has a span.
+                let row = &(*rowv)[k];
+                let (zr, wr) = (row[0][l], row[1][l]);
+                let ar: [f32; N] = std::array::from_fn(|ch| row[2 + ch][l]);
+                for p in 0..len {
+                    // `pixel_offsets`: `(i + ½) − x0`.
+                    let x = ((i0 + p as i32) as f32 + 0.5) - x0;
+                    if DEPTH {
+                        let z = zr + dz * x;
+                        // NaN never passes.
+                        if !(z < depth[at + p]) {
+                            continue;
+                        }
+                        depth[at + p] = z;
+                    }
+                    let mut v: [f32; N] = std::array::from_fn(|ch| ar[ch] + d[ch] * x);
+                    if PERSP {
+                        let q = 1.0 / (wr + dw * x);
+                        for v in &mut v {
+                            *v *= q;
+                        }
+                    }
+                    wrote += 1;
+                    if queue.push(at + p, v) {
+                        queue.shade(shader, color);
+                    }
+                }
+            }
+            grow(&mut pixels, &mut rect, wrote, &r, l);
+        }
+        queue.shade(shader, color);
+        done(pixels, rect)
+    }
+}
+
+/// Pixels waiting to be shaded together by [`fill_points`]: where each goes, and its
+/// attributes, lane by lane.
+struct Queue<const N: usize> {
+    at: [usize; LANES],
+    a: [[f32; LANES]; N],
+    len: usize,
+}
+
+impl<const N: usize> Queue<N> {
+    #[inline(always)]
+    fn new() -> Self {
+        Queue {
+            at: [0; LANES],
+            a: [[0.0; LANES]; N],
+            len: 0,
+        }
+    }
+
+    /// Adds a pixel; returns whether the queue is now full.
+    #[inline(always)]
+    fn push(&mut self, at: usize, a: [f32; N]) -> bool {
+        let k = self.len;
+        self.at[k] = at;
+        for ch in 0..N {
+            self.a[ch][k] = a[ch];
+        }
+        self.len += 1;
+        self.len == LANES
+    }
+
+    /// Shades the waiting pixels and writes their colours in their order; empties the
+    /// queue. The lanes past the last pixel repeat the first and are not written.
+    #[inline(always)]
+    fn shade<S: PointColors<N>>(&mut self, shader: &S, color: &mut [u32]) {
+        let n = self.len;
+        if n == 0 {
+            return;
+        }
+        for ch in 0..N {
+            for k in n..LANES {
+                self.a[ch][k] = self.a[ch][0];
+            }
+        }
+        let c = shader.point_colors(&self.a);
+        for k in 0..n {
+            color[self.at[k]] = c[k];
+        }
+        self.len = 0;
     }
 }
 
@@ -711,61 +1166,270 @@ mod tests {
     const REACH_X: f32 = 0.49 * COLS as f32;
     const REACH_Y: f32 = 0.6 * ROWS as f32;
 
-    proptest! {
-        #![proptest_config(ProptestConfig::with_cases(3000))]
+    /// What the batch tests draw: one to eight triangles over `screen` (with colours
+    /// `colors`, also read as normals and positions), in a band `scissor` of an image
+    /// `height` rows tall, against the depths `depth` (none without the depth test).
+    #[derive(Debug, Clone)]
+    struct Scene {
+        tris: Vec<[u32; 3]>,
+        screen: Vec<[f32; 4]>,
+        colors: Vec<[f32; 3]>,
+        scissor: Scissor,
+        height: usize,
+        depth: Vec<f32>,
+        persp: bool,
+    }
 
-        /// One to eight small triangles (both windings, slivers, shared and repeated
-        /// corners, partly outside the band or the image, corners on pixel centres,
-        /// colours outside `[0, 1]`, equal depths), Gouraud (orthographic and
-        /// perspective) and flat, with
-        /// and without the depth test against random depths: the batch writes exactly
-        /// what the masked writers write triangle by triangle in the batch's order
-        /// (colours, depth bits, the pixel count and the rectangle), or, where it
-        /// declines the batch, nothing at all.
-        #[test]
-        fn a_batch_writes_what_the_masked_writers_write_one_by_one(
-            tris in prop::collection::vec(
-                ((-8.0f32..76.0, -8.0f32..56.0), prop::collection::vec((near(REACH_X), near(REACH_Y)), 3)),
+    /// One to eight small triangles (both windings, slivers, shared and repeated
+    /// corners, partly outside the band or the image, corners on pixel centres,
+    /// colours outside `[0, 1]`, equal depths), orthographic or perspective, with or
+    /// without random depths to test against.
+    fn scene() -> impl Strategy<Value = Scene> {
+        (
+            prop::collection::vec(
+                (
+                    (-8.0f32..76.0, -8.0f32..56.0),
+                    prop::collection::vec((near(REACH_X), near(REACH_Y)), 3),
+                ),
                 1..=LANES,
             ),
-            corners in prop::collection::vec(
+            prop::collection::vec(
                 (0.0f32..1.0, 0.2f32..3.0, (-0.2f32..1.3, 0.0f32..1.0, 0.0f32..1.2)),
                 24,
             ),
-            share in prop::collection::vec(0usize..40, 24),
-            (w, h) in (1usize..70, 1usize..50),
-            band in (0.0f64..1.0, 0.0f64..1.0),
-            z in prop::collection::vec(0.0f32..1.0, 1..40),
-            depth_test in any::<bool>(),
-            persp in any::<bool>(),
-            level in any::<bool>(),
+            prop::collection::vec(0usize..40, 24),
+            ((1usize..70, 1usize..50), (0.0f64..1.0, 0.0f64..1.0)),
+            prop::collection::vec(0.0f32..1.0, 1..40),
+            (any::<bool>(), any::<bool>(), any::<bool>()),
+        )
+            .prop_filter_map(
+                "an empty band",
+                |(tris, corners, share, ((w, h), band), z, (depth_test, persp, level))| {
+                    // Corner `3t + k` of triangle `t`; some triangles take an earlier
+                    // corner instead (a shared vertex, or a repeated one: a degenerate
+                    // triangle).
+                    let mut screen = Vec::new();
+                    let mut colors = Vec::new();
+                    for (t, ((bx, by), offsets)) in tris.iter().enumerate() {
+                        for (k, &(dx, dy)) in offsets.iter().enumerate() {
+                            let (zc, inv_w, c) = corners[3 * t + k];
+                            let zc = if level { z[0] } else { zc };
+                            screen.push([bx + dx, by + dy, zc, if persp { inv_w } else { 1.0 }]);
+                            colors.push([c.0, c.1, c.2]);
+                        }
+                    }
+                    let tris: Vec<[u32; 3]> = (0..tris.len())
+                        .map(|t| {
+                            std::array::from_fn(|k| {
+                                let own = 3 * t + k;
+                                let other = share[own];
+                                (if other < own { other } else { own }) as u32
+                            })
+                        })
+                        .collect();
+                    let (a, b) = ((band.0 * h as f64) as usize, (band.1 * h as f64) as usize);
+                    let scissor = Scissor {
+                        width: w,
+                        row0: a.min(b),
+                        row1: a.max(b).max(a.min(b) + 1).min(h),
+                    };
+                    if scissor.row0 >= scissor.row1 {
+                        return None;
+                    }
+                    let len = (scissor.row1 - scissor.row0) * w;
+                    let depth = if depth_test {
+                        (0..len).map(|k| z[k % z.len()]).collect()
+                    } else {
+                        Vec::new()
+                    };
+                    Some(Scene {
+                        tris,
+                        screen,
+                        colors,
+                        scissor,
+                        height: h,
+                        depth,
+                        persp,
+                    })
+                },
+            )
+    }
+
+    /// Checks what a kernel did against what the masked writers did one by one:
+    /// the same colours, depth bits, pixel count and rectangle where it wrote the
+    /// batch, and nothing at all, only for a triangle that does not fit, where it
+    /// declined.
+    fn same_as_one_by_one(
+        sc: &Scene,
+        filled: Filled,
+        got: (&[u32], &[f32]),
+        expected: &(Vec<u32>, Vec<f32>, u64, [usize; 4]),
+    ) -> Result<(), TestCaseError> {
+        let bits = |d: &[f32]| d.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+        match filled {
+            Filled::Done(written) => {
+                prop_assert_eq!(got.0, &expected.0[..]);
+                prop_assert_eq!(bits(got.1), bits(&expected.1));
+                prop_assert_eq!(written.pixels, expected.2);
+                prop_assert_eq!(written.rect, expected.3);
+            }
+            Filled::Fallback => {
+                prop_assert!(got.0.iter().all(|&c| c == SENTINEL));
+                prop_assert_eq!(bits(got.1), bits(&sc.depth));
+                let declined = sc.tris.iter().any(|t| {
+                    let ys = t.map(|v| sc.screen[v as usize][1]);
+                    let lo = ys[0].min(ys[1]).min(ys[2]);
+                    let hi = ys[0].max(ys[1]).max(ys[2]);
+                    !fits(
+                        crate::raster::row_range(lo, hi, sc.height),
+                        t.map(|v| sc.screen[v as usize][0]),
+                    )
+                });
+                prop_assert!(declined);
+            }
+        }
+        Ok(())
+    }
+
+    /// The Phong batch triangle by triangle through the masked writers with `rows`:
+    /// vertex `v`'s attributes are `attrs(v)`, times `1/w` with `PERSP`, as the fill
+    /// builds them.
+    fn points_one_by_one<const N: usize, const PERSP: bool, const DEPTH: bool, R>(
+        sc: &Scene,
+        attrs: impl Fn(u32) -> [f32; N],
+        rows: &R,
+    ) -> (Vec<u32>, Vec<f32>, u64, [usize; 4])
+    where
+        R: RowChunks<N, { crate::optics::one_light::LANES }>,
+    {
+        let len = sc
+            .depth
+            .len()
+            .max((sc.scissor.row1 - sc.scissor.row0) * sc.scissor.width);
+        sequential(
+            sc.tris.len(),
+            vec![SENTINEL; len],
+            sc.depth.clone(),
+            |t, color, depth| {
+                let v = sc.tris[t].map(|v| {
+                    let inv_w = sc.screen[v as usize][3];
+                    at(&sc.screen, v, attrs(v).map(|a| if PERSP { a * inv_w } else { a }))
+                });
+                // SAFETY: the caller checked for AVX2.
+                unsafe {
+                    masked::fill_triangle::<N, { crate::optics::one_light::LANES }, DEPTH, _>(
+                        &v, color, depth, sc.scissor, rows,
+                    )
+                }
+                .unwrap()
+            },
+        )
+    }
+
+    /// A light rig with directional and point lights and a viewer at the eye (or at
+    /// infinity, `eye = false`, for the one-light model with `one`).
+    fn rig(eye: bool, one: bool) -> crate::optics::LightRig {
+        use crate::optics::{DirectionalLight, LightRig, PointLight};
+        use glam::Vec3;
+        LightRig {
+            ambient: Vec3::new(0.5, 0.45, 0.4),
+            directional: vec![DirectionalLight {
+                to_light: crate::math::unit(Vec3::new(-1.0, 1.0, 1.0)),
+                radiance: Vec3::new(0.9, 0.8, 1.0),
+            }],
+            point: if one {
+                vec![]
+            } else {
+                vec![PointLight {
+                    position: Vec3::new(1.5, 1.0, 0.5),
+                    radiance: Vec3::new(0.4, 0.5, 0.2),
+                }]
+            },
+            eye: eye.then_some(Vec3::ZERO),
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(3000))]
+
+        /// Per-pixel Phong batches ([`fill_points`]): the one-light model
+        /// (orthographic, normals only) and the general one (normals, and with `N = 6`
+        /// view-space positions; orthographic or perspective), with and without the
+        /// depth test: the batch writes exactly what the masked writers write with the
+        /// fill's per-pixel Phong rows triangle by triangle, or nothing.
+        #[test]
+        fn a_phong_batch_writes_what_the_masked_writers_write_one_by_one(
+            sc in scene(),
+            kind in 0usize..3,
+        ) {
+            use crate::optics::one_light::PhongOneLight;
+            use crate::optics::power::IntPower;
+            use crate::optics::rig_lanes::{RigLanes, RigRows};
+            prop_assume!(masked::available());
+            let m = crate::optics::Material::default();
+            // Colours as signed normals, and as positions in front of the eye.
+            let normal = |v: u32| sc.colors[v as usize].map(|c| 2.0 * c - 1.0);
+            let position = |v: u32| {
+                let c = sc.colors[v as usize];
+                [c[0] * 2.0 - 1.0, c[1] - 0.5, -1.0 - 3.0 * c[2]]
+            };
+            let attrs6 = |v: u32| {
+                let (n, p) = (normal(v), position(v));
+                [n[0], n[1], n[2], p[0], p[1], p[2]]
+            };
+            let normals: Vec<[f32; 3]> = (0..sc.colors.len() as u32).map(normal).collect();
+            let positions: Vec<[f32; 3]> = (0..sc.colors.len() as u32).map(position).collect();
+            let mut batch = Batch::default();
+            for &t in &sc.tris {
+                batch.push(t);
+            }
+            let depth_test = !sc.depth.is_empty();
+            let len = (sc.scissor.row1 - sc.scissor.row0) * sc.scissor.width;
+            let (mut color_b, mut depth_b) = (vec![SENTINEL; len], sc.depth.clone());
+            let one = PhongOneLight::new(&m, &rig(false, true), IntPower(4));
+            let lanes = RigLanes::new(&m, &rig(true, false), IntPower(4)).unwrap();
+            let s = sc.scissor;
+            macro_rules! run {
+                ($n:literal, $p:literal, $d:literal, $shader:expr, $rows:expr, $attrs:expr) => {
+                    (
+                        fill_points::<$n, $p, $d, _>(&batch, &sc.screen, &normals, &positions, $shader, &mut color_b, &mut depth_b, s),
+                        points_one_by_one::<$n, $p, $d, _>(&sc, $attrs, $rows),
+                    )
+                };
+            }
+            // SAFETY: AVX2 is available (assumed above).
+            let (filled, expected) = unsafe {
+                match (kind, sc.persp, depth_test) {
+                    // The one-light model is orthographic only (its rows never divide).
+                    (0, _, false) => run!(3, false, false, &one, &one, normal),
+                    (0, _, true) => run!(3, false, true, &one, &one, normal),
+                    (1, false, false) => run!(3, false, false, &lanes, &RigRows::<false, _>(&lanes), normal),
+                    (1, false, true) => run!(3, false, true, &lanes, &RigRows::<false, _>(&lanes), normal),
+                    (1, true, false) => run!(3, true, false, &lanes, &RigRows::<true, _>(&lanes), normal),
+                    (1, true, true) => run!(3, true, true, &lanes, &RigRows::<true, _>(&lanes), normal),
+                    (_, false, false) => run!(6, false, false, &lanes, &RigRows::<false, _>(&lanes), attrs6),
+                    (_, false, true) => run!(6, false, true, &lanes, &RigRows::<false, _>(&lanes), attrs6),
+                    (_, true, false) => run!(6, true, false, &lanes, &RigRows::<true, _>(&lanes), attrs6),
+                    (_, true, true) => run!(6, true, true, &lanes, &RigRows::<true, _>(&lanes), attrs6),
+                }
+            };
+            same_as_one_by_one(&sc, filled, (&color_b, &depth_b), &expected)?;
+        }
+
+        /// Gouraud (orthographic and perspective) and flat batches, with and without
+        /// the depth test against random depths: the batch writes exactly what the
+        /// masked writers write triangle by triangle in the batch's order (colours,
+        /// depth bits, the pixel count and the rectangle), or, where it declines the
+        /// batch, nothing at all.
+        #[test]
+        fn a_batch_writes_what_the_masked_writers_write_one_by_one(
+            sc in scene(),
             flat in any::<bool>(),
         ) {
             prop_assume!(masked::available());
-            // Corner `3t + k` of triangle `t`; some triangles take an earlier corner
-            // instead (a shared vertex, or a repeated one: a degenerate triangle).
-            let mut screen = Vec::new();
-            let mut colors = Vec::new();
-            for (t, ((bx, by), offsets)) in tris.iter().enumerate() {
-                for (k, &(dx, dy)) in offsets.iter().enumerate() {
-                    let (zc, inv_w, c) = corners[3 * t + k];
-                    let zc = if level { z[0] } else { zc };
-                    screen.push([bx + dx, by + dy, zc, if persp { inv_w } else { 1.0 }]);
-                    colors.push([c.0, c.1, c.2]);
-                }
-            }
-            let tris: Vec<[u32; 3]> = (0..tris.len())
-                .map(|t| std::array::from_fn(|k| {
-                    let own = 3 * t + k;
-                    let other = share[own];
-                    (if other < own { other } else { own }) as u32
-                }))
-                .collect();
-            let (a, b) = ((band.0 * h as f64) as usize, (band.1 * h as f64) as usize);
-            let s = Scissor { width: w, row0: a.min(b), row1: a.max(b).max(a.min(b) + 1).min(h) };
-            prop_assume!(s.row0 < s.row1);
-            let len = (s.row1 - s.row0) * w;
-            let depth: Vec<f32> = if depth_test { (0..len).map(|k| z[k % z.len()]).collect() } else { Vec::new() };
+            let Scene { tris, screen, colors, scissor: s, depth, persp, .. } = &sc;
+            let (s, persp, depth_test) = (*s, *persp, !depth.is_empty());
+            let len = (s.row1 - s.row0) * s.width;
             let mut batch = Batch::default();
             let face_colors: Vec<u32> = (0..tris.len() as u32).map(|t| 0x10_2030 * (t + 1)).collect();
             for (&t, &c) in tris.iter().zip(&face_colors) {
@@ -781,19 +1445,19 @@ mod tests {
                 macro_rules! both {
                     ($p:literal, $d:literal) => {
                         (
-                            fill_gouraud::<$p, $d>(&batch, &screen, &colors, &mut color_b, &mut depth_b, s),
-                            one_by_one::<$p, $d>(&tris, &screen, &colors, vec![SENTINEL; len], depth.clone(), s),
+                            fill_gouraud::<$p, $d>(&batch, screen, colors, &mut color_b, &mut depth_b, s),
+                            one_by_one::<$p, $d>(tris, screen, colors, vec![SENTINEL; len], depth.clone(), s),
                         )
                     };
                 }
                 match (persp, depth_test) {
                     _ if flat && depth_test => (
-                        fill_flat::<true>(&batch, &screen, &mut color_b, &mut depth_b, s),
-                        flat_one_by_one::<true>(&tris, &screen, &face_colors, vec![SENTINEL; len], depth.clone(), s),
+                        fill_flat::<true>(&batch, screen, &mut color_b, &mut depth_b, s),
+                        flat_one_by_one::<true>(tris, screen, &face_colors, vec![SENTINEL; len], depth.clone(), s),
                     ),
                     _ if flat => (
-                        fill_flat::<false>(&batch, &screen, &mut color_b, &mut depth_b, s),
-                        flat_one_by_one::<false>(&tris, &screen, &face_colors, vec![SENTINEL; len], depth.clone(), s),
+                        fill_flat::<false>(&batch, screen, &mut color_b, &mut depth_b, s),
+                        flat_one_by_one::<false>(tris, screen, &face_colors, vec![SENTINEL; len], depth.clone(), s),
                     ),
                     (false, false) => both!(false, false),
                     (false, true) => both!(false, true),
@@ -801,27 +1465,7 @@ mod tests {
                     (true, true) => both!(true, true),
                 }
             };
-            let bits = |d: &[f32]| d.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
-            match filled {
-                Filled::Done(written) => {
-                    prop_assert_eq!(&color_b, &expected.0);
-                    prop_assert_eq!(bits(&depth_b), bits(&expected.1));
-                    prop_assert_eq!(written.pixels, expected.2);
-                    prop_assert_eq!(written.rect, expected.3);
-                }
-                Filled::Fallback => {
-                    prop_assert!(color_b.iter().all(|&c| c == SENTINEL));
-                    prop_assert_eq!(bits(&depth_b), bits(&depth));
-                    // Only for a triangle taller or wider than a batch takes.
-                    let declined = tris.iter().any(|t| {
-                        let ys = t.map(|v| screen[v as usize][1]);
-                        let lo = ys[0].min(ys[1]).min(ys[2]);
-                        let hi = ys[0].max(ys[1]).max(ys[2]);
-                        !fits(crate::raster::row_range(lo, hi, h), t.map(|v| screen[v as usize][0]))
-                    });
-                    prop_assert!(declined);
-                }
-            }
+            same_as_one_by_one(&sc, filled, (&color_b, &depth_b), &expected)?;
         }
     }
 }

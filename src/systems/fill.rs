@@ -11,10 +11,12 @@
 //! by the masked AVX2 writers ([`crate::raster::masked`]) where the CPU has them and
 //! the renderer allows them, by the portable span writers of [`crate::raster::span`]
 //! otherwise: the same pixels and colours either way (proptests in `raster::masked`).
-//! With the masked writers, Gouraud and flat faces of at most eight rows and fifteen columns
-//! (most faces of a fine mesh, and of a model of a few pixels a face at 1080p) wait in a batch and are filled eight at a time
-//! ([`crate::raster::tiny`]); a batch is written before any other face is drawn, so the
-//! faces reach the band in their order and the image is the same.
+//! With the masked writers, faces of at most eight rows and fifteen columns (most faces
+//! of a fine mesh, and of a model of a few pixels a face at 1080p) wait in a batch and
+//! are filled eight at a time ([`crate::raster::tiny`]: Gouraud, flat and per-pixel
+//! Phong, whose pixels are then shaded eight at a time too); a batch is written before
+//! any other face is drawn, so the faces reach the band in their order and the image
+//! is the same.
 
 use super::fill_samples::{self, ShaderRows};
 use super::{FrameContext, FrameStats, RenderCache, CUT};
@@ -194,7 +196,33 @@ fn flat_masked<const PERSP: bool, const DEPTH: bool>(
     });
 }
 
-/// [`flush_gouraud`] for flat triangles ([`tiny::fill_flat`], or each through
+/// Writes the waiting tiny triangles of `batch` by `kernel` (one of [`tiny`]'s batch
+/// kernels, called only with at least [`tiny::MIN_BATCH`] triangles) or, where the
+/// kernel declines them (or too few wait), each by `one(triangle, band, stats)`;
+/// empties `batch`. Only where [`masked_rows`] holds (AVX2) and the band has one sample
+/// per pixel.
+#[inline(always)]
+fn flush(
+    batch: &mut tiny::Batch,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+    kernel: impl FnOnce(&tiny::Batch, &mut Band<'_>) -> tiny::Filled,
+    mut one: impl FnMut(usize, &mut Band<'_>, &mut FrameStats),
+) {
+    if batch.len() >= tiny::MIN_BATCH {
+        if let tiny::Filled::Done(w) = kernel(batch, band) {
+            record(w, band, stats);
+            batch.clear();
+            return;
+        }
+    }
+    for l in 0..batch.len() {
+        one(l, band, stats);
+    }
+    batch.clear();
+}
+
+/// [`flush`] for flat triangles ([`tiny::fill_flat`], or each through
 /// [`flat_masked`]).
 #[inline(never)]
 fn flush_flat<const PERSP: bool, const DEPTH: bool>(
@@ -204,21 +232,19 @@ fn flush_flat<const PERSP: bool, const DEPTH: bool>(
     band: &mut Band<'_>,
     stats: &mut FrameStats,
 ) {
-    #[cfg(target_arch = "x86_64")]
-    if batch.len() >= tiny::MIN_BATCH {
+    let kernel = |batch: &tiny::Batch, band: &mut Band<'_>| {
         // SAFETY: `masked_rows` checked that the CPU has AVX2.
-        let filled =
-            unsafe { tiny::fill_flat::<DEPTH>(batch, &prep.screen, band.color, band.depth, band.scissor) };
-        if let tiny::Filled::Done(w) = filled {
-            record(w, band, stats);
-            batch.clear();
-            return;
+        #[cfg(target_arch = "x86_64")]
+        unsafe {
+            tiny::fill_flat::<DEPTH>(batch, &prep.screen, band.color, band.depth, band.scissor)
         }
-    }
-    for l in 0..batch.len() {
-        flat_masked::<PERSP, DEPTH>(prep, batch.triangle(l), batch.color(l), false, ctx, band, stats);
-    }
-    batch.clear();
+        #[cfg(not(target_arch = "x86_64"))]
+        tiny::Filled::Fallback
+    };
+    let tris = *batch;
+    flush(batch, band, stats, kernel, |l, band, stats| {
+        flat_masked::<PERSP, DEPTH>(prep, tris.triangle(l), tris.color(l), false, ctx, band, stats)
+    });
 }
 
 fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
@@ -295,9 +321,8 @@ fn gouraud_masked<const PERSP: bool, const DEPTH: bool>(
     });
 }
 
-/// Writes the waiting tiny Gouraud triangles of `batch` ([`tiny::fill_gouraud`]), or,
-/// where that kernel declines them, each through [`gouraud_masked`]; empties `batch`.
-/// Only where [`masked_rows`] holds (AVX2) and the band has one sample per pixel.
+/// [`flush`] for Gouraud triangles ([`tiny::fill_gouraud`], or each through
+/// [`gouraud_masked`]).
 #[inline(never)]
 fn flush_gouraud<const PERSP: bool, const DEPTH: bool>(
     batch: &mut tiny::Batch,
@@ -306,10 +331,10 @@ fn flush_gouraud<const PERSP: bool, const DEPTH: bool>(
     band: &mut Band<'_>,
     stats: &mut FrameStats,
 ) {
-    #[cfg(target_arch = "x86_64")]
-    if batch.len() >= tiny::MIN_BATCH {
+    let kernel = |batch: &tiny::Batch, band: &mut Band<'_>| {
         // SAFETY: `masked_rows` checked that the CPU has AVX2.
-        let filled = unsafe {
+        #[cfg(target_arch = "x86_64")]
+        unsafe {
             tiny::fill_gouraud::<PERSP, DEPTH>(
                 batch,
                 &prep.screen,
@@ -318,17 +343,57 @@ fn flush_gouraud<const PERSP: bool, const DEPTH: bool>(
                 band.depth,
                 band.scissor,
             )
-        };
-        if let tiny::Filled::Done(w) = filled {
-            record(w, band, stats);
-            batch.clear();
-            return;
         }
-    }
-    for l in 0..batch.len() {
-        gouraud_masked::<PERSP, DEPTH>(prep, batch.triangle(l), false, ctx, band, stats);
-    }
-    batch.clear();
+        #[cfg(not(target_arch = "x86_64"))]
+        tiny::Filled::Fallback
+    };
+    let tris = *batch;
+    flush(batch, band, stats, kernel, |l, band, stats| {
+        gouraud_masked::<PERSP, DEPTH>(prep, tris.triangle(l), false, ctx, band, stats)
+    });
+}
+
+/// [`flush`] for per-pixel Phong triangles shaded by `shader` ([`tiny::fill_points`],
+/// or each by `one`).
+#[inline(never)]
+fn flush_points<const N: usize, const PERSP: bool, const DEPTH: bool, S: tiny::PointColors<N>>(
+    batch: &mut tiny::Batch,
+    prep: &RenderCache,
+    shader: &S,
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+    one: &impl Fn([u32; 3], &mut Band<'_>, &mut FrameStats),
+) {
+    let kernel = |batch: &tiny::Batch, band: &mut Band<'_>| {
+        // SAFETY: `masked_rows` checked that the CPU has AVX2.
+        #[cfg(target_arch = "x86_64")]
+        unsafe {
+            tiny::fill_points::<N, PERSP, DEPTH, S>(
+                batch,
+                &prep.screen,
+                arrays(&prep.normal_view),
+                arrays(&prep.pos_view),
+                shader,
+                band.color,
+                band.depth,
+                band.scissor,
+            )
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        tiny::Filled::Fallback
+    };
+    let tris = *batch;
+    flush(batch, band, stats, kernel, |l, band, stats| {
+        one(tris.triangle(l), band, stats)
+    });
+}
+
+/// `v` as arrays of three floats (glam's `Vec3` is `#[repr(C)]` `{ x, y, z }`).
+#[inline(always)]
+fn arrays(v: &[glam::Vec3]) -> &[[f32; 3]] {
+    const { assert!(size_of::<glam::Vec3>() == 12 && align_of::<glam::Vec3>() == 4) };
+    // SAFETY: `Vec3` is three `f32`s in order, of the size and alignment of `[f32; 3]`.
+    unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<[f32; 3]>(), v.len()) }
 }
 
 fn fill_phong<const PERSP: bool, const DEPTH: bool>(
@@ -427,10 +492,11 @@ fn fill_phong_lanes<const N: usize, const PERSP: bool, const DEPTH: bool, P: Pow
 ) {
     let masked = masked_rows(ctx);
     let rows = RigRows::<PERSP, P>(lanes);
-    for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
-        if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
-            continue;
-        }
+    // Tiny triangles eight at a time, as in `fill_gouraud`, their pixels shaded eight
+    // at a time too.
+    let batched = masked && band.aa.is_none();
+    let mut batch = tiny::Batch::default();
+    let draw = |tri: [u32; 3], cut: bool, band: &mut Band<'_>, stats: &mut FrameStats| {
         let attrs = tri.map(|v| phong_attrs::<N>(prep, v));
         if band.aa.is_some() {
             draw_triangle::<N, PERSP, _>(prep, tri, attrs, cut, ctx, band, stats, |s, band, stats| {
@@ -468,6 +534,25 @@ fn fill_phong_lanes<const N: usize, const PERSP: bool, const DEPTH: bool, P: Pow
             };
             draw_triangle::<N, PERSP, _>(prep, tri, attrs, cut, ctx, band, stats, by_spans(span));
         }
+    };
+    let one = |tri: [u32; 3], band: &mut Band<'_>, stats: &mut FrameStats| draw(tri, false, band, stats);
+    for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
+            continue;
+        }
+        if batched && joins_batch(prep, k, tri, cut) {
+            if batch.push(tri) {
+                flush_points::<N, PERSP, DEPTH, _>(&mut batch, prep, lanes, band, stats, &one);
+            }
+            continue;
+        }
+        if !batch.is_empty() {
+            flush_points::<N, PERSP, DEPTH, _>(&mut batch, prep, lanes, band, stats, &one);
+        }
+        draw(tri, cut, band, stats);
+    }
+    if !batch.is_empty() {
+        flush_points::<N, PERSP, DEPTH, _>(&mut batch, prep, lanes, band, stats, &one);
     }
 }
 
@@ -480,10 +565,10 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
     stats: &mut FrameStats,
 ) {
     let masked = masked_rows(ctx);
-    for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
-        if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
-            continue;
-        }
+    // Tiny triangles eight at a time, as in `fill_phong_lanes`.
+    let batched = masked && band.aa.is_none();
+    let mut batch = tiny::Batch::default();
+    let draw = |tri: [u32; 3], cut: bool, band: &mut Band<'_>, stats: &mut FrameStats| {
         let normals = tri.map(|v| prep.normal_view[v as usize].to_array());
         if band.aa.is_some() {
             draw_triangle::<3, false, _>(prep, tri, normals, cut, ctx, band, stats, |s, band, stats| {
@@ -505,6 +590,25 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
                 by_spans(|setup, j, span, c, d| shader.span::<DEPTH>(setup, j, span, c, d)),
             );
         }
+    };
+    let one = |tri: [u32; 3], band: &mut Band<'_>, stats: &mut FrameStats| draw(tri, false, band, stats);
+    for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+        if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
+            continue;
+        }
+        if batched && joins_batch(prep, k, tri, cut) {
+            if batch.push(tri) {
+                flush_points::<3, false, DEPTH, _>(&mut batch, prep, shader, band, stats, &one);
+            }
+            continue;
+        }
+        if !batch.is_empty() {
+            flush_points::<3, false, DEPTH, _>(&mut batch, prep, shader, band, stats, &one);
+        }
+        draw(tri, cut, band, stats);
+    }
+    if !batch.is_empty() {
+        flush_points::<3, false, DEPTH, _>(&mut batch, prep, shader, band, stats, &one);
     }
 }
 
