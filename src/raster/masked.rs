@@ -431,7 +431,7 @@ unsafe fn store_masked_k<const W: usize>(dst: *mut u32, n: i32, v: [u32; W]) {
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::math::unit;
     use crate::optics::one_light::{PhongOneLight, LANES};
@@ -442,16 +442,19 @@ mod tests {
     use glam::Vec3;
     use proptest::prelude::*;
 
-    struct Gouraud(GouraudShader);
+    /// Gouraud rows (perspective-correct with `PERSP`), for the tests here and in
+    /// [`crate::raster::tiny`].
+    pub(crate) struct Gouraud<const PERSP: bool>(pub(crate) GouraudShader);
 
-    impl RowChunks<3, WIDE> for Gouraud {
-        type Row = GouraudChunk<false>;
+    impl<const PERSP: bool> RowChunks<3, WIDE> for Gouraud<PERSP> {
+        type Row = GouraudChunk<PERSP>;
         fn row(&self, setup: &Setup<3>, j: usize) -> Self::Row {
             GouraudChunk::new(setup, j, &self.0)
         }
     }
 
-    struct Flat(u32);
+    /// Rows of one colour.
+    pub(crate) struct Flat(pub(crate) u32);
 
     impl RowChunks<0, WIDE> for Flat {
         type Row = Solid;
@@ -460,7 +463,8 @@ mod tests {
         }
     }
 
-    const SENTINEL: u32 = 0xDEAD_BEEF;
+    /// What a pixel holds before anything is written to it.
+    pub(crate) const SENTINEL: u32 = 0xDEAD_BEEF;
 
     /// A band's buffers: colour rows of `SENTINEL`, and depths from `z` (empty without
     /// a depth test).
@@ -535,9 +539,9 @@ mod tests {
             // SAFETY: AVX2 is available (assumed above).
             let written = unsafe {
                 if depth_test {
-                    fill_triangle::<3, WIDE, true, _>(&v, &mut color, &mut depth, s, &Gouraud(shader))
+                    fill_triangle::<3, WIDE, true, _>(&v, &mut color, &mut depth, s, &Gouraud::<false>(shader))
                 } else {
-                    fill_triangle::<3, WIDE, false, _>(&v, &mut color, &mut depth, s, &Gouraud(shader))
+                    fill_triangle::<3, WIDE, false, _>(&v, &mut color, &mut depth, s, &Gouraud::<false>(shader))
                 }
             }
             .unwrap();
@@ -644,7 +648,7 @@ mod tests {
                 std::array::from_fn(|k| vertex(p[k].0, p[k].1, p[k].2, [c[k].0, c[k].1, c[k].2]));
             let row0 = rows.0.min(h - 1);
             let s = Scissor { width: w, row0, row1: (row0 + rows.1).min(h) };
-            let shader = Gouraud(GouraudShader::new(v.map(|v| v.attrs)));
+            let shader = Gouraud::<false>(GouraudShader::new(v.map(|v| v.attrs)));
             both_store_sets_agree::<3, WIDE, false, _>(&v, s, &shader, None)?;
             both_store_sets_agree::<3, WIDE, true, _>(&v, s, &shader, Some(&z))?;
             let flat: [ScreenVertex<0>; 3] = std::array::from_fn(|k| vertex(v[k].x, v[k].y, v[k].z, []));
@@ -758,7 +762,7 @@ mod tests {
             row0: 0,
             row1: 8,
         };
-        let shader = Gouraud(GouraudShader::new([[0.0; 3]; 3]));
+        let shader = Gouraud::<false>(GouraudShader::new([[0.0; 3]; 3]));
         let (mut short, mut full) = (vec![0u32; 8 * 7], vec![0u32; 64]);
         let mut short_depth = vec![1.0f32; 8 * 7];
         // SAFETY: AVX2 is available.

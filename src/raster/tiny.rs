@@ -262,6 +262,24 @@ unsafe fn sort_pair<const K: usize>(a: &mut [__m256; K], b: &mut [__m256; K]) {
     }
 }
 
+/// Lanes `v + c` of the floats at `p`, for `c < C`: components `0..C` of the items
+/// whose first floats are at the offsets `v` (in floats).
+///
+/// # Safety
+///
+/// AVX2, and every `v + c` a readable float at `p`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn gather<const C: usize>(p: *const f32, v: __m256i) -> [__m256; C] {
+    unsafe {
+        let mut out = [_mm256_setzero_ps(); C];
+        for (c, o) in out.iter_mut().enumerate() {
+            *o = _mm256_i32gather_ps::<4>(p.add(c), v);
+        }
+        out
+    }
+}
+
 /// Lanes `3·v + c` (`c < 3`) of `values`, for the indices `v3 = 3·v`.
 ///
 /// # Safety
@@ -270,14 +288,7 @@ unsafe fn sort_pair<const K: usize>(a: &mut [__m256; K], b: &mut [__m256; K]) {
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn gather3(values: &[[f32; 3]], v3: __m256i) -> [__m256; 3] {
-    unsafe {
-        let p = values.as_ptr().cast::<f32>();
-        [
-            _mm256_i32gather_ps::<4>(p, v3),
-            _mm256_i32gather_ps::<4>(p.add(1), v3),
-            _mm256_i32gather_ps::<4>(p.add(2), v3),
-        ]
-    }
+    unsafe { gather::<3>(values.as_ptr().cast(), v3) }
 }
 
 /// The indices of corner `k` of the eight triangles, times 4 and times 3.
@@ -301,15 +312,7 @@ unsafe fn indices(idx: &[u32; LANES]) -> (__m256i, __m256i) {
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn position(screen: &[[f32; 4]], v4: __m256i) -> [__m256; 4] {
-    unsafe {
-        let sp = screen.as_ptr().cast::<f32>();
-        [
-            _mm256_i32gather_ps::<4>(sp, v4),
-            _mm256_i32gather_ps::<4>(sp.add(1), v4),
-            _mm256_i32gather_ps::<4>(sp.add(2), v4),
-            _mm256_i32gather_ps::<4>(sp.add(3), v4),
-        ]
-    }
+    unsafe { gather::<4>(screen.as_ptr().cast(), v4) }
 }
 
 /// Corner `k` of the eight triangles: `[x, y, z, 1/w, r, g, b]` (colours in 8-bit
@@ -1050,30 +1053,11 @@ impl<const N: usize> Queue<N> {
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
+    use crate::raster::masked::tests::{Flat, Gouraud, SENTINEL};
     use crate::raster::masked::{self, RowChunks, WIDE};
-    use crate::raster::span::{GouraudChunk, GouraudShader, Solid};
-    use crate::raster::{ScreenVertex, Setup};
+    use crate::raster::span::GouraudShader;
+    use crate::raster::ScreenVertex;
     use proptest::prelude::*;
-
-    struct Gouraud<const PERSP: bool>(GouraudShader);
-
-    impl<const PERSP: bool> RowChunks<3, WIDE> for Gouraud<PERSP> {
-        type Row = GouraudChunk<PERSP>;
-        fn row(&self, setup: &Setup<3>, j: usize) -> Self::Row {
-            GouraudChunk::new(setup, j, &self.0)
-        }
-    }
-
-    struct Flat(u32);
-
-    impl RowChunks<0, WIDE> for Flat {
-        type Row = Solid;
-        fn row(&self, _: &Setup<0>, _: usize) -> Solid {
-            Solid(self.0)
-        }
-    }
-
-    const SENTINEL: u32 = 0xDEAD_BEEF;
 
     /// Triangles `0..n` one after the other by `draw(t, color, depth)`, each through
     /// the masked writers: colour rows, depth rows, pixels and the union of the
