@@ -262,33 +262,24 @@ unsafe fn sort_pair<const K: usize>(a: &mut [__m256; K], b: &mut [__m256; K]) {
     }
 }
 
-/// Lanes `v + c` of the floats at `p`, for `c < C`: components `0..C` of the items
-/// whose first floats are at the offsets `v` (in floats).
+/// Components `0..C` of the items `items[v / C]`, lane by lane, for the offsets `vc`
+/// (in floats: each index times `C`): the vertices' screen positions (`C = 4`) and
+/// their colours, normals or positions (`C = 3`).
 ///
 /// # Safety
 ///
-/// AVX2, and every `v + c` a readable float at `p`.
+/// AVX2, and every offset of `vc` below `C·items.len()`, which is at most `i32::MAX`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn gather<const C: usize>(p: *const f32, v: __m256i) -> [__m256; C] {
+unsafe fn gather<const C: usize>(items: &[[f32; C]], vc: __m256i) -> [__m256; C] {
     unsafe {
+        let p = items.as_ptr().cast::<f32>();
         let mut out = [_mm256_setzero_ps(); C];
         for (c, o) in out.iter_mut().enumerate() {
-            *o = _mm256_i32gather_ps::<4>(p.add(c), v);
+            *o = _mm256_i32gather_ps::<4>(p.add(c), vc);
         }
         out
     }
-}
-
-/// Lanes `3·v + c` (`c < 3`) of `values`, for the indices `v3 = 3·v`.
-///
-/// # Safety
-///
-/// AVX2, and every `v3 + 2` below `3·values.len()`, which is at most `i32::MAX`.
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn gather3(values: &[[f32; 3]], v3: __m256i) -> [__m256; 3] {
-    unsafe { gather::<3>(values.as_ptr().cast(), v3) }
 }
 
 /// The indices of corner `k` of the eight triangles, times 4 and times 3.
@@ -302,17 +293,6 @@ unsafe fn indices(idx: &[u32; LANES]) -> (__m256i, __m256i) {
             _mm256_add_epi32(_mm256_add_epi32(v, v), v),
         )
     }
-}
-
-/// The screen position `[x, y, z, 1/w]` of the vertices `v4 / 4`.
-///
-/// # Safety
-///
-/// AVX2, and every `v4 + 3` below `4·screen.len()`, which is at most `i32::MAX`.
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn position(screen: &[[f32; 4]], v4: __m256i) -> [__m256; 4] {
-    unsafe { gather::<4>(screen.as_ptr().cast(), v4) }
 }
 
 /// Corner `k` of the eight triangles: `[x, y, z, 1/w, r, g, b]` (colours in 8-bit
@@ -332,13 +312,13 @@ unsafe fn corner<const FLAT: bool, const PERSP: bool>(
 ) -> ([__m256; 7], [__m256; 3]) {
     unsafe {
         let (v4, v3) = indices(idx);
-        let [x, y, z, w] = position(screen, v4);
+        let [x, y, z, w] = gather(screen, v4);
         if FLAT {
             let zero = _mm256_setzero_ps();
             return ([x, y, z, w, zero, zero, zero], [zero; 3]);
         }
         let steps = _mm256_set1_ps(255.0);
-        let c = gather3(colors, v3).map(|c| _mm256_mul_ps(c, steps));
+        let c = gather(colors, v3).map(|c| _mm256_mul_ps(c, steps));
         let a = if PERSP { c.map(|c| _mm256_mul_ps(c, w)) } else { c };
         ([x, y, z, w, a[0], a[1], a[2]], c)
     }
@@ -362,12 +342,12 @@ unsafe fn corner_points<const N: usize, const PERSP: bool>(
 ) -> [__m256; 10] {
     unsafe {
         let (v4, v3) = indices(idx);
-        let [x, y, z, w] = position(screen, v4);
+        let [x, y, z, w] = gather(screen, v4);
         let mut out = [_mm256_setzero_ps(); 10];
         out[..4].copy_from_slice(&[x, y, z, w]);
-        out[4..7].copy_from_slice(&gather3(normals, v3));
+        out[4..7].copy_from_slice(&gather(normals, v3));
         if N == 6 {
-            out[7..10].copy_from_slice(&gather3(positions, v3));
+            out[7..10].copy_from_slice(&gather(positions, v3));
         }
         if PERSP {
             for a in &mut out[4..4 + N] {
