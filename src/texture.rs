@@ -413,8 +413,15 @@ impl TextureImage {
                 std::array::from_fn(|k| u[k % W]),
                 std::array::from_fn(|k| v[k % W]),
             );
-            // SAFETY: AVX2 is available.
-            let t = unsafe { self.bilinear_level0_avx2(u8, v8) };
+            // SAFETY: AVX2 is available. At 8 lanes (the packed fill, whose
+            // instruction set has AVX2) inlined; at 4 (the portable rows) called.
+            let t = unsafe {
+                if W == 8 {
+                    self.bilinear_level0_lanes(u8, v8)
+                } else {
+                    self.bilinear_level0_avx2(u8, v8)
+                }
+            };
             return t.map(|c| std::array::from_fn(|k| c[k % 8]));
         }
         let u = u.map(wrap);
@@ -506,12 +513,27 @@ impl TextureImage {
     #[target_feature(enable = "avx2")]
     #[inline]
     unsafe fn bilinear_level0_avx2(&self, u: [f32; 8], v: [f32; 8]) -> Texels<8> {
+        // SAFETY: AVX2 is enabled here.
+        unsafe { self.bilinear_level0_lanes(u, v) }
+    }
+
+    /// The body of [`TextureImage::bilinear_level0_avx2`], to be inlined into a caller
+    /// with AVX2 (the packed fill, where the call was otherwise left out of line and
+    /// its lanes passed through memory). No closures inside: a closure does not take
+    /// its caller's instruction set, so each intrinsic in it would be a call.
+    ///
+    /// # Safety
+    ///
+    /// AVX2 enabled in the caller.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    pub(crate) unsafe fn bilinear_level0_lanes(&self, u: [f32; 8], v: [f32; 8]) -> Texels<8> {
         use std::arch::x86_64::*;
         let Level { width, height, .. } = self.levels[0];
         let (w, h) = (width as f32, height as f32);
         let stride = width as usize + 2;
-        // SAFETY (whole block): AVX2 is available; loads and stores are of 8-lane
-        // arrays, unaligned.
+        // SAFETY (whole block): AVX2 is enabled in the caller; loads and stores are of
+        // 8-lane arrays, unaligned, and the texel loads are in range (below).
         unsafe {
             let zero = _mm256_setzero_ps();
             let one = _mm256_set1_ps(1.0);
@@ -524,14 +546,8 @@ impl TextureImage {
             let v = _mm256_loadu_ps(v.as_ptr());
             let gt = _mm256_cmp_ps::<_CMP_GT_OQ>(v, zero);
             let v = _mm256_and_ps(_mm256_blendv_ps(one, v, _mm256_cmp_ps::<_CMP_LT_OQ>(v, one)), gt);
-            let cell = |t: __m256, s: f32| {
-                let x = _mm256_add_ps(_mm256_mul_ps(t, _mm256_set1_ps(s)), _mm256_set1_ps(0.5));
-                let c = _mm256_min_ps(_mm256_max_ps(x, _mm256_setzero_ps()), _mm256_set1_ps(s));
-                let i = _mm256_cvttps_epi32(c);
-                (i, _mm256_sub_ps(x, _mm256_cvtepi32_ps(i)))
-            };
-            let (fx, tx) = cell(u, w);
-            let (fy, ty) = cell(v, h);
+            let (fx, tx) = avx2::cell(u, w);
+            let (fy, ty) = avx2::cell(v, h);
             // In range: fx ≤ w and fy ≤ h, so the last corner, base + stride + 1, is at
             // most (h + 1)(w + 2) + w + 1 < (w + 2)(h + 2), the padded length (below
             // 2³¹ for sides up to MAX_SIDE); the minimum makes it so whatever happened
@@ -542,47 +558,16 @@ impl TextureImage {
                 _mm256_set1_epi32(last),
             );
             let src = self.padded.as_ptr();
-            let k = _mm256_set1_ps(1.0 / 255.0);
-            let mask = _mm256_set1_epi32(0xff);
-            let ch = |t: __m256i| {
-                [
-                    _mm256_mul_ps(
-                        _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32::<16>(t), mask)),
-                        k,
-                    ),
-                    _mm256_mul_ps(
-                        _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32::<8>(t), mask)),
-                        k,
-                    ),
-                    _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(t, mask)), k),
-                ]
-            };
             let mut at = [0i32; 8];
             _mm256_storeu_si256(at.as_mut_ptr().cast::<__m256i>(), base);
-            // The pair of texels at `padded[i + off]`, `padded[i + off + 1]`: with `i ≤
-            // last`, the second is at most `last + stride + 1 = padded.len() − 1`.
-            let pair = |i: i32, off: usize| _mm_loadl_epi64(src.add(i as usize + off).cast::<__m128i>());
-            // Lanes [0, 1 | 4, 5] and [2, 3 | 6, 7] of the pairs of a row, so that one
-            // shuffle of the two splits them into the left and right texels in order.
-            let row = |off: usize| {
-                let lo = |k: usize| _mm_unpacklo_epi64(pair(at[k], off), pair(at[k + 1], off));
-                let x = _mm256_setr_m128i(lo(0), lo(4));
-                let y = _mm256_setr_m128i(lo(2), lo(6));
-                let (x, y) = (_mm256_castsi256_ps(x), _mm256_castsi256_ps(y));
-                (
-                    _mm256_castps_si256(_mm256_shuffle_ps::<0b10_00_10_00>(x, y)),
-                    _mm256_castps_si256(_mm256_shuffle_ps::<0b11_01_11_01>(x, y)),
-                )
-            };
-            let ((ta, tb), (tc, td)) = (row(0), row(stride));
-            let (a, b, c, d) = (ch(ta), ch(tb), ch(tc), ch(td));
-            let lerp =
-                |p: __m256, q: __m256, t: __m256| _mm256_add_ps(p, _mm256_mul_ps(_mm256_sub_ps(q, p), t));
+            let (ta, tb) = avx2::row(src, &at, 0);
+            let (tc, td) = avx2::row(src, &at, stride);
+            let (a, b, c, d) = (avx2::ch(ta), avx2::ch(tb), avx2::ch(tc), avx2::ch(td));
             let mut out = [[0.0f32; 8]; 3];
             for ch in 0..3 {
-                let top = lerp(a[ch], b[ch], tx);
-                let bottom = lerp(c[ch], d[ch], tx);
-                _mm256_storeu_ps(out[ch].as_mut_ptr(), lerp(top, bottom, ty));
+                let top = avx2::lerp(a[ch], b[ch], tx);
+                let bottom = avx2::lerp(c[ch], d[ch], tx);
+                _mm256_storeu_ps(out[ch].as_mut_ptr(), avx2::lerp(top, bottom, ty));
             }
             out
         }
@@ -803,6 +788,102 @@ pub fn smooth(w: u32, h: u32) -> Result<TextureImage, TextureError> {
         let b = 0.5 + 0.4 * (TAU * 3.0 * v).sin();
         [r, g, b]
     })
+}
+
+/// The pieces of [`TextureImage::bilinear_level0_lanes`], each inlined into its caller
+/// (whose instruction set must include AVX2).
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use std::arch::x86_64::*;
+
+    /// The cell and weight of coordinates `t` on a side of `s` texels: `x = t·s + ½`,
+    /// the cell `⌊x⌋` clamped to `0..=s` (by a truncation of the clamped value), the
+    /// weight `x − cell`.
+    ///
+    /// # Safety
+    ///
+    /// AVX2 enabled in the caller.
+    #[inline(always)]
+    pub(super) unsafe fn cell(t: __m256, s: f32) -> (__m256i, __m256) {
+        // SAFETY: the caller's AVX2.
+        unsafe {
+            let x = _mm256_add_ps(_mm256_mul_ps(t, _mm256_set1_ps(s)), _mm256_set1_ps(0.5));
+            let c = _mm256_min_ps(_mm256_max_ps(x, _mm256_setzero_ps()), _mm256_set1_ps(s));
+            let i = _mm256_cvttps_epi32(c);
+            (i, _mm256_sub_ps(x, _mm256_cvtepi32_ps(i)))
+        }
+    }
+
+    /// The three channels of packed texels `0x00RRGGBB`, each in `[0, 1]`.
+    ///
+    /// # Safety
+    ///
+    /// AVX2 enabled in the caller.
+    #[inline(always)]
+    pub(super) unsafe fn ch(t: __m256i) -> [__m256; 3] {
+        // SAFETY: the caller's AVX2.
+        unsafe {
+            let k = _mm256_set1_ps(1.0 / 255.0);
+            let mask = _mm256_set1_epi32(0xff);
+            [
+                _mm256_mul_ps(
+                    _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32::<16>(t), mask)),
+                    k,
+                ),
+                _mm256_mul_ps(
+                    _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32::<8>(t), mask)),
+                    k,
+                ),
+                _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(t, mask)), k),
+            ]
+        }
+    }
+
+    /// The pair of texels at `src[i + off]`, `src[i + off + 1]` in the low half.
+    ///
+    /// # Safety
+    ///
+    /// AVX2 enabled in the caller; both texels inside the padded level.
+    #[inline(always)]
+    unsafe fn pair(src: *const u32, i: i32, off: usize) -> __m128i {
+        // SAFETY: the caller's AVX2 and range.
+        unsafe { _mm_loadl_epi64(src.add(i as usize + off).cast::<__m128i>()) }
+    }
+
+    /// The left and right texels of the footprints' row at `off` past `at` (lane by
+    /// lane): lanes [0, 1 | 4, 5] and [2, 3 | 6, 7] of the pairs, so that one shuffle
+    /// of the two splits them in order.
+    ///
+    /// # Safety
+    ///
+    /// AVX2 enabled in the caller; `at[k] + off + 1` inside the padded level.
+    #[inline(always)]
+    pub(super) unsafe fn row(src: *const u32, at: &[i32; 8], off: usize) -> (__m256i, __m256i) {
+        // SAFETY: the caller's AVX2 and range.
+        unsafe {
+            let lo0 = _mm_unpacklo_epi64(pair(src, at[0], off), pair(src, at[1], off));
+            let lo4 = _mm_unpacklo_epi64(pair(src, at[4], off), pair(src, at[5], off));
+            let lo2 = _mm_unpacklo_epi64(pair(src, at[2], off), pair(src, at[3], off));
+            let lo6 = _mm_unpacklo_epi64(pair(src, at[6], off), pair(src, at[7], off));
+            let x = _mm256_castsi256_ps(_mm256_setr_m128i(lo0, lo4));
+            let y = _mm256_castsi256_ps(_mm256_setr_m128i(lo2, lo6));
+            (
+                _mm256_castps_si256(_mm256_shuffle_ps::<0b10_00_10_00>(x, y)),
+                _mm256_castps_si256(_mm256_shuffle_ps::<0b11_01_11_01>(x, y)),
+            )
+        }
+    }
+
+    /// `p + (q − p)·t`.
+    ///
+    /// # Safety
+    ///
+    /// AVX2 enabled in the caller.
+    #[inline(always)]
+    pub(super) unsafe fn lerp(p: __m256, q: __m256, t: __m256) -> __m256 {
+        // SAFETY: the caller's AVX2.
+        unsafe { _mm256_add_ps(p, _mm256_mul_ps(_mm256_sub_ps(q, p), t)) }
+    }
 }
 
 #[cfg(test)]

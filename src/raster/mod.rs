@@ -24,6 +24,7 @@
 
 pub mod clip;
 pub mod coverage;
+pub mod lanes;
 pub mod masked;
 pub mod multisample;
 pub mod packed;

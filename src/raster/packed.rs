@@ -146,10 +146,12 @@ impl<const W: usize> Pending<W> {
     #[inline(always)]
     fn push(&mut self, p: i32, j: i32, at: usize, len: usize, mask: u32, lane: &[i32; W]) {
         let n0 = self.n;
-        // `n0 < W` and `len <= W`: inside the 16 lanes.
+        // `n0 < W` and `len <= W`: inside the 16 lanes. One slice each (one bounds
+        // check, then one vector store), not a check per lane.
+        let (is, js) = (&mut self.i[n0..n0 + W], &mut self.j[n0..n0 + W]);
         for l in 0..W {
-            self.i[n0 + l] = p + lane[l];
-            self.j[n0 + l] = j;
+            is[l] = p + lane[l];
+            js[l] = j;
         }
         // The lanes left in the first chunk (past them, the rotated chunk wraps).
         let first = W - n0;
@@ -172,10 +174,10 @@ impl<const W: usize> Pending<W> {
     /// The first chunk: columns and rows.
     #[inline(always)]
     fn chunk(&self) -> ([i32; W], [i32; W]) {
-        (
-            std::array::from_fn(|k| self.i[k]),
-            std::array::from_fn(|k| self.j[k]),
-        )
+        let (mut i, mut j) = ([0; W], [0; W]);
+        i.copy_from_slice(&self.i[..W]);
+        j.copy_from_slice(&self.j[..W]);
+        (i, j)
     }
 
     /// Drops the first chunk (after a full one was shaded).

@@ -83,6 +83,30 @@
 //!   `assets/scenes/spot.toml` (trilinear, depth-tested: a row chunk wholly hidden
 //!   is no longer shaded) 0.876. The same pixels: PNGs of every mode, perspective, trilinear and
 //!   the spot scene compared with `cmp`.
+//! - the lines of the attributes, `1/w`, the modulation and the colour packing in
+//!   [`lanes`]' AVX2 registers, the bilinear lookup inlined into the packed fill, and
+//!   each pending run's lanes stored as one slice: the compiler had left nested
+//!   `array::from_fn` closures out of line (`a += ∂a/∂x·x` alone 10 instructions a
+//!   pixel) and the lookup a call. Callgrind, `bench --size 1920x1080 --threads 1
+//!   --frames 3 --warmup 0 --texture assets/textures/smooth.png`: Gouraud 230.1 →
+//!   189.0 M instructions, flat 191.7 → 178.9 M, Phong 216.0 → 206.4 M (with its lanes
+//!   left to the compiler: [`TexelShader::LANES_IN_REGISTERS`]). Two threads, five
+//!   alternating rounds of 200 frames, new/old: Gouraud 0.750, Phong 0.967, flat
+//!   0.891; textured/untextured Gouraud 3.30 → 2.54x, Phong 1.69 → 1.61x, flat 3.74 →
+//!   3.52x. The same pixels (49 PNGs of every mode and filter, perspective, point
+//!   lights, `--aa 4`, the spot and modes scenes compared with `cmp`).
+//! - the lines of the attributes, `1/w`, the modulation and the colour packing in
+//!   [`lanes`]' AVX2 registers, the bilinear lookup inlined into the packed fill, and
+//!   each pending run's lanes stored as one slice: the compiler had left nested
+//!   `array::from_fn` closures out of line (`a += ∂a/∂x·x` alone 10 instructions a
+//!   pixel) and the lookup a call. Callgrind, `bench --size 1920x1080 --threads 1
+//!   --frames 3 --warmup 0 --texture assets/textures/smooth.png`: Gouraud 230.1 →
+//!   189.0 M instructions, flat 191.7 → 178.9 M, Phong 216.0 → 206.4 M (with its lanes
+//!   left to the compiler: [`TexelShader::LANES_IN_REGISTERS`]). Two threads, five
+//!   alternating rounds of 200 frames, new/old: Gouraud 0.750, Phong 0.967, flat
+//!   0.891; textured/untextured Gouraud 3.30 → 2.54x, Phong 1.69 → 1.61x, flat 3.74 →
+//!   3.52x. The same pixels (49 PNGs of every mode and filter, perspective, point
+//!   lights, `--aa 4`, the spot and modes scenes compared with `cmp`).
 
 use super::fill::{by_spans, chunk_span, draw_triangle, faces_in_band, masked_rows, Band};
 use super::{FrameContext, FrameStats, RenderCache};
@@ -93,9 +117,10 @@ use crate::optics::one_light::{self, with_one_light, PhongOneLight};
 use crate::optics::power::Power;
 use crate::optics::rig_lanes::{with_rig_lanes, RigLanes};
 use crate::optics::LightRig;
+use crate::raster::lanes::{self, Simd};
 use crate::raster::masked::{RowChunks, WIDE};
-use crate::raster::packed::{column_offsets, row_offsets, PixelChunks};
-use crate::raster::span::{clamp, pixel_offsets, to_byte, Chunk};
+use crate::raster::packed::PixelChunks;
+use crate::raster::span::{pixel_offsets, Chunk};
 use crate::raster::Setup;
 use crate::texture::{Filter, Texels, Texture, TextureImage, LANES};
 use glam::Vec3;
@@ -111,12 +136,26 @@ pub fn textured<'a>(mesh: &Mesh, texture: Option<&'a Texture>) -> Option<&'a Tex
 /// by `1/w`; each an array of lanes) and their texels.
 pub trait TexelShader<const N: usize, const W: usize = LANES>: Copy {
     /// The unclamped colours, `[r, g, b]` of lanes.
-    fn shade(&self, a: &[[f32; W]; N], texel: &Texels<W>) -> Texels<W>;
+    /// Whether the row's lines and the colour packing ([`TexRows::shade`]) go through
+    /// [`lanes`]' AVX2 registers (where the CPU has them) rather than the compiler's
+    /// lane loops. Measured per shader, callgrind on the textured seed at 1920x1080,
+    /// one thread, three frames: Gouraud 230.1 → 189.0 M instructions and flat 191.7 →
+    /// 178.9 M with them; the one-light Phong shader, whose lanes the compiler keeps
+    /// in registers from the attributes on, 206.4 M with its loops and 238.9 M with
+    /// them (216.0 M before either).
+    const LANES_IN_REGISTERS: bool = true;
+
+    /// `simd` says whether the lanes may use AVX2 ([`lanes`]).
+    fn shade(&self, simd: Simd, a: &[[f32; W]; N], texel: &Texels<W>) -> Texels<W>;
 }
 
-/// `t ⊙ m + s` lane by lane.
+/// `t ⊙ m + s` lane by lane, by closures over the lanes: for the Phong shaders, whose
+/// `m` and `s` come from lane loops the compiler keeps in registers; through
+/// [`lanes::modulate`] (which reads them from memory) the one-light shader's lanes went
+/// scalar in the packed fill (callgrind, textured Phong seed at 1920x1080, three frames:
+/// 216.0 → 244.4 M instructions).
 #[inline(always)]
-fn modulate<const W: usize>(
+fn modulate_by<const W: usize>(
     t: &Texels<W>,
     m: impl Fn(usize, usize) -> f32,
     s: impl Fn(usize, usize) -> f32,
@@ -133,8 +172,9 @@ struct FlatTexel {
 
 impl<const W: usize> TexelShader<2, W> for FlatTexel {
     #[inline(always)]
-    fn shade(&self, _: &[[f32; W]; 2], t: &Texels<W>) -> Texels<W> {
-        modulate(t, |c, _| self.mul[c], |c, _| self.add[c])
+    fn shade(&self, simd: Simd, _: &[[f32; W]; 2], t: &Texels<W>) -> Texels<W> {
+        let (m, s) = (self.mul.map(|m| [m; W]), self.add.map(|s| [s; W]));
+        lanes::modulate(simd, t, &m, &s)
     }
 }
 
@@ -144,8 +184,8 @@ struct GouraudTexel;
 
 impl<const W: usize> TexelShader<8, W> for GouraudTexel {
     #[inline(always)]
-    fn shade(&self, a: &[[f32; W]; 8], t: &Texels<W>) -> Texels<W> {
-        modulate(t, |c, k| a[2 + c][k], |c, k| a[5 + c][k])
+    fn shade(&self, simd: Simd, a: &[[f32; W]; 8], t: &Texels<W>) -> Texels<W> {
+        lanes::modulate(simd, t, &[a[2], a[3], a[4]], &[a[5], a[6], a[7]])
     }
 }
 
@@ -155,10 +195,12 @@ impl<const W: usize> TexelShader<8, W> for GouraudTexel {
 struct OneLightTexel<'a, P: Power>(&'a PhongOneLight<P>);
 
 impl<P: Power, const W: usize> TexelShader<5, W> for OneLightTexel<'_, P> {
+    const LANES_IN_REGISTERS: bool = false;
+
     #[inline(always)]
-    fn shade(&self, a: &[[f32; W]; 5], t: &Texels<W>) -> Texels<W> {
+    fn shade(&self, _: Simd, a: &[[f32; W]; 5], t: &Texels<W>) -> Texels<W> {
         let (m, s) = self.0.parts_lanes([a[2], a[3], a[4]]);
-        modulate(t, |c, k| m[c][k], |c, k| s[c][k])
+        modulate_by(t, |c, k| m[c][k], |c, k| s[c][k])
     }
 }
 
@@ -172,7 +214,7 @@ struct RigTexel<'a> {
 
 impl<const N: usize, const W: usize> TexelShader<N, W> for RigTexel<'_> {
     #[inline(always)]
-    fn shade(&self, a: &[[f32; W]; N], t: &Texels<W>) -> Texels<W> {
+    fn shade(&self, _: Simd, a: &[[f32; W]; N], t: &Texels<W>) -> Texels<W> {
         let mut out = [[0.0; W]; 3];
         for k in 0..W {
             let n = unit(Vec3::new(a[2][k], a[3][k], a[4][k]));
@@ -197,10 +239,10 @@ struct RigLanesTexel<'a, P: Power>(&'a RigLanes<P>);
 
 impl<const N: usize, const W: usize, P: Power> TexelShader<N, W> for RigLanesTexel<'_, P> {
     #[inline(always)]
-    fn shade(&self, a: &[[f32; W]; N], t: &Texels<W>) -> Texels<W> {
+    fn shade(&self, _: Simd, a: &[[f32; W]; N], t: &Texels<W>) -> Texels<W> {
         let p = if N >= 8 { [a[5], a[6], a[7]] } else { [[0.0; W]; 3] };
         let (m, s) = self.0.parts::<W>([a[2], a[3], a[4]], p);
-        modulate(t, |c, k| m[c][k], |c, k| s[c][k])
+        modulate_by(t, |c, k| m[c][k], |c, k| s[c][k])
     }
 }
 
@@ -211,8 +253,8 @@ pub struct TexRows<'a, const N: usize, const PERSP: bool, S, const W: usize = LA
     shader: S,
     image: &'a TextureImage,
     filter: Filter,
-    /// Whether the CPU has AVX2 (asked once per entity, for the lookup).
-    avx2: bool,
+    /// Whether the CPU has AVX2 (asked once per entity, for the lookup and the lanes).
+    simd: Simd,
 }
 
 /// One row of a [`TexRows`]: attributes `ar + d·x`, `1/w` `wr + dw·x`, and the y
@@ -282,21 +324,23 @@ impl<const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> Te
             shader,
             image,
             filter,
-            avx2,
+            simd,
         } = *self;
-        let mut a: [[f32; W]; N] = std::array::from_fn(|n| std::array::from_fn(|k| ar[n][k] + d[n] * x[k]));
-        let q: [f32; W] = if PERSP {
-            std::array::from_fn(|k| 1.0 / (wr[k] + dw * x[k]))
+        let texel_simd = simd;
+        let simd = if <S as TexelShader<N, W>>::LANES_IN_REGISTERS {
+            simd
+        } else {
+            Simd::PORTABLE
+        };
+        let mut a = ar;
+        lanes::add_scaled(simd, &mut a, d, &x);
+        let q = if PERSP {
+            let q = lanes::reciprocal_line(simd, &wr, dw, &x);
+            lanes::scale(simd, &mut a, &q);
+            q
         } else {
             [1.0; W]
         };
-        if PERSP {
-            for ch in &mut a {
-                for k in 0..W {
-                    ch[k] *= q[k];
-                }
-            }
-        }
         let (u, v) = (a[0], a[1]);
         let rho = if filter == Filter::Trilinear {
             let [w, h] = image.size().map(|s| s as f32);
@@ -320,10 +364,8 @@ impl<const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> Te
         } else {
             [0.0; W]
         };
-        let t = image.sample_lanes_on(avx2, filter, u, v, rho);
-        let c = shader.shade(&a, &t);
-        let q = |ch: usize, k: usize| to_byte(clamp(c[ch][k], 0.0, 1.0) * 255.0);
-        std::array::from_fn(|k| (q(0, k) << 16) | (q(1, k) << 8) | q(2, k))
+        let t = image.sample_lanes_on(texel_simd.avx2(), filter, u, v, rho);
+        lanes::pack_rgb(simd, &shader.shade(texel_simd, &a, &t))
     }
 }
 
@@ -334,13 +376,18 @@ impl<const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> Pi
     /// then [`TexRows::shade`]: the bits a row of [`TexRows::row_of`] gives.
     #[inline(always)]
     fn colors_at(&self, setup: &Setup<N>, i: [i32; W], j: [i32; W]) -> [u32; W] {
-        let dy = row_offsets(j, setup.y0);
-        let ar = std::array::from_fn(|n| std::array::from_fn(|k| setup.a0[n] + setup.dady[n] * dy[k]));
-        let wr = std::array::from_fn(|k| setup.inv_w[0] + setup.inv_w[2] * dy[k]);
+        let simd = if <S as TexelShader<N, W>>::LANES_IN_REGISTERS {
+            self.simd
+        } else {
+            Simd::PORTABLE
+        };
+        let dy = lanes::centre_offsets(simd, &j, setup.y0);
+        let ar = lanes::line(simd, &setup.a0, &setup.dady, &dy);
+        let [wr] = lanes::line(simd, &[setup.inv_w[0]], &[setup.inv_w[2]], &dy);
         self.shade(
             ar,
             wr,
-            column_offsets(i, setup.x0),
+            lanes::centre_offsets(simd, &i, setup.x0),
             &setup.dadx,
             setup.inv_w[1],
             [setup.dady[0], setup.dady[1], setup.inv_w[2]],
@@ -499,19 +546,19 @@ fn fill<const N: usize, const W: usize, const PERSP: bool, const DEPTH: bool, S>
         filter,
     } = *e;
     let masked = masked_rows(ctx);
-    let avx2 = crate::raster::masked::available();
+    let simd = Simd::detect();
     for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
         let rows = TexRows::<N, PERSP, S> {
             shader: shader(k),
             image,
             filter,
-            avx2,
+            simd,
         };
         let wide = TexRows::<N, PERSP, S, W> {
             shader: rows.shader,
             image,
             filter,
-            avx2,
+            simd,
         };
         let a = tri.map(&attrs);
         if band.aa.is_some() {
