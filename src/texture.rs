@@ -43,6 +43,12 @@
 //!   5 alternating rounds: Gouraud textured/untextured 3.42 → 2.85, Phong 2.18 → 1.94,
 //!   the same bits (PNGs compared). Lost on the way: the four corners by AVX2 gathers
 //!   (Gouraud 3.42 → 3.64: gathers are slow on this CPU too).
+//! - inlined into the packed fill (`bilinear_level0_lanes`, its pieces in `avx2`
+//!   as functions, not closures, so that they take the caller's instruction set):
+//!   see `systems::fill_textured`'s notes. Lost again, with the lookup inlined: each
+//!   row's texel pairs by two 4-lane gathers of 8-byte pairs
+//!   (`_mm256_i32gather_epi64`) in place of eight 8-byte loads, the same pixels: one
+//!   thread, five alternating rounds at 1920x1080, Gouraud 1.023, Phong 0.974 (noise).
 
 use glam::Vec3;
 use std::fmt;
