@@ -125,36 +125,64 @@ struct Run {
     mask: u32,
 }
 
-/// The pixels waiting to be shaded: columns and rows, lane by lane, with room for a
-/// chunk past a chunk but one pixel (`W` at most 8), and the runs of the first chunk
-/// (each holds a lane, so at most `W`) and of the second (at most one: a run that
-/// crossed into it, which fills the first).
+/// The pixels waiting to be shaded: the first chunk's columns and rows, lane by lane,
+/// the lanes a run carried past it (at most one run crosses: it fills the first), and
+/// the runs of the first chunk (each holds a lane, so at most `W`) and of the second (at
+/// most one).
+///
+/// Every write of the lanes is one whole-chunk store (a run's lanes merged into the
+/// chunk by a blend), so that the load of a full chunk is forwarded from the last store.
+/// Stored at the run's offset instead (a store of `W` lanes at lane `n`), the chunk's
+/// load overlapped the stores of two or more runs, which no store can forward: it
+/// waited for them to reach the cache, and perf put 12.8 % of the textured Gouraud
+/// seed's fill samples (1920x1080) on it.
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 struct Pending<const W: usize> {
-    i: [i32; 16],
-    j: [i32; 16],
+    i: [i32; W],
+    j: [i32; W],
+    next_i: [i32; W],
+    next_j: [i32; W],
     n: usize,
     runs: [Run; 8],
     count: usize,
     spill: Option<Run>,
 }
 
-#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+#[cfg(target_arch = "x86_64")]
 impl<const W: usize> Pending<W> {
-    /// Appends the `len` pixels from column `p` of row `j` (at `at` in the band) to be
-    /// stored where `mask` has a bit, `len` at most `W` and `mask` below `1 << len`.
+    /// No pixels.
     #[inline(always)]
-    fn push(&mut self, p: i32, j: i32, at: usize, len: usize, mask: u32, lane: &[i32; W]) {
-        let n0 = self.n;
-        // `n0 < W` and `len <= W`: inside the 16 lanes. One slice each (one bounds
-        // check, then one vector store), not a check per lane.
-        let (is, js) = (&mut self.i[n0..n0 + W], &mut self.j[n0..n0 + W]);
-        for l in 0..W {
-            is[l] = p + lane[l];
-            js[l] = j;
+    fn new() -> Self {
+        Pending {
+            i: [0; W],
+            j: [0; W],
+            next_i: [0; W],
+            next_j: [0; W],
+            n: 0,
+            runs: [Run::default(); 8],
+            count: 0,
+            spill: None,
+        }
+    }
+
+    /// Appends the `len` pixels from column `p` of row `j` (at `at` in the band) to be
+    /// stored where `mask` has a bit, `len` at most `W` and `mask` below `1 << len`:
+    /// lane `k` from `n` to `n + len` takes column `p + k − n` (past `W`, lane `k − W`
+    /// of the next chunk).
+    ///
+    /// # Safety
+    ///
+    /// AVX2 enabled in the caller.
+    #[inline(always)]
+    unsafe fn push(&mut self, p: i32, j: i32, at: usize, len: usize, mask: u32) {
+        let n0 = self.n as i32;
+        // SAFETY: the caller's AVX2; each access is one whole array of `W` lanes.
+        unsafe {
+            merge::<W>(&mut self.i, &mut self.next_i, p - n0, n0, n0 + len as i32, true);
+            merge::<W>(&mut self.j, &mut self.next_j, j, n0, n0 + len as i32, false);
         }
         // The lanes left in the first chunk (past them, the rotated chunk wraps).
-        let first = W - n0;
+        let first = W - self.n;
         self.runs[self.count] = Run {
             at,
             lane: n0 as u32,
@@ -174,22 +202,94 @@ impl<const W: usize> Pending<W> {
     /// The first chunk: columns and rows.
     #[inline(always)]
     fn chunk(&self) -> ([i32; W], [i32; W]) {
-        let (mut i, mut j) = ([0; W], [0; W]);
-        i.copy_from_slice(&self.i[..W]);
-        j.copy_from_slice(&self.j[..W]);
-        (i, j)
+        (self.i, self.j)
     }
 
-    /// Drops the first chunk (after a full one was shaded).
+    /// Drops the first chunk (after a full one was shaded): the lanes carried past it
+    /// come first.
     #[inline(always)]
     fn advance(&mut self) {
-        self.i.copy_within(W..2 * W, 0);
-        self.j.copy_within(W..2 * W, 0);
+        self.i = self.next_i;
+        self.j = self.next_j;
         self.n -= W;
         self.count = 0;
         if let Some(run) = self.spill.take() {
             self.runs[0] = run;
             self.count = 1;
+        }
+    }
+
+    /// Makes the lanes past the last pixel repeat it (shaded, not stored), before the
+    /// last, partial chunk (`n` from 1 to `W − 1`) is shaded.
+    #[inline(always)]
+    fn pad(&mut self) {
+        let last = self.n - 1;
+        let (li, lj) = (self.i[last], self.j[last]);
+        for l in self.n..W {
+            self.i[l] = li;
+            self.j[l] = lj;
+        }
+    }
+}
+
+/// Lanes `lo..hi` of `cur` set to `base + k` (`step`) or `base` (lane `k`), the others
+/// kept, by one load, one blend and one store; `next` set whole to what lanes `W..2W`
+/// would take (`base + W + k` or `base`).
+///
+/// # Safety
+///
+/// AVX2 enabled in the caller; `W` is 4 or 8.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn merge<const W: usize>(
+    cur: &mut [i32; W],
+    next: &mut [i32; W],
+    base: i32,
+    lo: i32,
+    hi: i32,
+    step: bool,
+) {
+    use std::arch::x86_64::*;
+    // SAFETY: the caller's AVX2; `cur` and `next` are `W` lanes each.
+    unsafe {
+        if W == 8 {
+            let k = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            let inside = _mm256_andnot_si256(
+                _mm256_cmpgt_epi32(_mm256_set1_epi32(lo), k),
+                _mm256_cmpgt_epi32(_mm256_set1_epi32(hi), k),
+            );
+            let v = if step {
+                _mm256_add_epi32(_mm256_set1_epi32(base), k)
+            } else {
+                _mm256_set1_epi32(base)
+            };
+            let c = cur.as_mut_ptr().cast::<__m256i>();
+            _mm256_storeu_si256(c, _mm256_blendv_epi8(_mm256_loadu_si256(c), v, inside));
+            let w = if step {
+                _mm256_add_epi32(v, _mm256_set1_epi32(8))
+            } else {
+                v
+            };
+            _mm256_storeu_si256(next.as_mut_ptr().cast::<__m256i>(), w);
+        } else {
+            let k = _mm_setr_epi32(0, 1, 2, 3);
+            let inside = _mm_andnot_si128(
+                _mm_cmpgt_epi32(_mm_set1_epi32(lo), k),
+                _mm_cmpgt_epi32(_mm_set1_epi32(hi), k),
+            );
+            let v = if step {
+                _mm_add_epi32(_mm_set1_epi32(base), k)
+            } else {
+                _mm_set1_epi32(base)
+            };
+            let c = cur.as_mut_ptr().cast::<__m128i>();
+            _mm_storeu_si128(c, _mm_blendv_epi8(_mm_loadu_si128(c), v, inside));
+            let w = if step {
+                _mm_add_epi32(v, _mm_set1_epi32(4))
+            } else {
+                v
+            };
+            _mm_storeu_si128(next.as_mut_ptr().cast::<__m128i>(), w);
         }
     }
 }
@@ -231,15 +331,7 @@ unsafe fn fill_packed<
     let (base, zbase) = (color.as_mut_ptr(), depth.as_mut_ptr());
     let mut setup: Option<Setup<N>> = None;
     let mut pixels = 0u64;
-    let mut pending = Pending::<W> {
-        i: [0; 16],
-        j: [0; 16],
-        n: 0,
-        runs: [Run::default(); 8],
-        count: 0,
-        spill: None,
-    };
-    let lane: [i32; W] = std::array::from_fn(|k| k as i32);
+    let mut pending = Pending::<W>::new();
     let mut next = walk.next_rows::<ROWS, true>();
     while let Some((j0, [b0, b1])) = next {
         next = walk.next_rows::<ROWS, true>();
@@ -272,19 +364,16 @@ unsafe fn fill_packed<
                         // From the first pixel that passed to the last.
                         let (lo, hi) = (pass.trailing_zeros(), 32 - pass.leading_zeros());
                         let l = lo as usize;
-                        pending.push(
-                            p + lo as i32,
-                            j as i32,
-                            at + l,
-                            (hi - lo) as usize,
-                            pass >> lo,
-                            &lane,
-                        );
+                        // SAFETY: the caller's AVX2.
+                        unsafe {
+                            pending.push(p + lo as i32, j as i32, at + l, (hi - lo) as usize, pass >> lo)
+                        };
                         pixels += u64::from(pass.count_ones());
                     }
                 } else {
                     let take = (left as usize).min(W);
-                    pending.push(p, j as i32, at, take, (1 << take) - 1, &lane);
+                    // SAFETY: the caller's AVX2.
+                    unsafe { pending.push(p, j as i32, at, take, (1 << take) - 1) };
                     pixels += take as u64;
                 }
                 if pending.n >= W {
@@ -302,12 +391,7 @@ unsafe fn fill_packed<
         }
     }
     if let (Some(setup), true) = (&setup, pending.n > 0) {
-        // The lanes past the last pixel repeat it (shaded, not stored).
-        let last = pending.n - 1;
-        for l in pending.n..W {
-            pending.i[l] = pending.i[last];
-            pending.j[l] = pending.j[last];
-        }
+        pending.pad();
         // SAFETY: as above.
         unsafe { flush::<N, W, K, R>(rows, setup, &pending, base) };
     }
