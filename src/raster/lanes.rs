@@ -263,6 +263,7 @@ unsafe fn byte8<const W: usize>(ch: &[f32; W]) -> __m256i {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::raster::test_floats::float_in;
     use proptest::prelude::*;
 
     const P: Simd = Simd::PORTABLE;
@@ -275,7 +276,7 @@ mod tests {
     fn value() -> impl Strategy<Value = f32> {
         prop_oneof![
             any::<f32>(),
-            -2.0f32..2.0,
+            float_in(-2.0, 2.0),
             Just(f32::NAN),
             Just(-0.0),
             Just(1.0),

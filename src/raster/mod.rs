@@ -32,6 +32,20 @@ pub mod scan;
 pub mod span;
 pub mod tiny;
 
+/// Float strategies for the raster module's property tests.
+#[cfg(test)]
+pub(crate) mod test_floats {
+    use proptest::prelude::*;
+
+    /// `lo..hi` in 2²⁴ even steps, drawn from integers. proptest 1.12's own `f32` range
+    /// sampler can fail a debug assertion inside it on some seeds (`self.low − result <
+    /// initial.step`, seen once in CI on `0.2f32..3.0`-like ranges), which failed a
+    /// test for no fault of the code under it.
+    pub(crate) fn float_in(lo: f32, hi: f32) -> impl Strategy<Value = f32> + Clone {
+        (0u32..1 << 24).prop_map(move |k| lo + (hi - lo) * (k as f32 / (1u32 << 24) as f32))
+    }
+}
+
 // The whole set is public with `internals` (property tests and benches reach it there).
 #[cfg_attr(not(feature = "internals"), allow(unused_imports))]
 pub use clip::{

@@ -40,22 +40,9 @@ const ROWS: usize = 4;
 pub trait PixelChunks<const N: usize, const W: usize> {
     /// The colours (`0x00RRGGBB`) of the `W` pixels at columns `i` and rows `j` (lane
     /// by lane) of the triangle with plane equations `setup`: the colour a row chunk
-    /// ([`super::masked::RowChunks`]) of row `j[k]` gives pixel `i[k]`.
+    /// ([`super::masked::RowChunks`]) of row `j[k]` gives pixel `i[k]`. The pixel
+    /// centres' offsets from the plane's origin are [`super::lanes::centre_offsets`].
     fn colors_at(&self, setup: &Setup<N>, i: [i32; W], j: [i32; W]) -> [u32; W];
-}
-
-/// The row offsets `y_c − y₀` of rows `j` (`y_c = j + ½`, as [`Setup::row_attrs`]
-/// computes it), lane by lane.
-#[inline(always)]
-pub fn row_offsets<const W: usize>(j: [i32; W], y0: f32) -> [f32; W] {
-    j.map(|j| (j as u32 as f32 + 0.5) - y0)
-}
-
-/// The column offsets `i + ½ − x₀` of columns `i` (as
-/// [`super::span::pixel_offsets`]), lane by lane.
-#[inline(always)]
-pub fn column_offsets<const W: usize>(i: [i32; W], x0: f32) -> [f32; W] {
-    i.map(|i| (i as f32 + 0.5) - x0)
 }
 
 /// Writes every pixel of triangle `v` inside `scissor` into `color` with the colours
@@ -513,8 +500,10 @@ unsafe fn depth_pass<const W: usize, const K: bool>(zdst: *mut f32, n: i32, z: [
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
+    use crate::raster::lanes::{centre_offsets, Simd};
     use crate::raster::masked::{self, RowChunks};
     use crate::raster::span::{pixel_offsets, Chunk};
+    use crate::raster::test_floats::float_in;
     use proptest::prelude::*;
 
     /// A shader whose colour is a mix of the bits of every interpolated attribute, so
@@ -562,7 +551,10 @@ mod tests {
 
     impl<const N: usize, const W: usize> PixelChunks<N, W> for Probe {
         fn colors_at(&self, setup: &Setup<N>, i: [i32; W], j: [i32; W]) -> [u32; W] {
-            let (dy, x) = (row_offsets(j, setup.y0), column_offsets(i, setup.x0));
+            let (dy, x) = (
+                centre_offsets(Simd::PORTABLE, &j, setup.y0),
+                centre_offsets(Simd::PORTABLE, &i, setup.x0),
+            );
             mix::<N, W>(std::array::from_fn(|n| {
                 std::array::from_fn(|k| (setup.a0[n] + setup.dady[n] * dy[k]) + setup.dadx[n] * x[k])
             }))
@@ -614,11 +606,11 @@ mod tests {
         /// and depths the masked rows write, bit for bit, and count them alike.
         #[test]
         fn packed_chunks_write_what_the_masked_rows_write(
-            p in prop::collection::vec((-30.0f32..90.0, -30.0f32..70.0, 0.0f32..1.0), 3),
-            c in prop::collection::vec((-5.0f32..5.0, -300.0f32..300.0, 0.0f32..1.0), 3),
+            p in prop::collection::vec((float_in(-30.0, 90.0), float_in(-30.0, 70.0), float_in(0.0, 1.0)), 3),
+            c in prop::collection::vec((float_in(-5.0, 5.0), float_in(-300.0, 300.0), float_in(0.0, 1.0)), 3),
             (w, h) in (1usize..70, 1usize..50),
             band in (0.0f64..1.0, 0.0f64..1.0),
-            z in prop::collection::vec(0.0f32..1.0, 1..40),
+            z in prop::collection::vec(float_in(0.0, 1.0), 1..40),
             level in any::<bool>(),
         ) {
             prop_assume!(masked::available());

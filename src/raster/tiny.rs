@@ -1036,6 +1036,7 @@ mod tests {
     use crate::raster::masked::tests::{Flat, Gouraud, SENTINEL};
     use crate::raster::masked::{self, RowChunks, WIDE};
     use crate::raster::span::GouraudShader;
+    use crate::raster::test_floats::float_in;
     use crate::raster::ScreenVertex;
     use proptest::prelude::*;
 
@@ -1120,7 +1121,7 @@ mod tests {
     /// (centres and ties of `⌈x − ½⌉`).
     fn near(reach: f32) -> impl Strategy<Value = f32> {
         prop_oneof![
-            3 => -reach..reach,
+            3 => float_in(-reach, reach),
             1 => (-(4.0 * reach) as i32..=(4.0 * reach) as i32).prop_map(|q| q as f32 * 0.25),
         ]
     }
@@ -1152,18 +1153,22 @@ mod tests {
         (
             prop::collection::vec(
                 (
-                    (-8.0f32..76.0, -8.0f32..56.0),
+                    (float_in(-8.0, 76.0), float_in(-8.0, 56.0)),
                     prop::collection::vec((near(REACH_X), near(REACH_Y)), 3),
                 ),
                 1..=LANES,
             ),
             prop::collection::vec(
-                (0.0f32..1.0, 0.2f32..3.0, (-0.2f32..1.3, 0.0f32..1.0, 0.0f32..1.2)),
+                (
+                    float_in(0.0, 1.0),
+                    float_in(0.2, 3.0),
+                    (float_in(-0.2, 1.3), float_in(0.0, 1.0), float_in(0.0, 1.2)),
+                ),
                 24,
             ),
             prop::collection::vec(0usize..40, 24),
             ((1usize..70, 1usize..50), (0.0f64..1.0, 0.0f64..1.0)),
-            prop::collection::vec(0.0f32..1.0, 1..40),
+            prop::collection::vec(float_in(0.0, 1.0), 1..40),
             (any::<bool>(), any::<bool>(), any::<bool>()),
         )
             .prop_filter_map(

@@ -326,7 +326,9 @@ impl<const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> Te
             filter,
             simd,
         } = *self;
-        let texel_simd = simd;
+        // The lookup takes AVX2 wherever the CPU has it; the lanes around it only for
+        // the shaders that gain (`LANES_IN_REGISTERS`).
+        let lookup = simd;
         let simd = if <S as TexelShader<N, W>>::LANES_IN_REGISTERS {
             simd
         } else {
@@ -364,8 +366,8 @@ impl<const N: usize, const PERSP: bool, S: TexelShader<N, W>, const W: usize> Te
         } else {
             [0.0; W]
         };
-        let t = image.sample_lanes_on(texel_simd.avx2(), filter, u, v, rho);
-        lanes::pack_rgb(simd, &shader.shade(texel_simd, &a, &t))
+        let t = image.sample_lanes_on(lookup.avx2(), filter, u, v, rho);
+        lanes::pack_rgb(simd, &shader.shade(simd, &a, &t))
     }
 }
 
