@@ -904,9 +904,10 @@ mod tests {
     /// a texel centre or cell edge of a power-of-two texture (`k/512`), sometimes far
     /// outside, NaN, infinite or any bit pattern at all.
     fn coordinate() -> impl proptest::strategy::Strategy<Value = f32> {
+        use crate::raster::test_floats::float_in;
         use proptest::prelude::*;
         prop_oneof![
-            4 => -1.0f32..2.0,
+            4 => float_in(-1.0, 2.0),
             2 => (0u32..=1024).prop_map(|k| k as f32 / 512.0),
             1 => prop::sample::select(vec![-0.0, -1e-9, 1.0 + 1e-7, 7.25, -3.75, 1e20, -1e20, f32::NAN,
                 f32::INFINITY, f32::NEG_INFINITY]),

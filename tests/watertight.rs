@@ -22,6 +22,18 @@ use phong_raster::internals::raster::{
 use phong_raster::Samples;
 use proptest::prelude::*;
 
+/// `lo..hi` in 2²⁴ even steps, drawn from integers: proptest 1.12's own `f32` range
+/// sampler can fail a debug assertion inside it on some seeds (`self.low − result <
+/// initial.step`), which fails a test for no fault of the code under it.
+fn float_in(lo: f32, hi: f32) -> impl Strategy<Value = f32> + Clone {
+    (0u32..1 << 24).prop_map(move |k| lo + (hi - lo) * (k as f32 / (1u32 << 24) as f32))
+}
+
+/// [`float_in`] for `f64`, in 2⁵³ steps.
+fn float64_in(lo: f64, hi: f64) -> impl Strategy<Value = f64> + Clone {
+    (0u64..1 << 53).prop_map(move |k| lo + (hi - lo) * (k as f64 / (1u64 << 53) as f64))
+}
+
 /// Pixels whose centre is closer than this to the outline are not classified.
 const MARGIN: f64 = 1e-3;
 
@@ -294,9 +306,9 @@ proptest! {
     #[test]
     fn jittered_grids_cover_every_pixel_once(
         nx in 1usize..7, ny in 1usize..7,
-        ox in -10.0f32..20.0, oy in -10.0f32..20.0,
-        cw in 0.3f32..12.0, ch in 0.3f32..12.0,
-        jitter in prop::collection::vec((-1.0f32..1.0, -1.0f32..1.0), 64),
+        ox in float_in(-10.0, 20.0), oy in float_in(-10.0, 20.0),
+        cw in float_in(0.3, 12.0), ch in float_in(0.3, 12.0),
+        jitter in prop::collection::vec((float_in(-1.0, 1.0), float_in(-1.0, 1.0)), 64),
         bits in prop::collection::vec(0u8..2, 49),
         flips in prop::collection::vec(any::<bool>(), 72),
         snap_mode in 0u8..3,
@@ -315,9 +327,9 @@ proptest! {
     /// windings, sometimes snapped.
     #[test]
     fn fans_cover_every_pixel_once(
-        cx in 5.0f32..43.0, cy in 5.0f32..35.0,
-        radii in prop::collection::vec(0.2f32..40.0, 3..40),
-        phase in 0.0f32..6.3,
+        cx in float_in(5.0, 43.0), cy in float_in(5.0, 35.0),
+        radii in prop::collection::vec(float_in(0.2, 40.0), 3..40),
+        phase in float_in(0.0, 6.3),
         flips in prop::collection::vec(any::<bool>(), 40),
         snap_mode in 0u8..3,
     ) {
@@ -342,10 +354,10 @@ proptest! {
     #[test]
     fn perspective_grids_with_random_depths_cover_every_pixel_once(
         nx in 1usize..7, ny in 1usize..7,
-        ox in -1.3f32..0.5, oy in -1.3f32..0.5,
-        cw in 0.02f32..0.5, ch in 0.02f32..0.5,
-        jitter in prop::collection::vec((-1.0f32..1.0, -1.0f32..1.0), 64),
-        ws in prop::collection::vec(0.05f32..50.0, 64),
+        ox in float_in(-1.3, 0.5), oy in float_in(-1.3, 0.5),
+        cw in float_in(0.02, 0.5), ch in float_in(0.02, 0.5),
+        jitter in prop::collection::vec((float_in(-1.0, 1.0), float_in(-1.0, 1.0)), 64),
+        ws in prop::collection::vec(float_in(0.05, 50.0), 64),
         bits in prop::collection::vec(0u8..2, 49),
         flips in prop::collection::vec(any::<bool>(), 72),
     ) {
@@ -409,11 +421,11 @@ proptest! {
     /// it misses, with a small margin for the f32 arithmetic.
     #[test]
     fn clipped_planes_in_perspective_cover_every_pixel_once(
-        o in (-30.0f64..30.0, -30.0f64..30.0, -40.0f64..2.0),
-        u in (-60.0f64..60.0, -60.0f64..60.0, -60.0f64..60.0),
-        v in (-60.0f64..60.0, -60.0f64..60.0, -60.0f64..60.0),
+        o in (float64_in(-30.0, 30.0), float64_in(-30.0, 30.0), float64_in(-40.0, 2.0)),
+        u in (float64_in(-60.0, 60.0), float64_in(-60.0, 60.0), float64_in(-60.0, 60.0)),
+        v in (float64_in(-60.0, 60.0), float64_in(-60.0, 60.0), float64_in(-60.0, 60.0)),
         n in (1usize..6, 1usize..6),
-        jitter in prop::collection::vec((-1.0f64..1.0, -1.0f64..1.0), 49),
+        jitter in prop::collection::vec((float64_in(-1.0, 1.0), float64_in(-1.0, 1.0)), 49),
         bits in prop::collection::vec(0u8..8, 36),
     ) {
         let (w, h) = (40usize, 32usize);
@@ -508,9 +520,9 @@ proptest! {
     #[test]
     fn jittered_grids_cover_every_sample_once(
         nx in 1usize..6, ny in 1usize..6,
-        ox in -10.0f32..20.0, oy in -10.0f32..20.0,
-        cw in 0.3f32..12.0, ch in 0.3f32..12.0,
-        jitter in prop::collection::vec((-1.0f32..1.0, -1.0f32..1.0), 64),
+        ox in float_in(-10.0, 20.0), oy in float_in(-10.0, 20.0),
+        cw in float_in(0.3, 12.0), ch in float_in(0.3, 12.0),
+        jitter in prop::collection::vec((float_in(-1.0, 1.0), float_in(-1.0, 1.0)), 64),
         bits in prop::collection::vec(0u8..2, 49),
         flips in prop::collection::vec(any::<bool>(), 72),
         snap_mode in 0u8..4,
@@ -528,9 +540,9 @@ proptest! {
 
     #[test]
     fn fans_cover_every_sample_once(
-        cx in 5.0f32..35.0, cy in 5.0f32..27.0,
-        radii in prop::collection::vec(0.2f32..30.0, 3..30),
-        phase in 0.0f32..6.3,
+        cx in float_in(5.0, 35.0), cy in float_in(5.0, 27.0),
+        radii in prop::collection::vec(float_in(0.2, 30.0), 3..30),
+        phase in float_in(0.0, 6.3),
         flips in prop::collection::vec(any::<bool>(), 40),
         snap_mode in 0u8..4,
         samples in sample_count(),
@@ -553,10 +565,10 @@ proptest! {
     #[test]
     fn perspective_grids_with_random_depths_cover_every_sample_once(
         nx in 1usize..6, ny in 1usize..6,
-        ox in -1.3f32..0.5, oy in -1.3f32..0.5,
-        cw in 0.02f32..0.5, ch in 0.02f32..0.5,
-        jitter in prop::collection::vec((-1.0f32..1.0, -1.0f32..1.0), 64),
-        ws in prop::collection::vec(0.05f32..50.0, 64),
+        ox in float_in(-1.3, 0.5), oy in float_in(-1.3, 0.5),
+        cw in float_in(0.02, 0.5), ch in float_in(0.02, 0.5),
+        jitter in prop::collection::vec((float_in(-1.0, 1.0), float_in(-1.0, 1.0)), 64),
+        ws in prop::collection::vec(float_in(0.05, 50.0), 64),
         bits in prop::collection::vec(0u8..2, 49),
         flips in prop::collection::vec(any::<bool>(), 72),
         samples in sample_count(),

@@ -280,6 +280,7 @@ mod tests {
     use crate::optics::per_pixel::PhongShader;
     use crate::optics::power::{IntPower, NoSpecular, RealPower};
     use crate::optics::DirectionalLight;
+    use crate::raster::test_floats::float_in;
     use crate::raster::PixelShader;
     use proptest::prelude::*;
 
@@ -290,7 +291,7 @@ mod tests {
     /// direction itself or a few ulp from it, where `N·L` rounds to above 1.
     fn direction() -> impl Strategy<Value = Vec3> {
         prop_oneof![
-            6 => (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0)
+            6 => (float_in(-1.0, 1.0), float_in(-1.0, 1.0), float_in(-1.0, 1.0))
                 .prop_filter("a direction", |v| Vec3::from(*v).length() > 1e-3)
                 .prop_map(|v| unit(Vec3::from(v))),
             1 => prop::sample::select(vec![
@@ -312,13 +313,13 @@ mod tests {
     fn material() -> impl Strategy<Value = Material> {
         (
             color(1.0),
-            0.0f32..1.0,
-            0.0f32..1.0,
-            prop_oneof![1 => Just(0.0f32), 3 => 0.0f32..1.0],
+            float_in(0.0, 1.0),
+            float_in(0.0, 1.0),
+            prop_oneof![1 => Just(0.0f32), 3 => float_in(0.0, 1.0)],
             prop_oneof![
                 1 => (0u32..=1024).prop_map(|n| n as f32),
                 1 => (0u32..64).prop_map(|n| n as f32),
-                2 => 0.0f32..300.0,
+                2 => float_in(0.0, 300.0),
             ],
             color(1.0),
         )
@@ -420,10 +421,10 @@ mod tests {
             m in material(),
             ambient in color(1.5),
             radiance in color(3.0),
-            a0 in (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0),
-            dadx in (-0.2f32..0.2, -0.2f32..0.2, -0.2f32..0.2),
-            dady in (-0.2f32..0.2, -0.2f32..0.2, -0.2f32..0.2),
-            (x0, y0) in (0.0f32..16.0, 0.0f32..16.0),
+            a0 in (float_in(-1.0, 1.0), float_in(-1.0, 1.0), float_in(-1.0, 1.0)),
+            dadx in (float_in(-0.2, 0.2), float_in(-0.2, 0.2), float_in(-0.2, 0.2)),
+            dady in (float_in(-0.2, 0.2), float_in(-0.2, 0.2), float_in(-0.2, 0.2)),
+            (x0, y0) in (float_in(0.0, 16.0), float_in(0.0, 16.0)),
             (j, p) in (0usize..16, 0usize..16),
         ) {
             let rig = rig(l, ambient, radiance);

@@ -308,6 +308,7 @@ mod tests {
     use crate::math::unit;
     use crate::optics::power::{IntPower, RealPower};
     use crate::optics::{pack, DirectionalLight, PointLight};
+    use crate::raster::test_floats::float_in;
     use glam::Vec3;
     use proptest::prelude::*;
 
@@ -370,8 +371,8 @@ mod tests {
     proptest! {
         #[test]
         fn lanes_agree_with_the_general_model(
-            n in prop::collection::vec((-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0), LANES),
-            p in prop::collection::vec((-2.0f32..2.0, -2.0f32..2.0, -9.0f32..-1.0), LANES),
+            n in prop::collection::vec((float_in(-1.0, 1.0), float_in(-1.0, 1.0), float_in(-1.0, 1.0)), LANES),
+            p in prop::collection::vec((float_in(-2.0, 2.0), float_in(-2.0, 2.0), float_in(-9.0, -1.0)), LANES),
             perspective in any::<bool>(),
             points in 0usize..3,
             shininess in prop::sample::select(vec![1.0f32, 4.0, 9.0, 64.0, 2.5]),

@@ -438,6 +438,7 @@ pub(crate) mod tests {
     use crate::optics::power::{IntPower, NoSpecular, Power, RealPower};
     use crate::optics::{DirectionalLight, LightRig, Material};
     use crate::raster::span::{flat_span, gouraud_span, GouraudChunk, GouraudShader, Solid};
+    use crate::raster::test_floats::{float64_in, float_in};
     use crate::raster::{scan_triangle, Scissor};
     use glam::Vec3;
     use proptest::prelude::*;
@@ -516,11 +517,11 @@ pub(crate) mod tests {
         /// nothing else, and report a rectangle that holds every pixel written.
         #[test]
         fn masked_rows_equal_the_span_writers(
-            p in prop::collection::vec((-30.0f32..90.0, -30.0f32..70.0, 0.0f32..1.0), 3),
-            c in prop::collection::vec((0.0f32..300.0, -20.0f32..255.0, 0.0f32..255.0), 3),
+            p in prop::collection::vec((float_in(-30.0, 90.0), float_in(-30.0, 70.0), float_in(0.0, 1.0)), 3),
+            c in prop::collection::vec((float_in(0.0, 300.0), float_in(-20.0, 255.0), float_in(0.0, 255.0)), 3),
             (w, h) in (1usize..70, 1usize..50),
-            band in (0.0f64..1.0, 0.0f64..1.0),
-            z in prop::collection::vec(0.0f32..1.0, 1..40),
+            band in (float64_in(0.0, 1.0), float64_in(0.0, 1.0)),
+            z in prop::collection::vec(float_in(0.0, 1.0), 1..40),
             depth_test in any::<bool>(),
             level in any::<bool>(),
         ) {
@@ -637,11 +638,11 @@ pub(crate) mod tests {
         /// without AVX-512 F and VL, where the renderer never takes them.
         #[test]
         fn the_avx512_stores_write_what_the_avx2_stores_write(
-            p in prop::collection::vec((-30.0f32..90.0, -30.0f32..70.0, 0.0f32..1.0), 3),
-            c in prop::collection::vec((0.0f32..300.0, -20.0f32..255.0, 0.0f32..255.0), 3),
+            p in prop::collection::vec((float_in(-30.0, 90.0), float_in(-30.0, 70.0), float_in(0.0, 1.0)), 3),
+            c in prop::collection::vec((float_in(0.0, 300.0), float_in(-20.0, 255.0), float_in(0.0, 255.0)), 3),
             (w, h) in (1usize..70, 1usize..50),
             rows in (0usize..50, 1usize..50),
-            z in prop::collection::vec(0.0f32..1.0, 1..40),
+            z in prop::collection::vec(float_in(0.0, 1.0), 1..40),
         ) {
             prop_assume!(available() && avx512());
             let v: [ScreenVertex<3>; 3] =
@@ -714,14 +715,14 @@ pub(crate) mod tests {
         /// rows renormalize them), any light direction and material.
         #[test]
         fn masked_phong_rows_equal_the_phong_span_writer(
-            p in prop::collection::vec((-30.0f32..90.0, -30.0f32..70.0, 0.0f32..1.0), 3),
-            n in prop::collection::vec((-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0), 3),
+            p in prop::collection::vec((float_in(-30.0, 90.0), float_in(-30.0, 70.0), float_in(0.0, 1.0)), 3),
+            n in prop::collection::vec((float_in(-1.0, 1.0), float_in(-1.0, 1.0), float_in(-1.0, 1.0)), 3),
             (w, h) in (1usize..70, 1usize..50),
-            band in (0.0f64..1.0, 0.0f64..1.0),
-            z in prop::collection::vec(0.0f32..1.0, 1..40),
+            band in (float64_in(0.0, 1.0), float64_in(0.0, 1.0)),
+            z in prop::collection::vec(float_in(0.0, 1.0), 1..40),
             depth_test in any::<bool>(),
-            l in (-1.0f32..1.0, -1.0f32..1.0, 0.05f32..1.0),
-            (kd, ks, int_shininess, real_shininess) in (0.0f32..1.0, 0.0f32..1.0, 0u32..=1024, 0.0f32..200.0),
+            l in (float_in(-1.0, 1.0), float_in(-1.0, 1.0), float_in(0.05, 1.0)),
+            (kd, ks, int_shininess, real_shininess) in (float_in(0.0, 1.0), float_in(0.0, 1.0), 0u32..=1024, float_in(0.0, 200.0)),
         ) {
             prop_assume!(available());
             let v: [ScreenVertex<3>; 3] =

@@ -44,6 +44,11 @@ pub(crate) mod test_floats {
     pub(crate) fn float_in(lo: f32, hi: f32) -> impl Strategy<Value = f32> + Clone {
         (0u32..1 << 24).prop_map(move |k| lo + (hi - lo) * (k as f32 / (1u32 << 24) as f32))
     }
+
+    /// [`float_in`] for `f64`, in 2⁵³ steps.
+    pub(crate) fn float64_in(lo: f64, hi: f64) -> impl Strategy<Value = f64> + Clone {
+        (0u64..1 << 53).prop_map(move |k| lo + (hi - lo) * (k as f64 / (1u64 << 53) as f64))
+    }
 }
 
 // The whole set is public with `internals` (property tests and benches reach it there).

@@ -503,7 +503,7 @@ mod tests {
     use crate::raster::lanes::{centre_offsets, Simd};
     use crate::raster::masked::{self, RowChunks};
     use crate::raster::span::{pixel_offsets, Chunk};
-    use crate::raster::test_floats::float_in;
+    use crate::raster::test_floats::{float64_in, float_in};
     use proptest::prelude::*;
 
     /// A shader whose colour is a mix of the bits of every interpolated attribute, so
@@ -609,7 +609,7 @@ mod tests {
             p in prop::collection::vec((float_in(-30.0, 90.0), float_in(-30.0, 70.0), float_in(0.0, 1.0)), 3),
             c in prop::collection::vec((float_in(-5.0, 5.0), float_in(-300.0, 300.0), float_in(0.0, 1.0)), 3),
             (w, h) in (1usize..70, 1usize..50),
-            band in (0.0f64..1.0, 0.0f64..1.0),
+            band in (float64_in(0.0, 1.0), float64_in(0.0, 1.0)),
             z in prop::collection::vec(float_in(0.0, 1.0), 1..40),
             level in any::<bool>(),
         ) {

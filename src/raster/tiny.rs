@@ -75,6 +75,13 @@
 //!   0.822 (Mesa's llvmpipe, two threads, in the same rounds: 5.11 times the new
 //!   frame, 4.05 the old), the teapot 0.993, the seed (faces too large for a batch)
 //!   1.04; one thread, the bunny at 640x480 0.756.
+//! - the corners by 16-byte loads and transposes ([`load_lanes`]) instead of
+//!   eight-lane gathers, and the depth and colour lines of every span prefetched
+//!   before the pixel loop of [`fill_points`] (perf had 8 % of the Phong field's
+//!   samples on the depth test's load, `assets/scenes/lod_field_moving.toml`): one
+//!   thread, 15 alternating rounds, per-round ratios against 79724f3, the field 0.918
+//!   (prefetch alone 0.969, 5 rounds), the 512x256 sphere at 640x480 in Gouraud 0.977;
+//!   the same PNGs.
 //! - left: the pixels are written by a scalar loop per triangle (the order must be the
 //!   faces' order, so no scatter across lanes). Flat faces take batches too
 //!   ([`fill_flat`]: no vertex colours, and without the depth test no per-pixel work
@@ -262,36 +269,86 @@ unsafe fn sort_pair<const K: usize>(a: &mut [__m256; K], b: &mut [__m256; K]) {
     }
 }
 
-/// Components `0..C` of the items `items[v / C]`, lane by lane, for the offsets `vc`
-/// (in floats: each index times `C`): the vertices' screen positions (`C = 4`) and
-/// their colours, normals or positions (`C = 3`).
+/// Components `0..C` (`C` is 3 or 4) of the items `items[idx[l]]`, lane by lane: the
+/// vertices' screen positions (`C = 4`) and their colours, normals or positions
+/// (`C = 3`), by [`load_lanes`].
 ///
 /// # Safety
 ///
-/// AVX2, and every offset of `vc` below `C·items.len()`, which is at most `i32::MAX`.
+/// AVX2, and every index of `idx` below `items.len()`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn gather<const C: usize>(items: &[[f32; C]], vc: __m256i) -> [__m256; C] {
+unsafe fn gather<const C: usize>(items: &[[f32; C]], idx: &[u32; LANES]) -> [__m256; C] {
+    unsafe { load_lanes::<C>(items.as_ptr().cast(), C, idx) }
+}
+
+/// Floats `0..C` (`C ≤ 4`) of the items of `stride` (3 or 4) floats at `p + stride·idx[l]`,
+/// lane by lane: what eight-lane gathers give, bit for bit, without them (they are slow
+/// on the CPUs measured; on an AMD Zen 4 VM the Phong field of
+/// `assets/scenes/lod_field_moving.toml` took 0.96 the time, one thread, with the
+/// batches' corners loaded this way). Each item is one 16-byte load (masked to 12 bytes
+/// when `stride` is 3, so the last item of an array reads nothing past it), the items
+/// `l` and `l + 4` share a register, and a 4×4 transpose per half turns them into lanes.
+///
+/// # Safety
+///
+/// AVX2, and every item `p + stride·idx[l] .. + stride` readable.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) unsafe fn load_lanes<const C: usize>(
+    p: *const f32,
+    stride: usize,
+    idx: &[u32; LANES],
+) -> [__m256; C] {
+    const { assert!(C <= 4) };
     unsafe {
-        let p = items.as_ptr().cast::<f32>();
+        let (r0, r1) = (pair(p, idx, 0, stride), pair(p, idx, 1, stride));
+        let (r2, r3) = (pair(p, idx, 2, stride), pair(p, idx, 3, stride));
+        let (t0, t1) = (_mm256_unpacklo_ps(r0, r1), _mm256_unpackhi_ps(r0, r1));
+        let (t2, t3) = (_mm256_unpacklo_ps(r2, r3), _mm256_unpackhi_ps(r2, r3));
+        let all = [
+            _mm256_shuffle_ps::<0b01_00_01_00>(t0, t2),
+            _mm256_shuffle_ps::<0b11_10_11_10>(t0, t2),
+            _mm256_shuffle_ps::<0b01_00_01_00>(t1, t3),
+            _mm256_shuffle_ps::<0b11_10_11_10>(t1, t3),
+        ];
         let mut out = [_mm256_setzero_ps(); C];
-        for (c, o) in out.iter_mut().enumerate() {
-            *o = _mm256_i32gather_ps::<4>(p.add(c), vc);
-        }
+        out.copy_from_slice(&all[..C]);
         out
     }
 }
 
-/// The indices of corner `k` of the eight triangles, times 4 and times 3.
+/// Items `idx[k]` and `idx[k + 4]` of the `stride`-float items at `p`, in the low and
+/// high halves of a register.
+///
+/// # Safety
+///
+/// AVX, and both items readable.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn indices(idx: &[u32; LANES]) -> (__m256i, __m256i) {
+unsafe fn pair(p: *const f32, idx: &[u32; LANES], k: usize, stride: usize) -> __m256 {
     unsafe {
-        let v = _mm256_loadu_si256(idx.as_ptr().cast());
-        (
-            _mm256_slli_epi32::<2>(v),
-            _mm256_add_epi32(_mm256_add_epi32(v, v), v),
-        )
+        let lo = load_item(p.add(idx[k] as usize * stride), stride);
+        let hi = load_item(p.add(idx[k + 4] as usize * stride), stride);
+        _mm256_insertf128_ps::<1>(_mm256_castps128_ps256(lo), hi)
+    }
+}
+
+/// The `stride` (3 or 4) floats at `p` in the low lanes of a register (the fourth zero
+/// when `stride` is 3, and not read).
+///
+/// # Safety
+///
+/// AVX, and `p` readable for `stride` floats.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn load_item(p: *const f32, stride: usize) -> __m128 {
+    unsafe {
+        if stride == 4 {
+            _mm_loadu_ps(p)
+        } else {
+            _mm_maskload_ps(p, _mm_setr_epi32(-1, -1, -1, 0))
+        }
     }
 }
 
@@ -311,14 +368,13 @@ unsafe fn corner<const FLAT: bool, const PERSP: bool>(
     colors: &[[f32; 3]],
 ) -> ([__m256; 7], [__m256; 3]) {
     unsafe {
-        let (v4, v3) = indices(idx);
-        let [x, y, z, w] = gather(screen, v4);
+        let [x, y, z, w] = gather(screen, idx);
         if FLAT {
             let zero = _mm256_setzero_ps();
             return ([x, y, z, w, zero, zero, zero], [zero; 3]);
         }
         let steps = _mm256_set1_ps(255.0);
-        let c = gather(colors, v3).map(|c| _mm256_mul_ps(c, steps));
+        let c = gather(colors, idx).map(|c| _mm256_mul_ps(c, steps));
         let a = if PERSP { c.map(|c| _mm256_mul_ps(c, w)) } else { c };
         ([x, y, z, w, a[0], a[1], a[2]], c)
     }
@@ -341,13 +397,12 @@ unsafe fn corner_points<const N: usize, const PERSP: bool>(
     positions: &[[f32; 3]],
 ) -> [__m256; 10] {
     unsafe {
-        let (v4, v3) = indices(idx);
-        let [x, y, z, w] = gather(screen, v4);
+        let [x, y, z, w] = gather(screen, idx);
         let mut out = [_mm256_setzero_ps(); 10];
         out[..4].copy_from_slice(&[x, y, z, w]);
-        out[4..7].copy_from_slice(&gather(normals, v3));
+        out[4..7].copy_from_slice(&gather(normals, idx));
         if N == 6 {
-            out[7..10].copy_from_slice(&gather(positions, v3));
+            out[7..10].copy_from_slice(&gather(positions, idx));
         }
         if PERSP {
             for a in &mut out[4..4 + N] {
@@ -905,10 +960,12 @@ pub unsafe fn fill_points<const N: usize, const PERSP: bool, const DEPTH: bool, 
         // which only the rows written below have.
         let mut rowv = std::mem::MaybeUninit::<[[[f32; LANES]; 8]; ROWS]>::uninit();
         let rowv = rowv.as_mut_ptr();
+        let mut rows = 0;
         for k in 0..ROWS {
             if !has_row(&e, k) {
                 break;
             }
+            rows = k + 1;
             let s = row_spans(&e, k, scissor);
             if s.longest > COLS as i32 {
                 return Filled::Fallback;
@@ -924,6 +981,19 @@ pub unsafe fn fill_points<const N: usize, const PERSP: bool, const DEPTH: bool, 
                     &mut row[2 + ch],
                     _mm256_add_ps(a[4 + ch], _mm256_mul_ps(dady[ch], s.dy)),
                 );
+            }
+        }
+        // The depth and colour lines of every span asked for ahead of the pixel loop
+        // (whose depth test otherwise waits on each new line). A lane or row without a
+        // span may name a place outside the buffers: a prefetch does not fault, and
+        // the addresses are only formed (`wrapping_add`), never read.
+        for k in 0..rows {
+            for l in 0..LANES {
+                let at = at[k][l] as usize;
+                if DEPTH {
+                    _mm_prefetch::<_MM_HINT_T0>(depth.as_ptr().wrapping_add(at).cast());
+                }
+                _mm_prefetch::<_MM_HINT_T0>(color.as_ptr().wrapping_add(at).cast());
             }
         }
         let r = bounds(&e);
@@ -1036,7 +1106,7 @@ mod tests {
     use crate::raster::masked::tests::{Flat, Gouraud, SENTINEL};
     use crate::raster::masked::{self, RowChunks, WIDE};
     use crate::raster::span::GouraudShader;
-    use crate::raster::test_floats::float_in;
+    use crate::raster::test_floats::{float64_in, float_in};
     use crate::raster::ScreenVertex;
     use proptest::prelude::*;
 
@@ -1167,7 +1237,10 @@ mod tests {
                 24,
             ),
             prop::collection::vec(0usize..40, 24),
-            ((1usize..70, 1usize..50), (0.0f64..1.0, 0.0f64..1.0)),
+            (
+                (1usize..70, 1usize..50),
+                (float64_in(0.0, 1.0), float64_in(0.0, 1.0)),
+            ),
             prop::collection::vec(float_in(0.0, 1.0), 1..40),
             (any::<bool>(), any::<bool>(), any::<bool>()),
         )

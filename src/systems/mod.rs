@@ -106,6 +106,8 @@ pub mod back_faces;
 
 pub mod normals;
 
+mod normal_lanes;
+
 pub mod view_volume;
 
 pub mod shading;

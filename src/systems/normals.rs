@@ -10,9 +10,9 @@
 //! frame here, not once per face that uses it in the view-volume system and the fill
 //! (c96adf1). Flat shading transforms no vertex normals.
 
+use super::normal_lanes::unit_normals;
 use super::{for_each_indexed, FrameContext, RenderCache, CHUNK};
 use crate::components::{MeshRef, ShadingMode};
-use crate::math::unit;
 use crate::raster::{outcode, to_screen, ClipVertex};
 use glam::Vec4;
 use hecs::World;
@@ -90,11 +90,21 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
             chunk((0, ((&mut clip[..], &mut outcodes[..]), &mut screen[..])));
         }
         if smooth {
-            for_each_indexed(par, normal_view, |v, n| {
-                if marks[v] == stamp {
-                    *n = unit(normal_from_model * normals[v]);
-                }
-            });
+            // In lanes, eight vertices at a time (`normal_lanes`), in the chunks of
+            // `for_each_indexed`.
+            let m = &normal_from_model;
+            if par && n > CHUNK {
+                use rayon::prelude::*;
+                normal_view
+                    .par_chunks_mut(CHUNK)
+                    .enumerate()
+                    .for_each(|(c, out)| {
+                        let at = c * CHUNK..c * CHUNK + out.len();
+                        unit_normals(m, &normals[at.clone()], &marks[at], stamp, out);
+                    });
+            } else {
+                unit_normals(m, normals, marks, stamp, normal_view);
+            }
         }
         if needs_position {
             for_each_indexed(par, pos_view, |v, p| {

@@ -6,9 +6,13 @@
 //! CPU has AVX2 ([`crate::raster::masked::available`], the masked row writers' check)
 //! and [`fits`] holds; the scalar code is the fallback and the specification.
 //!
-//! Design: gathers of the vertex indices, outcodes and screen positions, the triangles
-//! of the next step fetched before this step's work (which would wait on them
-//! otherwise), the same float operations as the scalar code in the same order. One
+//! Design: the vertex indices and screen positions read by 16-byte loads and
+//! transposes ([`load_lanes`]; gathers where a face index is out of bounds, and for
+//! the one-byte outcodes), the triangles of the next step fetched before this step's
+//! work (which would wait on them otherwise), the same float operations as the scalar
+//! code in the same order. The loads in place of the gathers (AMD Zen 4 VM, one
+//! thread, 15 alternating rounds, per-round ratios): the 512x256 sphere at 640x480
+//! 0.95 the time, the Phong field of `lod_field_moving.toml` 0.96. One
 //! face at a time the classification was the largest serial cost of a fine mesh: with
 //! this kernel the 512x256 sphere at 640x480 went from 11.4 to 9.7 ms a frame (15 %,
 //! one thread), the 128x64 sphere at 1080p from 1.97 to 1.87 ms (328541a).
@@ -20,6 +24,7 @@
 //! whose walk yields no span made EMPTY (see the parent module for the figures).
 
 use super::{Faces, CUT_FLAG, DEGENERATE, EMPTY, KEEP, OUTSIDE, WALKED_ROWS};
+use crate::raster::tiny::load_lanes;
 
 /// Whether [`chunk`] can take these arrays: its gathers take signed
 /// 32-bit offsets (`3·triangle + 2` into the triangles, `2·vertex + 1` into the
@@ -59,8 +64,6 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
     let tris = input.tris.as_ptr().cast::<i32>();
     let codes = input.outcodes.as_ptr().cast::<i32>();
     let xs = input.screen.as_ptr().cast::<f32>();
-    // SAFETY: `screen` is not empty (`fits`): its first `y` is in bounds.
-    let ys = unsafe { xs.add(1) };
     let last_tri = _mm256_set1_epi32((input.tris.len() - 1) as i32);
     let last_vertex = _mm256_set1_epi32((input.outcodes.len().min(input.screen.len()) - 1) as i32);
     let last_dword = _mm256_set1_epi32((input.outcodes.len() - 4) as i32);
@@ -164,11 +167,17 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
         // SAFETY: `3f + j` (`j < 3`) is inside `tris` in the lanes where `f <
         // tris.len()` (the others are not read), and fits in an i32 (`fits`).
         let v: [__m256i; 3] = unsafe {
-            [
-                _mm256_mask_i32gather_epi32::<4>(zero_i, tris, f3, ok),
-                _mm256_mask_i32gather_epi32::<4>(zero_i, tris.add(1), f3, ok),
-                _mm256_mask_i32gather_epi32::<4>(zero_i, tris.add(2), f3, ok),
-            ]
+            if _mm256_movemask_epi8(ok) == -1 {
+                // Every lane in bounds: loads, not gathers (see `load_lanes`).
+                let f8: &[u32; 8] = f8.try_into().unwrap_unchecked();
+                load_lanes::<3>(tris.cast(), 3, f8).map(|v| _mm256_castps_si256(v))
+            } else {
+                [
+                    _mm256_mask_i32gather_epi32::<4>(zero_i, tris, f3, ok),
+                    _mm256_mask_i32gather_epi32::<4>(zero_i, tris.add(1), f3, ok),
+                    _mm256_mask_i32gather_epi32::<4>(zero_i, tris.add(2), f3, ok),
+                ]
+            }
         };
         (v, ok)
     };
@@ -203,14 +212,17 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
         let c = v.map(code);
         let none_all = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_and_si256(c[0], c[1]), c[2]), zero_i);
         let none_any = _mm256_cmpeq_epi32(_mm256_or_si256(_mm256_or_si256(c[0], c[1]), c[2]), zero_i);
-        // SAFETY: `2v` (in 8 bytes, `v < screen.len() ≤ 2³⁰`) is the byte offset
-        // `16v` of vertex `v`'s `[x, y, z, 1/w]`, inside `screen`.
+        // SAFETY: every `v < screen.len()` (`ok`): vertex `v`'s `[x, y, z, 1/w]` is
+        // inside `screen`.
         let (x, y) = unsafe {
-            let v2 = v.map(|v| _mm256_add_epi32(v, v));
-            (
-                v2.map(|o| _mm256_i32gather_ps::<8>(xs, o)),
-                v2.map(|o| _mm256_i32gather_ps::<8>(ys, o)),
-            )
+            let mut x = [zero; 3];
+            let mut y = [zero; 3];
+            for j in 0..3 {
+                let mut at = [0u32; 8];
+                _mm256_storeu_si256(at.as_mut_ptr().cast(), v[j]);
+                [x[j], y[j]] = load_lanes::<2>(xs, 4, &at);
+            }
+            (x, y)
         };
         // `(p₁ − p₀) ⊥· (p₂ − p₀) = a.x·b.y − a.y·b.x`, multiplied then subtracted.
         let (ax, ay) = (_mm256_sub_ps(x[1], x[0]), _mm256_sub_ps(y[1], y[0]));
@@ -297,6 +309,7 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
 mod tests {
     use super::*;
     use crate::raster::masked;
+    use crate::raster::test_floats::float_in;
     use proptest::prelude::*;
 
     /// Image width and height, outcodes, screen positions, triangles, front faces and
@@ -317,7 +330,7 @@ mod tests {
     fn coordinate(n: usize) -> impl Strategy<Value = f32> {
         let n = n as f32;
         prop_oneof![
-            4 => -3.0 * n..4.0 * n,
+            4 => float_in(-3.0 * n, 4.0 * n),
             4 => (-40i32..(4 * n as i32 + 40)).prop_map(|q| q as f32 * 0.25),
             2 => ((-8i32..(n as i32 + 8)), -3i32..=3).prop_map(|(i, ulp)| {
                 let c = i as f32 + 0.5;
