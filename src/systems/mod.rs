@@ -106,7 +106,7 @@ pub mod back_faces;
 
 pub mod normals;
 
-mod normal_lanes;
+mod vertex_lanes;
 
 pub mod view_volume;
 

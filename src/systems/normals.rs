@@ -8,13 +8,13 @@
 //! per-vertex work over the same marked vertices; clip position, outcode and screen
 //! position are one pass (ce32848), and a vertex is projected to the screen once per
 //! frame here, not once per face that uses it in the view-volume system and the fill
-//! (c96adf1). Flat shading transforms no vertex normals.
+//! (c96adf1). Flat shading transforms no vertex normals. The per-vertex arithmetic runs
+//! eight vertices at a time in `vertex_lanes` (the same bits as the scalar
+//! code), in the chunks the threads share.
 
-use super::normal_lanes::unit_normals;
-use super::{for_each_indexed, FrameContext, RenderCache, CHUNK};
+use super::vertex_lanes::{clip_and_screen, unit_normals, view_positions};
+use super::{FrameContext, RenderCache, CHUNK};
 use crate::components::{MeshRef, ShadingMode};
-use crate::raster::{outcode, to_screen, ClipVertex};
-use glam::Vec4;
 use hecs::World;
 
 /// For every visible entity: clip-space positions of the marked vertices; for Gouraud
@@ -57,40 +57,45 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
         let par = ctx.parallel;
         let (hw, hh) = ctx.half_size();
         let perspective = ctx.perspective;
-        // Clip position, outcode and (inside the view) screen position in one pass.
-        let one = |v: usize, c: &mut Vec4, o: &mut u8, s: &mut [f32; 4]| {
-            if marks[v] == stamp {
-                *c = clip_from_model * positions[v].extend(1.0);
-                *o = outcode(*c) as u8;
-                if *o == 0 {
-                    let cv = ClipVertex { pos: *c, attrs: [] };
-                    let p = if perspective {
-                        to_screen::<0, true>(&cv, hw, hh)
-                    } else {
-                        to_screen::<0, false>(&cv, hw, hh)
-                    };
-                    *s = [p.x, p.y, p.z, p.inv_w];
-                }
-            }
-        };
-        let chunk = |(k, ((c, o), s)): (usize, VertexChunk<'_>)| {
-            for (i, ((c, o), s)) in c.iter_mut().zip(o.iter_mut()).zip(s.iter_mut()).enumerate() {
-                one(k * CHUNK + i, c, o, s);
-            }
-        };
-        // Chunks as in `for_each_indexed`, the three arrays split alike.
+        // Clip position, outcode and (inside the view) screen position in one pass, in
+        // lanes (`vertex_lanes`), in the chunks of `for_each_indexed`, the three
+        // arrays split alike.
+        let (m, half) = (&clip_from_model, (hw, hh));
         if par && n > CHUNK {
             use rayon::prelude::*;
             clip.par_chunks_mut(CHUNK)
                 .zip(outcodes.par_chunks_mut(CHUNK))
                 .zip(screen.par_chunks_mut(CHUNK))
                 .enumerate()
-                .for_each(chunk);
+                .for_each(|(c, ((cl, o), sc))| {
+                    let at = c * CHUNK..c * CHUNK + cl.len();
+                    clip_and_screen(
+                        m,
+                        &positions[at.clone()],
+                        &marks[at],
+                        stamp,
+                        half,
+                        perspective,
+                        cl,
+                        o,
+                        sc,
+                    );
+                });
         } else {
-            chunk((0, ((&mut clip[..], &mut outcodes[..]), &mut screen[..])));
+            clip_and_screen(
+                m,
+                positions,
+                marks,
+                stamp,
+                half,
+                perspective,
+                clip,
+                outcodes,
+                screen,
+            );
         }
         if smooth {
-            // In lanes, eight vertices at a time (`normal_lanes`), in the chunks of
+            // In lanes, eight vertices at a time (`vertex_lanes`), in the chunks of
             // `for_each_indexed`.
             let m = &normal_from_model;
             if par && n > CHUNK {
@@ -107,17 +112,19 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
             }
         }
         if needs_position {
-            for_each_indexed(par, pos_view, |v, p| {
-                if marks[v] == stamp {
-                    *p = view_from_model.transform_point3(positions[v]);
-                }
-            });
+            let m = &view_from_model;
+            if par && n > CHUNK {
+                use rayon::prelude::*;
+                pos_view.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
+                    let at = c * CHUNK..c * CHUNK + out.len();
+                    view_positions(m, &positions[at.clone()], &marks[at], stamp, out);
+                });
+            } else {
+                view_positions(m, positions, marks, stamp, pos_view);
+            }
         }
     }
 }
-
-/// One chunk of the clip positions, outcodes and screen positions, split alike.
-type VertexChunk<'a> = ((&'a mut [Vec4], &'a mut [u8]), &'a mut [[f32; 4]]);
 
 fn resize<T: Default + Clone>(v: &mut Vec<T>, n: usize) {
     if v.len() != n {
