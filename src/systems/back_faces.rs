@@ -18,6 +18,12 @@
 //! bunny 3.42 → 3.14 ms (medians of 5 alternated `bench` runs of 200 frames); two
 //! threads, at 1920x1080, the bunny 5.38 → 5.14 ms and the 1024x512 sphere 42.5 → 40.5
 //! ms (medians of 9 alternated runs; the machine's second core was mostly busy).
+//! Tried and dropped (AMD EPYC Zen 4 VM, one thread, alternated rounds, the same face
+//! lists): the test eight faces at a time in AVX2 lanes (normals by 16-byte loads, the
+//! front faces' bits walked by `trailing_zeros`): 2 % fewer instructions on the 512x256
+//! sphere at 640x480 (callgrind, 229.2 → 224.4 M for 3 frames), but 1.033 and 1.068 the
+//! time there (15 and 25 rounds), whose face order gives long, well-predicted runs of
+//! front and back faces, against 0.969 on the bunny.
 
 use super::{FrameStats, Marks, RenderCache, CHUNK};
 use crate::components::MeshRef;
