@@ -304,17 +304,32 @@ pub(crate) unsafe fn load_lanes<const C: usize>(
     unsafe {
         let (r0, r1) = (pair(p, idx, 0, stride), pair(p, idx, 1, stride));
         let (r2, r3) = (pair(p, idx, 2, stride), pair(p, idx, 3, stride));
-        let (t0, t1) = (_mm256_unpacklo_ps(r0, r1), _mm256_unpackhi_ps(r0, r1));
-        let (t2, t3) = (_mm256_unpacklo_ps(r2, r3), _mm256_unpackhi_ps(r2, r3));
-        let all = [
+        let all = transpose4(r0, r1, r2, r3);
+        let mut out = [_mm256_setzero_ps(); C];
+        out.copy_from_slice(&all[..C]);
+        out
+    }
+}
+
+/// The 4×4 transpose of each 128-bit half of `a, b, c, d`: register `j` of the result
+/// holds element `j` of `a, b, c, d` in each half. It is its own inverse, so it turns
+/// items into lanes ([`load_lanes`]) and lanes into items.
+///
+/// # Safety
+///
+/// AVX.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) unsafe fn transpose4(a: __m256, b: __m256, c: __m256, d: __m256) -> [__m256; 4] {
+    unsafe {
+        let (t0, t1) = (_mm256_unpacklo_ps(a, b), _mm256_unpackhi_ps(a, b));
+        let (t2, t3) = (_mm256_unpacklo_ps(c, d), _mm256_unpackhi_ps(c, d));
+        [
             _mm256_shuffle_ps::<0b01_00_01_00>(t0, t2),
             _mm256_shuffle_ps::<0b11_10_11_10>(t0, t2),
             _mm256_shuffle_ps::<0b01_00_01_00>(t1, t3),
             _mm256_shuffle_ps::<0b11_10_11_10>(t1, t3),
-        ];
-        let mut out = [_mm256_setzero_ps(); C];
-        out.copy_from_slice(&all[..C]);
-        out
+        ]
     }
 }
 

@@ -134,7 +134,7 @@ pub(crate) fn unit_normals(m: &Mat3, normals: &[Vec3], marks: &[u32], stamp: u32
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use crate::math::unit;
-    use crate::raster::tiny::load_lanes;
+    use crate::raster::tiny::{load_lanes, transpose4};
     use crate::raster::GUARD_BAND;
     use glam::{Mat3, Mat4, Vec3, Vec4};
     use std::arch::x86_64::*;
@@ -161,22 +161,6 @@ mod avx2 {
         unsafe {
             let (mul, add) = (_mm256_mul_ps, _mm256_add_ps);
             add(add(add(mul(c[0], x), mul(c[1], y)), mul(c[2], z)), mul(c[3], w))
-        }
-    }
-
-    /// The `[a, b, c, d]` items of the lanes `a, b, c, d`: items `l` and `l + 4` in the
-    /// low and high halves of register `l`.
-    #[inline(always)]
-    unsafe fn quads(a: __m256, b: __m256, c: __m256, d: __m256) -> [__m256; 4] {
-        unsafe {
-            let (t0, t1) = (_mm256_unpacklo_ps(a, b), _mm256_unpackhi_ps(a, b));
-            let (t2, t3) = (_mm256_unpacklo_ps(c, d), _mm256_unpackhi_ps(c, d));
-            [
-                _mm256_shuffle_ps::<0b01_00_01_00>(t0, t2),
-                _mm256_shuffle_ps::<0b11_10_11_10>(t0, t2),
-                _mm256_shuffle_ps::<0b01_00_01_00>(t1, t3),
-                _mm256_shuffle_ps::<0b11_10_11_10>(t1, t3),
-            ]
         }
     }
 
@@ -250,8 +234,8 @@ mod avx2 {
                 };
                 let sx = _mm256_mul_ps(_mm256_add_ps(qx, one), hw);
                 let sy = _mm256_mul_ps(_mm256_sub_ps(one, qy), hh);
-                let [c0, c1, c2, c3] = quads(cx, cy, cz, cw);
-                let [s0, s1, s2, s3] = quads(sx, sy, qz, iw);
+                let [c0, c1, c2, c3] = transpose4(cx, cy, cz, cw);
+                let [s0, s1, s2, s3] = transpose4(sx, sy, qz, iw);
                 let mut codes = [0u32; 8];
                 _mm256_storeu_si256(codes.as_mut_ptr().cast(), code);
                 // The clip positions whole (items 0 1, 2 3, 4 5, 6 7), the outcodes,
@@ -387,13 +371,7 @@ mod avx2 {
     #[inline(always)]
     unsafe fn store_lanes(p: *mut f32, x: __m256, y: __m256, z: __m256) {
         unsafe {
-            let w = _mm256_setzero_ps();
-            let (t0, t1) = (_mm256_unpacklo_ps(x, y), _mm256_unpackhi_ps(x, y));
-            let (t2, t3) = (_mm256_unpacklo_ps(z, w), _mm256_unpackhi_ps(z, w));
-            let i0 = _mm256_shuffle_ps::<0b01_00_01_00>(t0, t2);
-            let i1 = _mm256_shuffle_ps::<0b11_10_11_10>(t0, t2);
-            let i2 = _mm256_shuffle_ps::<0b01_00_01_00>(t1, t3);
-            let i3 = _mm256_shuffle_ps::<0b11_10_11_10>(t1, t3);
+            let [i0, i1, i2, i3] = transpose4(x, y, z, _mm256_setzero_ps());
             let lo = _mm256_castps256_ps128;
             let hi = _mm256_extractf128_ps::<1>;
             _mm_storeu_ps(p, lo(i0));
