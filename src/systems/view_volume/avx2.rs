@@ -12,7 +12,7 @@
 //! work (which would wait on them otherwise), the same float operations as the scalar
 //! code in the same order. The loads in place of the gathers (AMD Zen 4 VM, one
 //! thread, 15 alternating rounds, per-round ratios): the 512x256 sphere at 640x480
-//! 0.95 the time, the Phong field of `lod_field_moving.toml` 0.96. The outcodes by
+//! 0.951 the time, the Phong field of `lod_field_moving.toml` 0.946. The outcodes by
 //! eight byte loads and inserts instead of their dword gather: no clear change (the
 //! sphere 0.976 and 1.018 the time in two sets of rounds, the bunny 0.931), not kept. One
 //! face at a time the classification was the largest serial cost of a fine mesh: with
