@@ -28,11 +28,11 @@
 use super::{Faces, CUT_FLAG, DEGENERATE, EMPTY, KEEP, OUTSIDE, WALKED_ROWS};
 use crate::raster::tiny::load_lanes;
 
-/// Whether [`chunk`] can take these arrays: its gathers take signed
-/// 32-bit offsets (`3·triangle + 2` into the triangles, `2·vertex + 1` into the
-/// screen positions in units of 8 bytes, `vertex` into the outcodes), it reads an
-/// outcode as the dword that holds it within the array (at least 4 of them), and the
-/// image size must be exact in f32.
+/// Whether [`chunk`] can take these arrays: its gathers take signed 32-bit offsets
+/// (`3·triangle + 2` into the triangles where a face index is out of bounds, `vertex`
+/// into the outcodes; the vertex indices are compared as 32-bit lanes, hence the bound
+/// on the screen positions), it reads an outcode as the dword that holds it within the
+/// array (at least 4 of them), and the image size must be exact in f32.
 pub(super) fn fits(input: &Faces<'_>) -> bool {
     let (t, o, s) = (input.tris.len(), input.outcodes.len(), input.screen.len());
     (1..=i32::MAX as usize / 3).contains(&t)
@@ -44,8 +44,8 @@ pub(super) fn fits(input: &Faces<'_>) -> bool {
 
 /// [`Faces::chunk`](super::Faces) with AVX2, eight faces per step (the remainder one at a time),
 /// giving the same classes and rows as [`Faces::class`] bit for bit. The vertex
-/// indices, outcodes and screen positions are gathered, each index checked before
-/// it is used (a step with a bad one goes through [`Faces::class`], which panics
+/// indices and screen positions are loaded ([`load_lanes`]) and the outcodes
+/// gathered, each index checked before it is used (a step with a bad one goes through [`Faces::class`], which panics
 /// like the scalar code); the outcodes stay one byte per vertex. The same float
 /// operations as the scalar code, in the
 /// same order (no FMA), so the area and the extremes are the same numbers:
