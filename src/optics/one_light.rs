@@ -82,6 +82,39 @@ impl<P: Power> PhongOneLight<P> {
         self.base + self.diffuse * l + self.specular * self.power.pow(rv)
     }
 
+    /// [`PhongOneLight::color`] at `W` unit normals at once (structure of arrays,
+    /// `[x, y, z]` of lanes; `[r, g, b]` of lanes out): the same operations in the same
+    /// order lane by lane, so the same bits, with the unlit lanes (`!(N·L > 0)`, NaN
+    /// included) selected rather than branched on.
+    #[inline(always)]
+    pub fn colors_lanes<const W: usize>(&self, n: [[f32; W]; 3]) -> [[f32; W]; 3] {
+        let [lx, ly, lz] = self.l.to_array();
+        let (base, dif, spe) = (
+            self.base.to_array(),
+            self.diffuse.to_array(),
+            self.specular.to_array(),
+        );
+        let mut lit = [false; W];
+        let mut nl = [0.0f32; W];
+        let mut rv = [0.0f32; W];
+        for k in 0..W {
+            let d = n[0][k] * lx + n[1][k] * ly + n[2][k] * lz;
+            lit[k] = d > 0.0;
+            let l = if d < 1.0 { d } else { 1.0 };
+            nl[k] = l;
+            rv[k] = 2.0 * l * n[2][k] - lz;
+        }
+        self.power.pow_lanes(&mut rv);
+        let mut out = [[0.0f32; W]; 3];
+        for ch in 0..3 {
+            for k in 0..W {
+                let c = base[ch] + dif[ch] * nl[k] + spe[ch] * rv[k];
+                out[ch][k] = if lit[k] { c } else { base[ch] };
+            }
+        }
+        out
+    }
+
     /// [`PhongOneLight::color`] split for a textured surface (see
     /// [`LightRig::shade_parts`]): the ambient and diffuse part, which the texel
     /// multiplies, and the specular part, added.
@@ -361,6 +394,33 @@ mod tests {
             let (f, g) = (folded[c], general[c]);
             (f - g).abs() <= k * U * f.max(g) + f32::MIN_POSITIVE
         })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// [`PhongOneLight::colors_lanes`] gives each lane the bits of
+        /// [`PhongOneLight::color`], with every power [`with_one_light!`] picks, for
+        /// unit normals lit and unlit, and for NaN normals.
+        #[test]
+        fn the_colour_lanes_are_the_colours_bit_for_bit(
+            m in material(),
+            l in direction(),
+            n in prop::collection::vec(
+                prop_oneof![8 => direction(), 1 => Just(Vec3::NAN), 1 => Just(Vec3::ZERO)],
+                8,
+            ),
+        ) {
+            let rig = rig(l, Vec3::new(0.2, 0.3, 0.4), Vec3::ONE);
+            with_one_light!(&m, &rig, |one| {
+                let lanes = one.colors_lanes::<8>(std::array::from_fn(|c| std::array::from_fn(|k| n[k][c])));
+                for (k, &n) in n.iter().enumerate() {
+                    let want = one.color(n).to_array().map(f32::to_bits);
+                    let got = [lanes[0][k], lanes[1][k], lanes[2][k]].map(f32::to_bits);
+                    prop_assert_eq!(got, want, "lane {} normal {}", k, n);
+                }
+            });
+        }
     }
 
     proptest! {

@@ -279,31 +279,68 @@ unsafe fn sort_pair<const K: usize>(a: &mut [__m256; K], b: &mut [__m256; K]) {
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn gather<const C: usize>(items: &[[f32; C]], idx: &[u32; LANES]) -> [__m256; C] {
-    unsafe { load_lanes::<C>(items.as_ptr().cast(), C, idx) }
+    unsafe {
+        let p = items.as_ptr().cast();
+        if C == 3 && below(idx, items.len().wrapping_sub(1)) {
+            load_lanes::<C, true>(p, C, idx)
+        } else {
+            load_lanes::<C, false>(p, C, idx)
+        }
+    }
+}
+
+/// Whether every index of `idx` is below `n` (false when `n` does not fit an `i32`
+/// above 0, as for `usize::MAX`).
+///
+/// # Safety
+///
+/// AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn below(idx: &[u32; LANES], n: usize) -> bool {
+    unsafe {
+        let Ok(n) = u32::try_from(n) else { return false };
+        if n == 0 {
+            return false;
+        }
+        let v = _mm256_loadu_si256(idx.as_ptr().cast());
+        let last = _mm256_set1_epi32((n - 1) as i32);
+        // Unsigned `v ≤ n − 1` ⇔ `max(v, n − 1) = n − 1`.
+        _mm256_movemask_epi8(_mm256_cmpeq_epi32(_mm256_max_epu32(v, last), last)) == -1
+    }
 }
 
 /// Floats `0..C` (`C ≤ 4`) of the items of `stride` (3 or 4) floats at `p + stride·idx[l]`,
 /// lane by lane: what eight-lane gathers give, bit for bit, without them (they are slow
 /// on the CPUs measured; on an AMD Zen 4 VM the Phong field of
 /// `assets/scenes/lod_field_moving.toml` took 0.96 the time, one thread, with the
-/// batches' corners loaded this way). Each item is one 16-byte load (masked to 12 bytes
-/// when `stride` is 3, so the last item of an array reads nothing past it), the items
-/// `l` and `l + 4` share a register, and a 4×4 transpose per half turns them into lanes.
+/// batches' corners loaded this way). Each item is one 16-byte load, the items `l` and
+/// `l + 4` share a register, and a 4×4 transpose per half turns them into lanes. When
+/// `stride` is 3 the load reads the float after the item too: with `WIDE` the caller
+/// guarantees that float readable (the item is not its array's last), and the load is a
+/// plain one; without, it is masked to 12 bytes, so the last item of an array reads
+/// nothing past it. The masked load cost time: the view-volume kernel's masked loads
+/// of the faces' vertex indices were its hottest instructions (perf), and with the
+/// plain loads wherever an item is not its array's last (here, in the vertex lanes and
+/// in the view-volume kernel) the 512x256 sphere at 640x480 took 0.924 the time and
+/// the bunny 0.977 (one thread, 21 and 11 alternating rounds, AMD Zen 4 VM; the same
+/// PNGs).
 ///
 /// # Safety
 ///
-/// AVX2, and every item `p + stride·idx[l] .. + stride` readable.
+/// AVX2, and every item `p + stride·idx[l] .. + stride` readable (`.. + 4` with `WIDE`).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-pub(crate) unsafe fn load_lanes<const C: usize>(
+pub(crate) unsafe fn load_lanes<const C: usize, const WIDE: bool>(
     p: *const f32,
     stride: usize,
     idx: &[u32; LANES],
 ) -> [__m256; C] {
     const { assert!(C <= 4) };
     unsafe {
-        let (r0, r1) = (pair(p, idx, 0, stride), pair(p, idx, 1, stride));
-        let (r2, r3) = (pair(p, idx, 2, stride), pair(p, idx, 3, stride));
+        let pair = |k| pair::<WIDE>(p, idx, k, stride);
+        let (r0, r1) = (pair(0), pair(1));
+        let (r2, r3) = (pair(2), pair(3));
         let all = transpose4(r0, r1, r2, r3);
         let mut out = [_mm256_setzero_ps(); C];
         out.copy_from_slice(&all[..C]);
@@ -338,28 +375,28 @@ pub(crate) unsafe fn transpose4(a: __m256, b: __m256, c: __m256, d: __m256) -> [
 ///
 /// # Safety
 ///
-/// AVX, and both items readable.
+/// AVX, and both items readable (16 bytes with `WIDE`).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn pair(p: *const f32, idx: &[u32; LANES], k: usize, stride: usize) -> __m256 {
+unsafe fn pair<const WIDE: bool>(p: *const f32, idx: &[u32; LANES], k: usize, stride: usize) -> __m256 {
     unsafe {
-        let lo = load_item(p.add(idx[k] as usize * stride), stride);
-        let hi = load_item(p.add(idx[k + 4] as usize * stride), stride);
+        let lo = load_item::<WIDE>(p.add(idx[k] as usize * stride), stride);
+        let hi = load_item::<WIDE>(p.add(idx[k + 4] as usize * stride), stride);
         _mm256_insertf128_ps::<1>(_mm256_castps128_ps256(lo), hi)
     }
 }
 
-/// The `stride` (3 or 4) floats at `p` in the low lanes of a register (the fourth zero
-/// when `stride` is 3, and not read).
+/// The `stride` (3 or 4) floats at `p` in the low lanes of a register (when `stride` is
+/// 3, the fourth is the next float with `WIDE`, else zero and not read).
 ///
 /// # Safety
 ///
-/// AVX, and `p` readable for `stride` floats.
+/// AVX, and `p` readable for `stride` floats (4 with `WIDE`).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn load_item(p: *const f32, stride: usize) -> __m128 {
+unsafe fn load_item<const WIDE: bool>(p: *const f32, stride: usize) -> __m128 {
     unsafe {
-        if stride == 4 {
+        if stride == 4 || WIDE {
             _mm_loadu_ps(p)
         } else {
             _mm_maskload_ps(p, _mm_setr_epi32(-1, -1, -1, 0))
@@ -1124,6 +1161,41 @@ mod tests {
     use crate::raster::test_floats::{float64_in, float_in};
     use crate::raster::ScreenVertex;
     use proptest::prelude::*;
+
+    /// The corners' loads give every item's floats, lane by lane, whether an index is
+    /// the array's last (12-byte masked loads) or none is (16-byte loads), for items of
+    /// 3 and of 4 floats, and `below` bounds the indices exactly.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn loaded_lanes_are_the_items_with_and_without_the_last() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let three: Vec<[f32; 3]> = (0..9).map(|i| [i as f32, 10.0 + i as f32, -(i as f32)]).collect();
+        let four: Vec<[f32; 4]> = (0..9).map(|i| [i as f32, 1.5, 2.5 * i as f32, -3.0]).collect();
+        for idx in [
+            [0, 1, 2, 3, 4, 5, 6, 7],
+            [8, 0, 8, 3, 2, 1, 7, 8],
+            [7, 7, 7, 7, 0, 0, 0, 1],
+        ] {
+            // SAFETY: AVX2 was detected; every index is below 9.
+            unsafe {
+                assert_eq!(below(&idx, 8), !idx.contains(&8));
+                assert!(below(&idx, 9));
+                assert!(!below(&idx, 0));
+                let g3 = gather(&three, &idx).map(|v| std::mem::transmute::<__m256, [f32; 8]>(v));
+                let g4 = gather(&four, &idx).map(|v| std::mem::transmute::<__m256, [f32; 8]>(v));
+                for (l, &i) in idx.iter().enumerate() {
+                    for c in 0..3 {
+                        assert_eq!(g3[c][l], three[i as usize][c], "{idx:?} lane {l} float {c}");
+                    }
+                    for c in 0..4 {
+                        assert_eq!(g4[c][l], four[i as usize][c], "{idx:?} lane {l} float {c}");
+                    }
+                }
+            }
+        }
+    }
 
     /// Triangles `0..n` one after the other by `draw(t, color, depth)`, each through
     /// the masked writers: colour rows, depth rows, pixels and the union of the

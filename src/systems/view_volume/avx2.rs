@@ -67,6 +67,10 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
     let codes = input.outcodes.as_ptr().cast::<i32>();
     let xs = input.screen.as_ptr().cast::<f32>();
     let last_tri = _mm256_set1_epi32((input.tris.len() - 1) as i32);
+    // The faces below the last triangle, whose vertex indices may be read 16 bytes
+    // wide (with one triangle, none: `inner_tri` is unused).
+    let wide = input.tris.len() >= 2;
+    let inner_tri = _mm256_set1_epi32(input.tris.len().saturating_sub(2) as i32);
     let last_vertex = _mm256_set1_epi32((input.outcodes.len().min(input.screen.len()) - 1) as i32);
     let last_dword = _mm256_set1_epi32((input.outcodes.len() - 4) as i32);
     let byte = _mm256_set1_epi32(0xFF);
@@ -172,7 +176,12 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
             if _mm256_movemask_epi8(ok) == -1 {
                 // Every lane in bounds: loads, not gathers (see `load_lanes`).
                 let f8: &[u32; 8] = f8.try_into().unwrap_unchecked();
-                load_lanes::<3>(tris.cast(), 3, f8).map(|v| _mm256_castps_si256(v))
+                if wide && _mm256_movemask_epi8(within(f, inner_tri)) == -1 {
+                    // None is the last triangle: 16-byte loads read inside `tris`.
+                    load_lanes::<3, true>(tris.cast(), 3, f8).map(|v| _mm256_castps_si256(v))
+                } else {
+                    load_lanes::<3, false>(tris.cast(), 3, f8).map(|v| _mm256_castps_si256(v))
+                }
             } else {
                 [
                     _mm256_mask_i32gather_epi32::<4>(zero_i, tris, f3, ok),
@@ -222,7 +231,7 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
             for j in 0..3 {
                 let mut at = [0u32; 8];
                 _mm256_storeu_si256(at.as_mut_ptr().cast(), v[j]);
-                [x[j], y[j]] = load_lanes::<2>(xs, 4, &at);
+                [x[j], y[j]] = load_lanes::<2, false>(xs, 4, &at);
             }
             (x, y)
         };
