@@ -82,10 +82,19 @@
 //!   thread, 15 alternating rounds, per-round ratios against 79724f3, the field 0.918
 //!   (prefetch alone 0.969, 5 rounds), the 512x256 sphere at 640x480 in Gouraud 0.977;
 //!   the same PNGs.
-//! - left: the pixels are written by a scalar loop per triangle (the order must be the
-//!   faces' order, so no scatter across lanes). Flat faces take batches too
-//!   ([`fill_flat`]: no vertex colours, and without the depth test no per-pixel work
-//!   at all).
+//! - without the depth test (one convex mesh, whose front faces share no pixel, so any
+//!   order of writes gives the same image), Gouraud batches write their pixels by
+//!   AVX-512 scatters, one per row and pixel column across the eight triangles
+//!   ([`scatter_spans`]), where the CPU has AVX-512 F and VL. The scalar loop per
+//!   triangle and row it replaces ran 1.6 pixels a triangle on the 512x256 sphere at
+//!   640x480, with trip counts that change from one triangle to the next. One thread,
+//!   15 alternating rounds: the 512x256 sphere at 640x480 0.845 the time of the
+//!   scalar writes; the 1024x512 sphere at 1920x1080 on two threads 0.903 (7 rounds);
+//!   the same PNGs (29 scenes and modes, `cmp`).
+//! - left: with the depth test the pixels are written by a scalar loop per triangle
+//!   (the order must be the faces' order, so no scatter across lanes), as are flat
+//!   faces' ([`fill_flat`]: no vertex colours, and without the depth test no
+//!   per-pixel work at all).
 
 use super::masked::Written;
 use super::Scissor;
@@ -219,8 +228,33 @@ pub unsafe fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
     depth: &mut [f32],
     scissor: Scissor,
 ) -> Filled {
-    // SAFETY: AVX2 is enabled here.
-    unsafe { fill_batch::<false, PERSP, DEPTH>(batch, screen, colors, color, depth, scissor) }
+    // SAFETY: AVX2 is enabled here, AVX-512 F and VL where `avx512` found them.
+    unsafe {
+        if !DEPTH && super::masked::avx512() {
+            fill_gouraud_scattered::<PERSP>(batch, screen, colors, color, scissor)
+        } else {
+            fill_batch::<false, PERSP, DEPTH, false>(batch, screen, colors, color, depth, scissor)
+        }
+    }
+}
+
+/// [`fill_gouraud`] without the depth test, the pixels written by AVX-512 scatters
+/// (see [`scatter_spans`]).
+///
+/// # Safety
+///
+/// The CPU must support AVX2 and AVX-512 F and VL.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx512f,avx512vl")]
+unsafe fn fill_gouraud_scattered<const PERSP: bool>(
+    batch: &Batch,
+    screen: &[[f32; 4]],
+    colors: &[[f32; 3]],
+    color: &mut [u32],
+    scissor: Scissor,
+) -> Filled {
+    // SAFETY: AVX2, AVX-512 F and VL are enabled here.
+    unsafe { fill_batch::<false, PERSP, false, true>(batch, screen, colors, color, &mut [], scissor) }
 }
 
 /// [`fill_gouraud`] for flat triangles, each in its colour ([`Batch::push_flat`]): the
@@ -240,7 +274,7 @@ pub unsafe fn fill_flat<const DEPTH: bool>(
     scissor: Scissor,
 ) -> Filled {
     // SAFETY: AVX2 is enabled here.
-    unsafe { fill_batch::<true, false, DEPTH>(batch, screen, &[], color, depth, scissor) }
+    unsafe { fill_batch::<true, false, DEPTH, false>(batch, screen, &[], color, depth, scissor) }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -772,14 +806,15 @@ fn done(pixels: u64, rect: [i32; 4]) -> Filled {
 }
 
 /// The body of [`fill_gouraud`] and (`FLAT`: no vertex colours, `colors` unused)
-/// [`fill_flat`].
+/// [`fill_flat`]; with `SCATTER` (Gouraud without the depth test) the pixels are
+/// written by [`scatter_spans`].
 ///
 /// # Safety
 ///
-/// AVX2 enabled in the caller.
+/// AVX2 enabled in the caller, and AVX-512 F and VL with `SCATTER`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool>(
+unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, const SCATTER: bool>(
     batch: &Batch,
     screen: &[[f32; 4]],
     colors: &[[f32; 3]],
@@ -826,6 +861,9 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool>(
         // length, and the colours (and depths) of its pixels, `[row][pixel][lane]`.
         let mut at = [[0i32; LANES]; ROWS];
         let mut n = [[0i32; LANES]; ROWS];
+        // The longest span of each row, and how many rows have spans.
+        let mut longest = [0usize; ROWS];
+        let mut rows = 0;
         // Not initialised: only the pixels of the spans are written, then read.
         let mut rgb = std::mem::MaybeUninit::<[[[u32; LANES]; COLS]; ROWS]>::uninit();
         let mut zs = std::mem::MaybeUninit::<[[[f32; LANES]; COLS]; ROWS]>::uninit();
@@ -848,6 +886,8 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool>(
             if s.longest > COLS as i32 {
                 return Filled::Fallback;
             }
+            longest[k] = s.longest as usize;
+            rows = k + 1;
             let dy = s.dy;
             // `Setup::row_attrs` and `row_plane` at `y_c`.
             let ar = [0, 1, 2].map(|ch| _mm256_add_ps(a[4 + ch], _mm256_mul_ps(attr[ch][1], dy)));
@@ -888,9 +928,16 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool>(
             }
         }
         let r = bounds(&e);
-        // The pixels, triangle by triangle in the batch's order.
         let mut pixels = 0u64;
         let mut rect = [i32::MAX, 0, i32::MAX, 0];
+        if SCATTER && !FLAT && !DEPTH {
+            let wrote = scatter_spans(color, &at, &n, rgb, &longest[..rows], count);
+            for (l, &w) in wrote.iter().enumerate().take(count) {
+                grow(&mut pixels, &mut rect, w as u32, &r, l);
+            }
+            return done(pixels, rect);
+        }
+        // The pixels, triangle by triangle in the batch's order.
         for l in 0..count {
             let mut wrote = 0u32;
             for k in 0..ROWS {
@@ -926,6 +973,54 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool>(
             grow(&mut pixels, &mut rect, wrote, &r, l);
         }
         done(pixels, rect)
+    }
+}
+
+/// Writes the spans of the batch's first `count` triangles (row `k`'s span of lane `l`:
+/// `n[k][l]` pixels from `color[at[k][l]]`, their colours `rgb[k][p][l]`) by one AVX-512
+/// scatter per row and pixel column `p < longest[k]`, the lanes whose span reaches `p`;
+/// returns each lane's pixel count. The order in which the triangles' pixels land is
+/// not the batch's, which only the depth-less fill may take: there the frame has one
+/// convex mesh, whose front faces share no pixel (a pixel centre is in one triangle
+/// only), so every order writes the same image. The scalar writes it replaces are one
+/// short loop per triangle and row (the 512x256 sphere at 640x480 draws 1.6 pixels a
+/// triangle), whose trip counts vary from one triangle to the next.
+///
+/// # Safety
+///
+/// AVX2, AVX-512 F and VL; every span inside `color` (the scissor's rows, checked by
+/// `checked_indices`), and `rgb` written for every lane of rows `k < longest.len()`
+/// and pixels `p < longest[k]`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn scatter_spans(
+    color: &mut [u32],
+    at: &[[i32; LANES]; ROWS],
+    n: &[[i32; LANES]; ROWS],
+    rgb: *const [[[u32; LANES]; COLS]; ROWS],
+    longest: &[usize],
+    count: usize,
+) -> [i32; LANES] {
+    unsafe {
+        let lanes = ((1u32 << count) - 1) as __mmask8;
+        let base = color.as_mut_ptr().cast::<i32>();
+        let mut total = _mm256_setzero_si256();
+        for (k, &len) in longest.iter().enumerate() {
+            let (at, n) = (
+                _mm256_loadu_si256(at[k].as_ptr().cast()),
+                _mm256_loadu_si256(n[k].as_ptr().cast()),
+            );
+            total = _mm256_add_epi32(total, n);
+            for p in 0..len {
+                let pv = _mm256_set1_epi32(p as i32);
+                let m = _mm256_mask_cmpgt_epi32_mask(lanes, n, pv);
+                let v = _mm256_loadu_si256((&raw const (*rgb)[k][p]).cast());
+                _mm256_mask_i32scatter_epi32::<4>(base, m, _mm256_add_epi32(at, pv), v);
+            }
+        }
+        let mut wrote = [0i32; LANES];
+        _mm256_storeu_si256(wrote.as_mut_ptr().cast(), total);
+        wrote
     }
 }
 
@@ -1420,6 +1515,37 @@ mod tests {
         Ok(())
     }
 
+    /// [`same_as_one_by_one`] for writes in any order of the triangles (`singles[t]`:
+    /// triangle `t` alone on a clear image): the same pixel count and rectangle, every
+    /// pixel that one triangle covers its colour, and one covered by several one of
+    /// theirs.
+    fn same_up_to_order(
+        sc: &Scene,
+        filled: Filled,
+        got: &[u32],
+        expected: &(Vec<u32>, Vec<f32>, u64, [usize; 4]),
+        singles: &[Vec<u32>],
+    ) -> Result<(), TestCaseError> {
+        let Filled::Done(written) = filled else {
+            return same_as_one_by_one(sc, filled, (got, &[]), expected);
+        };
+        prop_assert_eq!(written.pixels, expected.2);
+        prop_assert_eq!(written.rect, expected.3);
+        for (i, &c) in got.iter().enumerate() {
+            let mut covering = singles
+                .iter()
+                .map(|one| one[i])
+                .filter(|&c| c != SENTINEL)
+                .peekable();
+            if covering.peek().is_none() {
+                prop_assert_eq!(c, SENTINEL, "pixel {}", i);
+            } else {
+                prop_assert!(covering.any(|t| t == c), "pixel {}: {:06x}", i, c);
+            }
+        }
+        Ok(())
+    }
+
     /// The Phong batch triangle by triangle through the masked writers with `rows`:
     /// vertex `v`'s attributes are `attrs(v)`, times `1/w` with `PERSP`, as the fill
     /// builds them.
@@ -1594,7 +1720,26 @@ mod tests {
                     (true, true) => both!(true, true),
                 }
             };
-            same_as_one_by_one(&sc, filled, (&color_b, &depth_b), &expected)?;
+            if !flat && !depth_test && masked::avx512() {
+                // The scattered writes (`scatter_spans`) land in another order: where
+                // triangles overlap, a pixel may hold any of their colours.
+                let singles: Vec<Vec<u32>> = tris
+                    .iter()
+                    .map(|t| {
+                        let one = |p| {
+                            if p {
+                                one_by_one::<true, false>(&[*t], screen, colors, vec![SENTINEL; len], vec![], s)
+                            } else {
+                                one_by_one::<false, false>(&[*t], screen, colors, vec![SENTINEL; len], vec![], s)
+                            }
+                        };
+                        one(persp).0
+                    })
+                    .collect();
+                same_up_to_order(&sc, filled, &color_b, &expected, &singles)?;
+            } else {
+                same_as_one_by_one(&sc, filled, (&color_b, &depth_b), &expected)?;
+            }
         }
     }
 }
