@@ -94,7 +94,13 @@
 //! - left: with the depth test the pixels are written by a scalar loop per triangle
 //!   (the order must be the faces' order, so no scatter across lanes), as are flat
 //!   faces' ([`fill_flat`]: no vertex colours, and without the depth test no
-//!   per-pixel work at all).
+//!   per-pixel work at all). Tried and dropped for the depth test: each triangle's
+//!   rows by AVX-512 masked loads, compares and masked stores after an 8×8 transpose
+//!   per row (the same PNGs): the bunny at 640x480 took 1.086 the time (one thread,
+//!   11 alternating rounds), perhaps because a masked load cannot take its data from
+//!   the masked store of the triangle before it on the same row (not measured); and
+//!   the depth and colour lines of each row prefetched as [`fill_points`] does: the
+//!   bunny 1.016 (11 rounds), noise.
 
 use super::masked::Written;
 use super::Scissor;
