@@ -90,11 +90,12 @@
 //!   640x480, with trip counts that change from one triangle to the next. One thread,
 //!   15 alternating rounds: the 512x256 sphere at 640x480 0.845 the time of the
 //!   scalar writes; the 1024x512 sphere at 1920x1080 on two threads 0.903 (7 rounds);
-//!   the same PNGs (29 scenes and modes, `cmp`).
+//!   the same PNGs (29 scenes and modes, `cmp`). Flat batches without the depth test
+//!   too ([`fill_flat`]: no vertex colours and no per-pixel work, each face's colour
+//!   scattered): the 512x256 sphere in flat at 640x480, one thread, 0.932 (11 rounds).
 //! - left: with the depth test the pixels are written by a scalar loop per triangle
-//!   (the order must be the faces' order, so no scatter across lanes), as are flat
-//!   faces' ([`fill_flat`]: no vertex colours, and without the depth test no
-//!   per-pixel work at all). Tried and dropped for the depth test: each triangle's
+//!   (the order must be the faces' order, so no scatter across lanes). Tried and
+//!   dropped for the depth test: each triangle's
 //!   rows by AVX-512 masked loads, compares and masked stores after an 8×8 transpose
 //!   per row (the same PNGs): the bunny at 640x480 took 1.086 the time (one thread,
 //!   11 alternating rounds), perhaps because a masked load cannot take its data from
@@ -279,8 +280,32 @@ pub unsafe fn fill_flat<const DEPTH: bool>(
     depth: &mut [f32],
     scissor: Scissor,
 ) -> Filled {
-    // SAFETY: AVX2 is enabled here.
-    unsafe { fill_batch::<true, false, DEPTH, false>(batch, screen, &[], color, depth, scissor) }
+    // SAFETY: AVX2 is enabled here, AVX-512 F and VL where `avx512` found them.
+    unsafe {
+        if !DEPTH && super::masked::avx512() {
+            fill_flat_scattered(batch, screen, color, scissor)
+        } else {
+            fill_batch::<true, false, DEPTH, false>(batch, screen, &[], color, depth, scissor)
+        }
+    }
+}
+
+/// [`fill_flat`] without the depth test, the pixels written by AVX-512 scatters (see
+/// [`scatter_spans`]).
+///
+/// # Safety
+///
+/// The CPU must support AVX2 and AVX-512 F and VL.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx512f,avx512vl")]
+unsafe fn fill_flat_scattered(
+    batch: &Batch,
+    screen: &[[f32; 4]],
+    color: &mut [u32],
+    scissor: Scissor,
+) -> Filled {
+    // SAFETY: AVX2, AVX-512 F and VL are enabled here.
+    unsafe { fill_batch::<true, false, false, true>(batch, screen, &[], color, &mut [], scissor) }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -936,8 +961,9 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
         let r = bounds(&e);
         let mut pixels = 0u64;
         let mut rect = [i32::MAX, 0, i32::MAX, 0];
-        if SCATTER && !FLAT && !DEPTH {
-            let wrote = scatter_spans(color, &at, &n, rgb, &longest[..rows], count);
+        if SCATTER && !DEPTH {
+            let flat = FLAT.then(|| _mm256_loadu_si256(batch.colors.as_ptr().cast()));
+            let wrote = scatter_spans(color, &at, &n, rgb, flat, &longest[..rows], count);
             for (l, &w) in wrote.iter().enumerate().take(count) {
                 grow(&mut pixels, &mut rect, w as u32, &r, l);
             }
@@ -983,7 +1009,8 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
 }
 
 /// Writes the spans of the batch's first `count` triangles (row `k`'s span of lane `l`:
-/// `n[k][l]` pixels from `color[at[k][l]]`, their colours `rgb[k][p][l]`) by one AVX-512
+/// `n[k][l]` pixels from `color[at[k][l]]`, their colours `rgb[k][p][l]`, or lane `l` of
+/// `flat` for flat faces, whose `rgb` is not read) by one AVX-512
 /// scatter per row and pixel column `p < longest[k]`, the lanes whose span reaches `p`;
 /// returns each lane's pixel count. The order in which the triangles' pixels land is
 /// not the batch's, which only the depth-less fill may take: there the frame has one
@@ -1004,6 +1031,7 @@ unsafe fn scatter_spans(
     at: &[[i32; LANES]; ROWS],
     n: &[[i32; LANES]; ROWS],
     rgb: *const [[[u32; LANES]; COLS]; ROWS],
+    flat: Option<__m256i>,
     longest: &[usize],
     count: usize,
 ) -> [i32; LANES] {
@@ -1020,7 +1048,10 @@ unsafe fn scatter_spans(
             for p in 0..len {
                 let pv = _mm256_set1_epi32(p as i32);
                 let m = _mm256_mask_cmpgt_epi32_mask(lanes, n, pv);
-                let v = _mm256_loadu_si256((&raw const (*rgb)[k][p]).cast());
+                let v = match flat {
+                    Some(c) => c,
+                    None => _mm256_loadu_si256((&raw const (*rgb)[k][p]).cast()),
+                };
                 _mm256_mask_i32scatter_epi32::<4>(base, m, _mm256_add_epi32(at, pv), v);
             }
         }
@@ -1726,20 +1757,21 @@ mod tests {
                     (true, true) => both!(true, true),
                 }
             };
-            if !flat && !depth_test && masked::avx512() {
+            if !depth_test && masked::avx512() {
                 // The scattered writes (`scatter_spans`) land in another order: where
                 // triangles overlap, a pixel may hold any of their colours.
                 let singles: Vec<Vec<u32>> = tris
                     .iter()
-                    .map(|t| {
-                        let one = |p| {
-                            if p {
-                                one_by_one::<true, false>(&[*t], screen, colors, vec![SENTINEL; len], vec![], s)
-                            } else {
-                                one_by_one::<false, false>(&[*t], screen, colors, vec![SENTINEL; len], vec![], s)
-                            }
-                        };
-                        one(persp).0
+                    .zip(&face_colors)
+                    .map(|(t, &c)| {
+                        let clear = vec![SENTINEL; len];
+                        if flat {
+                            flat_one_by_one::<false>(&[*t], screen, &[c], clear, vec![], s).0
+                        } else if persp {
+                            one_by_one::<true, false>(&[*t], screen, colors, clear, vec![], s).0
+                        } else {
+                            one_by_one::<false, false>(&[*t], screen, colors, clear, vec![], s).0
+                        }
                     })
                     .collect();
                 same_up_to_order(&sc, filled, &color_b, &expected, &singles)?;
