@@ -963,7 +963,9 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
         let mut rect = [i32::MAX, 0, i32::MAX, 0];
         if SCATTER && !DEPTH {
             let flat = FLAT.then(|| _mm256_loadu_si256(batch.colors.as_ptr().cast()));
-            let wrote = scatter_spans(color, &at, &n, rgb, flat, &longest[..rows], count);
+            let Some(wrote) = scatter_spans(color, &at, &n, rgb, flat, &longest[..rows], count) else {
+                return Filled::Fallback;
+            };
             for (l, &w) in wrote.iter().enumerate().take(count) {
                 grow(&mut pixels, &mut rect, w as u32, &r, l);
             }
@@ -1012,7 +1014,9 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
 /// `n[k][l]` pixels from `color[at[k][l]]`, their colours `rgb[k][p][l]`, or lane `l` of
 /// `flat` for flat faces, whose `rgb` is not read) by one AVX-512
 /// scatter per row and pixel column `p < longest[k]`, the lanes whose span reaches `p`;
-/// returns each lane's pixel count. The order in which the triangles' pixels land is
+/// returns each lane's pixel count, or `None`, having written nothing, if a span is not
+/// inside `color` (which `checked_indices` and the walk rule out; checked here because
+/// a scatter, unlike a slice, is not). The order in which the triangles' pixels land is
 /// not the batch's, which only the depth-less fill may take: there the frame has one
 /// convex mesh, whose front faces share no pixel (a pixel centre is in one triangle
 /// only), so every order writes the same image. The scalar writes it replaces are one
@@ -1021,8 +1025,7 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
 ///
 /// # Safety
 ///
-/// AVX2, AVX-512 F and VL; every span inside `color` (the scissor's rows, checked by
-/// `checked_indices`), and `rgb` written for every lane of rows `k < longest.len()`
+/// AVX2, AVX-512 F and VL; `rgb` written for every lane of rows `k < longest.len()`
 /// and pixels `p < longest[k]`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
@@ -1034,9 +1037,26 @@ unsafe fn scatter_spans(
     flat: Option<__m256i>,
     longest: &[usize],
     count: usize,
-) -> [i32; LANES] {
+) -> Option<[i32; LANES]> {
     unsafe {
         let lanes = ((1u32 << count) - 1) as __mmask8;
+        // Every span with pixels within `0..color.len()` (signed: the lengths fit).
+        let end = _mm256_set1_epi32(i32::try_from(color.len()).ok()?);
+        let zero = _mm256_setzero_si256();
+        for k in 0..longest.len() {
+            let (at, n) = (
+                _mm256_loadu_si256(at[k].as_ptr().cast()),
+                _mm256_loadu_si256(n[k].as_ptr().cast()),
+            );
+            let out = _mm256_or_si256(
+                _mm256_cmpgt_epi32(zero, at),
+                _mm256_cmpgt_epi32(_mm256_add_epi32(at, n), end),
+            );
+            let used = _mm256_and_si256(_mm256_cmpgt_epi32(n, zero), out);
+            if _mm256_movemask_epi8(used) & lane_bytes(count) != 0 {
+                return None;
+            }
+        }
         let base = color.as_mut_ptr().cast::<i32>();
         let mut total = _mm256_setzero_si256();
         for (k, &len) in longest.iter().enumerate() {
@@ -1057,8 +1077,14 @@ unsafe fn scatter_spans(
         }
         let mut wrote = [0i32; LANES];
         _mm256_storeu_si256(wrote.as_mut_ptr().cast(), total);
-        wrote
+        Some(wrote)
     }
+}
+
+/// The bits of `_mm256_movemask_epi8` that belong to lanes `0..count` (4 per lane).
+#[inline(always)]
+fn lane_bytes(count: usize) -> i32 {
+    ((1u64 << (4 * count)) - 1) as u32 as i32
 }
 
 /// The colours of [`LANES`] points of a surface from their interpolated attributes
@@ -1325,6 +1351,36 @@ mod tests {
                         assert_eq!(g4[c][l], four[i as usize][c], "{idx:?} lane {l} float {c}");
                     }
                 }
+            }
+        }
+    }
+
+    /// The scattered writes refuse spans outside the colour rows, writing nothing, and
+    /// write the ones inside.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn scattered_spans_stay_inside_the_rows() {
+        if !masked::avx512() {
+            return;
+        }
+        let mut at = [[0i32; LANES]; ROWS];
+        let mut n = [[0i32; LANES]; ROWS];
+        let rgb = [[[7u32; LANES]; COLS]; ROWS];
+        (at[0][1], n[0][1]) = (10, 2);
+        for (place, len, ok) in [(14, 2, true), (15, 2, false), (-1, 1, false), (99, 0, true)] {
+            (at[1][2], n[1][2]) = (place, len);
+            let mut color = vec![0u32; 16];
+            // SAFETY: AVX2, AVX-512 F and VL were detected; `rgb` is initialised.
+            let wrote = unsafe { scatter_spans(&mut color, &at, &n, &rgb, None, &[2, 2], 3) };
+            assert_eq!(wrote.is_some(), ok, "span at {place}, {len} pixels");
+            let written: Vec<usize> = (0..16).filter(|&i| color[i] == 7).collect();
+            if ok {
+                let mut want = vec![10, 11];
+                want.extend((place.max(0) as usize..).take(len as usize));
+                assert_eq!(written, want);
+                assert_eq!(wrote.unwrap()[..3], [0, 2, len]);
+            } else {
+                assert!(written.is_empty());
             }
         }
     }
