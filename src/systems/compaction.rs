@@ -161,6 +161,27 @@ where
     }
 }
 
+/// Runs `f(range, chunk)` over `items` in chunks of [`CHUNK`], `range` being the
+/// chunk's indices in `items` (to cut the arrays that run alongside it): on the caller's
+/// thread in one call, or, when `parallel` and there is more than one chunk, chunk by
+/// chunk on the current rayon pool. For kernels that take whole slices (the vertex
+/// lanes), where [`for_each_indexed`] would call them item by item.
+pub fn for_each_chunk<T: Send, F>(parallel: bool, items: &mut [T], f: F)
+where
+    F: Fn(std::ops::Range<usize>, &mut [T]) + Sync + Send,
+{
+    if parallel && items.len() > CHUNK {
+        use rayon::prelude::*;
+        items
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, chunk)| f(c * CHUNK..c * CHUNK + chunk.len(), chunk));
+    } else {
+        let n = items.len();
+        f(0..n, items);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

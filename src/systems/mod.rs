@@ -134,7 +134,7 @@ pub(crate) use compaction::CHUNK;
 // `classify` is the general form (its tests, `internals` users); the systems use the others.
 #[cfg_attr(not(feature = "internals"), allow(unused_imports))]
 pub use compaction::classify;
-pub use compaction::{classify_chunks, for_each_indexed, gather, tally};
+pub use compaction::{classify_chunks, for_each_chunk, for_each_indexed, gather, tally};
 pub use stats::FrameStats;
 
 // The modules' names before the layout of issue 11 (`internals` paths in use elsewhere).

@@ -13,7 +13,7 @@
 //! code), in the chunks the threads share.
 
 use super::vertex_lanes::{clip_and_screen, unit_normals, view_positions};
-use super::{FrameContext, RenderCache, CHUNK};
+use super::{for_each_chunk, FrameContext, RenderCache, CHUNK};
 use crate::components::{MeshRef, ShadingMode};
 use hecs::World;
 
@@ -58,8 +58,8 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
         let (hw, hh) = ctx.half_size();
         let perspective = ctx.perspective;
         // Clip position, outcode and (inside the view) screen position in one pass, in
-        // lanes (`vertex_lanes`), in the chunks of `for_each_indexed`, the three
-        // arrays split alike.
+        // lanes (`vertex_lanes`), in the chunks of `for_each_chunk` (here by hand: the
+        // three arrays split alike).
         let (m, half) = (&clip_from_model, (hw, hh));
         if par && n > CHUNK {
             use rayon::prelude::*;
@@ -96,32 +96,17 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
         }
         if smooth {
             // In lanes, eight vertices at a time (`vertex_lanes`), in the chunks of
-            // `for_each_indexed`.
+            // `for_each_chunk`.
             let m = &normal_from_model;
-            if par && n > CHUNK {
-                use rayon::prelude::*;
-                normal_view
-                    .par_chunks_mut(CHUNK)
-                    .enumerate()
-                    .for_each(|(c, out)| {
-                        let at = c * CHUNK..c * CHUNK + out.len();
-                        unit_normals(m, &normals[at.clone()], &marks[at], stamp, out);
-                    });
-            } else {
-                unit_normals(m, normals, marks, stamp, normal_view);
-            }
+            for_each_chunk(par, normal_view, |at, out| {
+                unit_normals(m, &normals[at.clone()], &marks[at], stamp, out);
+            });
         }
         if needs_position {
             let m = &view_from_model;
-            if par && n > CHUNK {
-                use rayon::prelude::*;
-                pos_view.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
-                    let at = c * CHUNK..c * CHUNK + out.len();
-                    view_positions(m, &positions[at.clone()], &marks[at], stamp, out);
-                });
-            } else {
-                view_positions(m, positions, marks, stamp, pos_view);
-            }
+            for_each_chunk(par, pos_view, |at, out| {
+                view_positions(m, &positions[at.clone()], &marks[at], stamp, out);
+            });
         }
     }
 }

@@ -5,7 +5,7 @@
 //! [`LightRig::shade`](crate::optics::LightRig::shade).
 
 use super::vertex_lanes::one_light_colors;
-use super::{for_each_indexed, FrameContext, RenderCache, CHUNK, CUT};
+use super::{for_each_chunk, for_each_indexed, FrameContext, RenderCache, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::math::unit;
 use crate::optics::one_light::{self, with_one_light};
@@ -91,20 +91,11 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
                 let normals = &*normal_view;
                 if one_directional_light(ctx) {
                     // In lanes, eight vertices at a time (`vertex_lanes`), in the chunks
-                    // of `for_each_indexed`.
+                    // of `for_each_chunk`.
                     with_one_light!(material, rig, |one| {
-                        if par && n > CHUNK {
-                            use rayon::prelude::*;
-                            vertex_color
-                                .par_chunks_mut(CHUNK)
-                                .enumerate()
-                                .for_each(|(c, out)| {
-                                    let at = c * CHUNK..c * CHUNK + out.len();
-                                    one_light_colors(one, &normals[at.clone()], &marks[at], stamp, out);
-                                });
-                        } else {
-                            one_light_colors(one, normals, marks, stamp, vertex_color);
-                        }
+                        for_each_chunk(par, vertex_color, |at, out| {
+                            one_light_colors(one, &normals[at.clone()], &marks[at], stamp, out);
+                        });
                     });
                 } else {
                     for_each_indexed(par, vertex_color, |v, out| {
