@@ -49,6 +49,12 @@
 //!   row's texel pairs by two 4-lane gathers of 8-byte pairs
 //!   (`_mm256_i32gather_epi64`) in place of eight 8-byte loads, the same pixels: one
 //!   thread, five alternating rounds at 1920x1080, Gouraud 1.023, Phong 0.974 (noise).
+//! - nearest lookups of 4 and 8 lanes in AVX2 registers too (`nearest_level0_lanes`:
+//!   the same wrap, clamp and cells, one 4-byte load per lane), where they had been
+//!   left to the portable code and nearest cost more than bilinear: textured Gouraud
+//!   seed at 1920x1080, two threads, 5 alternating rounds, nearest 4.32 → 2.72 ms
+//!   (per-round ratio 0.625; 0.863 of bilinear's time, where it had been 1.30x), the
+//!   same pixels (PNGs of every mode, perspective, `--aa 4` and the checkerboard).
 
 use glam::Vec3;
 use std::fmt;
@@ -413,19 +419,21 @@ impl TextureImage {
         rho: [f32; W],
     ) -> Texels<W> {
         #[cfg(target_arch = "x86_64")]
-        if (W == 8 || W == 4) && filter == Filter::Bilinear && avx2 {
+        if (W == 8 || W == 4) && filter != Filter::Trilinear && avx2 {
             // Four lanes are looked up twice over (an 8-lane register costs no more).
             let (u8, v8) = (
                 std::array::from_fn(|k| u[k % W]),
                 std::array::from_fn(|k| v[k % W]),
             );
+            let bilinear = filter == Filter::Bilinear;
             // SAFETY: AVX2 is available. At 8 lanes (the packed fill, whose
             // instruction set has AVX2) inlined; at 4 (the portable rows) called.
             let t = unsafe {
-                if W == 8 {
-                    self.bilinear_level0_lanes(u8, v8)
-                } else {
-                    self.bilinear_level0_avx2(u8, v8)
+                match (W == 8, bilinear) {
+                    (true, true) => self.bilinear_level0_lanes(u8, v8),
+                    (true, false) => self.nearest_level0_lanes(u8, v8),
+                    (false, true) => self.bilinear_level0_avx2(u8, v8),
+                    (false, false) => self.nearest_level0_avx2(u8, v8),
                 }
             };
             return t.map(|c| std::array::from_fn(|k| c[k % 8]));
@@ -541,17 +549,7 @@ impl TextureImage {
         // SAFETY (whole block): AVX2 is enabled in the caller; loads and stores are of
         // 8-lane arrays, unaligned, and the texel loads are in range (below).
         unsafe {
-            let zero = _mm256_setzero_ps();
-            let one = _mm256_set1_ps(1.0);
-            // wrap: t = u − ⌊u⌋, then 0 unless 0 < t < 1 (NaN fails both).
-            let u = _mm256_loadu_ps(u.as_ptr());
-            let t = _mm256_sub_ps(u, _mm256_floor_ps(u));
-            let t = _mm256_and_ps(t, _mm256_cmp_ps::<_CMP_GT_OQ>(t, zero));
-            let u = _mm256_and_ps(t, _mm256_cmp_ps::<_CMP_LT_OQ>(t, one));
-            // clamp_v: v < 1 ? v : 1, then 0 unless v > 0 (NaN fails).
-            let v = _mm256_loadu_ps(v.as_ptr());
-            let gt = _mm256_cmp_ps::<_CMP_GT_OQ>(v, zero);
-            let v = _mm256_and_ps(_mm256_blendv_ps(one, v, _mm256_cmp_ps::<_CMP_LT_OQ>(v, one)), gt);
+            let (u, v) = avx2::wrap_clamp(u, v);
             let (fx, tx) = avx2::cell(u, w);
             let (fy, ty) = avx2::cell(v, h);
             // In range: fx ≤ w and fy ≤ h, so the last corner, base + stride + 1, is at
@@ -574,6 +572,70 @@ impl TextureImage {
                 let top = avx2::lerp(a[ch], b[ch], tx);
                 let bottom = avx2::lerp(c[ch], d[ch], tx);
                 _mm256_storeu_ps(out[ch].as_mut_ptr(), avx2::lerp(top, bottom, ty));
+            }
+            out
+        }
+    }
+
+    /// [`TextureImage::sample_lanes`] with [`Filter::Nearest`] at 8 lanes in AVX2
+    /// registers: the portable lookup's [`wrap`], [`clamp_v`] and cell (`⌊u·w⌋` clamped
+    /// to `0..w`, the same for `v`) by the same operations lane by lane, so the same bits;
+    /// one 4-byte load per lane.
+    ///
+    /// # Safety
+    ///
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn nearest_level0_avx2(&self, u: [f32; 8], v: [f32; 8]) -> Texels<8> {
+        // SAFETY: AVX2 is enabled here.
+        unsafe { self.nearest_level0_lanes(u, v) }
+    }
+
+    /// The body of [`TextureImage::nearest_level0_avx2`], to be inlined into a caller
+    /// with AVX2 (the packed fill), as [`TextureImage::bilinear_level0_lanes`] is.
+    ///
+    /// # Safety
+    ///
+    /// AVX2 enabled in the caller.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    pub(crate) unsafe fn nearest_level0_lanes(&self, u: [f32; 8], v: [f32; 8]) -> Texels<8> {
+        use std::arch::x86_64::*;
+        let Level {
+            width,
+            height,
+            offset,
+        } = self.levels[0];
+        // SAFETY (whole block): AVX2 is enabled in the caller; the stores are of an
+        // 8-lane array, and the texel loads are in range (below).
+        unsafe {
+            let (u, v) = avx2::wrap_clamp(u, v);
+            let (i, j) = (avx2::nearest_cell(u, width), avx2::nearest_cell(v, height));
+            // In range: i < w and j < h, so j·w + i < w·h, level 0's length (below 2³¹
+            // for sides up to MAX_SIDE); the minimum makes it so without a branch.
+            let at = _mm256_min_epi32(
+                _mm256_add_epi32(_mm256_mullo_epi32(j, _mm256_set1_epi32(width as i32)), i),
+                _mm256_set1_epi32((width * height - 1) as i32),
+            );
+            let mut k = [0i32; 8];
+            _mm256_storeu_si256(k.as_mut_ptr().cast::<__m256i>(), at);
+            let src = self.texels.as_ptr().add(offset as usize);
+            let t = _mm256_setr_epi32(
+                *src.add(k[0] as usize) as i32,
+                *src.add(k[1] as usize) as i32,
+                *src.add(k[2] as usize) as i32,
+                *src.add(k[3] as usize) as i32,
+                *src.add(k[4] as usize) as i32,
+                *src.add(k[5] as usize) as i32,
+                *src.add(k[6] as usize) as i32,
+                *src.add(k[7] as usize) as i32,
+            );
+            let c = avx2::ch(t);
+            let mut out = [[0.0f32; 8]; 3];
+            for ch in 0..3 {
+                _mm256_storeu_ps(out[ch].as_mut_ptr(), c[ch]);
             }
             out
         }
@@ -802,6 +864,50 @@ pub fn smooth(w: u32, h: u32) -> Result<TextureImage, TextureError> {
 mod avx2 {
     use std::arch::x86_64::*;
 
+    /// [`super::wrap`] of `u` and [`super::clamp_v`] of `v`, lane by lane, the same bits.
+    ///
+    /// # Safety
+    ///
+    /// AVX2 enabled in the caller.
+    #[inline(always)]
+    pub(super) unsafe fn wrap_clamp(u: [f32; 8], v: [f32; 8]) -> (__m256, __m256) {
+        // SAFETY: the caller's AVX2; the loads read 8-lane arrays.
+        unsafe {
+            let zero = _mm256_setzero_ps();
+            let one = _mm256_set1_ps(1.0);
+            // wrap: t = u − ⌊u⌋, then 0 unless 0 < t < 1 (NaN fails both).
+            let u = _mm256_loadu_ps(u.as_ptr());
+            let t = _mm256_sub_ps(u, _mm256_floor_ps(u));
+            let t = _mm256_and_ps(t, _mm256_cmp_ps::<_CMP_GT_OQ>(t, zero));
+            let u = _mm256_and_ps(t, _mm256_cmp_ps::<_CMP_LT_OQ>(t, one));
+            // clamp_v: v < 1 ? v : 1, then 0 unless v > 0 (NaN fails).
+            let v = _mm256_loadu_ps(v.as_ptr());
+            let gt = _mm256_cmp_ps::<_CMP_GT_OQ>(v, zero);
+            let v = _mm256_and_ps(_mm256_blendv_ps(one, v, _mm256_cmp_ps::<_CMP_LT_OQ>(v, one)), gt);
+            (u, v)
+        }
+    }
+
+    /// The nearest lookup's cell of coordinates `t` (wrapped or clamped) on a side of
+    /// `side` texels, as `index` takes it: `t·side` clamped to `[0, side − 1]` (the
+    /// maximum first, so NaN gives 0), then truncated.
+    ///
+    /// # Safety
+    ///
+    /// AVX2 enabled in the caller.
+    #[inline(always)]
+    pub(super) unsafe fn nearest_cell(t: __m256, side: u32) -> __m256i {
+        // SAFETY: the caller's AVX2.
+        unsafe {
+            let x = _mm256_mul_ps(t, _mm256_set1_ps(side as f32));
+            let c = _mm256_min_ps(
+                _mm256_max_ps(x, _mm256_setzero_ps()),
+                _mm256_set1_ps((side - 1) as f32),
+            );
+            _mm256_cvttps_epi32(c)
+        }
+    }
+
     /// The cell and weight of coordinates `t` on a side of `s` texels: `x = t·s + ½`,
     /// the cell `⌊x⌋` clamped to `0..=s` (by a truncation of the clamped value), the
     /// weight `x − cell`.
@@ -941,6 +1047,38 @@ mod tests {
                 );
                 let want4: Texels<4> = std::array::from_fn(|c| std::array::from_fn(|k| want[c][k]));
                 proptest::prop_assert_eq!(four.map(|c| c.map(f32::to_bits)), want4.map(|c| c.map(f32::to_bits)));
+            }
+        }
+    }
+
+    proptest::proptest! {
+        /// The AVX2 nearest lookup is the portable one, bit for bit, at 8 lanes and at 4,
+        /// on textures from 1×1 to 256×128 (odd sides too, whose cells end off the
+        /// powers of two).
+        #[test]
+        fn the_avx2_nearest_lookup_is_the_portable_one(
+            (w, h) in proptest::sample::select(vec![(1u32, 1u32), (2, 1), (3, 2), (7, 5), (256, 128)]),
+            u in proptest::array::uniform8(coordinate()),
+            v in proptest::array::uniform8(coordinate()),
+        ) {
+            if crate::raster::masked::available() {
+                let t = TextureImage::from_fn(w, h, "pattern", |i, j| {
+                    [(i * 37 + j * 11) % 256, (i * 5 + j * 71) % 256, (i ^ j) * 3 % 256].map(|c| c as f32 / 255.0)
+                })
+                .unwrap();
+                let bits = |t: Texels<8>| t.map(|c| c.map(f32::to_bits));
+                let want = t.sample_lanes_on(false, Filter::Nearest, u, v, [0.0; 8]);
+                // SAFETY: AVX2 is available (checked above).
+                let got = unsafe { t.nearest_level0_avx2(u, v) };
+                proptest::prop_assert_eq!(bits(got), bits(want));
+                proptest::prop_assert_eq!(bits(t.sample_lanes_on(true, Filter::Nearest, u, v, [0.0; 8])), bits(want));
+                let (u4, v4) = ([u[0], u[1], u[2], u[3]], [v[0], v[1], v[2], v[3]]);
+                let four = t.sample_lanes_on(true, Filter::Nearest, u4, v4, [0.0; 4]);
+                let want4 = t.sample_lanes_on(false, Filter::Nearest, u4, v4, [0.0; 4]);
+                proptest::prop_assert_eq!(four.map(|c| c.map(f32::to_bits)), want4.map(|c| c.map(f32::to_bits)));
+                for k in 0..4 {
+                    proptest::prop_assert_eq!(four[0][k].to_bits(), want[0][k].to_bits());
+                }
             }
         }
     }
