@@ -28,6 +28,13 @@
 //! alternating rounds of 200 frames, packed/rows, the same pixels): the seed in Phong at
 //! 1920x1080 1.31x the time at 8 lanes and 1.91x at 4, the teapot 1.35x and the bunny
 //! 1.28x (8 lanes, 1080p).
+//! Lost as well, with AVX-512: the pending pixels in two 512-bit registers (a row's
+//! pixels joined by a compression, a lane rotation and a masked move, so that a
+//! depth-tested row brings only the pixels that passed) and each full chunk's colours
+//! scattered to `(j − row0)·width + i`, with no runs. The same pixels, but on the
+//! textured seed at 1920x1080, one thread, 7 alternating rounds, bilinear Gouraud took
+//! 1.006x the time and nearest 1.054x: perf put 7.6 % of the fill's samples on the
+//! scatter (`vpscatterdd`), about what the runs' rotations and stores had cost.
 
 use super::masked::Written;
 use super::scan::{begin, Scan};

@@ -95,18 +95,19 @@
 //!   0.891; textured/untextured Gouraud 3.30 → 2.54x, Phong 1.69 → 1.61x, flat 3.74 →
 //!   3.52x. The same pixels (49 PNGs of every mode and filter, perspective, point
 //!   lights, `--aa 4`, the spot and modes scenes compared with `cmp`).
-//! - the lines of the attributes, `1/w`, the modulation and the colour packing in
-//!   [`lanes`]' AVX2 registers, the bilinear lookup inlined into the packed fill, and
-//!   each pending run's lanes stored as one slice: the compiler had left nested
-//!   `array::from_fn` closures out of line (`a += ∂a/∂x·x` alone 10 instructions a
-//!   pixel) and the lookup a call. Callgrind, `bench --size 1920x1080 --threads 1
-//!   --frames 3 --warmup 0 --texture assets/textures/smooth.png`: Gouraud 230.1 →
-//!   189.0 M instructions, flat 191.7 → 178.9 M, Phong 216.0 → 206.4 M (with its lanes
-//!   left to the compiler: [`TexelShader::LANES_IN_REGISTERS`]). Two threads, five
-//!   alternating rounds of 200 frames, new/old: Gouraud 0.750, Phong 0.967, flat
-//!   0.891; textured/untextured Gouraud 3.30 → 2.54x, Phong 1.69 → 1.61x, flat 3.74 →
-//!   3.52x. The same pixels (49 PNGs of every mode and filter, perspective, point
-//!   lights, `--aa 4`, the spot and modes scenes compared with `cmp`).
+//! - lost: the orthographic bilinear Gouraud chunk fused into one function of AVX2
+//!   registers (the pixel's offsets, the eight attributes, the lookup, the modulation
+//!   and the packing, no arrays between them), the same pixels: one thread, 7
+//!   alternating rounds at 1920x1080, 1.023x the time. The compiler had already kept
+//!   the helpers' arrays in registers. Where the time goes instead: 1920x1080, two
+//!   threads, 5 alternating rounds, against the untextured frame (1.11 ms), textured
+//!   Gouraud took 2.85x with bilinear, 2.58x with nearest and 1.99x with no lookup at
+//!   all (an experiment: the coordinates as the texel). Callgrind (nearest) puts about 480
+//!   instructions on a packed chunk of 8 pixels, half of them in the lookup, the
+//!   attributes, the modulation and the packing, half in the walk and the chunk's
+//!   bookkeeping (`raster::packed`'s notes: a scattering variant of the bookkeeping
+//!   measured no faster). So the 1.6x needs a
+//!   cheaper pixel than these chunks give, not a cheaper lookup alone.
 
 use super::fill::{by_spans, chunk_span, draw_triangle, faces_in_band, masked_rows, Band};
 use super::{FrameContext, FrameStats, RenderCache};
