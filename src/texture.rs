@@ -36,7 +36,7 @@
 //! - lost: the padded texels read unchecked (the clamp keeps every index in range):
 //!   12.4 → 15.2 ms against the checked reads, 5 alternating rounds.
 //! - bilinear lookups of 4 and 8 lanes on CPUs with AVX2 in one function of AVX2
-//!   registers (`bilinear_level0_avx2`: the wrap, the clamp, the cells, the two texel
+//!   registers (`level0_avx2`: the wrap, the clamp, the cells, the two texel
 //!   pairs of each lane by 8-byte loads, the blends), where the portable code had the
 //!   wrap and the clamp lane by lane in scalar registers and 16 checked loads per 4
 //!   pixels; flat and Gouraud rows 8 lanes wide. On an AMD EPYC (Zen 4) VM, 2 threads,
@@ -432,8 +432,7 @@ impl TextureImage {
                 match (W == 8, bilinear) {
                     (true, true) => self.bilinear_level0_lanes(u8, v8),
                     (true, false) => self.nearest_level0_lanes(u8, v8),
-                    (false, true) => self.bilinear_level0_avx2(u8, v8),
-                    (false, false) => self.nearest_level0_avx2(u8, v8),
+                    (false, _) => self.level0_avx2(bilinear, u8, v8),
                 }
             };
             return t.map(|c| std::array::from_fn(|k| c[k % 8]));
@@ -518,7 +517,8 @@ impl TextureImage {
     /// [`TextureImage::sample_lanes`] with [`Filter::Bilinear`] at 8 lanes in AVX2
     /// registers: [`wrap`], [`clamp_v`] and [`TextureImage::bilinear_level0`] by the same
     /// operations lane by lane, in the same order (no fused multiply-adds), so the same
-    /// bits; the footprint's two texel pairs by two 8-byte loads per lane.
+    /// bits; the footprint's two texel pairs by two 8-byte loads per lane. With
+    /// `bilinear` false, [`Filter::Nearest`] ([`TextureImage::nearest_level0_lanes`]).
     ///
     /// # Safety
     ///
@@ -526,13 +526,19 @@ impl TextureImage {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     #[inline]
-    unsafe fn bilinear_level0_avx2(&self, u: [f32; 8], v: [f32; 8]) -> Texels<8> {
+    unsafe fn level0_avx2(&self, bilinear: bool, u: [f32; 8], v: [f32; 8]) -> Texels<8> {
         // SAFETY: AVX2 is enabled here.
-        unsafe { self.bilinear_level0_lanes(u, v) }
+        unsafe {
+            if bilinear {
+                self.bilinear_level0_lanes(u, v)
+            } else {
+                self.nearest_level0_lanes(u, v)
+            }
+        }
     }
 
-    /// The body of [`TextureImage::bilinear_level0_avx2`], to be inlined into a caller
-    /// with AVX2 (the packed fill, where the call was otherwise left out of line and
+    /// The body of [`TextureImage::level0_avx2`]'s bilinear lookup, to be inlined into
+    /// a caller with AVX2 (the packed fill, where the call was otherwise left out of line and
     /// its lanes passed through memory). No closures inside: a closure does not take
     /// its caller's instruction set, so each intrinsic in it would be a call.
     ///
@@ -580,21 +586,9 @@ impl TextureImage {
     /// [`TextureImage::sample_lanes`] with [`Filter::Nearest`] at 8 lanes in AVX2
     /// registers: the portable lookup's [`wrap`], [`clamp_v`] and cell (`⌊u·w⌋` clamped
     /// to `0..w`, the same for `v`) by the same operations lane by lane, so the same bits;
-    /// one 4-byte load per lane.
-    ///
-    /// # Safety
-    ///
-    /// The CPU must support AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    #[inline]
-    unsafe fn nearest_level0_avx2(&self, u: [f32; 8], v: [f32; 8]) -> Texels<8> {
-        // SAFETY: AVX2 is enabled here.
-        unsafe { self.nearest_level0_lanes(u, v) }
-    }
-
-    /// The body of [`TextureImage::nearest_level0_avx2`], to be inlined into a caller
-    /// with AVX2 (the packed fill), as [`TextureImage::bilinear_level0_lanes`] is.
+    /// one 4-byte load per lane. Inlined into a caller with AVX2 (the packed fill), as
+    /// [`TextureImage::bilinear_level0_lanes`] is; called through
+    /// [`TextureImage::level0_avx2`] otherwise.
     ///
     /// # Safety
     ///
@@ -1022,41 +1016,12 @@ mod tests {
     }
 
     proptest::proptest! {
-        /// The AVX2 bilinear lookup is the portable one, bit for bit, at 8 lanes and
-        /// (through `sample_lanes`) at 4, on textures from 1×1 to 256×128.
+        /// The AVX2 nearest and bilinear lookups are the portable ones, bit for bit, at 8
+        /// lanes (called, and through `sample_lanes_on`) and at 4, on textures from 1×1
+        /// to 256×128 (odd sides too, whose cells end off the powers of two).
         #[test]
-        fn the_avx2_bilinear_lookup_is_the_portable_one(
-            (w, h) in proptest::sample::select(vec![(1u32, 1u32), (2, 1), (3, 2), (7, 5), (256, 128)]),
-            u in proptest::array::uniform8(coordinate()),
-            v in proptest::array::uniform8(coordinate()),
-        ) {
-            if crate::raster::masked::available() {
-                let t = TextureImage::from_fn(w, h, "pattern", |i, j| {
-                    [(i * 37 + j * 11) % 256, (i * 5 + j * 71) % 256, (i ^ j) * 3 % 256].map(|c| c as f32 / 255.0)
-                })
-                .unwrap();
-                // SAFETY: AVX2 is available (checked above).
-                let got = unsafe { t.bilinear_level0_avx2(u, v) };
-                let want = t.bilinear_level0(u.map(wrap), v.map(clamp_v));
-                proptest::prop_assert_eq!(got.map(|c| c.map(f32::to_bits)), want.map(|c| c.map(f32::to_bits)));
-                let four = t.sample_lanes(
-                    Filter::Bilinear,
-                    [u[0], u[1], u[2], u[3]],
-                    [v[0], v[1], v[2], v[3]],
-                    [0.0; 4],
-                );
-                let want4: Texels<4> = std::array::from_fn(|c| std::array::from_fn(|k| want[c][k]));
-                proptest::prop_assert_eq!(four.map(|c| c.map(f32::to_bits)), want4.map(|c| c.map(f32::to_bits)));
-            }
-        }
-    }
-
-    proptest::proptest! {
-        /// The AVX2 nearest lookup is the portable one, bit for bit, at 8 lanes and at 4,
-        /// on textures from 1×1 to 256×128 (odd sides too, whose cells end off the
-        /// powers of two).
-        #[test]
-        fn the_avx2_nearest_lookup_is_the_portable_one(
+        fn the_avx2_lookups_are_the_portable_ones(
+            filter in proptest::sample::select(vec![Filter::Nearest, Filter::Bilinear]),
             (w, h) in proptest::sample::select(vec![(1u32, 1u32), (2, 1), (3, 2), (7, 5), (256, 128)]),
             u in proptest::array::uniform8(coordinate()),
             v in proptest::array::uniform8(coordinate()),
@@ -1067,18 +1032,19 @@ mod tests {
                 })
                 .unwrap();
                 let bits = |t: Texels<8>| t.map(|c| c.map(f32::to_bits));
-                let want = t.sample_lanes_on(false, Filter::Nearest, u, v, [0.0; 8]);
-                // SAFETY: AVX2 is available (checked above).
-                let got = unsafe { t.nearest_level0_avx2(u, v) };
-                proptest::prop_assert_eq!(bits(got), bits(want));
-                proptest::prop_assert_eq!(bits(t.sample_lanes_on(true, Filter::Nearest, u, v, [0.0; 8])), bits(want));
-                let (u4, v4) = ([u[0], u[1], u[2], u[3]], [v[0], v[1], v[2], v[3]]);
-                let four = t.sample_lanes_on(true, Filter::Nearest, u4, v4, [0.0; 4]);
-                let want4 = t.sample_lanes_on(false, Filter::Nearest, u4, v4, [0.0; 4]);
-                proptest::prop_assert_eq!(four.map(|c| c.map(f32::to_bits)), want4.map(|c| c.map(f32::to_bits)));
-                for k in 0..4 {
-                    proptest::prop_assert_eq!(four[0][k].to_bits(), want[0][k].to_bits());
+                let want = t.sample_lanes_on(false, filter, u, v, [0.0; 8]);
+                if filter == Filter::Bilinear {
+                    // The portable lookup is the padded level 0's.
+                    proptest::prop_assert_eq!(bits(want), bits(t.bilinear_level0(u.map(wrap), v.map(clamp_v))));
                 }
+                // SAFETY: AVX2 is available (checked above).
+                let got = unsafe { t.level0_avx2(filter == Filter::Bilinear, u, v) };
+                proptest::prop_assert_eq!(bits(got), bits(want));
+                proptest::prop_assert_eq!(bits(t.sample_lanes_on(true, filter, u, v, [0.0; 8])), bits(want));
+                let (u4, v4) = ([u[0], u[1], u[2], u[3]], [v[0], v[1], v[2], v[3]]);
+                let four = t.sample_lanes(filter, u4, v4, [0.0; 4]);
+                let want4: Texels<4> = std::array::from_fn(|c| std::array::from_fn(|k| want[c][k]));
+                proptest::prop_assert_eq!(four.map(|c| c.map(f32::to_bits)), want4.map(|c| c.map(f32::to_bits)));
             }
         }
     }

@@ -101,40 +101,45 @@ pub(crate) fn clip_and_screen(
     }
 }
 
+/// The dispatch the marked-item kernels share: the slices cut to one length `n`, the
+/// AVX2 kernel `$lanes` (its arguments `$arg`, then the items, the marks, the stamp and
+/// the outputs; it returns how many leading items it did) where the CPU has it, then
+/// `out[k] = $one` with `$x` the item for every marked `k` it left.
+macro_rules! each_marked {
+    ($items:expr, $marks:expr, $stamp:expr, $out:expr, $lanes:path [$($arg:expr),*], |$x:ident| $one:expr) => {{
+        let (items, marks, stamp, out) = ($items, $marks, $stamp, $out);
+        let n = out.len().min(items.len()).min(marks.len());
+        #[allow(unused_mut)]
+        let mut done = 0;
+        #[cfg(target_arch = "x86_64")]
+        if crate::raster::masked::available() {
+            // SAFETY: AVX2 is available; the slices are cut to `n`.
+            done = unsafe { $lanes($($arg,)* &items[..n], &marks[..n], stamp, &mut out[..n]) };
+        }
+        for k in done..n {
+            if marks[k] == stamp {
+                let $x = items[k];
+                out[k] = $one;
+            }
+        }
+    }};
+}
+
 /// `out[k] = m.transform_point3(positions[k])` for every `k` whose `marks[k]` is
 /// `stamp` (others may be written too, with their own values). The slices have one
 /// length.
 pub(crate) fn view_positions(m: &Mat4, positions: &[Vec3], marks: &[u32], stamp: u32, out: &mut [Vec3]) {
-    let n = out.len().min(positions.len()).min(marks.len());
-    let mut done = 0;
-    #[cfg(target_arch = "x86_64")]
-    if crate::raster::masked::available() {
-        // SAFETY: AVX2 is available; the slices are cut to `n`.
-        done = unsafe { avx2::view_positions(m, &positions[..n], &marks[..n], stamp, &mut out[..n]) };
-    }
-    for k in done..n {
-        if marks[k] == stamp {
-            out[k] = m.transform_point3(positions[k]);
-        }
-    }
+    each_marked!(positions, marks, stamp, out, avx2::view_positions[m], |p| m
+        .transform_point3(p));
 }
 
 /// `out[k] = unit(m * normals[k])` for every `k` whose `marks[k]` is `stamp`. Others may
 /// be written too, with that same value (the lanes go eight at a time, and a group of
 /// eight with no marked vertex is skipped). The three slices have the same length.
 pub(crate) fn unit_normals(m: &Mat3, normals: &[Vec3], marks: &[u32], stamp: u32, out: &mut [Vec3]) {
-    let n = out.len().min(normals.len()).min(marks.len());
-    let mut done = 0;
-    #[cfg(target_arch = "x86_64")]
-    if crate::raster::masked::available() {
-        // SAFETY: AVX2 is available; the slices are cut to `n`.
-        done = unsafe { avx2::unit_normals(m, &normals[..n], &marks[..n], stamp, &mut out[..n]) };
-    }
-    for k in done..n {
-        if marks[k] == stamp {
-            out[k] = unit(*m * normals[k]);
-        }
-    }
+    each_marked!(normals, marks, stamp, out, avx2::unit_normals[m], |n| unit(
+        *m * n
+    ));
 }
 
 /// `out[k] = one.color(normals[k])` for every `k` whose `marks[k]` is `stamp` (others
@@ -147,18 +152,9 @@ pub(crate) fn one_light_colors<P: Power>(
     stamp: u32,
     out: &mut [[f32; 3]],
 ) {
-    let n = out.len().min(normals.len()).min(marks.len());
-    let mut done = 0;
-    #[cfg(target_arch = "x86_64")]
-    if crate::raster::masked::available() {
-        // SAFETY: AVX2 is available; the slices are cut to `n`.
-        done = unsafe { avx2::one_light_colors(one, &normals[..n], &marks[..n], stamp, &mut out[..n]) };
-    }
-    for k in done..n {
-        if marks[k] == stamp {
-            out[k] = one.color(normals[k]).to_array();
-        }
-    }
+    each_marked!(normals, marks, stamp, out, avx2::one_light_colors[one], |n| one
+        .color(n)
+        .to_array());
 }
 
 #[cfg(target_arch = "x86_64")]
