@@ -53,7 +53,7 @@
 //!   the same wrap, clamp and cells, one 4-byte load per lane), where they had been
 //!   left to the portable code and nearest cost more than bilinear: textured Gouraud
 //!   seed at 1920x1080, two threads, 5 alternating rounds, nearest 4.32 → 2.72 ms
-//!   (per-round ratio 0.625; 0.863 of bilinear's time, where it had been 1.30x), the
+//!   (per-round ratio 0.625; 0.863 of bilinear's time, where it had been 1.25x), the
 //!   same pixels (PNGs of every mode, perspective, `--aa 4` and the checkerboard).
 
 use glam::Vec3;
