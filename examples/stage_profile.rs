@@ -17,12 +17,17 @@
 //! Arguments: `--obj FILE` (else the UV sphere of `--slices`, `--stacks`, 512x256 by
 //! default), `--size WxH` (640x480), `--mode flat|gouraud|phong` (gouraud), `--frames N`
 //! (5, after one untimed frame), `--threads N` (1: the per-vertex and per-face systems
-//! on a pool of N threads, in parallel chunks as the renderer runs them). After the
+//! on a pool of N threads, in parallel chunks as the renderer runs them, each frame in
+//! one entry into the pool as the renderer's; the fill stays on one thread). After the
 //! stages, each frame also fills the top and bottom halves of the image as two bands
 //! and a band of one row, one after the other on this thread (`fill top`, `fill
 //! bottom`, `fill 1 row`: what the renderer's bands cost, and what each band pays for
 //! walking the face list whatever its rows). Prints the frame's counts and the mean time of each
 //! stage (one run: for shares, not for A/B comparisons).
+//!
+//! With an entry into the pool per stage (before 2026-12-21), each stage also timed the
+//! pool's wake-up, and two threads showed no gain at all (the 512x256 sphere's back
+//! faces 0.86 → 1.11 ms); with one entry per frame, 0.75 → 0.46 ms.
 
 use phong_raster::components::{ShadingMode, Spin, Transform};
 use phong_raster::framebuffer::Framebuffer;
@@ -160,7 +165,7 @@ fn main() {
     let spinning = w.query::<(&Spin, &Transform)>().iter().count();
     let mut times = [0.0f64; 11];
     let mut stats = FrameStats::default();
-    for _ in 0..frames {
+    let mut one_frame = || {
         let mut ctx = frame_context(w, width, height).expect("a camera");
         ctx.parallel = threads > 1;
         stats = FrameStats::default();
@@ -174,13 +179,13 @@ fn main() {
         lap(0);
         stage_transform(w, &ctx, &mut stats);
         lap(1);
-        install(&mut || stage_back_faces(w, ctx.parallel, &mut stats));
+        stage_back_faces(w, ctx.parallel, &mut stats);
         lap(2);
-        install(&mut || stage_normals(w, &ctx));
+        stage_normals(w, &ctx);
         lap(3);
-        install(&mut || stage_view_volume(w, &ctx, &mut stats));
+        stage_view_volume(w, &ctx, &mut stats);
         lap(4);
-        install(&mut || stage_shading(w, &ctx));
+        stage_shading(w, &ctx);
         lap(5);
         stage_clear(&mut fb);
         lap(6);
@@ -198,6 +203,11 @@ fn main() {
         lap(9);
         fill_rows(w, &ctx, &mut fb, depth, [h - 1, h], &mut s);
         lap(10);
+    };
+    // The frame's stages in one entry into the pool, as the renderer runs them (an
+    // entry per stage timed each pool's wake-up as well).
+    for _ in 0..frames {
+        install(&mut one_frame);
     }
     let drawn: usize = w.query::<&RenderCache>().iter().map(|_| 1).sum::<usize>();
     println!(

@@ -89,6 +89,27 @@
 //! faces (the bunny's stages have 9 to 17, which bounds them at that many threads), band
 //! imbalance, and the memory bandwidth the cores share.
 //!
+//! The per-vertex and per-face stages one by one (`examples/stage_profile.rs`, 1920x1080,
+//! Gouraud, one against two threads, two runs each in a quiet spell, 2026-12-21), ms:
+//!
+//! | stage | bunny, 1 → 2 threads | 1024x512 sphere, 1 → 2 threads |
+//! |---|---|---|
+//! | back faces | 0.335 → 0.183 (1.83x) | 2.78 → 1.87 (1.49x) |
+//! | normals | 0.136 → 0.098 (1.39x) | 1.84 → 1.32 (1.39x) |
+//! | view volume | 0.320 → 0.216 (1.48x) | 5.26 → 3.07 (1.71x) |
+//! | shading | 0.080 → 0.048 (1.68x) | 1.00 → 0.65 (1.54x) |
+//! | all four | 0.871 → 0.545 (1.60x) | 10.88 → 6.91 (1.57x) |
+//!
+//! None of them reaches 1.8x. The sphere's arrays outgrow the caches (its face indices
+//! alone are 12.6 MB), and its stages scale least where they do the least arithmetic
+//! per byte (the normals, the back faces): memory bandwidth, not serial code. Read as
+//! Amdahl's law stage by stage (`s = 2t₂/t₁ − 1` each), the four would run 2.9x (bunny)
+//! and 2.8x (sphere) faster on 8 cores, 3.8x and 3.6x on 64. Chunks of 1024 instead of
+//! 4096 (more chunks to share) changed none of them (the bunny's stages, three runs
+//! each; `bench` on two threads, 7 alternating rounds: bunny 1080p Gouraud 0.947 and
+//! 0.978, Phong 0.950, bunny 640x480 1.001, the 1024x512 sphere 0.999, the seed 0.968:
+//! within noise) and were not kept.
+//!
 //! The systems keep their per-entity results in a [`RenderCache`] component ([`cache`])
 //! that the renderer adds on first sight and reuses, so steady-state frames do not
 //! allocate; [`compaction`] holds the parallel passes they share and [`stats`] their
