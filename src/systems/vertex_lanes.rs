@@ -187,6 +187,50 @@ mod avx2 {
         }
     }
 
+    /// The first item of every group of eight among the first `groups` (items `8g` to
+    /// `8g + 8`) with a mark equal to `stamp`, in order: the loop every kernel here runs
+    /// (the others are left as they were, with whatever their outputs held).
+    ///
+    /// # Safety
+    ///
+    /// AVX2 enabled in the caller, which the iterator's `next` (inlined) runs in; `marks`
+    /// holds at least `8·groups` items (fewer are never read: the groups stop there).
+    #[inline(always)]
+    unsafe fn marked_groups(marks: &[u32], stamp: u32, groups: usize) -> MarkedGroups<'_> {
+        MarkedGroups {
+            marks,
+            // SAFETY: the caller's AVX2.
+            stamp: unsafe { _mm256_set1_epi32(stamp as i32) },
+            k: 0,
+            end: 8 * groups.min(marks.len() / 8),
+        }
+    }
+
+    /// See [`marked_groups`].
+    struct MarkedGroups<'a> {
+        marks: &'a [u32],
+        stamp: __m256i,
+        k: usize,
+        end: usize,
+    }
+
+    impl Iterator for MarkedGroups<'_> {
+        type Item = usize;
+
+        #[inline(always)]
+        fn next(&mut self) -> Option<usize> {
+            while self.k < self.end {
+                let k = self.k;
+                self.k += 8;
+                // SAFETY: AVX2 (`marked_groups`' contract); `k + 8 <= end <= marks.len()`.
+                if unsafe { marked(self.marks, k, self.stamp) } != 0 {
+                    return Some(k);
+                }
+            }
+            None
+        }
+    }
+
     /// The lanes of `marks[k..k + 8]` equal to `stamp`, as bits.
     ///
     /// # Safety
@@ -234,16 +278,12 @@ mod avx2 {
         let cols = [m.x_axis, m.y_axis, m.z_axis, m.w_axis];
         let r = |i: usize| [s(cols[0][i]), s(cols[1][i]), s(cols[2][i]), s(cols[3][i])];
         let (mx, my, mz, mw) = (r(0), r(1), r(2), r(3));
-        let stamps = _mm256_set1_epi32(stamp as i32);
         let (one, zero, band) = (s(1.0), s(0.0), s(GUARD_BAND));
         let (hw, hh) = (s(hw), s(hh));
-        for g in 0..groups {
-            let k = 8 * g;
+        // SAFETY: AVX2 is enabled here; the groups are inside `marks`.
+        for k in unsafe { marked_groups(marks, stamp, groups) } {
             // SAFETY (the block): items `k..k + 8` are inside every slice.
             unsafe {
-                if marked(marks, k, stamps) == 0 {
-                    continue;
-                }
                 let [px, py, pz] = eight(positions, k);
                 let cx = row(mx, px, py, pz, one);
                 let cy = row(my, px, py, pz, one);
@@ -327,14 +367,10 @@ mod avx2 {
         let cols = [m.x_axis, m.y_axis, m.z_axis, m.w_axis];
         let r = |i: usize| [s(cols[0][i]), s(cols[1][i]), s(cols[2][i]), s(cols[3][i])];
         let (mx, my, mz) = (r(0), r(1), r(2));
-        let stamps = _mm256_set1_epi32(stamp as i32);
-        for g in 0..groups {
-            let k = 8 * g;
+        // SAFETY: AVX2 is enabled here; the groups are inside `marks`.
+        for k in unsafe { marked_groups(marks, stamp, groups) } {
             // SAFETY (the block): items `k..k + 8` are inside the three slices.
             unsafe {
-                if marked(marks, k, stamps) == 0 {
-                    continue;
-                }
                 let [px, py, pz] = eight(positions, k);
                 // `res = x_axis·x; res = y_axis·y + res; res = z_axis·z + res;
                 // res = w_axis + res`.
@@ -368,16 +404,12 @@ mod avx2 {
         let (ax, ay, az) = (s(a.x), s(a.y), s(a.z));
         let (bx, by, bz) = (s(b.x), s(b.y), s(b.z));
         let (cx, cy, cz) = (s(c.x), s(c.y), s(c.z));
-        let stamps = _mm256_set1_epi32(stamp as i32);
         let (smallest, largest) = (s(f32::MIN_POSITIVE), s(f32::MAX));
         let one = s(1.0);
-        for g in 0..groups {
-            let k = 8 * g;
+        // SAFETY: AVX2 is enabled here; the groups are inside `marks`.
+        for k in unsafe { marked_groups(marks, stamp, groups) } {
             // SAFETY (the block): items `k..k + 8` are inside the three slices.
             unsafe {
-                if marked(marks, k, stamps) == 0 {
-                    continue;
-                }
                 let [nx, ny, nz] = eight(normals, k);
                 // `res = x_axis·n.x; res = res + y_axis·n.y; res = res + z_axis·n.z`.
                 let mul = _mm256_mul_ps;
@@ -420,14 +452,10 @@ mod avx2 {
         out: &mut [[f32; 3]],
     ) -> usize {
         let groups = out.len() / 8;
-        let stamps = _mm256_set1_epi32(stamp as i32);
-        for g in 0..groups {
-            let k = 8 * g;
+        // SAFETY: AVX2 is enabled here; the groups are inside `marks`.
+        for k in unsafe { marked_groups(marks, stamp, groups) } {
             // SAFETY (the block): items `k..k + 8` are inside the three slices.
             unsafe {
-                if marked(marks, k, stamps) == 0 {
-                    continue;
-                }
                 let mut n = [[0.0f32; 8]; 3];
                 for (lanes, v) in n.iter_mut().zip(eight(normals, k)) {
                     _mm256_storeu_ps(lanes.as_mut_ptr(), v);
