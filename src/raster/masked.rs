@@ -44,6 +44,20 @@
 //!   the bunny 640x480 (depth-tested) 0.911, the teapot in Phong 1080p 0.827, the
 //!   512x256 sphere 640x480 0.895, textured Gouraud 1080p 0.941 (a scratch build
 //!   with the plain stores only).
+//! - on CPUs with AVX2 but not AVX-512 (AMD's Zen 2 and 3), a chunk that lies wholly in
+//!   its row ([`whole_lanes`], all but a row's last chunk near the image's right edge)
+//!   is stored by a plain load, a blend under the span's (or the depth test's) mask and
+//!   a plain store, its other lanes written back unchanged; the masked store remains
+//!   for the chunks at a row's end. On AMD's Zen 3 (EPYC, family 25 model 1) a
+//!   `vpmaskmovd` store of 8 lanes took 6.5 ns in a loop of independent stores, 3.4 ns
+//!   at 4 lanes, against 2.2 ns for the load, blend and store (a C loop of each;
+//!   the overlapping load after a store, as neighbouring triangles give, 1.0 ns).
+//!   The same pixels (35 PNGs, `cmp`). Two threads, 5 alternating rounds, per-round
+//!   ratios against the masked stores: the seed in Gouraud at 1920x1080 0.800, textured
+//!   (bilinear) 0.944, textured (nearest) 0.919; 7 rounds: the teapot in Phong 0.955,
+//!   the seed in Phong 0.978, the bunny at 1080p 1.027, at 640x480 1.066 (5
+//!   rounds) and on one thread 0.996; the 512x256 sphere at 640x480 on one thread (its faces go to
+//!   [`super::tiny`]'s batches, which store pixel by pixel) 1.013, 1.027 and 1.017.
 //! - Lost: always two masked chunks per row for narrow triangles (1.87 → 2.83 ms, the
 //!   colours went through the stack); beginning the next triangle before writing the
 //!   current one (1.65 → 2.0 ms as a call, 1.71 inlined); eager plane set-up (no
@@ -236,7 +250,7 @@ unsafe fn fill_rows<const N: usize, const W: usize, const DEPTH: bool, const K: 
                         if K {
                             store_depth_tested_k(d, zd, left, c, z)
                         } else {
-                            store_depth_tested(d, zd, left, c, z)
+                            store_depth_tested(d, zd, left, whole_lanes::<W>(p, width), c, z)
                         }
                     });
                     if left <= W as i32 {
@@ -254,7 +268,7 @@ unsafe fn fill_rows<const N: usize, const W: usize, const DEPTH: bool, const K: 
                         if K {
                             store_masked_k(d, left, c)
                         } else {
-                            store_masked(d, left, c)
+                            store_masked(d, left, whole_lanes::<W>(p, width), c)
                         }
                     };
                     if left <= W as i32 {
@@ -275,13 +289,17 @@ unsafe fn fill_rows<const N: usize, const W: usize, const DEPTH: bool, const K: 
 
 /// Depth-tests lanes `0..n` (none for `n ≤ 0`) of depths `z` against `zdst` and, where
 /// `z` is smaller (an ordered compare: NaN never passes), stores `z` and the colour of
-/// `v`. Returns how many lanes passed. Lanes past `n` are neither read nor written.
-/// `W` is 8 (one 256-bit register) or 4 (128 bits).
+/// `v`. Returns how many lanes passed. Lanes past `n` are not written: with `whole`
+/// (all `W` lanes lie in the caller's row) they are read and stored back unchanged by
+/// a plain load, a blend and a plain store, otherwise by AVX2's masked loads and
+/// stores, which do not touch them ([`whole_lanes`]). `W` is 8 (one 256-bit register)
+/// or 4 (128 bits).
 ///
 /// # Safety
 ///
 /// AVX2, and `dst..dst + min(n, W)` and `zdst..zdst + min(n, W)` readable and
-/// writable.
+/// writable; with `whole`, `dst..dst + W` and `zdst..zdst + W`, which no other thread
+/// writes meanwhile.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
@@ -289,6 +307,7 @@ unsafe fn store_depth_tested<const W: usize>(
     dst: *mut u32,
     zdst: *mut f32,
     n: i32,
+    whole: bool,
     v: [u32; W],
     z: [f32; W],
 ) -> u32 {
@@ -301,37 +320,59 @@ unsafe fn store_depth_tested<const W: usize>(
         let span = _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
         unsafe {
             let z = _mm256_loadu_ps(z.as_ptr());
-            let old = _mm256_maskload_ps(zdst.cast_const(), span);
-            let pass = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
-            _mm256_maskstore_ps(zdst, pass, z);
             let v = _mm256_loadu_si256(v.as_ptr().cast::<__m256i>());
-            _mm256_maskstore_epi32(dst.cast::<i32>(), pass, v);
+            let pass = if whole {
+                let old = _mm256_loadu_ps(zdst.cast_const());
+                let pass = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
+                _mm256_storeu_ps(zdst, _mm256_blendv_ps(old, z, _mm256_castsi256_ps(pass)));
+                let c = dst.cast::<__m256i>();
+                _mm256_storeu_si256(c, _mm256_blendv_epi8(_mm256_loadu_si256(c), v, pass));
+                pass
+            } else {
+                let old = _mm256_maskload_ps(zdst.cast_const(), span);
+                let pass = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
+                _mm256_maskstore_ps(zdst, pass, z);
+                _mm256_maskstore_epi32(dst.cast::<i32>(), pass, v);
+                pass
+            };
             (_mm256_movemask_ps(_mm256_castsi256_ps(pass)) as u32).count_ones()
         }
     } else {
         let span = _mm_cmpgt_epi32(_mm_set1_epi32(n), _mm_setr_epi32(0, 1, 2, 3));
         unsafe {
             let z = _mm_loadu_ps(z.as_ptr());
-            let old = _mm_maskload_ps(zdst.cast_const(), span);
-            let pass = _mm_and_si128(_mm_castps_si128(_mm_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
-            _mm_maskstore_ps(zdst, pass, z);
             let v = _mm_loadu_si128(v.as_ptr().cast::<__m128i>());
-            _mm_maskstore_epi32(dst.cast::<i32>(), pass, v);
+            let pass = if whole {
+                let old = _mm_loadu_ps(zdst.cast_const());
+                let pass = _mm_and_si128(_mm_castps_si128(_mm_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
+                _mm_storeu_ps(zdst, _mm_blendv_ps(old, z, _mm_castsi128_ps(pass)));
+                let c = dst.cast::<__m128i>();
+                _mm_storeu_si128(c, _mm_blendv_epi8(_mm_loadu_si128(c), v, pass));
+                pass
+            } else {
+                let old = _mm_maskload_ps(zdst.cast_const(), span);
+                let pass = _mm_and_si128(_mm_castps_si128(_mm_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
+                _mm_maskstore_ps(zdst, pass, z);
+                _mm_maskstore_epi32(dst.cast::<i32>(), pass, v);
+                pass
+            };
             (_mm_movemask_ps(_mm_castsi128_ps(pass)) as u32).count_ones()
         }
     }
 }
 
-/// Stores lanes `0..n` of `v` (none for `n ≤ 0`) at `dst`; the others are not
-/// touched and need not be addressable. `W` is 8 or 4, as in [`store_depth_tested`].
+/// Stores lanes `0..n` of `v` (none for `n ≤ 0`) at `dst`; the others keep their
+/// values: with `whole` stored back by a blend, otherwise not touched (and need not be
+/// addressable), as in [`store_depth_tested`]. `W` is 8 or 4.
 ///
 /// # Safety
 ///
-/// AVX2, and `dst..dst + min(n, W)` writable.
+/// AVX2, and `dst..dst + min(n, W)` writable; with `whole`, `dst..dst + W`, which no
+/// other thread writes meanwhile.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn store_masked<const W: usize>(dst: *mut u32, n: i32, v: [u32; W]) {
+unsafe fn store_masked<const W: usize>(dst: *mut u32, n: i32, whole: bool, v: [u32; W]) {
     use std::arch::x86_64::*;
     const { assert!(W == 4 || W == 8) };
     // SAFETY (both widths): `v` is `W` lanes; masked-off lanes are neither read nor
@@ -340,15 +381,35 @@ unsafe fn store_masked<const W: usize>(dst: *mut u32, n: i32, v: [u32; W]) {
         let mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
         unsafe {
             let v = _mm256_loadu_si256(v.as_ptr().cast::<__m256i>());
-            _mm256_maskstore_epi32(dst.cast::<i32>(), mask, v);
+            if whole {
+                let c = dst.cast::<__m256i>();
+                _mm256_storeu_si256(c, _mm256_blendv_epi8(_mm256_loadu_si256(c), v, mask));
+            } else {
+                _mm256_maskstore_epi32(dst.cast::<i32>(), mask, v);
+            }
         }
     } else {
         let mask = _mm_cmpgt_epi32(_mm_set1_epi32(n), _mm_setr_epi32(0, 1, 2, 3));
         unsafe {
             let v = _mm_loadu_si128(v.as_ptr().cast::<__m128i>());
-            _mm_maskstore_epi32(dst.cast::<i32>(), mask, v);
+            if whole {
+                let c = dst.cast::<__m128i>();
+                _mm_storeu_si128(c, _mm_blendv_epi8(_mm_loadu_si128(c), v, mask));
+            } else {
+                _mm_maskstore_epi32(dst.cast::<i32>(), mask, v);
+            }
         }
     }
+}
+
+/// Whether a chunk of `W` lanes from column `p` lies wholly in a row of `width` pixels,
+/// so that its masked store may be a plain load, a blend and a plain store (see the
+/// module notes: AVX2's masked stores are slow microcoded ones on AMD's Zen 2 and 3).
+/// The rows of a band are its thread's alone, so the lanes stored back unchanged race
+/// with no other writer.
+#[inline(always)]
+pub(super) fn whole_lanes<const W: usize>(p: usize, width: usize) -> bool {
+    p + W <= width
 }
 
 /// The mask of lanes `0..n` of `W` (none for `n ≤ 0`, all for `n ≥ W`).
@@ -644,7 +705,12 @@ pub(crate) mod tests {
             rows in (0usize..50, 1usize..50),
             z in prop::collection::vec(float_in(0.0, 1.0), 1..40),
         ) {
-            prop_assume!(available() && avx512());
+            // Skipped (every case passes untested) on a CPU without AVX-512 F and VL:
+            // there is only one store set to compare. An assumption would reject every
+            // case, which proptest counts as a failure.
+            if !(available() && avx512()) {
+                return Ok(());
+            }
             let v: [ScreenVertex<3>; 3] =
                 std::array::from_fn(|k| vertex(p[k].0, p[k].1, p[k].2, [c[k].0, c[k].1, c[k].2]));
             let row0 = rows.0.min(h - 1);

@@ -36,7 +36,7 @@
 //! 1.006x the time and nearest 1.054x: perf put 7.6 % of the fill's samples on the
 //! scatter (`vpscatterdd`), about what the runs' rotations and stores had cost.
 
-use super::masked::Written;
+use super::masked::{whole_lanes, Written};
 use super::scan::{begin, Scan};
 use super::{Scissor, ScreenVertex, Setup};
 
@@ -110,13 +110,15 @@ unsafe fn fill_avx512<const N: usize, const W: usize, const DEPTH: bool, R: Pixe
 
 /// A run of a chunk: pixels of one row at consecutive lanes, from lane `lane`, stored
 /// from `at` (an index into the band's colour rows) where `mask` (relative to `lane`)
-/// has a bit.
+/// has a bit; `whole` when all `W` lanes from `at` lie in the row
+/// ([`super::masked::whole_lanes`]: stored by a blend, not by AVX2's masked store).
 #[derive(Debug, Clone, Copy, Default)]
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 struct Run {
     at: usize,
     lane: u32,
     mask: u32,
+    whole: bool,
 }
 
 /// The pixels waiting to be shaded: the first chunk's columns and rows, lane by lane,
@@ -159,8 +161,9 @@ impl<const W: usize> Pending<W> {
         }
     }
 
-    /// Appends the `len` pixels from column `p` of row `j` (at `at` in the band) to be
-    /// stored where `mask` has a bit, `len` at most `W` and `mask` below `1 << len`:
+    /// Appends the `len` pixels from column `p` of row `j` (at `at` in the band, whose
+    /// rows are `width` pixels) to be stored where `mask` has a bit, `len` at most `W`
+    /// and `mask` below `1 << len`:
     /// lane `k` from `n` to `n + len` takes column `p + k − n` (past `W`, lane `k − W`
     /// of the next chunk).
     ///
@@ -168,7 +171,7 @@ impl<const W: usize> Pending<W> {
     ///
     /// AVX2 enabled in the caller.
     #[inline(always)]
-    unsafe fn push(&mut self, p: i32, j: i32, at: usize, len: usize, mask: u32) {
+    unsafe fn push(&mut self, p: i32, j: i32, at: usize, width: usize, len: usize, mask: u32) {
         let n0 = self.n as i32;
         // SAFETY: the caller's AVX2; each access is one whole array of `W` lanes.
         unsafe {
@@ -181,6 +184,7 @@ impl<const W: usize> Pending<W> {
             at,
             lane: n0 as u32,
             mask: mask & ((1 << first) - 1),
+            whole: whole_lanes::<W>(p as usize, width),
         };
         self.count += 1;
         if len > first {
@@ -188,6 +192,7 @@ impl<const W: usize> Pending<W> {
                 at: at + first,
                 lane: 0,
                 mask: mask >> first,
+                whole: whole_lanes::<W>(p as usize + first, width),
             });
         }
         self.n += len;
@@ -353,21 +358,29 @@ unsafe fn fill_packed<
                     let z = x.map(|x| zr + dz * x);
                     // SAFETY: AVX2 (and with `K` AVX-512) is enabled in the caller; the
                     // lanes used lie in the row (`p + left <= width`).
-                    let pass = unsafe { depth_pass::<W, K>(zbase.wrapping_add(at), left, z) };
+                    let whole = whole_lanes::<W>(p as usize, width);
+                    let pass = unsafe { depth_pass::<W, K>(zbase.wrapping_add(at), left, whole, z) };
                     if pass != 0 {
                         // From the first pixel that passed to the last.
                         let (lo, hi) = (pass.trailing_zeros(), 32 - pass.leading_zeros());
                         let l = lo as usize;
                         // SAFETY: the caller's AVX2.
                         unsafe {
-                            pending.push(p + lo as i32, j as i32, at + l, (hi - lo) as usize, pass >> lo)
+                            pending.push(
+                                p + lo as i32,
+                                j as i32,
+                                at + l,
+                                width,
+                                (hi - lo) as usize,
+                                pass >> lo,
+                            )
                         };
                         pixels += u64::from(pass.count_ones());
                     }
                 } else {
                     let take = (left as usize).min(W);
                     // SAFETY: the caller's AVX2.
-                    unsafe { pending.push(p, j as i32, at, take, (1 << take) - 1) };
+                    unsafe { pending.push(p, j as i32, at, width, take, (1 << take) - 1) };
                     pixels += take as u64;
                 }
                 if pending.n >= W {
@@ -430,7 +443,13 @@ unsafe fn flush<const N: usize, const W: usize, const K: bool, R: PixelChunks<N,
                     _mm256_mask_storeu_epi32(dst, run.mask as u8, v);
                 } else {
                     let m = _mm256_set1_epi32(run.mask as i32);
-                    _mm256_maskstore_epi32(dst, _mm256_cmpeq_epi32(_mm256_and_si256(m, bits), bits), v);
+                    let m = _mm256_cmpeq_epi32(_mm256_and_si256(m, bits), bits);
+                    if run.whole {
+                        let d = dst.cast::<__m256i>();
+                        _mm256_storeu_si256(d, _mm256_blendv_epi8(_mm256_loadu_si256(d), v, m));
+                    } else {
+                        _mm256_maskstore_epi32(dst, m, v);
+                    }
                 }
             }
         } else {
@@ -448,7 +467,13 @@ unsafe fn flush<const N: usize, const W: usize, const K: bool, R: PixelChunks<N,
                     _mm_mask_storeu_epi32(dst, run.mask as u8, v);
                 } else {
                     let m = _mm_set1_epi32(run.mask as i32);
-                    _mm_maskstore_epi32(dst, _mm_cmpeq_epi32(_mm_and_si128(m, bits), bits), v);
+                    let m = _mm_cmpeq_epi32(_mm_and_si128(m, bits), bits);
+                    if run.whole {
+                        let d = dst.cast::<__m128i>();
+                        _mm_storeu_si128(d, _mm_blendv_epi8(_mm_loadu_si128(d), v, m));
+                    } else {
+                        _mm_maskstore_epi32(dst, m, v);
+                    }
                 }
             }
         }
@@ -465,7 +490,7 @@ unsafe fn flush<const N: usize, const W: usize, const K: bool, R: PixelChunks<N,
 /// AVX2, with `K` AVX-512 F and VL, and `zdst..zdst + min(n, W)` readable and writable.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn depth_pass<const W: usize, const K: bool>(zdst: *mut f32, n: i32, z: [f32; W]) -> u32 {
+unsafe fn depth_pass<const W: usize, const K: bool>(zdst: *mut f32, n: i32, whole: bool, z: [f32; W]) -> u32 {
     use std::arch::x86_64::*;
     // SAFETY (every branch): `z` is `W` lanes; masked-off lanes are neither read nor
     // written (a masked-off AVX2 load lane reads as 0, and the span mask removes it from
@@ -489,16 +514,32 @@ unsafe fn depth_pass<const W: usize, const K: bool>(zdst: *mut f32, n: i32, z: [
         } else if W == 8 {
             let span = _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
             let z = _mm256_loadu_ps(z.as_ptr());
-            let old = _mm256_maskload_ps(zdst.cast_const(), span);
+            let old = if whole {
+                _mm256_loadu_ps(zdst.cast_const())
+            } else {
+                _mm256_maskload_ps(zdst.cast_const(), span)
+            };
             let pass = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
-            _mm256_maskstore_ps(zdst, pass, z);
+            if whole {
+                _mm256_storeu_ps(zdst, _mm256_blendv_ps(old, z, _mm256_castsi256_ps(pass)));
+            } else {
+                _mm256_maskstore_ps(zdst, pass, z);
+            }
             _mm256_movemask_ps(_mm256_castsi256_ps(pass)) as u32
         } else {
             let span = _mm_cmpgt_epi32(_mm_set1_epi32(n), _mm_setr_epi32(0, 1, 2, 3));
             let z = _mm_loadu_ps(z.as_ptr());
-            let old = _mm_maskload_ps(zdst.cast_const(), span);
+            let old = if whole {
+                _mm_loadu_ps(zdst.cast_const())
+            } else {
+                _mm_maskload_ps(zdst.cast_const(), span)
+            };
             let pass = _mm_and_si128(_mm_castps_si128(_mm_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
-            _mm_maskstore_ps(zdst, pass, z);
+            if whole {
+                _mm_storeu_ps(zdst, _mm_blendv_ps(old, z, _mm_castsi128_ps(pass)));
+            } else {
+                _mm_maskstore_ps(zdst, pass, z);
+            }
             _mm_movemask_ps(_mm_castsi128_ps(pass)) as u32
         }
     }
