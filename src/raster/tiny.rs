@@ -93,6 +93,14 @@
 //!   the same PNGs (29 scenes and modes, `cmp`). Flat batches without the depth test
 //!   too ([`fill_flat`]: no vertex colours and no per-pixel work, each face's colour
 //!   scattered): the 512x256 sphere in flat at 640x480, one thread, 0.932 (11 rounds).
+//! - without AVX-512, the same writes in any order ([`scatter_spans`] without its
+//!   scatters): per row and pixel column, eight scalar stores, each lane's to its pixel
+//!   or, where the lane's span does not reach the column, to a slot on the stack, in
+//!   place of the loop per triangle and row. AMD EPYC (Zen 3, AVX2 only) VM, 7
+//!   alternating rounds, per-round ratios against the loops: the 512x256 sphere at
+//!   640x480 on one thread 0.942 in Gouraud and 0.972 in flat, the 1024x512 sphere at
+//!   1920x1080 on two threads 0.901, the seed at 1080p 0.967; callgrind, the 512x256
+//!   sphere, 3 frames: 218.8 → 206.3 M instructions. The same PNGs (35 scenes, `cmp`).
 //! - left: with the depth test the pixels are written by a scalar loop per triangle
 //!   (the order must be the faces' order, so no scatter across lanes). Tried and
 //!   dropped for the depth test: each triangle's
@@ -837,8 +845,8 @@ fn done(pixels: u64, rect: [i32; 4]) -> Filled {
 }
 
 /// The body of [`fill_gouraud`] and (`FLAT`: no vertex colours, `colors` unused)
-/// [`fill_flat`]; with `SCATTER` (Gouraud without the depth test) the pixels are
-/// written by [`scatter_spans`].
+/// [`fill_flat`]; without the depth test the pixels are written by [`scatter_spans`]
+/// (by AVX-512 scatters with `SCATTER`).
 ///
 /// # Safety
 ///
@@ -961,9 +969,10 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
         let r = bounds(&e);
         let mut pixels = 0u64;
         let mut rect = [i32::MAX, 0, i32::MAX, 0];
-        if SCATTER && !DEPTH {
+        if !DEPTH {
             let flat = FLAT.then(|| _mm256_loadu_si256(batch.colors.as_ptr().cast()));
-            let Some(wrote) = scatter_spans(color, &at, &n, rgb, flat, &longest[..rows], count) else {
+            let Some(wrote) = scatter_spans::<SCATTER>(color, &at, &n, rgb, flat, &longest[..rows], count)
+            else {
                 return Filled::Fallback;
             };
             for (l, &w) in wrote.iter().enumerate().take(count) {
@@ -1012,8 +1021,11 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
 
 /// Writes the spans of the batch's first `count` triangles (row `k`'s span of lane `l`:
 /// `n[k][l]` pixels from `color[at[k][l]]`, their colours `rgb[k][p][l]`, or lane `l` of
-/// `flat` for flat faces, whose `rgb` is not read) by one AVX-512
-/// scatter per row and pixel column `p < longest[k]`, the lanes whose span reaches `p`;
+/// `flat` for flat faces, whose `rgb` is not read) by one AVX-512 (`K`)
+/// scatter per row and pixel column `p < longest[k]`, the lanes whose span reaches `p`
+/// (without `K`, eight scalar stores in its place, each lane's to its pixel or, for a
+/// lane whose span does not reach `p`, to a slot on the stack: no branch on a span's
+/// length);
 /// returns each lane's pixel count, or `None`, having written nothing, if a span is not
 /// inside `color` (which `checked_indices` and the walk rule out; checked here because
 /// a scatter, unlike a slice, is not). The order in which the triangles' pixels land is
@@ -1025,11 +1037,11 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
 ///
 /// # Safety
 ///
-/// AVX2, AVX-512 F and VL; `rgb` written for every lane of rows `k < longest.len()`
-/// and pixels `p < longest[k]`.
+/// AVX2, with `K` AVX-512 F and VL; `rgb` written for every lane of rows
+/// `k < longest.len()` and pixels `p < longest[k]`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn scatter_spans(
+unsafe fn scatter_spans<const K: bool>(
     color: &mut [u32],
     at: &[[i32; LANES]; ROWS],
     n: &[[i32; LANES]; ROWS],
@@ -1059,6 +1071,37 @@ unsafe fn scatter_spans(
         }
         let base = color.as_mut_ptr().cast::<i32>();
         let mut total = _mm256_setzero_si256();
+        if !K {
+            // Where the lanes whose span does not reach a column store.
+            let mut slot = 0u32;
+            let slot: *mut u32 = &raw mut slot;
+            let mut solid = [0u32; LANES];
+            if let Some(c) = flat {
+                _mm256_storeu_si256(solid.as_mut_ptr().cast(), c);
+            }
+            let base = base.cast::<u32>();
+            for (k, &len) in longest.iter().enumerate() {
+                total = _mm256_add_epi32(total, _mm256_loadu_si256(n[k].as_ptr().cast()));
+                let reach: [usize; LANES] =
+                    std::array::from_fn(|l| if l < count { n[k][l].max(0) as usize } else { 0 });
+                for p in 0..len {
+                    // `p < longest[k]`: a row of `rgb` written for every lane.
+                    let v = if flat.is_some() { &solid } else { &(*rgb)[k][p] };
+                    for l in 0..LANES {
+                        // Inside `color` where `p < n` (checked above).
+                        let dst = if p < reach[l] {
+                            base.wrapping_add(at[k][l] as usize + p)
+                        } else {
+                            slot
+                        };
+                        dst.write(v[l]);
+                    }
+                }
+            }
+            let mut wrote = [0i32; LANES];
+            _mm256_storeu_si256(wrote.as_mut_ptr().cast(), total);
+            return Some(wrote);
+        }
         for (k, &len) in longest.iter().enumerate() {
             let (at, n) = (
                 _mm256_loadu_si256(at[k].as_ptr().cast()),
@@ -1355,32 +1398,47 @@ mod tests {
         }
     }
 
-    /// The scattered writes refuse spans outside the colour rows, writing nothing, and
-    /// write the ones inside.
+    /// The scattered writes (AVX-512's scatters, and AVX2's stores in their place) refuse
+    /// spans outside the colour rows, writing nothing, and write the ones inside, of the
+    /// batch's first lanes only.
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn scattered_spans_stay_inside_the_rows() {
-        if !masked::avx512() {
+        if !masked::available() {
             return;
         }
-        let mut at = [[0i32; LANES]; ROWS];
-        let mut n = [[0i32; LANES]; ROWS];
-        let rgb = [[[7u32; LANES]; COLS]; ROWS];
-        (at[0][1], n[0][1]) = (10, 2);
-        for (place, len, ok) in [(14, 2, true), (15, 2, false), (-1, 1, false), (99, 0, true)] {
-            (at[1][2], n[1][2]) = (place, len);
-            let mut color = vec![0u32; 16];
-            // SAFETY: AVX2, AVX-512 F and VL were detected; `rgb` is initialised.
-            let wrote = unsafe { scatter_spans(&mut color, &at, &n, &rgb, None, &[2, 2], 3) };
-            assert_eq!(wrote.is_some(), ok, "span at {place}, {len} pixels");
-            let written: Vec<usize> = (0..16).filter(|&i| color[i] == 7).collect();
-            if ok {
-                let mut want = vec![10, 11];
-                want.extend((place.max(0) as usize..).take(len as usize));
-                assert_eq!(written, want);
-                assert_eq!(wrote.unwrap()[..3], [0, 2, len]);
-            } else {
-                assert!(written.is_empty());
+        for scatter in [false, true] {
+            if scatter && !masked::avx512() {
+                continue;
+            }
+            let mut at = [[0i32; LANES]; ROWS];
+            let mut n = [[0i32; LANES]; ROWS];
+            let rgb = [[[7u32; LANES]; COLS]; ROWS];
+            (at[0][1], n[0][1]) = (10, 2);
+            // Lane 5 is past the batch's 3 triangles: never written.
+            (at[0][5], n[0][5]) = (0, 2);
+            for (place, len, ok) in [(14, 2, true), (15, 2, false), (-1, 1, false), (99, 0, true)] {
+                (at[1][2], n[1][2]) = (place, len);
+                let mut color = vec![0u32; 16];
+                // SAFETY: AVX2 (and with `scatter` AVX-512 F and VL) were detected; `rgb`
+                // is initialised.
+                let wrote = unsafe {
+                    if scatter {
+                        scatter_spans::<true>(&mut color, &at, &n, &rgb, None, &[2, 2], 3)
+                    } else {
+                        scatter_spans::<false>(&mut color, &at, &n, &rgb, None, &[2, 2], 3)
+                    }
+                };
+                assert_eq!(wrote.is_some(), ok, "span at {place}, {len} pixels");
+                let written: Vec<usize> = (0..16).filter(|&i| color[i] == 7).collect();
+                if ok {
+                    let mut want = vec![10, 11];
+                    want.extend((place.max(0) as usize..).take(len as usize));
+                    assert_eq!(written, want, "scatter {scatter}");
+                    assert_eq!(wrote.unwrap()[..3], [0, 2, len]);
+                } else {
+                    assert!(written.is_empty());
+                }
             }
         }
     }
@@ -1813,7 +1871,7 @@ mod tests {
                     (true, true) => both!(true, true),
                 }
             };
-            if !depth_test && masked::avx512() {
+            if !depth_test {
                 // The scattered writes (`scatter_spans`) land in another order: where
                 // triangles overlap, a pixel may hold any of their colours.
                 let singles: Vec<Vec<u32>> = tris
