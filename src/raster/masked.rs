@@ -315,7 +315,8 @@ unsafe fn store_depth_tested<const W: usize>(
     const { assert!(W == 4 || W == 8) };
     // SAFETY (both widths): `v` and `z` are `W` lanes each; masked-off lanes of `zdst`
     // and `dst` are neither read nor written (a masked-off load lane reads as 0, and
-    // the span mask removes it from the test).
+    // the span mask removes it from the test), except with `whole`, where all `W` lanes
+    // are the caller's to read and write back.
     if W == 8 {
         let span = _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
         unsafe {
@@ -376,7 +377,7 @@ unsafe fn store_masked<const W: usize>(dst: *mut u32, n: i32, whole: bool, v: [u
     use std::arch::x86_64::*;
     const { assert!(W == 4 || W == 8) };
     // SAFETY (both widths): `v` is `W` lanes; masked-off lanes are neither read nor
-    // written.
+    // written, except with `whole`, where all `W` lanes are the caller's.
     if W == 8 {
         let mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
         unsafe {

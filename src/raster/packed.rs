@@ -482,19 +482,23 @@ unsafe fn flush<const N: usize, const W: usize, const K: bool, R: PixelChunks<N,
 
 /// Depth-tests lanes `0..n` (none for `n ≤ 0`) of depths `z` against `zdst`; where `z`
 /// is smaller (an ordered compare: NaN never passes) it stores `z`. Returns the mask of
-/// the lanes that passed. Lanes past `n` are neither read nor written. The test of
+/// the lanes that passed. Lanes past `n` are not written: without `K` and with `whole`
+/// they are read and stored back unchanged (a plain load, a blend and a plain store,
+/// [`super::masked::whole_lanes`]), otherwise neither read nor written. The test of
 /// [`super::masked`]'s depth-tested stores, without the colour.
 ///
 /// # Safety
 ///
-/// AVX2, with `K` AVX-512 F and VL, and `zdst..zdst + min(n, W)` readable and writable.
+/// AVX2, with `K` AVX-512 F and VL, and `zdst..zdst + min(n, W)` readable and writable;
+/// with `whole`, `zdst..zdst + W`, which no other thread writes meanwhile.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn depth_pass<const W: usize, const K: bool>(zdst: *mut f32, n: i32, whole: bool, z: [f32; W]) -> u32 {
     use std::arch::x86_64::*;
     // SAFETY (every branch): `z` is `W` lanes; masked-off lanes are neither read nor
     // written (a masked-off AVX2 load lane reads as 0, and the span mask removes it from
-    // the test).
+    // the test), except with `whole`, where all `W` lanes are the caller's to read and
+    // write back.
     unsafe {
         if K {
             let span = ((1u32 << n.clamp(0, W as i32)) - 1) as u8;
