@@ -66,6 +66,8 @@
 use super::scan::{begin, Scan};
 use super::span::Chunk;
 use super::{Scissor, ScreenVertex, Setup};
+#[cfg(target_arch = "x86_64")]
+use std::arch::x86_64::{__m128, __m128i, __m256, __m256i};
 
 /// Lanes per masked chunk (one 256-bit register of `u32`).
 pub const WIDE: usize = 8;
@@ -322,20 +324,8 @@ unsafe fn store_depth_tested<const W: usize>(
         unsafe {
             let z = _mm256_loadu_ps(z.as_ptr());
             let v = _mm256_loadu_si256(v.as_ptr().cast::<__m256i>());
-            let pass = if whole {
-                let old = _mm256_loadu_ps(zdst.cast_const());
-                let pass = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
-                _mm256_storeu_ps(zdst, _mm256_blendv_ps(old, z, _mm256_castsi256_ps(pass)));
-                let c = dst.cast::<__m256i>();
-                _mm256_storeu_si256(c, _mm256_blendv_epi8(_mm256_loadu_si256(c), v, pass));
-                pass
-            } else {
-                let old = _mm256_maskload_ps(zdst.cast_const(), span);
-                let pass = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
-                _mm256_maskstore_ps(zdst, pass, z);
-                _mm256_maskstore_epi32(dst.cast::<i32>(), pass, v);
-                pass
-            };
+            let pass = depth_test8(zdst, span, whole, z);
+            store_lanes8(dst, pass, whole, v);
             (_mm256_movemask_ps(_mm256_castsi256_ps(pass)) as u32).count_ones()
         }
     } else {
@@ -343,20 +333,8 @@ unsafe fn store_depth_tested<const W: usize>(
         unsafe {
             let z = _mm_loadu_ps(z.as_ptr());
             let v = _mm_loadu_si128(v.as_ptr().cast::<__m128i>());
-            let pass = if whole {
-                let old = _mm_loadu_ps(zdst.cast_const());
-                let pass = _mm_and_si128(_mm_castps_si128(_mm_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
-                _mm_storeu_ps(zdst, _mm_blendv_ps(old, z, _mm_castsi128_ps(pass)));
-                let c = dst.cast::<__m128i>();
-                _mm_storeu_si128(c, _mm_blendv_epi8(_mm_loadu_si128(c), v, pass));
-                pass
-            } else {
-                let old = _mm_maskload_ps(zdst.cast_const(), span);
-                let pass = _mm_and_si128(_mm_castps_si128(_mm_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
-                _mm_maskstore_ps(zdst, pass, z);
-                _mm_maskstore_epi32(dst.cast::<i32>(), pass, v);
-                pass
-            };
+            let pass = depth_test4(zdst, span, whole, z);
+            store_lanes4(dst, pass, whole, v);
             (_mm_movemask_ps(_mm_castsi128_ps(pass)) as u32).count_ones()
         }
     }
@@ -381,25 +359,117 @@ unsafe fn store_masked<const W: usize>(dst: *mut u32, n: i32, whole: bool, v: [u
     if W == 8 {
         let mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
         unsafe {
-            let v = _mm256_loadu_si256(v.as_ptr().cast::<__m256i>());
-            if whole {
-                let c = dst.cast::<__m256i>();
-                _mm256_storeu_si256(c, _mm256_blendv_epi8(_mm256_loadu_si256(c), v, mask));
-            } else {
-                _mm256_maskstore_epi32(dst.cast::<i32>(), mask, v);
-            }
+            store_lanes8(dst, mask, whole, _mm256_loadu_si256(v.as_ptr().cast::<__m256i>()));
         }
     } else {
         let mask = _mm_cmpgt_epi32(_mm_set1_epi32(n), _mm_setr_epi32(0, 1, 2, 3));
         unsafe {
-            let v = _mm_loadu_si128(v.as_ptr().cast::<__m128i>());
-            if whole {
-                let c = dst.cast::<__m128i>();
-                _mm_storeu_si128(c, _mm_blendv_epi8(_mm_loadu_si128(c), v, mask));
-            } else {
-                _mm_maskstore_epi32(dst.cast::<i32>(), mask, v);
-            }
+            store_lanes4(dst, mask, whole, _mm_loadu_si128(v.as_ptr().cast::<__m128i>()));
         }
+    }
+}
+
+/// Stores the lanes of `v` that `mask` selects (a lane of all ones) at `dst`; the
+/// others keep their values. With `whole` by a plain load, a blend and a plain store,
+/// which read all 8 lanes and store the unselected ones back unchanged; otherwise by
+/// AVX2's masked store, which touches no unselected lane (the module notes: on AMD's
+/// Zen 2 and 3 a masked store is a slow microcoded one, so it is kept for the chunks
+/// that [`whole_lanes`] leaves out).
+///
+/// # Safety
+///
+/// AVX2, and the selected lanes of `dst..dst + 8` writable; with `whole`, all 8, which
+/// no other thread writes meanwhile.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(super) unsafe fn store_lanes8(dst: *mut u32, mask: __m256i, whole: bool, v: __m256i) {
+    use std::arch::x86_64::*;
+    // SAFETY: the caller's.
+    unsafe {
+        if whole {
+            let d = dst.cast::<__m256i>();
+            _mm256_storeu_si256(d, _mm256_blendv_epi8(_mm256_loadu_si256(d), v, mask));
+        } else {
+            _mm256_maskstore_epi32(dst.cast::<i32>(), mask, v);
+        }
+    }
+}
+
+/// [`store_lanes8`] at 4 lanes (128 bits).
+///
+/// # Safety
+///
+/// As [`store_lanes8`]'s, for `dst..dst + 4`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(super) unsafe fn store_lanes4(dst: *mut u32, mask: __m128i, whole: bool, v: __m128i) {
+    use std::arch::x86_64::*;
+    // SAFETY: the caller's.
+    unsafe {
+        if whole {
+            let d = dst.cast::<__m128i>();
+            _mm_storeu_si128(d, _mm_blendv_epi8(_mm_loadu_si128(d), v, mask));
+        } else {
+            _mm_maskstore_epi32(dst.cast::<i32>(), mask, v);
+        }
+    }
+}
+
+/// The depth test of 8 lanes: where `span` selects a lane (all ones) and its depth in
+/// `z` is smaller than the one at `zdst` (an ordered compare: NaN never passes), stores
+/// it there; returns the lanes that passed. The unselected lanes are read and stored
+/// back unchanged with `whole`, otherwise neither read nor written (a masked-off lane of
+/// AVX2's masked load reads as 0, and `span` removes it from the test), as in
+/// [`store_lanes8`].
+///
+/// # Safety
+///
+/// AVX2, and the lanes of `zdst..zdst + 8` that `span` selects readable and writable;
+/// with `whole`, all 8, which no other thread writes meanwhile.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(super) unsafe fn depth_test8(zdst: *mut f32, span: __m256i, whole: bool, z: __m256) -> __m256i {
+    use std::arch::x86_64::*;
+    // SAFETY: the caller's.
+    unsafe {
+        let old = if whole {
+            _mm256_loadu_ps(zdst.cast_const())
+        } else {
+            _mm256_maskload_ps(zdst.cast_const(), span)
+        };
+        let pass = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
+        if whole {
+            _mm256_storeu_ps(zdst, _mm256_blendv_ps(old, z, _mm256_castsi256_ps(pass)));
+        } else {
+            _mm256_maskstore_ps(zdst, pass, z);
+        }
+        pass
+    }
+}
+
+/// [`depth_test8`] at 4 lanes (128 bits).
+///
+/// # Safety
+///
+/// As [`depth_test8`]'s, for `zdst..zdst + 4`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(super) unsafe fn depth_test4(zdst: *mut f32, span: __m128i, whole: bool, z: __m128) -> __m128i {
+    use std::arch::x86_64::*;
+    // SAFETY: the caller's.
+    unsafe {
+        let old = if whole {
+            _mm_loadu_ps(zdst.cast_const())
+        } else {
+            _mm_maskload_ps(zdst.cast_const(), span)
+        };
+        let pass = _mm_and_si128(_mm_castps_si128(_mm_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
+        if whole {
+            _mm_storeu_ps(zdst, _mm_blendv_ps(old, z, _mm_castsi128_ps(pass)));
+        } else {
+            _mm_maskstore_ps(zdst, pass, z);
+        }
+        pass
     }
 }
 

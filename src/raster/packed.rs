@@ -36,6 +36,8 @@
 //! 1.006x the time and nearest 1.054x: perf put 7.6 % of the fill's samples on the
 //! scatter (`vpscatterdd`), about what the runs' rotations and stores had cost.
 
+#[cfg(target_arch = "x86_64")]
+use super::masked::{depth_test4, depth_test8, store_lanes4, store_lanes8};
 use super::masked::{whole_lanes, Written};
 use super::scan::{begin, Scan};
 use super::{Scissor, ScreenVertex, Setup};
@@ -444,12 +446,7 @@ unsafe fn flush<const N: usize, const W: usize, const K: bool, R: PixelChunks<N,
                 } else {
                     let m = _mm256_set1_epi32(run.mask as i32);
                     let m = _mm256_cmpeq_epi32(_mm256_and_si256(m, bits), bits);
-                    if run.whole {
-                        let d = dst.cast::<__m256i>();
-                        _mm256_storeu_si256(d, _mm256_blendv_epi8(_mm256_loadu_si256(d), v, m));
-                    } else {
-                        _mm256_maskstore_epi32(dst, m, v);
-                    }
+                    store_lanes8(dst.cast::<u32>(), m, run.whole, v);
                 }
             }
         } else {
@@ -468,12 +465,7 @@ unsafe fn flush<const N: usize, const W: usize, const K: bool, R: PixelChunks<N,
                 } else {
                     let m = _mm_set1_epi32(run.mask as i32);
                     let m = _mm_cmpeq_epi32(_mm_and_si128(m, bits), bits);
-                    if run.whole {
-                        let d = dst.cast::<__m128i>();
-                        _mm_storeu_si128(d, _mm_blendv_epi8(_mm_loadu_si128(d), v, m));
-                    } else {
-                        _mm_maskstore_epi32(dst, m, v);
-                    }
+                    store_lanes4(dst.cast::<u32>(), m, run.whole, v);
                 }
             }
         }
@@ -517,33 +509,11 @@ unsafe fn depth_pass<const W: usize, const K: bool>(zdst: *mut f32, n: i32, whol
             }
         } else if W == 8 {
             let span = _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-            let z = _mm256_loadu_ps(z.as_ptr());
-            let old = if whole {
-                _mm256_loadu_ps(zdst.cast_const())
-            } else {
-                _mm256_maskload_ps(zdst.cast_const(), span)
-            };
-            let pass = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
-            if whole {
-                _mm256_storeu_ps(zdst, _mm256_blendv_ps(old, z, _mm256_castsi256_ps(pass)));
-            } else {
-                _mm256_maskstore_ps(zdst, pass, z);
-            }
+            let pass = depth_test8(zdst, span, whole, _mm256_loadu_ps(z.as_ptr()));
             _mm256_movemask_ps(_mm256_castsi256_ps(pass)) as u32
         } else {
             let span = _mm_cmpgt_epi32(_mm_set1_epi32(n), _mm_setr_epi32(0, 1, 2, 3));
-            let z = _mm_loadu_ps(z.as_ptr());
-            let old = if whole {
-                _mm_loadu_ps(zdst.cast_const())
-            } else {
-                _mm_maskload_ps(zdst.cast_const(), span)
-            };
-            let pass = _mm_and_si128(_mm_castps_si128(_mm_cmp_ps::<_CMP_LT_OQ>(z, old)), span);
-            if whole {
-                _mm_storeu_ps(zdst, _mm_blendv_ps(old, z, _mm_castsi128_ps(pass)));
-            } else {
-                _mm_maskstore_ps(zdst, pass, z);
-            }
+            let pass = depth_test4(zdst, span, whole, _mm_loadu_ps(z.as_ptr()));
             _mm_movemask_ps(_mm_castsi128_ps(pass)) as u32
         }
     }
