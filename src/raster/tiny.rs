@@ -110,6 +110,15 @@
 //!   the masked store of the triangle before it on the same row (not measured); and
 //!   the depth and colour lines of each row prefetched as [`fill_points`] does: the
 //!   bunny 1.016 (11 rounds), noise.
+//! - on AMD Zen 3 (AVX2 only), the depth-tested writes loop over the rows the batch
+//!   has instead of all [`ROWS`], and each row's depth and colour lines are prefetched
+//!   as soon as its spans are known, ahead of the colours of that row and the next
+//!   (perf had a fifth of the batch's samples on the compare that waits for the
+//!   depth load). Callgrind, the bunny, 10 frames: 640x480 20.7 → 19.5 M instructions
+//!   a frame, 1080p 40.0 → 39.7 M (the prefetches add 0.2 M). One thread, 9
+//!   alternating rounds, per-round ratios against the loop over all rows: the bunny
+//!   at 640x480 0.918 (the row bound alone 0.949), at 1080p 0.974; two threads at
+//!   1080p 0.938 (the row bound alone 0.974). The same PNGs.
 
 use super::masked::Written;
 use super::Scissor;
@@ -922,6 +931,17 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
             let s = row_spans(&e, k, scissor);
             store_i(&mut at[k], s.at);
             store_i(&mut n[k], s.len);
+            // The row's depth and colour lines asked for now, ahead of the colours
+            // below, for the depth test of the pixel loop. A lane without a span may
+            // name a place outside the buffers: a prefetch does not fault, and the
+            // addresses are only formed (`wrapping_add`), never read.
+            if DEPTH {
+                for l in 0..LANES {
+                    let at = at[k][l] as usize;
+                    _mm_prefetch::<_MM_HINT_T0>(depth.as_ptr().wrapping_add(at).cast());
+                    _mm_prefetch::<_MM_HINT_T0>(color.as_ptr().wrapping_add(at).cast());
+                }
+            }
             if s.longest > COLS as i32 {
                 return Filled::Fallback;
             }
@@ -983,7 +1003,7 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
         // The pixels, triangle by triangle in the batch's order.
         for l in 0..count {
             let mut wrote = 0u32;
-            for k in 0..ROWS {
+            for k in 0..rows {
                 let len = n[k][l] as usize;
                 if len == 0 {
                     continue;
@@ -1261,7 +1281,7 @@ pub unsafe fn fill_points<const N: usize, const PERSP: bool, const DEPTH: bool, 
             let mut wrote = 0u32;
             let (x0, dz, dw) = (dx[0][l], dx[1][l], dx[2][l]);
             let d: [f32; N] = std::array::from_fn(|ch| dadx[ch][l]);
-            for k in 0..ROWS {
+            for k in 0..rows {
                 let len = n[k][l] as usize;
                 if len == 0 {
                     continue;
