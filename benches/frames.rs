@@ -258,6 +258,7 @@ fn stages(c: &mut Criterion, ledger: &mut Ledger) {
                         },
                         touched: Rect::EMPTY,
                         aa: None,
+                        clear: None,
                     };
                     systems::fill::run(&w, &ctx, &mut band, &mut stats);
                     black_box(stats);

@@ -110,6 +110,7 @@ fn fill_rows(
         scissor: Scissor { width, row0, row1 },
         touched: Rect::EMPTY,
         aa: None,
+        clear: None,
     };
     systems::fill::run(w, ctx, &mut band, stats);
 }

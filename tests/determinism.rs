@@ -97,6 +97,52 @@ fn reusing_a_framebuffer_gives_the_same_frames() {
 }
 
 #[test]
+fn a_reused_framebuffer_is_cleared_before_any_face_is_drawn() {
+    // The clear of what the last frame wrote is done row by row as the faces reach the
+    // rows (`fill::LazyClear`). Two spheres that overlap (so the depth test runs) and
+    // move up and down between frames, each frame into one reused framebuffer at every
+    // thread count, in every mode: the same as a fresh framebuffer each time.
+    let opts = SceneOptions::default();
+    let (mut world, a) = scene::seed(40, 20, &opts).unwrap();
+    let b = world.spawn((
+        MeshRef::new(Mesh::uv_sphere(24, 12).unwrap()),
+        Transform::default(),
+        Material::default(),
+        ShadingMode::Gouraud,
+    ));
+    for threads in [1, 2, 3] {
+        let mut r = Renderer::builder().threads(threads).build().unwrap();
+        let mut reused = Framebuffer::new(160, 120).unwrap();
+        for k in 0..9 {
+            let t = k as f64;
+            let mode = [ShadingMode::Gouraud, ShadingMode::Flat, ShadingMode::Phong][k % 3];
+            for e in [a, b] {
+                *world.get::<&mut ShadingMode>(e).unwrap() = mode;
+            }
+            {
+                let mut ta = world.get::<&mut Transform>(a).unwrap();
+                ta.translation = DVec3::new(0.3 * (t * 0.7).sin(), 0.5 * (t * 1.3).cos(), 0.0);
+                ta.scale = Vec3::splat(0.6 + 0.05 * t as f32);
+            }
+            {
+                let mut tb = world.get::<&mut Transform>(b).unwrap();
+                tb.translation = DVec3::new(0.4 - 0.1 * t, 0.6 * (t * 0.9).sin(), 0.2);
+                tb.scale = Vec3::splat(0.5 - 0.03 * t as f32);
+            }
+            r.frame(&mut world, 0.05, &mut reused).unwrap();
+            let mut fresh = Framebuffer::new(160, 120).unwrap();
+            Renderer::new().render(&mut world, &mut fresh).unwrap();
+            assert_identical(
+                &reused,
+                &fresh,
+                (TEST, &format!("reused-two-{threads}-{k}")),
+                format_args!("{threads} threads, frame {k}"),
+            );
+        }
+    }
+}
+
+#[test]
 fn a_still_entity_is_not_recomputed_but_changes_are_seen() {
     let (mut world, e) = scene::seed(32, 16, &SceneOptions::default()).unwrap();
     let mut r = Renderer::new();

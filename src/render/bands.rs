@@ -156,9 +156,8 @@ fn fill_bands(
     if bounds.len() <= 2 {
         let (row0, row1) = (bounds[0], bounds[bounds.len() - 1]);
         let scissor = Scissor { width, row0, row1 };
-        clear.apply(color, depth, width, row0, row1);
         let mut s = FrameStats::default();
-        let t = fill_band(world, ctx, color, depth, scissor, &mut s, samples);
+        let t = fill_band(world, ctx, color, depth, scissor, clear, &mut s, samples);
         if let Some(end) = ends.first_mut() {
             *end = start.elapsed().as_secs_f64();
         }
@@ -258,30 +257,43 @@ impl BandShares {
     }
 }
 
-/// Fills the rows of `scissor` (held by `color` and `depth`, and by `samples` when the
-/// frame multisamples, which are then resolved into `color`); returns the rectangle
-/// touched.
+/// Clears the rows of `scissor` (held by `color` and `depth`) as `clear` says and fills
+/// them (and `samples` when the frame multisamples, which are then resolved into
+/// `color`); returns the rectangle touched. With one sample per pixel the clear is done
+/// row by row as the faces reach the rows ([`systems::fill::LazyClear`]), otherwise
+/// before the fill.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn fill_band(
     world: &World,
     ctx: &FrameContext,
     color: &mut [u32],
     depth: &mut [f32],
     scissor: Scissor,
+    clear: &PendingClear,
     stats: &mut FrameStats,
     mut samples: Option<FrameSamples<'_>>,
 ) -> Rect {
+    let lazy = samples.is_none();
+    if !lazy {
+        clear.apply(color, depth, scissor.width, scissor.row0, scissor.row1);
+    }
     let mut band = Band {
         color,
         depth,
         scissor,
         touched: Rect::EMPTY,
         aa: None,
+        clear: lazy.then_some(systems::fill::LazyClear {
+            pending: *clear,
+            next: scissor.row0,
+        }),
     };
     // One sample per pixel: the whole frame, or, for the coverage storage, all but the
     // silhouette's pixels.
     if samples.as_ref().is_none_or(|s| s.is_coverage()) {
         systems::fill::run(world, ctx, &mut band, stats);
     }
+    band.finish_clear();
     let Some(samples) = samples.as_mut() else {
         return band.touched;
     };

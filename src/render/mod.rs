@@ -455,8 +455,7 @@ impl Renderer {
                     row0: 0,
                     row1: height,
                 };
-                clear.apply(color, depth, width, 0, height);
-                bands::fill_band(world, &ctx, color, depth, scissor, &mut stats, samples)
+                bands::fill_band(world, &ctx, color, depth, scissor, &clear, &mut stats, samples)
             }
             Some(pool) => {
                 let (threads, background) = (self.threads, self.options.background);

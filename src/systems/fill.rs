@@ -21,7 +21,7 @@
 use super::fill_samples::{self, ShaderRows};
 use super::{FrameContext, FrameStats, RenderCache, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
-use crate::framebuffer::Rect;
+use crate::framebuffer::{PendingClear, Rect};
 use crate::optics::one_light::{self, with_one_light, PhongOneLight, LANES};
 use crate::optics::per_pixel::PhongShader;
 use crate::optics::power::Power;
@@ -54,6 +54,71 @@ pub struct Band<'a> {
     /// The multisampled storage, with more than one sample per pixel
     /// ([`crate::Samples`]); `None` fills one sample per pixel, as before.
     pub aa: Option<Multisample<'a>>,
+    /// The clear the band still owes, done row by row as the faces reach the rows
+    /// ([`Band::clear_to`]); `None` when the band was cleared before the fill (or needs
+    /// no clear).
+    pub clear: Option<LazyClear>,
+}
+
+/// The part of a frame's clear ([`PendingClear`]) that a band has not done yet: its rows
+/// from `next` on. The fill clears the rows a face reaches just before it draws the
+/// face ([`Band::clear_to`], a compare per face), and the rest at its end
+/// ([`Band::finish_clear`]). A mesh's faces come in an order that moves down the image
+/// a little at a time (the sphere's stacks, a scanned model's strips), so the lines a
+/// clear writes are drawn over while they are still in the core's cache, where a clear
+/// of the whole band first had left the first rows' lines to the shared cache or to
+/// memory by the time the fill came back to them. Every row is cleared before any face
+/// draws in it, and every row of the band by the end, so the image is the same.
+/// Measured (AMD Zen 3 VM, `bench --size 1920x1080`, alternating rounds, per-round
+/// ratios against the clear of the whole band first): the seed on one thread 0.885 in
+/// Gouraud and 0.918 in Phong (9 rounds), on two 0.986 and 0.937 (9 and 7); the
+/// bunny on two threads 1.019 and 1.038 (9 and 7 rounds: its faces reach the bottom
+/// rows early, so it clears as before, and a compare per face).
+#[derive(Debug, Clone, Copy)]
+pub struct LazyClear {
+    /// What the frame clears.
+    pub pending: PendingClear,
+    /// The first row (of the framebuffer) not cleared yet.
+    pub next: usize,
+}
+
+impl Band<'_> {
+    /// Clears the band's rows that [`Band::clear`] still owes below `end` (a face's end
+    /// row, exclusive): to be called before a face whose rows end at `end` is drawn.
+    #[inline(always)]
+    pub fn clear_to(&mut self, end: u32) {
+        if let Some(c) = &self.clear {
+            if end as usize > c.next {
+                self.clear_rows(end as usize);
+            }
+        }
+    }
+
+    /// Clears every row [`Band::clear`] still owes; the fill's last step.
+    pub fn finish_clear(&mut self) {
+        self.clear_rows(self.scissor.row1);
+        self.clear = None;
+    }
+
+    #[inline(never)]
+    fn clear_rows(&mut self, end: usize) {
+        let Some(c) = &mut self.clear else {
+            return;
+        };
+        let Scissor { width, row0, row1 } = self.scissor;
+        let (start, end) = (c.next.max(row0), end.min(row1));
+        if start >= end {
+            return;
+        }
+        let span = (start - row0) * width..(end - row0) * width;
+        let depth = if self.depth.is_empty() {
+            &mut [][..]
+        } else {
+            &mut self.depth[span.clone()]
+        };
+        c.pending.apply(&mut self.color[span], depth, width, start, end);
+        c.next = end;
+    }
 }
 
 /// Fills every visible entity into `band`.
@@ -105,21 +170,22 @@ fn outside_band(rows: &[u32; 2], scissor: Scissor) -> bool {
     rows[1] as usize <= scissor.row0 || rows[0] as usize >= scissor.row1
 }
 
-/// The front faces of `prep` that may touch the band: `(entry, vertex indices, cut)`,
-/// where `entry` indexes `RenderCache::faces` (and the arrays parallel to it).
+/// The front faces of `prep` that may touch the band: `(entry, vertex indices, cut,
+/// end row)`, where `entry` indexes `RenderCache::faces` (and the arrays parallel to
+/// it) and the end row is the face's last row + 1 (for [`Band::clear_to`]).
 #[inline(always)]
 pub(super) fn faces_in_band<'a>(
     mesh: &'a crate::mesh::Mesh,
     prep: &'a RenderCache,
     scissor: Scissor,
-) -> impl Iterator<Item = (usize, [u32; 3], bool)> + 'a {
+) -> impl Iterator<Item = (usize, [u32; 3], bool, u32)> + 'a {
     let tris = mesh.triangles();
     prep.faces
         .iter()
         .zip(&prep.face_rows)
         .enumerate()
         .filter(move |(_, (_, rows))| !outside_band(rows, scissor))
-        .map(move |(k, (&f, _))| (k, tris[(f & !CUT) as usize], f & CUT != 0))
+        .map(move |(k, (&f, rows))| (k, tris[(f & !CUT) as usize], f & CUT != 0, rows[1]))
 }
 
 fn fill_flat<const PERSP: bool, const DEPTH: bool>(
@@ -133,7 +199,8 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
     // Tiny triangles eight at a time, as in `fill_gouraud`.
     let batched = masked && band.aa.is_none();
     let mut batch = tiny::Batch::default();
-    for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+    for (k, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+        band.clear_to(end);
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;
         }
@@ -259,7 +326,8 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
     // written before any other triangle is drawn.
     let batched = masked && band.aa.is_none();
     let mut batch = tiny::Batch::default();
-    for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+    for (k, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+        band.clear_to(end);
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;
         }
@@ -536,7 +604,8 @@ fn fill_phong_lanes<const N: usize, const PERSP: bool, const DEPTH: bool, P: Pow
         }
     };
     let one = |tri: [u32; 3], band: &mut Band<'_>, stats: &mut FrameStats| draw(tri, false, band, stats);
-    for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+    for (k, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+        band.clear_to(end);
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;
         }
@@ -592,7 +661,8 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
         }
     };
     let one = |tri: [u32; 3], band: &mut Band<'_>, stats: &mut FrameStats| draw(tri, false, band, stats);
-    for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+    for (k, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+        band.clear_to(end);
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;
         }
@@ -620,7 +690,8 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
     band: &mut Band<'_>,
     stats: &mut FrameStats,
 ) {
-    for (_, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+    for (_, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+        band.clear_to(end);
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;
         }

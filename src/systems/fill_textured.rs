@@ -550,7 +550,8 @@ fn fill<const N: usize, const W: usize, const PERSP: bool, const DEPTH: bool, S>
     } = *e;
     let masked = masked_rows(ctx);
     let simd = Simd::detect();
-    for (k, tri, cut) in faces_in_band(mesh, prep, band.scissor) {
+    for (k, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+        band.clear_to(end);
         let rows = TexRows::<N, PERSP, S> {
             shader: shader(k),
             image,
