@@ -72,8 +72,10 @@ pub struct Band<'a> {
 /// Measured (AMD Zen 3 VM, `bench --size 1920x1080`, alternating rounds, per-round
 /// ratios against the clear of the whole band first): the seed on one thread 0.885 in
 /// Gouraud and 0.918 in Phong (9 rounds), on two 0.986 and 0.937 (9 and 7); the
-/// bunny on two threads 1.019 and 1.038 (9 and 7 rounds: its faces reach the bottom
-/// rows early, so it clears as before, and a compare per face).
+/// bunny on two threads 1.019, 1.038, 1.041 and 0.952 (9, 7, 11 and 9 rounds: no
+/// change beyond the noise either way; its faces reach the bottom rows early, so it clears
+/// much as before), on one 0.997 (11), with 0.7 % more instructions (callgrind: the
+/// compare per face and the clear in more, smaller steps).
 #[derive(Debug, Clone, Copy)]
 pub struct LazyClear {
     /// What the frame clears.
