@@ -931,16 +931,10 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
             let s = row_spans(&e, k, scissor);
             store_i(&mut at[k], s.at);
             store_i(&mut n[k], s.len);
-            // The row's depth and colour lines asked for now, ahead of the colours
-            // below, for the depth test of the pixel loop. A lane without a span may
-            // name a place outside the buffers: a prefetch does not fault, and the
-            // addresses are only formed (`wrapping_add`), never read.
+            // The row's lines asked for now, ahead of the colours below, for the
+            // depth test of the pixel loop.
             if DEPTH {
-                for l in 0..LANES {
-                    let at = at[k][l] as usize;
-                    _mm_prefetch::<_MM_HINT_T0>(depth.as_ptr().wrapping_add(at).cast());
-                    _mm_prefetch::<_MM_HINT_T0>(color.as_ptr().wrapping_add(at).cast());
-                }
+                prefetch_spans(&at[k], color, Some(&*depth));
             }
             if s.longest > COLS as i32 {
                 return Filled::Fallback;
@@ -1036,6 +1030,25 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
             grow(&mut pixels, &mut rect, wrote, &r, l);
         }
         done(pixels, rect)
+    }
+}
+
+/// Asks for the colour line (and the depth line, with `depth`) where each lane's span of
+/// a row starts, `at[l]` pixels into the band. A lane without a span may name a place
+/// outside the buffers: a prefetch does not fault, and the addresses are only formed
+/// (`wrapping_add`), never read.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn prefetch_spans(at: &[i32; LANES], color: &[u32], depth: Option<&[f32]>) {
+    use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+    for &at in at {
+        let at = at as usize;
+        if let Some(depth) = depth {
+            // SAFETY: SSE (x86-64's baseline); a prefetch reads nothing.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(depth.as_ptr().wrapping_add(at).cast()) };
+        }
+        // SAFETY: as above.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(color.as_ptr().wrapping_add(at).cast()) };
     }
 }
 
@@ -1257,17 +1270,9 @@ pub unsafe fn fill_points<const N: usize, const PERSP: bool, const DEPTH: bool, 
             }
         }
         // The depth and colour lines of every span asked for ahead of the pixel loop
-        // (whose depth test otherwise waits on each new line). A lane or row without a
-        // span may name a place outside the buffers: a prefetch does not fault, and
-        // the addresses are only formed (`wrapping_add`), never read.
-        for k in 0..rows {
-            for l in 0..LANES {
-                let at = at[k][l] as usize;
-                if DEPTH {
-                    _mm_prefetch::<_MM_HINT_T0>(depth.as_ptr().wrapping_add(at).cast());
-                }
-                _mm_prefetch::<_MM_HINT_T0>(color.as_ptr().wrapping_add(at).cast());
-            }
+        // (whose depth test otherwise waits on each new line).
+        for at in &at[..rows] {
+            prefetch_spans(at, color, DEPTH.then_some(&*depth));
         }
         let r = bounds(&e);
         // The pixels, triangle by triangle in the batch's order: each depth-tested
