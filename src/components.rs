@@ -168,6 +168,14 @@ impl FromStr for ShadingMode {
     }
 }
 
+/// The smallest orthographic half extent (world units) and perspective field of view
+/// (radians) a camera may have: one smaller magnifies the scene past what the f32 clip
+/// coordinates hold (a unit sphere filling the view at `1e-17` lost half its pixels at
+/// `1e-18` and all of them at `1e-20`), so the renderer refuses it
+/// ([`RenderError::BadCamera`](crate::RenderError::BadCamera)) rather than draw a
+/// wrong picture. `1e-12` leaves a margin of five orders of magnitude for larger scenes.
+pub const MIN_VIEW: f32 = 1e-12;
+
 /// How the camera projects.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Projection {

@@ -365,7 +365,18 @@ pub fn save_png(
     pixels: &[u32],
 ) -> Result<(), FramebufferError> {
     let path = path.as_ref();
-    let bytes: Vec<u8> = pixels.iter().flat_map(|&c| unpack(c)).collect();
+    // The RGB copy may not fit (a 65536x4096 image needs 768 MiB of it): an error, not
+    // an abort.
+    let mut bytes: Vec<u8> = Vec::new();
+    if bytes.try_reserve_exact(pixels.len().saturating_mul(3)).is_err() {
+        return Err(FramebufferError::Write {
+            path: path.to_path_buf(),
+            source: image::ImageError::Limits(image::error::LimitError::from_kind(
+                image::error::LimitErrorKind::InsufficientMemory,
+            )),
+        });
+    }
+    bytes.extend(pixels.iter().flat_map(|&c| unpack(c)));
     image::save_buffer_with_format(
         path,
         &bytes,

@@ -51,7 +51,10 @@
 //! and every triangle keeps the polygon's winding (counter-clockwise stays
 //! counter-clockwise). If no ear can be found (a self-intersecting polygon), or the
 //! polygon is degenerate (zero Newell normal) or has more than 10 000 vertices, the rest
-//! is cut as a fan from its first vertex instead.
+//! is cut as a fan from its first vertex instead. Ear clipping costs about `n²` tests
+//! for `n` vertices, so a file's polygons of more than 16 vertices share a budget of
+//! 10⁸ (one polygon of 10 000 vertices, a third of a second): past it, they are cut as
+//! fans too, so that a file of many huge polygons loads in seconds, not hours.
 //!
 //! # Models with their materials
 //!
@@ -568,13 +571,18 @@ fn parse_corner(word: &str, counts: [usize; 3], path: &str, line: usize) -> Resu
         if part.is_empty() {
             continue;
         }
-        let index: i64 = part.parse().map_err(|_| {
+        let index: i64 = part.parse().map_err(|e: std::num::ParseIntError| {
+            use std::num::IntErrorKind::{NegOverflow, PosOverflow};
+            let what = if matches!(e.kind(), PosOverflow | NegOverflow) {
+                "is an index far beyond any element"
+            } else {
+                "is not an integer index"
+            };
             parse_error(
                 path,
                 line,
                 format!(
-                    "cannot read face corner {word:?}: {part:?} is not an integer index \
-                     (expected v, v/vt, v//vn or v/vt/vn)"
+                    "cannot read face corner {word:?}: {part:?} {what} (expected v, v/vt, v//vn or v/vt/vn)"
                 ),
             )
         })?;
@@ -783,6 +791,7 @@ fn build(
     let mut any_normal = false;
     let mut all_normals = true;
     let mut any_texcoord = false;
+    let mut budget = EAR_CLIP_BUDGET;
 
     for face in scan.faces.iter().filter(|f| !f.polyline && f.len >= 3) {
         let corners = scan
@@ -810,7 +819,7 @@ fn build(
             all_normals &= c.vn.is_some();
             any_texcoord |= c.vt.is_some();
         }
-        for [a, b, c] in triangulate(&points) {
+        for [a, b, c] in triangulate_within(&points, &mut budget) {
             pos_triangles.push([ids[a], ids[b], ids[c]]);
             corner_triangles.push([face.first + a, face.first + b, face.first + c]);
             tri_material.push(face.material);
@@ -899,8 +908,24 @@ fn build(
 /// Polygons larger than this are cut as a fan: ear clipping is quadratic.
 const MAX_EAR_CLIP: usize = 10_000;
 
+/// Polygons of at most this many vertices are ear-clipped outside the budget
+/// ([`EAR_CLIP_BUDGET`]): their cost is bounded per face.
+const SMALL_POLYGON: usize = 16;
+
+/// The `n²` a file's larger polygons may spend on ear clipping together: a 9 999-vertex
+/// star took 0.35 s, and 200 of them, before the budget, 70 s.
+const EAR_CLIP_BUDGET: u64 = 100_000_000;
+
 /// Splits a polygon into `n − 2` triangles of indices into `points`, keeping its winding.
+#[cfg(test)]
 fn triangulate(points: &[Vec3]) -> Vec<[usize; 3]> {
+    let mut unlimited = u64::MAX;
+    triangulate_within(points, &mut unlimited)
+}
+
+/// [`triangulate`], a polygon of more than [`SMALL_POLYGON`] vertices taking its `n²`
+/// from `budget`, or cut as a fan when the budget has not that much left.
+fn triangulate_within(points: &[Vec3], budget: &mut u64) -> Vec<[usize; 3]> {
     let n = points.len();
     if n < 3 {
         return Vec::new();
@@ -909,8 +934,15 @@ fn triangulate(points: &[Vec3]) -> Vec<[usize; 3]> {
         return vec![[0, 1, 2]];
     }
     let ring: Vec<usize> = (0..n).collect();
+    let cost = (n as u64).pow(2);
+    let affordable = n <= SMALL_POLYGON || cost <= *budget;
     match project(points) {
-        Some((flat, delta)) if n <= MAX_EAR_CLIP => ear_clip(&flat, delta),
+        Some((flat, delta)) if n <= MAX_EAR_CLIP && affordable => {
+            if n > SMALL_POLYGON {
+                *budget -= cost;
+            }
+            ear_clip(&flat, delta)
+        }
         _ => fan(&ring),
     }
 }
@@ -1104,6 +1136,40 @@ mod tests {
             assert!(tri_normal(&m, t).z < 0.0);
         }
         assert_eq!(m.normals(), &[Vec3::NEG_Z; 4]);
+    }
+
+    /// Large polygons share the file's ear-clipping budget; past it they are fans (the
+    /// concave star's fan covers more than its area), small ones are clipped whatever
+    /// is left.
+    #[test]
+    fn large_polygons_are_clipped_within_the_budget() {
+        let star = |n: usize| -> Vec<Vec3> {
+            (0..n)
+                .map(|i| {
+                    let r = if i % 2 == 0 { 3.0 } else { 1.0 };
+                    let a = std::f32::consts::TAU * i as f32 / n as f32;
+                    Vec3::new(r * a.cos(), r * a.sin(), 0.0)
+                })
+                .collect()
+        };
+        let area = |poly: &[Vec3], tris: &[[usize; 3]]| -> f32 {
+            tris.iter()
+                .map(|t| (poly[t[1]] - poly[t[0]]).cross(poly[t[2]] - poly[t[0]]).length() / 2.0)
+                .sum()
+        };
+        let (big, small) = (star(100), star(14));
+        let exact = shoelace(&big) / 2.0;
+        let mut budget = 100 * 100 + 5;
+        let clipped = triangulate_within(&big, &mut budget);
+        assert_eq!((clipped.len(), budget), (98, 5));
+        assert!((area(&big, &clipped) - exact).abs() < 1e-3 * exact);
+        let fanned = triangulate_within(&big, &mut budget);
+        assert_eq!((fanned.len(), budget), (98, 5));
+        assert!(area(&big, &fanned) > 1.1 * exact);
+        let small_exact = shoelace(&small) / 2.0;
+        let tris = triangulate_within(&small, &mut budget);
+        assert_eq!((tris.len(), budget), (12, 5));
+        assert!((area(&small, &tris) - small_exact).abs() < 1e-3 * small_exact);
     }
 
     /// The L-shaped hexagon (area 3) in every rotation of its vertex list, in the z = 0
@@ -1441,7 +1507,11 @@ mod tests {
             (&format!("{tri}f 1 2 0\n"), 4, "index 0"),
             (&format!("{tri}f 1 2 a\n"), 4, "\"a\""),
             (&format!("{tri}f 1 2 3.0\n"), 4, "\"3.0\""),
-            (&format!("{tri}f 1 2 99999999999999999999\n"), 4, "not an integer"),
+            (
+                &format!("{tri}f 1 2 99999999999999999999\n"),
+                4,
+                "far beyond any element",
+            ),
             (&format!("{tri}f 1 2\n"), 4, "at least 3"),
             (&format!("{tri}f\n"), 4, "found 0"),
             (&format!("{tri}f 1/1/1/1 2 3\n"), 4, "more than 3 parts"),

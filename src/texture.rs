@@ -264,11 +264,17 @@ impl TextureImage {
         reader.limits(limits);
         let img = reader.decode().map_err(|e| match e {
             image::ImageError::Limits(_) => match image::image_dimensions(path) {
-                Ok((width, height)) => TextureError::TooLarge {
+                Ok((width, height)) if width > MAX_SIDE || height > MAX_SIDE => TextureError::TooLarge {
                     name: name.clone(),
                     width,
                     height,
                 },
+                // Both sides allowed: the decoder's memory limit (the image crate's
+                // default, 512 MiB) is what the image passes.
+                Ok((width, height)) => decode(format!(
+                    "the image is {width}x{height}, more than the {} MiB the decoder may allocate",
+                    image::Limits::default().max_alloc.unwrap_or(0) >> 20
+                )),
                 Err(e) => decode(e.to_string()),
             },
             e => decode(e.to_string()),

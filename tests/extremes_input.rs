@@ -5,6 +5,7 @@
 mod common;
 
 use common::{flat_world, render, sphere_world};
+use phong_raster::components::MIN_VIEW;
 use phong_raster::prelude::*;
 
 /// Zero-area, collinear and repeated-vertex triangles, and zero-length normals: no pixel
@@ -135,6 +136,30 @@ fn non_finite_input_is_rejected_or_skipped() {
     let mut fb = Framebuffer::new(8, 8).unwrap();
     let e = Renderer::new().render(&mut world, &mut fb).unwrap_err();
     assert!(matches!(e, RenderError::BadCamera(_)), "{e}");
+    // A view magnified past what the clip coordinates hold: an error, not a picture
+    // missing half its pixels; at the smallest view allowed the sphere fills it all.
+    for (projection, filled) in [
+        (Projection::Orthographic { half_extent: 1e-20 }, None),
+        (Projection::Perspective { fov: 1e-20 }, None),
+        (
+            Projection::Orthographic {
+                half_extent: MIN_VIEW,
+            },
+            Some(64),
+        ),
+        (Projection::Perspective { fov: MIN_VIEW }, Some(64)),
+    ] {
+        let mut world = sphere_world(ShadingMode::Gouraud, Material::default());
+        for c in world.query_mut::<&mut Camera>() {
+            c.projection = projection;
+        }
+        let mut fb = Framebuffer::new(8, 8).unwrap();
+        match (Renderer::new().render(&mut world, &mut fb), filled) {
+            (Err(e), None) => assert!(matches!(e, RenderError::BadCamera(_)), "{e}"),
+            (Ok(stats), Some(n)) => assert_eq!(stats.pixels_written, n, "{projection:?}"),
+            (r, _) => panic!("{projection:?}: {r:?}"),
+        }
+    }
     // Light: a NaN direction or radiance is ignored, as if absent.
     let (dark, _) = {
         let mut w = sphere_world(ShadingMode::Phong, Material::default());

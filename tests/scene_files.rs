@@ -732,6 +732,48 @@ fn camera_and_light_options() {
 }
 
 #[test]
+fn an_empty_picture_comes_with_its_reason() {
+    let flat = temp("collinear.obj");
+    std::fs::write(&flat, "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n").unwrap();
+    let out_path = temp("empty.png");
+    let out = out_path.to_str().unwrap();
+    for (args, says) in [
+        (vec!["--obj", flat.to_str().unwrap()], Some("zero area")),
+        (
+            vec!["--eye", "0,0,101"],
+            Some("outside the view volume (depth from 0.1 to 100"),
+        ),
+        (vec!["--eye", "0,0,99"], None),
+    ] {
+        let mut all = vec!["render", "--size", "64x48", "--out", out];
+        all.extend_from_slice(&args);
+        let o = run(&all);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{args:?}: {stderr}");
+        let (pixels, _, _) = png_rgb(&out_path);
+        match says {
+            Some(says) => {
+                assert!(pixels.iter().all(|&c| c == 0), "{args:?}");
+                assert!(
+                    stderr.contains("warning: nothing was drawn"),
+                    "{args:?}: {stderr}"
+                );
+                assert!(stderr.contains(says), "{args:?}: {stderr}");
+            }
+            None => {
+                assert!(pixels.iter().any(|&c| c != 0), "{args:?}");
+                assert!(!stderr.contains("nothing was drawn"), "{args:?}: {stderr}");
+            }
+        }
+    }
+    // An output named for another format is still a PNG, and says so.
+    let jpg = temp("named.jpg");
+    let o = run(&["render", "--size", "8x8", "--out", jpg.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is written as a PNG image"));
+    assert_eq!(&std::fs::read(&jpg).unwrap()[1..4], b"PNG");
+}
+
+#[test]
 fn bad_camera_and_light_options_are_errors() {
     for (args, says) in [
         (vec!["--eye", "0,0,0.5"], "inside a sphere"),
@@ -742,6 +784,10 @@ fn bad_camera_and_light_options_are_errors() {
         ),
         (vec!["--light", "0,0,0"], "must not be zero"),
         (vec!["--perspective", "180"], "field of view"),
+        (vec!["--perspective", "1e-45"], "at least 5.7e-11"),
+        (vec!["--orthographic", "1e-20"], "at least 1e-12"),
+        (vec!["--ka", "-1"], "must be a finite number >= 0, got -1"),
+        (vec!["--threads", "-1"], "not in 0..=256"),
         (
             vec!["--perspective", "40", "--orthographic", "1"],
             "cannot be used with",
@@ -781,6 +827,25 @@ fn ten_thousand_lights_render() {
     assert_eq!(scene.summary.lights, 10_000);
     let img = render(&mut scene.world, Vec3::ZERO, 64, 48);
     assert!(img[24 * 64 + 32] != 0);
+}
+
+#[test]
+fn very_long_and_very_short_light_directions_are_directions() {
+    // |d|² overflows (or underflows) f32 for these, which once read as a zero direction.
+    let image = |towards: &str| {
+        let text = format!("[[light]]\ntowards = {towards}\n[[entity]]\nmesh = {{ sphere = [16, 8] }}\n");
+        let mut scene = file::parse(&text, "light.toml", &root()).unwrap();
+        render(&mut scene.world, Vec3::ZERO, 64, 48)
+    };
+    let (diagonal, flat) = (image("[1, 1, 1]"), image("[1, 1, 0]"));
+    assert_ne!(diagonal, flat);
+    assert_eq!(image("[1e38, 1e38, 1e38]"), diagonal);
+    assert_eq!(image("[1e300, 1e300, 1e300]"), diagonal);
+    assert_eq!(image("[1e-30, 1e-30, 0]"), flat);
+    assert_eq!(image("[1e-300, 1e-300, 0]"), flat);
+    let cli = |name: &str, light: &str| render_cli(name, &["--size", "64x48", "--light", light]);
+    assert_eq!(cli("light-long", "1e20,1e20,1e20"), cli("light-unit", "1,1,1"));
+    assert_eq!(cli("light-short", "1e-30,0,1e-30"), cli("light-unit-xz", "1,0,1"));
 }
 
 #[test]

@@ -208,9 +208,11 @@ fn projection(camera: &Camera, width: u32, height: u32) -> Result<(DMat4, bool),
     match camera.projection {
         Projection::Orthographic { half_extent } => {
             let e = f64::from(half_extent);
-            if !(e > 0.0 && e.is_finite()) {
+            if !(e >= f64::from(crate::components::MIN_VIEW) && e.is_finite()) {
                 return Err(RenderError::BadCamera(format!(
-                    "orthographic half extent must be > 0, got {half_extent}"
+                    "orthographic half extent must be finite and at least {:e} (a smaller one \
+                     magnifies past what the clip coordinates hold), got {half_extent}",
+                    crate::components::MIN_VIEW
                 )));
             }
             let (hw, hh) = (e * w / min, e * h / min);
@@ -218,9 +220,10 @@ fn projection(camera: &Camera, width: u32, height: u32) -> Result<(DMat4, bool),
         }
         Projection::Perspective { fov } => {
             let f = f64::from(fov);
-            if !(f > 0.0 && f < std::f64::consts::PI) {
+            if !(f >= f64::from(crate::components::MIN_VIEW) && f < std::f64::consts::PI) {
                 return Err(RenderError::BadCamera(format!(
-                    "perspective field of view must be in (0, pi) radians, got {fov}"
+                    "perspective field of view must be at least {:e} and below pi radians, got {fov}",
+                    crate::components::MIN_VIEW
                 )));
             }
             let tan_y = (f * 0.5).tan() * h / min;

@@ -1529,10 +1529,12 @@ fn light(loc: &Locator, l: &Spanned<RawLight>) -> Result<Light, SceneFileError> 
             ))
         }
         (Some(t), None) => {
-            let d = t.get_ref().dvec().as_vec3();
-            match d.try_normalize() {
-                Some(_) if d.is_finite() => Light::directional(d.normalize()),
-                _ => return Err(loc.invalid(&t.span(), "a light's direction must not be zero: expected `towards = [x, y, z]`, the direction towards the light")),
+            // Scaled before it is normalized (`try_unit`): `[1e38, 1e38, 1e38]` and
+            // `[1e-30, 1e-30, 0]` are directions, not zero.
+            let d = t.get_ref().dvec();
+            match crate::math::try_unit((d / d.abs().max_element()).as_vec3()) {
+                Some(d) => Light::directional(d),
+                None => return Err(loc.invalid(&t.span(), "a light's direction must not be zero: expected `towards = [x, y, z]`, the direction towards the light")),
             }
         }
         (None, Some(p)) => Light::point(p.get_ref().dvec()),

@@ -25,7 +25,7 @@ pub struct BenchArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
     /// Frames to time (after the warm-up), at least 1.
-    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 200, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
     /// Frames rendered before timing starts (not timed).
     #[arg(long, default_value_t = 20)]

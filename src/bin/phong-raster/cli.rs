@@ -3,12 +3,12 @@
 
 use clap::{Args, Parser, Subcommand};
 use glam::{DVec3, Vec3};
-use phong_raster::components::{Ambient, Light, Material, Projection, ShadingMode};
+use phong_raster::components::{Ambient, Camera, Light, Material, Projection, ShadingMode};
 use phong_raster::framebuffer::Framebuffer;
 use phong_raster::render::Renderer;
 use phong_raster::scene::file::Scene;
 use phong_raster::scene::{MaterialOverride, SceneOptions};
-use phong_raster::Samples;
+use phong_raster::{FrameStats, Samples};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -135,10 +135,23 @@ pub fn parse_vec3(s: &str) -> Result<DVec3, String> {
 }
 
 fn field_of_view(s: &str) -> Result<f64, String> {
+    let min = f64::from(phong_raster::components::MIN_VIEW).to_degrees();
     match s.parse::<f64>() {
-        Ok(v) if v > 0.0 && v < 180.0 => Ok(v),
+        Ok(v) if v >= min && v < 180.0 => Ok(v),
         _ => Err(format!(
-            "'{s}' is not a field of view: expected degrees, more than 0 and less than 180"
+            "'{s}' is not a field of view: expected degrees, at least {min:.1e} and less than 180"
+        )),
+    }
+}
+
+fn half_extent(s: &str) -> Result<f64, String> {
+    let min = f64::from(phong_raster::components::MIN_VIEW);
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= min => Ok(v),
+        _ => Err(format!(
+            "'{s}' is not a half extent: expected world units, finite and at least {:e} \
+             (a smaller one magnifies past what the clip coordinates hold)",
+            phong_raster::components::MIN_VIEW
         )),
     }
 }
@@ -183,28 +196,28 @@ pub struct SceneArgs {
     #[arg(long, default_value = "gouraud")]
     pub mode: ShadingMode,
     /// Image size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "640x480")]
+    #[arg(long, default_value = "640x480", allow_hyphen_values = true)]
     pub size: Size,
     /// Sphere slices (around Y), at least 3.
-    #[arg(long, default_value_t = 128, value_parser = clap::value_parser!(u32).range(3..=16384))]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 128, value_parser = clap::value_parser!(u32).range(3..=16384))]
     pub slices: u32,
     /// Sphere stacks (pole to pole), at least 2.
-    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(2..=16384))]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 64, value_parser = clap::value_parser!(u32).range(2..=16384))]
     pub stacks: u32,
     /// Surface colour, r,g,b in [0, 1] or #RRGGBB (default cyan 0,1,1).
     #[arg(long, value_parser = parse_color)]
     pub color: Option<Vec3>,
     /// Ambient coefficient ka (default 0.4).
-    #[arg(long, value_parser = non_negative)]
+    #[arg(long, allow_negative_numbers = true, value_parser = non_negative)]
     pub ka: Option<f32>,
     /// Diffuse coefficient kd (default 0.6).
-    #[arg(long, value_parser = non_negative)]
+    #[arg(long, allow_negative_numbers = true, value_parser = non_negative)]
     pub kd: Option<f32>,
     /// Specular coefficient ks (default 0.7).
-    #[arg(long, value_parser = non_negative)]
+    #[arg(long, allow_negative_numbers = true, value_parser = non_negative)]
     pub ks: Option<f32>,
     /// Shininess exponent n (default 4).
-    #[arg(long, value_parser = non_negative)]
+    #[arg(long, allow_negative_numbers = true, value_parser = non_negative)]
     pub shininess: Option<f32>,
     /// Specular (highlight) colour, r,g,b in [0, 1] or #RRGGBB (default white).
     #[arg(long, value_parser = parse_color)]
@@ -231,7 +244,7 @@ pub struct SceneArgs {
     pub aa: Option<Samples>,
     /// Render threads: 0 for one per core, 1 for none (all work on the calling thread).
     /// The image is the same at every count.
-    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=256))]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = clap::value_parser!(u16).range(0..=256))]
     pub threads: u16,
     /// The error budget (--max-error, --max-silhouette).
     #[command(flatten)]
@@ -258,11 +271,11 @@ pub struct Given {
 pub struct ViewArgs {
     /// A perspective camera with this field of view, in degrees across the smaller image
     /// dimension (the seed's camera is orthographic).
-    #[arg(long, value_name = "FOV", value_parser = field_of_view, conflicts_with = "orthographic")]
+    #[arg(long, allow_negative_numbers = true, value_name = "FOV", value_parser = field_of_view, conflicts_with = "orthographic")]
     pub perspective: Option<f64>,
     /// An orthographic camera showing this many world units across half the smaller image
     /// dimension (the seed's is 1.25).
-    #[arg(long, value_name = "HALF_EXTENT", value_parser = positive)]
+    #[arg(long, allow_negative_numbers = true, value_name = "HALF_EXTENT", value_parser = half_extent)]
     pub orthographic: Option<f64>,
     /// The camera's eye, x,y,z (the seed's is 0,0,10). It looks at --target.
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
@@ -342,11 +355,12 @@ impl ViewArgs {
                 let _ = scene.world.despawn(e);
             }
             for &d in &self.light {
-                let towards = d.as_vec3();
-                if towards.try_normalize().is_none() {
+                // Scaled before it is normalized (`try_unit`), so that very long or very
+                // short directions (1e20 or 1e-30 in each component) are directions too.
+                let Some(towards) = phong_raster::math::try_unit(d.as_vec3()) else {
                     return Err(format!("--light {d}: a light's direction must not be zero"));
-                }
-                scene.world.spawn((Light::directional(towards.normalize()),));
+                };
+                scene.world.spawn((Light::directional(towards),));
             }
             for &p in &self.point_light {
                 scene.world.spawn((Light::point(p),));
@@ -542,7 +556,7 @@ pub struct RenderArgs {
     pub frames: Option<std::ops::Range<i64>>,
     /// Playback rate of an animation, frames per second (a GIF's delays are whole
     /// hundredths of a second, so it plays at 100/round(100/fps)).
-    #[arg(long, default_value_t = 50.0, value_parser = positive)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 50.0, value_parser = positive)]
     pub fps: f64,
     /// Output file (PNG; with --frames a GIF, an animated PNG or a folder).
     #[arg(long, default_value = "frame.png")]
@@ -572,6 +586,17 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
         .render(&mut scene.world, &mut fb)
         .map_err(|e| e.to_string())?;
     let rendered = t1.elapsed();
+    let png = args
+        .out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if !matches!(png.as_deref(), Some("png")) {
+        eprintln!(
+            "warning: {} is written as a PNG image, whatever its name says",
+            args.out.display()
+        );
+    }
     fb.save_png(&args.out).map_err(|e| e.to_string())?;
     eprintln!(
         "wrote {} ({}x{}, {}, aa {}x): {} triangles, {} after culling, {} pixels written; loaded in {:.1} ms, rendered in {:.1} ms",
@@ -586,7 +611,38 @@ pub fn render(args: &RenderArgs) -> Result<(), String> {
         loaded.as_secs_f64() * 1e3,
         rendered.as_secs_f64() * 1e3,
     );
+    let camera = scene.world.query::<&Camera>().iter().next().copied();
+    if let Some(why) = nothing_drawn(&stats, camera.as_ref()) {
+        eprintln!("warning: nothing was drawn, the image is the background alone: {why}");
+    }
     Ok(())
+}
+
+/// Why a frame wrote no pixel, from its counts (`None` when it wrote some), so that an
+/// empty picture comes with a reason rather than silently.
+pub fn nothing_drawn(stats: &FrameStats, camera: Option<&Camera>) -> Option<String> {
+    if stats.pixels_written > 0 {
+        return None;
+    }
+    let planes = camera.map_or(String::new(), |c| {
+        format!(" (depth from {} to {} in front of the eye)", c.near, c.far)
+    });
+    let considered = stats.triangles_in - stats.triangles_skipped;
+    Some(if stats.entities == 0 {
+        "the scene has no drawable entity".into()
+    } else if stats.entities_nonfinite == stats.entities {
+        "no entity has a finite transform".into()
+    } else if stats.entities_culled == stats.entities {
+        format!("every entity lies outside the view volume{planes}")
+    } else if stats.triangles_degenerate == considered {
+        "every triangle has zero area (its corners coincide or lie on a line)".into()
+    } else if stats.triangles_front() == 0 {
+        "every triangle faces away from the camera".into()
+    } else if stats.triangles_outside + stats.triangles_degenerate_screen >= stats.triangles_front() {
+        format!("every front-facing triangle lies outside the view volume{planes} or has no area on screen")
+    } else {
+        "no front-facing triangle covers a pixel centre (too small or too thin at this size)".into()
+    })
 }
 
 /// What is drawn, for messages: the mode, or a scene file's summary.

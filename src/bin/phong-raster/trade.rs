@@ -129,7 +129,7 @@ pub struct TradeArgs {
     )]
     pub tessellations: Vec<Tessellation>,
     /// Timed frames per configuration (the median is reported), at least 1.
-    #[arg(long, default_value_t = 21, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 21, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
     /// Untimed frames before timing each configuration.
     #[arg(long, default_value_t = 5)]

@@ -70,7 +70,7 @@ pub struct WindowArgs {
     /// deterministic instead of following the clock: shown frame k (from 0) is frame k of
     /// the animation (the seed's: one 3° turn per shown frame) whatever the frame rate,
     /// so the last of N frames equals `render --frame N-1` of the same size and options.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, allow_negative_numbers = true, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     pub frames: Option<u64>,
     /// With --frames: save the last frame shown to this PNG file.
     #[arg(long, value_name = "PNG", requires = "frames")]
