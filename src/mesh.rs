@@ -292,7 +292,7 @@ impl Mesh {
         if slices < 3 || stacks < 2 {
             return Err(MeshError::SphereTooCoarse { slices, stacks });
         }
-        let vertices = u64::from(slices + 1) * u64::from(stacks - 1) + 2 * u64::from(slices);
+        let vertices = (u64::from(slices) + 1) * u64::from(stacks - 1) + 2 * u64::from(slices);
         if vertices > MAX_SPHERE_VERTICES {
             return Err(MeshError::SphereTooFine { slices, stacks });
         }
@@ -690,6 +690,29 @@ fn bounding_sphere(positions: &[Vec3]) -> BoundingSphere {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The counts at the extremes are errors, not overflows (a debug build's panic).
+    #[test]
+    fn spheres_too_fine_are_errors_at_every_extreme() {
+        for (s, t) in [
+            (u32::MAX, 2),
+            (u32::MAX, u32::MAX),
+            (3, u32::MAX),
+            (1 << 20, 1 << 20),
+        ] {
+            assert!(
+                matches!(Mesh::uv_sphere(s, t), Err(MeshError::SphereTooFine { .. })),
+                "{s}x{t}"
+            );
+            assert!(
+                matches!(
+                    Mesh::uv_sphere_textured(s, t),
+                    Err(MeshError::SphereTooFine { .. })
+                ),
+                "{s}x{t}"
+            );
+        }
+    }
 
     #[test]
     fn sphere_counts_match_the_seed_scene() {

@@ -799,6 +799,11 @@ fn check_size(width: u32, height: u32, name: &str) -> Result<(), TextureError> {
 /// - **Gouraud**: `M` and `S` per vertex, interpolated (perspective-correct), the texel
 ///   per pixel modulates `M` and `S` is added;
 /// - **Phong**: the whole model per pixel with the texel as `C_s`.
+///
+/// An entity whose mesh has no texture coordinates ([`crate::Mesh::uvs`] is `None`: the
+/// plain [`crate::Mesh::uv_sphere`], an OBJ without `vt`) is drawn untextured, in its
+/// material's colour, whatever its texture; [`crate::Mesh::uv_sphere_textured`] and
+/// [`crate::Mesh::with_uvs`] give meshes that have them.
 #[derive(Debug, Clone)]
 pub struct Texture {
     /// The decoded image and its mip levels.
@@ -835,7 +840,9 @@ pub fn checkerboard(
     b: [f32; 3],
 ) -> Result<TextureImage, TextureError> {
     TextureImage::from_fn(w, h, "checkerboard", |i, j| {
-        let (ci, cj) = (i * cx.max(1) / w, j * cy.max(1) / h);
+        // In u64: `i · cx` passes u32 for large cell counts (`cx = u32::MAX`).
+        let cell = |i: u32, c: u32, side: u32| u64::from(i) * u64::from(c.max(1)) / u64::from(side);
+        let (ci, cj) = (cell(i, cx, w), cell(j, cy, h));
         if (ci + cj) % 2 == 0 {
             a
         } else {
@@ -1236,6 +1243,17 @@ mod tests {
             t.sample(Filter::Bilinear, u, v, 16.0),
             t.sample(Filter::Bilinear, u, v, 0.0)
         );
+    }
+
+    #[test]
+    fn checkerboards_of_any_cell_count_are_defined() {
+        // `i · cx` passes u32 here: computed in u64, cell i is ⌊i · cx / w⌋.
+        let t = checkerboard(64, 2, [u32::MAX, 1], [1.0; 3], [0.0; 3]).unwrap();
+        for i in 0..64u32 {
+            let cell = u64::from(i) * u64::from(u32::MAX) / 64;
+            let want = if cell % 2 == 0 { [1.0; 3] } else { [0.0; 3] };
+            assert_eq!(t.texel(0, i, 0), Some(want), "{i}");
+        }
     }
 
     #[test]
