@@ -1,7 +1,7 @@
 //! Vector helpers of the lecture: the guarded unit vector, the face normal and the
 //! reflection vector. Thin wrappers over glam, named for what they compute.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 /// The unit vector `v / |v|`, or `None` when `v` has no direction: zero length, or a
 /// NaN or infinite component.
@@ -33,6 +33,23 @@ pub fn try_unit(v: Vec3) -> Option<Vec3> {
     }
     let w = v / m;
     Some(w * w.length().recip())
+}
+
+/// [`try_unit`] of a direction given in f64 (a scene file's or the command line's),
+/// as f32: the f32 vector's own unit vector where it has one (so the same bits as
+/// [`try_unit`]), otherwise the f64 vector scaled by its largest component first, so that
+/// components past f32's range (`1e300`, `1e-300`) still give their direction.
+///
+/// ```
+/// use glam::{DVec3, Vec3};
+/// use phong_raster::math::try_unit_f64;
+/// assert_eq!(try_unit_f64(DVec3::new(1e300, 0.0, 0.0)), Some(Vec3::X));
+/// assert_eq!(try_unit_f64(DVec3::new(0.0, -1e-300, 0.0)), Some(Vec3::NEG_Y));
+/// assert_eq!(try_unit_f64(DVec3::ZERO), None);
+/// ```
+#[inline]
+pub fn try_unit_f64(v: DVec3) -> Option<Vec3> {
+    try_unit(v.as_vec3()).or_else(|| try_unit((v / v.abs().max_element()).as_vec3()))
 }
 
 /// The unit vector of `v`, or `fallback` when `v` has no direction (see [`try_unit`]).

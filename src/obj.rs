@@ -913,7 +913,8 @@ const MAX_EAR_CLIP: usize = 10_000;
 const SMALL_POLYGON: usize = 16;
 
 /// The `n²` a file's larger polygons may spend on ear clipping together: a 9 999-vertex
-/// star took 0.35 s, and 200 of them, before the budget, 70 s.
+/// star took 0.35 s, and a file of 200 of them, before the budget, did not load within
+/// 60 s (0.86 s with it).
 const EAR_CLIP_BUDGET: u64 = 100_000_000;
 
 /// Splits a polygon into `n − 2` triangles of indices into `points`, keeping its winding.

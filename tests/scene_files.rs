@@ -844,7 +844,9 @@ fn very_long_and_very_short_light_directions_are_directions() {
     assert_eq!(image("[1e-30, 1e-30, 0]"), flat);
     assert_eq!(image("[1e-300, 1e-300, 0]"), flat);
     let cli = |name: &str, light: &str| render_cli(name, &["--size", "64x48", "--light", light]);
-    assert_eq!(cli("light-long", "1e20,1e20,1e20"), cli("light-unit", "1,1,1"));
+    let unit = cli("light-unit", "1,1,1");
+    assert_eq!(cli("light-long", "1e20,1e20,1e20"), unit);
+    assert_eq!(cli("light-huge", "1e300,1e300,1e300"), unit);
     assert_eq!(cli("light-short", "1e-30,0,1e-30"), cli("light-unit-xz", "1,0,1"));
 }
 

@@ -1529,14 +1529,9 @@ fn light(loc: &Locator, l: &Spanned<RawLight>) -> Result<Light, SceneFileError> 
             ))
         }
         (Some(t), None) => {
-            // Scaled before it is normalized (`try_unit`): `[1e38, 1e38, 1e38]` and
-            // `[1e-30, 1e-30, 0]` are directions, not zero.
-            // (Scaled in f64 first only when the f32 vector has no direction, so that
-            // every other direction keeps its bits.)
-            let d = t.get_ref().dvec();
-            let unit = crate::math::try_unit(d.as_vec3())
-                .or_else(|| crate::math::try_unit((d / d.abs().max_element()).as_vec3()));
-            match unit {
+            // Scaled before it is normalized: `[1e38, 1e38, 1e38]` and `[1e-30, 1e-30,
+            // 0]` are directions, not zero.
+            match crate::math::try_unit_f64(t.get_ref().dvec()) {
                 Some(d) => Light::directional(d),
                 None => return Err(loc.invalid(&t.span(), "a light's direction must not be zero: expected `towards = [x, y, z]`, the direction towards the light")),
             }

@@ -355,9 +355,9 @@ impl ViewArgs {
                 let _ = scene.world.despawn(e);
             }
             for &d in &self.light {
-                // Scaled before it is normalized (`try_unit`), so that very long or very
-                // short directions (1e20 or 1e-30 in each component) are directions too.
-                let Some(towards) = phong_raster::math::try_unit(d.as_vec3()) else {
+                // Scaled before it is normalized, so that very long or very short
+                // directions (1e20 or 1e-30 in each component) are directions too.
+                let Some(towards) = phong_raster::math::try_unit_f64(d) else {
                     return Err(format!("--light {d}: a light's direction must not be zero"));
                 };
                 scene.world.spawn((Light::directional(towards),));
