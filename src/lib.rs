@@ -89,6 +89,7 @@ pub use hecs;
 
 pub mod budget;
 pub mod components;
+mod face_cones;
 pub mod framebuffer;
 pub mod lod;
 pub mod math;

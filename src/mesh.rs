@@ -6,6 +6,7 @@
 //! Every constructor validates its input: indices in range, finite coordinates, so the
 //! raster stages downstream never see a NaN that came from the mesh itself.
 
+use crate::face_cones::{face_runs, FaceRuns};
 use glam::{DVec3, Vec2, Vec3};
 use std::f64::consts::PI;
 
@@ -108,6 +109,8 @@ pub struct Mesh {
     normals: Vec<Vec3>,
     triangles: Vec<[u32; 3]>,
     face_normals: Vec<Vec3>,
+    /// The normal cones of runs of faces ([`crate::face_cones`]).
+    face_runs: FaceRuns,
     bounds: BoundingSphere,
     convex: bool,
     /// Unique per distinct mesh content (see [`Mesh::id`]).
@@ -157,11 +160,13 @@ impl Mesh {
         let bounds = bounding_sphere(&positions);
         let face_normals = face_normals(&positions, &triangles);
         let convex = is_convex(&positions, &triangles, &face_normals, bounds.radius);
+        let face_runs = face_runs(&positions, &triangles, &face_normals);
         Ok(Mesh {
             positions,
             normals,
             triangles,
             face_normals,
+            face_runs,
             bounds,
             convex,
             id: next_id(),
@@ -180,11 +185,13 @@ impl Mesh {
         let bounds = bounding_sphere(&positions);
         let face_normals = face_normals(&positions, &triangles);
         let convex = is_convex(&positions, &triangles, &face_normals, bounds.radius);
+        let face_runs = face_runs(&positions, &triangles, &face_normals);
         Ok(Mesh {
             positions,
             normals,
             triangles,
             face_normals,
+            face_runs,
             bounds,
             convex,
             id: next_id(),
@@ -354,11 +361,13 @@ impl Mesh {
             })
             .collect();
         let face_normals = face_normals(&positions, &triangles);
+        let face_runs = face_runs(&positions, &triangles, &face_normals);
         Mesh {
             positions,
             normals,
             triangles,
             face_normals,
+            face_runs,
             bounds: BoundingSphere {
                 center: Vec3::ZERO,
                 radius: 1.0,
@@ -429,6 +438,12 @@ impl Mesh {
         &self.face_normals
     }
 
+    /// The normal cones of the runs of [`crate::face_cones::RUN`] faces.
+    #[inline]
+    pub(crate) fn face_runs(&self) -> &FaceRuns {
+        &self.face_runs
+    }
+
     /// The same mesh moved and uniformly scaled so that its bounding sphere is the unit
     /// sphere at the origin (how a loaded model is framed). Normals are unchanged.
     pub fn normalized(&self) -> Mesh {
@@ -463,11 +478,13 @@ impl Mesh {
         let bounds = bounding_sphere(&positions);
         let face_normals = face_normals(&positions, &tris);
         let convex = is_convex(&positions, &tris, &face_normals, bounds.radius);
+        let face_runs = face_runs(&positions, &tris, &face_normals);
         Mesh {
             positions,
             normals,
             triangles: tris,
             face_normals,
+            face_runs,
             bounds,
             convex,
             id: next_id(),
@@ -493,9 +510,12 @@ impl Mesh {
             .map(|p| ((p.as_dvec3() - c) * scale).as_vec3())
             .collect::<Vec<_>>();
         let bounds = bounding_sphere(&positions);
+        // The same normals; the runs' balls move with the positions.
+        let face_runs = face_runs(&positions, &self.triangles, &self.face_normals);
         Mesh {
             positions,
             bounds,
+            face_runs,
             id: next_id(),
             // The unit sphere is already framed: its positions come back unchanged.
             unit_sphere: self.unit_sphere && center == Vec3::ZERO && scale == 1.0,

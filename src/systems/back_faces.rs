@@ -24,11 +24,28 @@
 //! sphere at 640x480 (callgrind, 229.2 → 224.4 M for 3 frames), but 1.033 and 1.068 the
 //! time there (15 and 25 rounds), whose face order gives long, well-predicted runs of
 //! front and back faces, against 0.969 on the bunny.
+//!
+//! Runs of faces (issue 16, [`crate::face_cones`]): the faces are tested
+//! [`RUN`](crate::face_cones::RUN) at a time by their run's normal cone and the ball of
+//! their first vertices. A run wholly behind costs one test (none of its faces is read);
+//! a run wholly in front is kept whole and marks its vertices from the run's list (each
+//! vertex once, where face by face marked each about six times on a sphere); the rest go
+//! face by face. The same face list, counts and marks (proptest below), so the same
+//! images (`cmp` of 38 PNGs: every mode, the models, perspective, `--aa`, 1 and 2
+//! threads). Callgrind on the 1024x512 sphere at 1920x1080, one thread: the back-face
+//! system 40.3 → 15.6 M instructions (`stage_profile`, 3 frames), the frame 1061.6 →
+//! 941.0 M (`bench`, 6 frames). It pays where consecutive faces are neighbours (the UV
+//! spheres, grids, most generated meshes): the bunny's runs of 64 faces span a median
+//! half-angle of 138°, so nearly all of them go face by face there.
 
 use super::{FrameStats, Marks, RenderCache, CHUNK};
 use crate::components::MeshRef;
+use crate::face_cones::{eye_in_range, FaceRuns, Side, RUN};
 use glam::Vec3;
 use hecs::World;
+
+// The parallel chunks are whole runs.
+const _: () = assert!(CHUNK.is_multiple_of(RUN));
 
 /// For every visible entity, collects the front-facing triangles into
 /// `RenderCache::faces` and marks their vertices. A face is front-facing when its outward
@@ -61,6 +78,7 @@ pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
         let positions = mesh.positions();
         let ortho = eye.w == 0.0;
         let (tris, normals) = (mesh.triangles(), mesh.face_normals());
+        let runs = eye_in_range(eye_pos.as_dvec3()).then(|| mesh.face_runs());
         let RenderCache {
             faces,
             front_scratch,
@@ -71,6 +89,7 @@ pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
         let test = FaceTest {
             tris,
             normals,
+            runs,
             positions,
             eye_pos,
             ortho,
@@ -116,6 +135,8 @@ pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
 struct FaceTest<'a> {
     tris: &'a [[u32; 3]],
     normals: &'a [Vec3],
+    /// The runs' cones ([`crate::face_cones`]); none when the eye is out of their range.
+    runs: Option<&'a FaceRuns>,
     positions: &'a [Vec3],
     eye_pos: Vec3,
     ortho: bool,
@@ -124,17 +145,6 @@ struct FaceTest<'a> {
 }
 
 impl FaceTest<'_> {
-    /// Whether the face with vertices `t` and normal `n` is front-facing.
-    #[inline(always)]
-    fn front(&self, t: &[u32; 3], n: Vec3) -> bool {
-        let toward = if self.ortho {
-            n.dot(self.eye_pos)
-        } else {
-            n.dot(self.positions[t[0] as usize] - self.eye_pos)
-        };
-        toward < 0.0
-    }
-
     /// Marks the vertices of `t`.
     #[inline(always)]
     fn mark(&self, t: &[u32; 3]) {
@@ -143,16 +153,77 @@ impl FaceTest<'_> {
         }
     }
 
-    /// The one-thread pass of [`run`]: the front faces into `faces` (in order), their
-    /// vertices marked; returns how many back faces have a zero normal.
-    fn front_faces(&self, faces: &mut Vec<u32>) -> u64 {
-        faces.clear();
-        // Room for every face: after the first frame, pushing never allocates.
-        faces.reserve(self.tris.len());
+    /// The front faces among `first..end` (`first` a multiple of [`RUN`], `end` one or
+    /// the face count) given to `keep` in order, their vertices marked; returns how many
+    /// of the others have a zero normal. Run by run: a run wholly behind is skipped, a
+    /// run wholly in front kept without its normals, the others tested face by face.
+    #[inline(always)]
+    fn scan(&self, first: usize, end: usize, mut keep: impl FnMut(u32)) -> u64 {
+        let Some(runs) = self.runs else {
+            return self.face_by_face(first, end, &mut keep);
+        };
+        let (cones, eye) = (runs.cones(), self.eye_pos.as_dvec3());
         let mut degenerate = 0u64;
-        for (f, (t, &n)) in self.tris.iter().zip(self.normals).enumerate() {
-            if self.front(t, n) {
-                faces.push(f as u32);
+        // From `lo`: the runs to test face by face (joined into one loop), then the run
+        // decided whole, if any.
+        let mut lo = first;
+        while lo < end {
+            let mut hi = lo;
+            let mut decided = None;
+            while hi < end {
+                let Some(c) = cones.get(hi / RUN) else {
+                    hi = end;
+                    break;
+                };
+                let side = c.side(eye, self.ortho);
+                if side != Side::Mixed {
+                    decided = Some((c, side));
+                    break;
+                }
+                hi = (hi + RUN).min(end);
+            }
+            degenerate += self.face_by_face(lo, hi, &mut keep);
+            let Some((c, side)) = decided else {
+                break;
+            };
+            let next = (hi + RUN).min(end);
+            if side == Side::Back {
+                degenerate += u64::from(c.zero);
+            } else {
+                (hi as u32..next as u32).for_each(&mut keep);
+                for &v in runs.verts(c) {
+                    self.marks.set(v as usize, self.stamp);
+                }
+            }
+            lo = next;
+        }
+        degenerate
+    }
+
+    /// The front faces among `lo..hi` tested one by one, as [`FaceTest::scan`] gives them
+    /// (the loop chosen by the kind of view outside it: 2.7 fewer instructions a face
+    /// than one loop asking inside, callgrind, the bunny).
+    #[inline(always)]
+    fn face_by_face(&self, lo: usize, hi: usize, keep: &mut impl FnMut(u32)) -> u64 {
+        if self.ortho {
+            self.face_by_face_in::<true>(lo, hi, keep)
+        } else {
+            self.face_by_face_in::<false>(lo, hi, keep)
+        }
+    }
+
+    /// [`FaceTest::face_by_face`] for an orthographic view (`ORTHO`) or a perspective one.
+    #[inline(always)]
+    fn face_by_face_in<const ORTHO: bool>(&self, lo: usize, hi: usize, keep: &mut impl FnMut(u32)) -> u64 {
+        let mut degenerate = 0u64;
+        for (f, (t, &n)) in self.tris[lo..hi].iter().zip(&self.normals[lo..hi]).enumerate() {
+            let toward = if ORTHO {
+                n.dot(self.eye_pos)
+            } else {
+                n.dot(self.positions[t[0] as usize] - self.eye_pos)
+            };
+            if toward < 0.0 {
+                keep((lo + f) as u32);
                 self.mark(t);
             } else {
                 degenerate += u64::from(n == Vec3::ZERO);
@@ -161,25 +232,163 @@ impl FaceTest<'_> {
         degenerate
     }
 
+    /// The one-thread pass of [`run`]: the front faces into `faces` (in order), their
+    /// vertices marked; returns how many back faces have a zero normal.
+    fn front_faces(&self, faces: &mut Vec<u32>) -> u64 {
+        faces.clear();
+        // Room for every face: after the first frame, pushing never allocates.
+        faces.reserve(self.tris.len());
+        self.scan(0, self.tris.len(), |f| faces.push(f))
+    }
+
     /// One chunk of the parallel pass: the front faces among `first..first +
     /// out.len()` into the start of `out` (in order), their vertices marked; returns
     /// how many there are and how many of the others have a zero normal.
     fn chunk(&self, first: usize, out: &mut [u32]) -> (usize, u64) {
-        let end = first + out.len();
-        let (mut kept, mut degenerate) = (0, 0u64);
-        for (f, (t, &n)) in self.tris[first..end]
-            .iter()
-            .zip(&self.normals[first..end])
-            .enumerate()
-        {
-            if self.front(t, n) {
-                out[kept] = (first + f) as u32;
-                kept += 1;
-                self.mark(t);
-            } else {
-                degenerate += u64::from(n == Vec3::ZERO);
-            }
-        }
+        let mut kept = 0;
+        let degenerate = self.scan(first, first + out.len(), |f| {
+            out[kept] = f;
+            kept += 1;
+        });
         (kept, degenerate)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Mesh;
+    use proptest::prelude::*;
+
+    /// The front faces, the back faces with a zero normal and the marked vertices of
+    /// `mesh` seen from `eye` (a point, or with `ortho` a view direction), with the runs'
+    /// cones or face by face, in one pass or in chunks of `chunk` faces.
+    fn cull(
+        mesh: &Mesh,
+        eye: Vec3,
+        ortho: bool,
+        cones: bool,
+        chunk: Option<usize>,
+    ) -> (Vec<u32>, u64, Vec<u32>) {
+        let mut marks = Marks::default();
+        marks.reset(mesh.positions().len());
+        let test = FaceTest {
+            tris: mesh.triangles(),
+            normals: mesh.face_normals(),
+            runs: cones.then(|| mesh.face_runs()),
+            positions: mesh.positions(),
+            eye_pos: eye,
+            ortho,
+            marks: &marks,
+            stamp: 1,
+        };
+        let mut faces = Vec::new();
+        let degenerate = match chunk {
+            None => test.front_faces(&mut faces),
+            Some(size) => {
+                let mut degenerate = 0;
+                let mut out = vec![0; size];
+                for first in (0..mesh.triangles().len()).step_by(size) {
+                    let len = size.min(mesh.triangles().len() - first);
+                    let (k, d) = test.chunk(first, &mut out[..len]);
+                    faces.extend_from_slice(&out[..k]);
+                    degenerate += d;
+                }
+                degenerate
+            }
+        };
+        (faces, degenerate, marks.view().to_vec())
+    }
+
+    /// A UV sphere with its vertices moved by `bumps` (a bumpy, non-convex surface whose
+    /// face order is still coherent) and `flat` faces made degenerate.
+    fn bumpy(slices: u32, stacks: u32, bumps: f32, flat: usize) -> Mesh {
+        let sphere = Mesh::uv_sphere(slices, stacks).unwrap();
+        let positions: Vec<Vec3> = sphere
+            .positions()
+            .iter()
+            .enumerate()
+            .map(|(i, p)| *p * (1.0 + bumps * ((i as f32 * 0.7).sin())))
+            .collect();
+        let mut tris = sphere.triangles().to_vec();
+        let step = tris.len() / flat.max(1) + 1;
+        for t in tris.iter_mut().step_by(step).take(flat) {
+            t[2] = t[1];
+        }
+        Mesh::with_computed_normals(positions, tris).unwrap()
+    }
+
+    /// On a sphere seen from outside, most runs are decided whole: the cones do work (a
+    /// 256x128 sphere from 5 radii away: 756 of its 1016 runs).
+    #[test]
+    fn most_runs_of_a_sphere_are_decided_whole() {
+        let sphere = Mesh::uv_sphere(256, 128).unwrap();
+        let runs = sphere.face_runs();
+        for (eye, ortho) in [
+            (Vec3::new(0.0, 0.0, 5.0), false),
+            (Vec3::new(0.3, -0.2, -1.0), true),
+        ] {
+            let decided = runs
+                .cones()
+                .iter()
+                .filter(|c| c.side(eye.as_dvec3(), ortho) != Side::Mixed)
+                .count();
+            assert!(
+                decided * 2 > runs.cones().len(),
+                "{decided} of {}",
+                runs.cones().len()
+            );
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// The runs give the face list, the counts and the marks of the face-by-face
+        /// test, from any eye (near, far, grazing, orthographic), on smooth, bumpy and
+        /// partly degenerate surfaces, in one pass and in chunks.
+        #[test]
+        fn runs_give_the_face_by_face_result(
+            slices in 3u32..80,
+            stacks in 2u32..40,
+            bumps in prop_oneof![Just(0.0f32), 0.0f32..0.2],
+            flat in 0usize..5,
+            dir in (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0),
+            dist in prop_oneof![1.0001f32..1.1, 1.1f32..10.0, 10.0f32..1e6],
+            ortho in any::<bool>(),
+            chunk in prop_oneof![Just(None), Just(Some(RUN)), Just(Some(4 * RUN))],
+        ) {
+            let mesh = bumpy(slices, stacks, bumps, flat);
+            let d = Vec3::new(dir.0, dir.1, dir.2);
+            prop_assume!(d.length() > 1e-3);
+            let eye = if ortho { d } else { d.normalize() * dist * (1.0 + bumps) };
+            let by_face = cull(&mesh, eye, ortho, false, None);
+            prop_assert_eq!(cull(&mesh, eye, ortho, true, chunk), by_face);
+        }
+    }
+
+    /// Eyes at the edges of the runs' range: on a face's plane, at a vertex, far beyond
+    /// `MAX_COORDINATE`, non-finite: the same result as face by face.
+    #[test]
+    fn runs_at_the_extremes_give_the_face_by_face_result() {
+        let mesh = bumpy(64, 32, 0.05, 3);
+        let p = mesh.positions()[mesh.triangles()[100][0] as usize];
+        let n = mesh.face_normals()[100];
+        for (eye, ortho) in [
+            (p, false),
+            (p + n.any_orthonormal_vector() * 3.0, false),
+            (Vec3::splat(1e35), false),
+            (Vec3::new(0.0, 0.0, f32::MAX), false),
+            (Vec3::NAN, false),
+            (Vec3::new(f32::INFINITY, 0.0, 0.0), true),
+            (Vec3::new(1e-30, 0.0, 0.0), true),
+            (n.any_orthonormal_vector(), true),
+        ] {
+            assert_eq!(
+                cull(&mesh, eye, ortho, true, None),
+                cull(&mesh, eye, ortho, false, None),
+                "{eye} {ortho}"
+            );
+        }
     }
 }
