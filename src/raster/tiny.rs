@@ -152,8 +152,15 @@ pub fn fits_rows(rows: [u32; 2]) -> bool {
 /// span is longer than [`COLS`].
 #[inline(always)]
 pub fn fits_columns(xs: [f32; 3]) -> bool {
-    let lo = xs[0].min(xs[1]).min(xs[2]);
-    let hi = xs[0].max(xs[1]).max(xs[2]);
+    // Plain compares (one `minss`/`maxss` each), not `f32::min`'s NaN handling (which
+    // costs a compare and three logic operations more each); with a NaN coordinate the
+    // triangle may pass or not, as [`fits`] says.
+    let (min, max) = (
+        |a: f32, b: f32| if a < b { a } else { b },
+        |a: f32, b: f32| if a > b { a } else { b },
+    );
+    let lo = min(min(xs[0], xs[1]), xs[2]);
+    let hi = max(max(xs[0], xs[1]), xs[2]);
     hi - lo < (COLS - 1) as f32
 }
 
