@@ -28,8 +28,9 @@ use glam::{DVec3, Vec3};
 /// Faces per run. A multiple divides the parallel chunks of the back-face system.
 /// Callgrind, frame instructions (`bench`, 6 frames, one thread), runs of 32 / 64 / 128
 /// faces: the 1024x512 sphere at 1920x1080 909.5 / 903.9 / 908.2 M, the 512x256 sphere
-/// at 640x480 210.3 / 210.1 / 213.5 M (shorter runs have narrower cones but cost more
-/// tests and marks; longer ones go face by face more often near the silhouette).
+/// at 640x480 210.3 / 210.1 / 213.5 M (presumably: shorter runs have narrower cones but
+/// cost more tests and mark shared vertices more often; longer ones go face by face
+/// more often near the silhouette).
 pub(crate) const RUN: usize = 64;
 
 /// The largest coordinate (of a face's first vertex, or the eye) a run's test takes: the

@@ -34,7 +34,7 @@
 //! images (`cmp` of 38 PNGs: every mode, the models, perspective, `--aa`, 1 and 2
 //! threads). Callgrind on the 1024x512 sphere at 1920x1080, one thread: the back-face
 //! system 40.3 → 15.6 M instructions (`stage_profile`, 3 frames), the frame 1061.6 →
-//! 941.0 M (`bench`, 6 frames). It pays where consecutive faces are neighbours (the UV
+//! 939.3 M (`bench`, 6 frames). It pays where consecutive faces are neighbours (the UV
 //! spheres, grids, most generated meshes): the bunny's runs of 64 faces span a median
 //! half-angle of 138°, so nearly all of them go face by face there.
 
@@ -201,8 +201,9 @@ impl FaceTest<'_> {
     }
 
     /// The front faces among `lo..hi` tested one by one, as [`FaceTest::scan`] gives them
-    /// (the loop chosen by the kind of view outside it: 2.7 fewer instructions a face
-    /// than one loop asking inside, callgrind, the bunny).
+    /// (the loop chosen by the kind of view outside it: 2.8 fewer instructions a face
+    /// than one loop asking inside, callgrind, the bunny at 640x480, 97.07 → 95.90 M
+    /// for 6 frames).
     #[inline(always)]
     fn face_by_face(&self, lo: usize, hi: usize, keep: &mut impl FnMut(u32)) -> u64 {
         if self.ortho {
