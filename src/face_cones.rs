@@ -207,13 +207,7 @@ fn cone(positions: &[Vec3], tris: &[[u32; 3]], normals: &[Vec3]) -> FaceCone {
         return unusable(zero);
     }
     let sin = (1.0 - cos * cos).max(0.0).sqrt() + 1e-12;
-    let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
-    for p in p0() {
-        lo = lo.min(p);
-        hi = hi.max(p);
-    }
-    let center = (lo + hi) * 0.5;
-    let radius = p0().map(|p| p.distance(center)).fold(0.0f64, f64::max);
+    let (center, radius) = crate::mesh::bounding_ball(p0());
     FaceCone {
         axis,
         cos,

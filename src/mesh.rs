@@ -691,20 +691,25 @@ fn bounding_sphere(positions: &[Vec3]) -> BoundingSphere {
             radius: 0.0,
         };
     }
-    let (mut lo, mut hi) = (positions[0].as_dvec3(), positions[0].as_dvec3());
-    for p in positions {
-        lo = lo.min(p.as_dvec3());
-        hi = hi.max(p.as_dvec3());
-    }
-    let center = (lo + hi) * 0.5;
-    let radius = positions
-        .iter()
-        .map(|p| p.as_dvec3().distance(center))
-        .fold(0.0f64, f64::max);
+    let (center, radius) = bounding_ball(positions.iter().map(|p| p.as_dvec3()));
     BoundingSphere {
         center: center.as_vec3(),
         radius: radius as f32,
     }
+}
+
+/// The centre of the smallest axis-aligned box around `points` (not empty) and the
+/// distance to the farthest of them, in f64: [`bounding_sphere`]'s ball, and the ball of
+/// a run's first vertices in [`crate::face_cones`].
+pub(crate) fn bounding_ball(points: impl Iterator<Item = DVec3> + Clone) -> (DVec3, f64) {
+    let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+    for p in points.clone() {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let center = (lo + hi) * 0.5;
+    let radius = points.map(|p| p.distance(center)).fold(0.0f64, f64::max);
+    (center, radius)
 }
 
 #[cfg(test)]
