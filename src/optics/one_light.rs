@@ -220,14 +220,14 @@ pub struct PhongRow<P: Power> {
     x0: f32,
 }
 
-impl<P: Power> Chunk<LANES> for PhongRow<P> {
-    /// The model at [`LANES`] pixels at once, as plain arrays of scalars (structure of
+impl<P: Power, const W: usize> Chunk<W> for PhongRow<P> {
+    /// The model at `W` pixels at once, as plain arrays of scalars (structure of
     /// arrays), so each loop below is one SIMD loop.
     #[inline(always)]
-    fn colors(&self, p: usize) -> [u32; LANES] {
+    fn colors(&self, p: usize) -> [u32; W] {
         let (ar, d) = (self.ar, self.d);
-        let xs = crate::raster::span::pixel_offsets::<LANES>(p, self.x0);
-        let n: [[f32; LANES]; 3] = std::array::from_fn(|c| std::array::from_fn(|k| ar[c] + d[c] * xs[k]));
+        let xs = crate::raster::span::pixel_offsets::<W>(p, self.x0);
+        let n: [[f32; W]; 3] = std::array::from_fn(|c| std::array::from_fn(|k| ar[c] + d[c] * xs[k]));
         self.shader.colors_at(n)
     }
 }
@@ -273,8 +273,10 @@ impl<P: Power> crate::raster::tiny::PointColors<3> for PhongOneLight<P> {
 /// rounds, 8 lanes against 4: the seed sphere 0.90 and 0.99 (two sets), the teapot
 /// 0.98, the bunny 1.02, a small sphere (`--orthographic 6`) 1.05; callgrind 0.91 on
 /// the seed and 1.016 on the small sphere. Not a clear gain, so 4 lanes stay (textured
-/// Phong, whose lookup is 8 lanes wide, uses 8: `systems::fill_textured`).
-impl<P: Power> RowChunks<3, LANES> for PhongOneLight<P> {
+/// Phong, whose lookup is 8 lanes wide, uses 8: `systems::fill_textured`). On CPUs with
+/// AVX-512 the fill takes 16 ([`crate::raster::masked::WIDE_512`]: on Zen 5 the seed
+/// 0.69 of the time at 4, the teapot 0.68); every width gives the same bits.
+impl<P: Power, const W: usize> RowChunks<3, W> for PhongOneLight<P> {
     type Row = PhongRow<P>;
     #[inline(always)]
     fn row(&self, setup: &Setup<3>, j: usize) -> PhongRow<P> {
@@ -504,7 +506,7 @@ mod tests {
                 let a: [f32; 3] = std::array::from_fn(|c| ar[c] + setup.dadx[c] * xs[k]);
                 PixelShader::<3>::shade(&general, &a)
             });
-            let got = with_one_light!(&m, &rig, |one| { one.row(&setup, j).colors(p) });
+            let got: [u32; LANES] = with_one_light!(&m, &rig, |one| { one.row(&setup, j).colors(p) });
             for k in 0..LANES {
                 let (g, w) = (crate::framebuffer::unpack(got[k]), crate::framebuffer::unpack(want[k]));
                 prop_assert!(

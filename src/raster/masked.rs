@@ -1,6 +1,7 @@
 //! Row writers with masked stores (AVX2, and AVX-512's where the CPU has them, chosen
 //! at run time): a triangle's rows are walked four at a time, each row in chunks of
-//! [`WIDE`] lanes (4 for per-pixel Phong) whose store is masked to the span, so a span
+//! [`WIDE`] lanes (4 for per-pixel Phong, 16 for the one-light model's with AVX-512:
+//! [`WIDE_512`]) whose store is masked to the span, so a span
 //! of any length up to a chunk (and an empty one) takes one chunk and no branch on its
 //! length. The scalar writers of [`super::span`] spend
 //! most of a short span's time on such branches, which the span lengths of a fine mesh
@@ -58,6 +59,14 @@
 //!   the seed in Phong 0.978, the bunny at 1080p 1.027, at 640x480 1.066 (5
 //!   rounds) and on one thread 0.996; the 512x256 sphere at 640x480 on one thread (its faces go to
 //!   [`super::tiny`]'s batches, which store pixel by pixel) 1.013, 1.027 and 1.017.
+//! - on CPUs with AVX-512 (AMD's Zen 5, whose vector units are 512 bits wide), the
+//!   one-light Phong rows in chunks of 16 lanes ([`WIDE_512`], one 512-bit register;
+//!   the fill's `phong_wide`), stored under a 16-bit mask. AMD EPYC (Zen 5) VM, one
+//!   thread, 1920x1080, 5 alternating rounds, per-round ratios against 4 lanes: the
+//!   seed in Phong 0.69, the teapot 0.68; the bunny (tiny batches) 1.00. The same
+//!   pixels (36 PNGs, `cmp`). Gouraud at 16 lanes lost (2.9x the time of 8 on the
+//!   seed), flat rows gained 5 %, not taken. AVX2 writes a 16-lane chunk as two halves
+//!   of 8 (for the tests; the fill does not choose 16 lanes there).
 //! - Lost: always two masked chunks per row for narrow triangles (1.87 → 2.83 ms, the
 //!   colours went through the stack); beginning the next triangle before writing the
 //!   current one (1.65 → 2.0 ms as a call, 1.71 inlined); eager plane set-up (no
@@ -71,6 +80,10 @@ use std::arch::x86_64::{__m128, __m128i, __m256, __m256i};
 
 /// Lanes per masked chunk (one 256-bit register of `u32`).
 pub const WIDE: usize = 8;
+
+/// Lanes per masked chunk of per-pixel Phong on CPUs with AVX-512 ([`avx512`]): one
+/// 512-bit register of `u32` (see the module notes). Elsewhere those rows take 4.
+pub const WIDE_512: usize = 16;
 
 /// Rows whose spans the walk computes together (one lane each).
 const ROWS: usize = 4;
@@ -294,8 +307,8 @@ unsafe fn fill_rows<const N: usize, const W: usize, const DEPTH: bool, const K: 
 /// `v`. Returns how many lanes passed. Lanes past `n` are not written: with `whole`
 /// (all `W` lanes lie in the caller's row) they are read and stored back unchanged by
 /// a plain load, a blend and a plain store, otherwise by AVX2's masked loads and
-/// stores, which do not touch them ([`whole_lanes`]). `W` is 8 (one 256-bit register)
-/// or 4 (128 bits).
+/// stores, which do not touch them ([`whole_lanes`]). `W` is 8 (one 256-bit register),
+/// 4 (128 bits) or 16 (two halves of 8).
 ///
 /// # Safety
 ///
@@ -314,7 +327,23 @@ unsafe fn store_depth_tested<const W: usize>(
     z: [f32; W],
 ) -> u32 {
     use std::arch::x86_64::*;
-    const { assert!(W == 4 || W == 8) };
+    const { assert!(W == 4 || W == 8 || W == 16) };
+    if W == 16 {
+        // Two halves of 8 lanes (AVX2 has no wider register); the second half's lanes
+        // are `8..n`.
+        let half = |k: usize| -> ([u32; 8], [f32; 8]) {
+            (
+                std::array::from_fn(|l| v[8 * k + l]),
+                std::array::from_fn(|l| z[8 * k + l]),
+            )
+        };
+        let ((v0, z0), (v1, z1)) = (half(0), half(1));
+        // SAFETY: the caller's, for the lanes `0..min(n, 8)` and `8..min(n, 16)`.
+        return unsafe {
+            store_depth_tested::<8>(dst, zdst, n, whole, v0, z0)
+                + store_depth_tested::<8>(dst.wrapping_add(8), zdst.wrapping_add(8), n - 8, whole, v1, z1)
+        };
+    }
     // SAFETY (both widths): `v` and `z` are `W` lanes each; masked-off lanes of `zdst`
     // and `dst` are neither read nor written (a masked-off load lane reads as 0, and
     // the span mask removes it from the test), except with `whole`, where all `W` lanes
@@ -342,7 +371,7 @@ unsafe fn store_depth_tested<const W: usize>(
 
 /// Stores lanes `0..n` of `v` (none for `n ≤ 0`) at `dst`; the others keep their
 /// values: with `whole` stored back by a blend, otherwise not touched (and need not be
-/// addressable), as in [`store_depth_tested`]. `W` is 8 or 4.
+/// addressable), as in [`store_depth_tested`]. `W` is 8, 4 or 16 (two halves of 8).
 ///
 /// # Safety
 ///
@@ -353,7 +382,18 @@ unsafe fn store_depth_tested<const W: usize>(
 #[inline]
 unsafe fn store_masked<const W: usize>(dst: *mut u32, n: i32, whole: bool, v: [u32; W]) {
     use std::arch::x86_64::*;
-    const { assert!(W == 4 || W == 8) };
+    const { assert!(W == 4 || W == 8 || W == 16) };
+    if W == 16 {
+        // Two halves of 8 lanes, as in `store_depth_tested`.
+        let (v0, v1): ([u32; 8], [u32; 8]) =
+            (std::array::from_fn(|l| v[l]), std::array::from_fn(|l| v[8 + l]));
+        // SAFETY: the caller's, for the lanes `0..min(n, 8)` and `8..min(n, 16)`.
+        unsafe {
+            store_masked::<8>(dst, n, whole, v0);
+            store_masked::<8>(dst.wrapping_add(8), n - 8, whole, v1);
+        }
+        return;
+    }
     // SAFETY (both widths): `v` is `W` lanes; masked-off lanes are neither read nor
     // written, except with `whole`, where all `W` lanes are the caller's.
     if W == 8 {
@@ -485,8 +525,8 @@ pub(super) fn whole_lanes<const W: usize>(p: usize, width: usize) -> bool {
 
 /// The mask of lanes `0..n` of `W` (none for `n ≤ 0`, all for `n ≥ W`).
 #[inline(always)]
-fn lanes_mask<const W: usize>(n: i32) -> u8 {
-    ((1u32 << n.clamp(0, W as i32)) - 1) as u8
+fn lanes_mask<const W: usize>(n: i32) -> u16 {
+    ((1u32 << n.clamp(0, W as i32)) - 1) as u16
 }
 
 /// [`store_depth_tested`] with AVX-512's masked loads and stores (`vmovups` under a
@@ -508,11 +548,22 @@ unsafe fn store_depth_tested_k<const W: usize>(
     z: [f32; W],
 ) -> u32 {
     use std::arch::x86_64::*;
-    const { assert!(W == 4 || W == 8) };
+    const { assert!(W == 4 || W == 8 || W == 16) };
     let span = lanes_mask::<W>(n);
-    // SAFETY (both widths): `v` and `z` are `W` lanes each; masked-off lanes are
+    // SAFETY (every width): `v` and `z` are `W` lanes each; masked-off lanes are
     // neither read nor written.
-    if W == 8 {
+    if W == 16 {
+        unsafe {
+            let z = _mm512_loadu_ps(z.as_ptr());
+            let old = _mm512_maskz_loadu_ps(span, zdst.cast_const());
+            let pass = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(span, z, old);
+            _mm512_mask_storeu_ps(zdst, pass, z);
+            let v = _mm512_loadu_si512(v.as_ptr().cast());
+            _mm512_mask_storeu_epi32(dst.cast::<i32>(), pass, v);
+            u32::from(pass).count_ones()
+        }
+    } else if W == 8 {
+        let span = span as u8;
         unsafe {
             let z = _mm256_loadu_ps(z.as_ptr());
             let old = _mm256_maskz_loadu_ps(span, zdst.cast_const());
@@ -523,6 +574,7 @@ unsafe fn store_depth_tested_k<const W: usize>(
             u32::from(pass).count_ones()
         }
     } else {
+        let span = span as u8;
         unsafe {
             let z = _mm_loadu_ps(z.as_ptr());
             let old = _mm_maskz_loadu_ps(span, zdst.cast_const());
@@ -545,16 +597,23 @@ unsafe fn store_depth_tested_k<const W: usize>(
 #[inline]
 unsafe fn store_masked_k<const W: usize>(dst: *mut u32, n: i32, v: [u32; W]) {
     use std::arch::x86_64::*;
-    const { assert!(W == 4 || W == 8) };
+    const { assert!(W == 4 || W == 8 || W == 16) };
     let mask = lanes_mask::<W>(n);
-    // SAFETY (both widths): `v` is `W` lanes; masked-off lanes are neither read nor
+    // SAFETY (every width): `v` is `W` lanes; masked-off lanes are neither read nor
     // written.
-    if W == 8 {
+    if W == 16 {
+        unsafe {
+            let v = _mm512_loadu_si512(v.as_ptr().cast());
+            _mm512_mask_storeu_epi32(dst.cast::<i32>(), mask, v);
+        }
+    } else if W == 8 {
+        let mask = mask as u8;
         unsafe {
             let v = _mm256_loadu_si256(v.as_ptr().cast::<__m256i>());
             _mm256_mask_storeu_epi32(dst.cast::<i32>(), mask, v);
         }
     } else {
+        let mask = mask as u8;
         unsafe {
             let v = _mm_loadu_si128(v.as_ptr().cast::<__m128i>());
             _mm_mask_storeu_epi32(dst.cast::<i32>(), mask, v);
@@ -725,10 +784,10 @@ pub(crate) mod tests {
         }
     }
 
-    /// Flat rows of 4 lanes (the width of the per-pixel Phong rows).
-    struct Flat4(u32);
+    /// Flat rows of any width (4 and 16: the widths of the per-pixel Phong rows).
+    struct FlatAny(u32);
 
-    impl RowChunks<0, 4> for Flat4 {
+    impl<const W: usize> RowChunks<0, W> for FlatAny {
         type Row = Solid;
         fn row(&self, _: &Setup<0>, _: usize) -> Solid {
             Solid(self.0)
@@ -765,8 +824,9 @@ pub(crate) mod tests {
         #![proptest_config(ProptestConfig::with_cases(2000))]
 
         /// Any triangle, as in [`masked_rows_equal_the_span_writers`]: the AVX-512 masked
-        /// stores write what AVX2's write, at 8 lanes (Gouraud) and 4 (flat rows of the
-        /// Phong width), with and without the depth test. Skipped (passes) on a CPU
+        /// stores write what AVX2's write, at 8 lanes (Gouraud), 4 and 16 (flat rows of
+        /// the Phong widths; AVX2 writes 16 lanes as two halves of 8), with and without
+        /// the depth test. Skipped (passes) on a CPU
         /// without AVX-512 F and VL, where the renderer never takes them.
         #[test]
         fn the_avx512_stores_write_what_the_avx2_stores_write(
@@ -790,15 +850,18 @@ pub(crate) mod tests {
             both_store_sets_agree::<3, WIDE, false, _>(&v, s, &shader, None)?;
             both_store_sets_agree::<3, WIDE, true, _>(&v, s, &shader, Some(&z))?;
             let flat: [ScreenVertex<0>; 3] = std::array::from_fn(|k| vertex(v[k].x, v[k].y, v[k].z, []));
-            both_store_sets_agree::<0, 4, false, _>(&flat, s, &Flat4(7), None)?;
-            both_store_sets_agree::<0, 4, true, _>(&flat, s, &Flat4(7), Some(&z))?;
+            both_store_sets_agree::<0, 4, false, _>(&flat, s, &FlatAny(7), None)?;
+            both_store_sets_agree::<0, 4, true, _>(&flat, s, &FlatAny(7), Some(&z))?;
+            both_store_sets_agree::<0, WIDE_512, false, _>(&flat, s, &FlatAny(7), None)?;
+            both_store_sets_agree::<0, WIDE_512, true, _>(&flat, s, &FlatAny(7), Some(&z))?;
         }
     }
 
-    /// Per-pixel Phong under one light (4 lanes) through the masked writers and through
-    /// its scalar span writer, [`PhongOneLight::span`], on the same triangle: the
-    /// buffers, the count and the rectangle as in [`masked_rows_equal_the_span_writers`].
-    fn phong_rows_equal_the_span_writer<P: Power>(
+    /// Per-pixel Phong under one light (chunks of `W` lanes) through the masked writers
+    /// and through its scalar span writer, [`PhongOneLight::span`], on the same
+    /// triangle: the buffers, the count and the rectangle as in
+    /// [`masked_rows_equal_the_span_writers`].
+    fn phong_rows_equal_the_span_writer<const W: usize, P: Power>(
         v: &[ScreenVertex<3>; 3],
         s: Scissor,
         shader: &PhongOneLight<P>,
@@ -819,9 +882,9 @@ pub(crate) mod tests {
         // SAFETY: the caller checked that AVX2 is available.
         let written = unsafe {
             if z.is_some() {
-                fill_triangle::<3, LANES, true, _>(v, &mut color, &mut depth, s, shader)
+                fill_triangle::<3, W, true, _>(v, &mut color, &mut depth, s, shader)
             } else {
-                fill_triangle::<3, LANES, false, _>(v, &mut color, &mut depth, s, shader)
+                fill_triangle::<3, W, false, _>(v, &mut color, &mut depth, s, shader)
             }
         }
         .unwrap();
@@ -844,9 +907,10 @@ pub(crate) mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(2000))]
 
-        /// The 4-lane per-pixel Phong writer (the masked writers with the one-light rows)
-        /// against the scalar Phong span writer, with every specular power, with and
-        /// without a depth test: the same pixels, colours and depths bit for bit (both
+        /// The per-pixel Phong writer (the masked writers with the one-light rows, in
+        /// chunks of 4 lanes and of 16, the AVX-512 width: AVX-512's stores where the CPU
+        /// has them, else AVX2's in two halves) against the scalar Phong span writer,
+        /// with every specular power, with and without a depth test: the same pixels, colours and depths bit for bit (both
         /// compute a pixel's colour by the same [`Chunk`] code; only the stores differ).
         /// Triangles as above; normals at the corners of any length and direction (the
         /// rows renormalize them), any light direction and material.
@@ -879,9 +943,14 @@ pub(crate) mod tests {
                 eye: None,
             };
             let (int, real) = (IntPower(int_shininess), RealPower(real_shininess));
-            phong_rows_equal_the_span_writer(&v, s, &PhongOneLight::new(&m, &rig, NoSpecular), z)?;
-            phong_rows_equal_the_span_writer(&v, s, &PhongOneLight::new(&m, &rig, int), z)?;
-            phong_rows_equal_the_span_writer(&v, s, &PhongOneLight::new(&m, &rig, real), z)?;
+            let none = PhongOneLight::new(&m, &rig, NoSpecular);
+            let (int, real) = (PhongOneLight::new(&m, &rig, int), PhongOneLight::new(&m, &rig, real));
+            phong_rows_equal_the_span_writer::<LANES, _>(&v, s, &none, z)?;
+            phong_rows_equal_the_span_writer::<LANES, _>(&v, s, &int, z)?;
+            phong_rows_equal_the_span_writer::<LANES, _>(&v, s, &real, z)?;
+            phong_rows_equal_the_span_writer::<WIDE_512, _>(&v, s, &none, z)?;
+            phong_rows_equal_the_span_writer::<WIDE_512, _>(&v, s, &int, z)?;
+            phong_rows_equal_the_span_writer::<WIDE_512, _>(&v, s, &real, z)?;
         }
     }
 

@@ -26,7 +26,7 @@ use crate::optics::one_light::{self, with_one_light, PhongOneLight, LANES};
 use crate::optics::per_pixel::PhongShader;
 use crate::optics::power::Power;
 use crate::optics::rig_lanes::{with_rig_lanes, RigLanes, RigRows};
-use crate::raster::masked::{self, RowChunks, WIDE};
+use crate::raster::masked::{self, RowChunks, WIDE, WIDE_512};
 use crate::raster::multisample::Multisample;
 use crate::raster::span::{depth_span, write_span, Chunk};
 use crate::raster::tiny;
@@ -635,7 +635,7 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
     band: &mut Band<'_>,
     stats: &mut FrameStats,
 ) {
-    let masked = masked_rows(ctx);
+    let (masked, wide) = (masked_rows(ctx), phong_wide());
     // Tiny triangles eight at a time, as in `fill_phong_lanes`.
     let batched = masked && band.aa.is_none();
     let mut batch = tiny::Batch::default();
@@ -644,6 +644,10 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
         if band.aa.is_some() {
             draw_triangle::<3, false, _>(prep, tri, normals, cut, ctx, band, stats, |s, band, stats| {
                 fill_samples::fill::<3, LANES, _>(s, band, stats, shader)
+            });
+        } else if masked && wide {
+            draw_triangle::<3, false, _>(prep, tri, normals, cut, ctx, band, stats, |s, band, stats| {
+                raster_masked::<3, WIDE_512, DEPTH, _>(s, band, stats, shader)
             });
         } else if masked {
             draw_triangle::<3, false, _>(prep, tri, normals, cut, ctx, band, stats, |s, band, stats| {
@@ -791,6 +795,24 @@ pub fn draw_triangle<const N: usize, const PERSP: bool, F>(
 #[inline]
 pub(super) fn masked_rows(ctx: &FrameContext) -> bool {
     ctx.masked_rows && masked::available()
+}
+
+/// Whether the one-light Phong rows ([`PhongOneLight`]) take masked chunks of
+/// [`WIDE_512`] lanes (on CPUs with AVX-512) rather than [`LANES`]. Every lane is
+/// computed by the same operations whatever the chunk's width, so the two give the
+/// same pixels.
+///
+/// Measured on an AMD EPYC (Zen 5) VM, one thread, 1920x1080, 5 alternating rounds,
+/// per-round ratios: 8 lanes against 4, the seed sphere 0.810, the teapot 0.79, the
+/// bunny 1.00 (its small faces go to [`tiny`]'s batches); 16 lanes against 8, the seed
+/// 0.846, the teapot 0.85, the bunny 1.00. On AVX2 alone (Zen 4, 256-bit registers)
+/// 8 lanes against 4 was no clear gain (the notes at [`LANES`]), so 4 stay there.
+/// The general model's rows ([`RigRows`]) lost at wider chunks on Zen 5 (8 lanes
+/// against 4: perspective seed 1.08, a point light 1.30, the cow in perspective 1.04;
+/// 16 lanes: 1.47, 2.6, 1.27), and stay at [`LANES`].
+#[inline]
+fn phong_wide() -> bool {
+    masked::avx512()
 }
 
 /// One colour for every row (flat shading), for the masked writers.
