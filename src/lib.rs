@@ -91,6 +91,7 @@ pub mod budget;
 pub mod components;
 mod face_cones;
 pub mod framebuffer;
+mod input_file;
 pub mod lod;
 pub mod math;
 pub mod mesh;

@@ -256,7 +256,7 @@ pub fn load_obj(path: impl AsRef<Path>) -> Result<Mesh, ObjError> {
 
 /// The file at `path` as UTF-8 text; `name` stands for it in errors.
 fn read_text(path: &Path, name: &str) -> Result<String, ObjError> {
-    let bytes = std::fs::read(path).map_err(|source| ObjError::Io {
+    let bytes = crate::input_file::read(path).map_err(|source| ObjError::Io {
         path: name.to_owned(),
         source,
     })?;

@@ -252,10 +252,11 @@ impl TextureImage {
             path: path.to_owned(),
             message,
         };
-        let reader = image::ImageReader::open(path)
-            .map_err(|e| decode(e.to_string()))?
-            .with_guessed_format()
-            .map_err(|e| decode(e.to_string()))?;
+        // Read through `input_file` (a stream is read up to its limit, never forever),
+        // then decoded from memory.
+        let bytes = crate::input_file::read(path).map_err(|e| decode(e.to_string()))?;
+        let open = || image::ImageReader::new(std::io::Cursor::new(&bytes[..])).with_guessed_format();
+        let reader = open().map_err(|e| decode(e.to_string()))?;
         let name = path.display().to_string();
         let mut reader = reader;
         let mut limits = image::Limits::default();
@@ -263,7 +264,10 @@ impl TextureImage {
         limits.max_image_height = Some(MAX_SIDE);
         reader.limits(limits);
         let img = reader.decode().map_err(|e| match e {
-            image::ImageError::Limits(_) => match image::image_dimensions(path) {
+            image::ImageError::Limits(_) => match open()
+                .map_err(image::ImageError::IoError)
+                .and_then(|r| r.into_dimensions())
+            {
                 Ok((width, height)) if width > MAX_SIDE || height > MAX_SIDE => TextureError::TooLarge {
                     name: name.clone(),
                     width,

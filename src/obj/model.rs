@@ -170,7 +170,7 @@ pub fn load_obj_model(path: impl AsRef<Path>) -> Result<ObjModel, ObjError> {
     let dir = path.parent().unwrap_or(Path::new(""));
     parse_obj_model(&text, &name, |lib| {
         let p = dir.join(lib);
-        (p.display().to_string(), std::fs::read(&p))
+        (p.display().to_string(), crate::input_file::read(&p))
     })
 }
 

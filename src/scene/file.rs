@@ -1012,7 +1012,7 @@ impl Scene {
 pub fn load(path: impl AsRef<Path>) -> Result<Scene, SceneFileError> {
     let path = path.as_ref();
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| SceneFileError::Io {
+    let bytes = crate::input_file::read(path).map_err(|source| SceneFileError::Io {
         path: name.clone(),
         source,
     })?;

@@ -43,7 +43,7 @@ use std::path::Path;
 /// ```
 pub fn load_png(path: impl AsRef<Path>) -> Result<Framebuffer, TestingError> {
     let path = path.as_ref();
-    let bytes = match std::fs::read(path) {
+    let bytes = match crate::input_file::read(path) {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             return Err(TestingError::Missing {
