@@ -1,7 +1,7 @@
 //! Row writers with masked stores (AVX2, and AVX-512's where the CPU has them, chosen
 //! at run time): a triangle's rows are walked four at a time, each row in chunks of
-//! [`WIDE`] lanes (4 for per-pixel Phong, 16 for the one-light model's with AVX-512:
-//! [`WIDE_512`]) whose store is masked to the span, so a span
+//! [`WIDE`] lanes (4 for per-pixel Phong; with AVX-512, 16 for the one-light model's
+//! and the flat rows: [`WIDE_512`]) whose store is masked to the span, so a span
 //! of any length up to a chunk (and an empty one) takes one chunk and no branch on its
 //! length. The scalar writers of [`super::span`] spend
 //! most of a short span's time on such branches, which the span lengths of a fine mesh
@@ -65,7 +65,7 @@
 //!   thread, 1920x1080, 5 alternating rounds, per-round ratios against 4 lanes: the
 //!   seed in Phong 0.69, the teapot 0.68; the bunny (tiny batches) 1.00. The same
 //!   pixels (36 PNGs, `cmp`). Gouraud at 16 lanes lost (2.9x the time of 8 on the
-//!   seed), flat rows gained 5 %, not taken. AVX2 writes a 16-lane chunk as two halves
+//!   seed); flat rows at 16 took the seed 0.945 of the time of 8 (7 rounds), taken. AVX2 writes a 16-lane chunk as two halves
 //!   of 8 (for the tests; the fill does not choose 16 lanes there).
 //! - Lost: always two masked chunks per row for narrow triangles (1.87 → 2.83 ms, the
 //!   colours went through the stack); beginning the next triangle before writing the
@@ -81,8 +81,9 @@ use std::arch::x86_64::{__m128, __m128i, __m256, __m256i};
 /// Lanes per masked chunk (one 256-bit register of `u32`).
 pub const WIDE: usize = 8;
 
-/// Lanes per masked chunk of per-pixel Phong on CPUs with AVX-512 ([`avx512`]): one
-/// 512-bit register of `u32` (see the module notes). Elsewhere those rows take 4.
+/// Lanes per masked chunk of one-light Phong and of flat rows on CPUs with AVX-512
+/// ([`avx512`]): one 512-bit register of `u32` (see the module notes). Elsewhere those
+/// rows take 4 and [`WIDE`].
 pub const WIDE_512: usize = 16;
 
 /// Rows whose spans the walk computes together (one lane each).
@@ -772,6 +773,23 @@ pub(crate) mod tests {
                     fill_triangle::<0, WIDE, true, _>(&flat, &mut color, &mut depth, s, &Flat(7))
                 } else {
                     fill_triangle::<0, WIDE, false, _>(&flat, &mut color, &mut depth, s, &Flat(7))
+                }
+            }
+            .unwrap();
+            prop_assert_eq!(written.pixels, count);
+            prop_assert_eq!(&color, &spans);
+            prop_assert_eq!(
+                depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
+                spans_depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
+            );
+            // Flat at the AVX-512 width (16 lanes; two halves of 8 without AVX-512).
+            let (mut color, mut depth) = buffers(s, z);
+            // SAFETY: as above.
+            let written = unsafe {
+                if depth_test {
+                    fill_triangle::<0, WIDE_512, true, _>(&flat, &mut color, &mut depth, s, &FlatAny(7))
+                } else {
+                    fill_triangle::<0, WIDE_512, false, _>(&flat, &mut color, &mut depth, s, &FlatAny(7))
                 }
             }
             .unwrap();

@@ -261,7 +261,11 @@ fn flat_masked<const PERSP: bool, const DEPTH: bool>(
     stats: &mut FrameStats,
 ) {
     draw_triangle::<0, PERSP, _>(prep, tri, [[]; 3], cut, ctx, band, stats, |s, band, stats| {
-        raster_masked::<0, WIDE, DEPTH, _>(s, band, stats, &FlatRows(color))
+        if wide_512() {
+            raster_masked::<0, WIDE_512, DEPTH, _>(s, band, stats, &FlatRows(color))
+        } else {
+            raster_masked::<0, WIDE, DEPTH, _>(s, band, stats, &FlatRows(color))
+        }
     });
 }
 
@@ -635,7 +639,7 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
     band: &mut Band<'_>,
     stats: &mut FrameStats,
 ) {
-    let (masked, wide) = (masked_rows(ctx), phong_wide());
+    let (masked, wide) = (masked_rows(ctx), wide_512());
     // Tiny triangles eight at a time, as in `fill_phong_lanes`.
     let batched = masked && band.aa.is_none();
     let mut batch = tiny::Batch::default();
@@ -797,10 +801,15 @@ pub(super) fn masked_rows(ctx: &FrameContext) -> bool {
     ctx.masked_rows && masked::available()
 }
 
-/// Whether the one-light Phong rows ([`PhongOneLight`]) take masked chunks of
-/// [`WIDE_512`] lanes (on CPUs with AVX-512) rather than [`LANES`]. Every lane is
-/// computed by the same operations whatever the chunk's width, so the two give the
-/// same pixels.
+/// Whether the one-light Phong rows ([`PhongOneLight`]) and the flat rows take masked
+/// chunks of [`WIDE_512`] lanes (on CPUs with AVX-512) rather than [`LANES`] and
+/// [`WIDE`]. Every lane is computed by the same operations whatever the chunk's width,
+/// so the widths give the same pixels.
+///
+/// Flat rows at 16 lanes against 8, the same machine, 7 alternating rounds: the seed
+/// at 1920x1080 0.945 on one thread and 0.95 on two, the teapot and the bunny 0.99
+/// (their small faces go to [`tiny`]'s batches). Gouraud rows at 16 lanes took 2.9x
+/// the time of 8 on the seed, and stay at [`WIDE`].
 ///
 /// Measured on an AMD EPYC (Zen 5) VM, one thread, 1920x1080, 5 alternating rounds,
 /// per-round ratios: 8 lanes against 4, the seed sphere 0.810, the teapot 0.79, the
@@ -811,7 +820,7 @@ pub(super) fn masked_rows(ctx: &FrameContext) -> bool {
 /// against 4: perspective seed 1.08, a point light 1.30, the cow in perspective 1.04;
 /// 16 lanes: 1.47, 2.6, 1.27), and stay at [`LANES`].
 #[inline]
-fn phong_wide() -> bool {
+fn wide_512() -> bool {
     masked::avx512()
 }
 
@@ -819,7 +828,7 @@ fn phong_wide() -> bool {
 #[derive(Debug, Clone, Copy)]
 struct FlatRows(u32);
 
-impl RowChunks<0, WIDE> for FlatRows {
+impl<const W: usize> RowChunks<0, W> for FlatRows {
     type Row = Solid;
     #[inline(always)]
     fn row(&self, _: &Setup<0>, _: usize) -> Solid {
