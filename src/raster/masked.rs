@@ -756,7 +756,6 @@ pub(crate) mod tests {
             }
             // Flat: one colour, the same pixels (and depths).
             let flat: [ScreenVertex<0>; 3] = std::array::from_fn(|k| vertex(v[k].x, v[k].y, v[k].z, []));
-            let (mut color, mut depth) = buffers(s, z);
             let (mut spans, mut spans_depth) = buffers(s, z);
             scan_triangle(&flat, s, |setup, j, i0, i1| {
                 let at = (j - s.row0) * w;
@@ -767,43 +766,44 @@ pub(crate) mod tests {
                     flat_span::<false>(setup, j, [i0, i1], row, &mut [], 7);
                 }
             });
-            // SAFETY: as above.
-            let written = unsafe {
-                if depth_test {
-                    fill_triangle::<0, WIDE, true, _>(&flat, &mut color, &mut depth, s, &Flat(7))
-                } else {
-                    fill_triangle::<0, WIDE, false, _>(&flat, &mut color, &mut depth, s, &Flat(7))
-                }
-            }
-            .unwrap();
-            prop_assert_eq!(written.pixels, count);
-            prop_assert_eq!(&color, &spans);
-            prop_assert_eq!(
-                depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
-                spans_depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
-            );
+            let spans = (&spans[..], &spans_depth[..]);
+            flat_rows_equal::<WIDE>(&flat, s, z, spans, count)?;
             // Flat at the AVX-512 width (16 lanes; two halves of 8 without AVX-512).
-            let (mut color, mut depth) = buffers(s, z);
-            // SAFETY: as above.
-            let written = unsafe {
-                if depth_test {
-                    fill_triangle::<0, WIDE_512, true, _>(&flat, &mut color, &mut depth, s, &FlatAny(7))
-                } else {
-                    fill_triangle::<0, WIDE_512, false, _>(&flat, &mut color, &mut depth, s, &FlatAny(7))
-                }
-            }
-            .unwrap();
-            prop_assert_eq!(written.pixels, count);
-            prop_assert_eq!(&color, &spans);
-            prop_assert_eq!(
-                depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
-                spans_depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
-            );
+            flat_rows_equal::<WIDE_512>(&flat, s, z, spans, count)?;
         }
     }
 
     /// Flat rows of any width (4 and 16: the widths of the per-pixel Phong rows).
     struct FlatAny(u32);
+
+    /// Flat triangle `flat` (colour 7) through the masked writers at `W` lanes,
+    /// depth-tested against `z` where given: the colours, depths and count must be the
+    /// span writers' (`spans`: colours and depths; `count`).
+    fn flat_rows_equal<const W: usize>(
+        flat: &[ScreenVertex<0>; 3],
+        s: Scissor,
+        z: Option<&[f32]>,
+        spans: (&[u32], &[f32]),
+        count: u64,
+    ) -> Result<(), TestCaseError> {
+        let (mut color, mut depth) = buffers(s, z);
+        // SAFETY: the caller checked that AVX2 is available.
+        let written = unsafe {
+            if z.is_some() {
+                fill_triangle::<0, W, true, _>(flat, &mut color, &mut depth, s, &FlatAny(7))
+            } else {
+                fill_triangle::<0, W, false, _>(flat, &mut color, &mut depth, s, &FlatAny(7))
+            }
+        }
+        .unwrap();
+        prop_assert_eq!(written.pixels, count);
+        prop_assert_eq!(&color[..], spans.0);
+        prop_assert_eq!(
+            depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
+            spans.1.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
+        );
+        Ok(())
+    }
 
     impl<const W: usize> RowChunks<0, W> for FlatAny {
         type Row = Solid;
