@@ -14,7 +14,7 @@ use std::path::Path;
 
 /// The most bytes read from an input that is not a regular file (256 MiB): a model
 /// that large is best given as a file.
-pub(crate) const MAX_STREAM: u64 = 256 << 20;
+const MAX_STREAM: u64 = 256 << 20;
 
 /// The bytes of the input at `path`: a regular file whole, any other input (a pipe, a
 /// device) up to [`MAX_STREAM`] bytes. Errors are [`io::Error`]s whose message says

@@ -256,9 +256,8 @@ impl TextureImage {
         // then decoded from memory.
         let bytes = crate::input_file::read(path).map_err(|e| decode(e.to_string()))?;
         let open = || image::ImageReader::new(std::io::Cursor::new(&bytes[..])).with_guessed_format();
-        let reader = open().map_err(|e| decode(e.to_string()))?;
+        let mut reader = open().map_err(|e| decode(e.to_string()))?;
         let name = path.display().to_string();
-        let mut reader = reader;
         let mut limits = image::Limits::default();
         limits.max_image_width = Some(MAX_SIDE);
         limits.max_image_height = Some(MAX_SIDE);

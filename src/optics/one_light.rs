@@ -275,7 +275,8 @@ impl<P: Power> crate::raster::tiny::PointColors<3> for PhongOneLight<P> {
 /// the seed and 1.016 on the small sphere. Not a clear gain, so 4 lanes stay (textured
 /// Phong, whose lookup is 8 lanes wide, uses 8: `systems::fill_textured`). On CPUs with
 /// AVX-512 the fill takes 16 ([`crate::raster::masked::WIDE_512`]: on Zen 5 the seed
-/// 0.69 of the time at 4, the teapot 0.68); every width gives the same bits.
+/// 0.69 of the time at 4; the teapot 0.79 at 8 against 4, 0.85 at 16 against 8); every
+/// width gives the same bits.
 impl<P: Power, const W: usize> RowChunks<3, W> for PhongOneLight<P> {
     type Row = PhongRow<P>;
     #[inline(always)]

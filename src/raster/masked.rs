@@ -61,12 +61,13 @@
 //!   [`super::tiny`]'s batches, which store pixel by pixel) 1.013, 1.027 and 1.017.
 //! - on CPUs with AVX-512 (AMD's Zen 5, whose vector units are 512 bits wide), the
 //!   one-light Phong rows in chunks of 16 lanes ([`WIDE_512`], one 512-bit register;
-//!   the fill's `phong_wide`), stored under a 16-bit mask. AMD EPYC (Zen 5) VM, one
+//!   the fill's `wide_512`), stored under a 16-bit mask. AMD EPYC (Zen 5) VM, one
 //!   thread, 1920x1080, 5 alternating rounds, per-round ratios against 4 lanes: the
-//!   seed in Phong 0.69, the teapot 0.68; the bunny (tiny batches) 1.00. The same
-//!   pixels (36 PNGs, `cmp`). Gouraud at 16 lanes lost (2.9x the time of 8 on the
-//!   seed); flat rows at 16 took the seed 0.945 of the time of 8 (7 rounds), taken. AVX2 writes a 16-lane chunk as two halves
-//!   of 8 (for the tests; the fill does not choose 16 lanes there).
+//!   seed in Phong 0.69; the teapot 0.79 at 8 lanes against 4 and 0.85 at 16 against
+//!   8; the bunny (tiny batches) 1.00. The same pixels (36 PNGs, `cmp`). Gouraud at 16
+//!   lanes lost (2.9x the time of 8 on the seed); flat rows at 16 took the seed 0.945
+//!   of the time of 8 (7 rounds), taken. AVX2 writes a 16-lane chunk as two halves of
+//!   8 (for the tests; the fill does not choose 16 lanes there).
 //! - Lost: always two masked chunks per row for narrow triangles (1.87 → 2.83 ms, the
 //!   colours went through the stack); beginning the next triangle before writing the
 //!   current one (1.65 → 2.0 ms as a call, 1.71 inlined); eager plane set-up (no
@@ -773,7 +774,7 @@ pub(crate) mod tests {
         }
     }
 
-    /// Flat rows of any width (4 and 16: the widths of the per-pixel Phong rows).
+    /// Flat rows of any width (the masked writers' 4, 8 and 16).
     struct FlatAny(u32);
 
     /// Flat triangle `flat` (colour 7) through the masked writers at `W` lanes,
@@ -842,10 +843,10 @@ pub(crate) mod tests {
         #![proptest_config(ProptestConfig::with_cases(2000))]
 
         /// Any triangle, as in [`masked_rows_equal_the_span_writers`]: the AVX-512 masked
-        /// stores write what AVX2's write, at 8 lanes (Gouraud), 4 and 16 (flat rows of
-        /// the Phong widths; AVX2 writes 16 lanes as two halves of 8), with and without
-        /// the depth test. Skipped (passes) on a CPU
-        /// without AVX-512 F and VL, where the renderer never takes them.
+        /// stores write what AVX2's write, at 8 lanes (Gouraud), 4 and 16 (flat rows at
+        /// the other widths; AVX2 writes 16 lanes as two halves of 8), with and without
+        /// the depth test. Skipped (passes) on a CPU without AVX-512 F and VL, where the
+        /// renderer never takes them.
         #[test]
         fn the_avx512_stores_write_what_the_avx2_stores_write(
             p in prop::collection::vec((float_in(-30.0, 90.0), float_in(-30.0, 70.0), float_in(0.0, 1.0)), 3),
@@ -928,8 +929,9 @@ pub(crate) mod tests {
         /// The per-pixel Phong writer (the masked writers with the one-light rows, in
         /// chunks of 4 lanes and of 16, the AVX-512 width: AVX-512's stores where the CPU
         /// has them, else AVX2's in two halves) against the scalar Phong span writer,
-        /// with every specular power, with and without a depth test: the same pixels, colours and depths bit for bit (both
-        /// compute a pixel's colour by the same [`Chunk`] code; only the stores differ).
+        /// with every specular power, with and without a depth test: the same pixels,
+        /// colours and depths bit for bit (both compute a pixel's colour by the same
+        /// [`Chunk`] code; only the stores differ).
         /// Triangles as above; normals at the corners of any length and direction (the
         /// rows renormalize them), any light direction and material.
         #[test]

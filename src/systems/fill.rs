@@ -806,11 +806,6 @@ pub(super) fn masked_rows(ctx: &FrameContext) -> bool {
 /// [`WIDE`]. Every lane is computed by the same operations whatever the chunk's width,
 /// so the widths give the same pixels.
 ///
-/// Flat rows at 16 lanes against 8, the same machine, 7 alternating rounds: the seed
-/// at 1920x1080 0.945 on one thread and 0.95 on two, the teapot and the bunny 0.99
-/// (their small faces go to [`tiny`]'s batches). Gouraud rows at 16 lanes took 2.9x
-/// the time of 8 on the seed, and stay at [`WIDE`].
-///
 /// Measured on an AMD EPYC (Zen 5) VM, one thread, 1920x1080, 5 alternating rounds,
 /// per-round ratios: 8 lanes against 4, the seed sphere 0.810, the teapot 0.79, the
 /// bunny 1.00 (its small faces go to [`tiny`]'s batches); 16 lanes against 8, the seed
@@ -819,6 +814,11 @@ pub(super) fn masked_rows(ctx: &FrameContext) -> bool {
 /// The general model's rows ([`RigRows`]) lost at wider chunks on Zen 5 (8 lanes
 /// against 4: perspective seed 1.08, a point light 1.30, the cow in perspective 1.04;
 /// 16 lanes: 1.47, 2.6, 1.27), and stay at [`LANES`].
+///
+/// Flat rows at 16 lanes against 8, the same machine, 7 alternating rounds: the seed
+/// at 1920x1080 0.945 on one thread and 0.95 on two, the teapot and the bunny 0.99
+/// (their small faces go to [`tiny`]'s batches). Gouraud rows at 16 lanes took 2.9x
+/// the time of 8 on the seed, and stay at [`WIDE`].
 #[inline]
 fn wide_512() -> bool {
     masked::avx512()
