@@ -37,6 +37,18 @@
 //! 939.3 M (`bench`, 6 frames). It pays where consecutive faces are neighbours (the UV
 //! spheres, grids, most generated meshes): the bunny's runs of 64 faces span a median
 //! half-angle of 138°, so nearly all of them go face by face there.
+//!
+//! No branch on the side of a face (issue 16, AMD EPYC Zen 5 VM): the face-by-face loop
+//! writes every face at the list's end and advances the end only past a front face, and
+//! the front faces' vertices are marked afterwards, from the part of the list it wrote.
+//! The loop had branched on each face's side, and the bunny's faces fall front and back
+//! at random. `bench`, alternating rounds, new/old, the same images (`cmp` of 36 PNGs):
+//! the bunny at 640x480, one thread 1.365 → 1.262 ms (0.923, 7 rounds), two threads
+//! 0.766 → 0.727 ms (0.948, 5), in perspective (30°) one thread 0.902; the 512x256
+//! sphere 0.990 (its runs are mostly decided whole); the seed at 1920x1080 1.006
+//! (noise). Lost: each vertex's mark stored to a sink of the loop's own for a back face
+//! (`std::hint::select_unpredictable` between the two targets): the compiler saw the
+//! sink unread and made the selection a branch again (1.007 and 1.008).
 
 use super::{FrameStats, Marks, RenderCache, CHUNK};
 use crate::components::MeshRef;
@@ -145,25 +157,19 @@ struct FaceTest<'a> {
 }
 
 impl FaceTest<'_> {
-    /// Marks the vertices of `t`.
+    /// The front faces among `first..first + out.len()` (`first` a multiple of [`RUN`],
+    /// the end one or the face count) written in order to the start of `out`, their
+    /// vertices marked; returns how many there are and how many of the others have a
+    /// zero normal. Run by run: a run wholly behind is skipped, a run wholly in front
+    /// kept without its normals, the others tested face by face.
     #[inline(always)]
-    fn mark(&self, t: &[u32; 3]) {
-        for &v in t {
-            self.marks.set(v as usize, self.stamp);
-        }
-    }
-
-    /// The front faces among `first..end` (`first` a multiple of [`RUN`], `end` one or
-    /// the face count) given to `keep` in order, their vertices marked; returns how many
-    /// of the others have a zero normal. Run by run: a run wholly behind is skipped, a
-    /// run wholly in front kept without its normals, the others tested face by face.
-    #[inline(always)]
-    fn scan(&self, first: usize, end: usize, mut keep: impl FnMut(u32)) -> u64 {
+    fn scan(&self, first: usize, out: &mut [u32]) -> (usize, u64) {
+        let end = first + out.len();
         let Some(runs) = self.runs else {
-            return self.face_by_face(first, end, &mut keep);
+            return self.face_by_face(first, end, out, 0);
         };
         let (cones, eye) = (runs.cones(), self.eye_pos.as_dvec3());
-        let mut degenerate = 0u64;
+        let (mut kept, mut degenerate) = (0, 0u64);
         // From `lo`: the runs to test face by face (joined into one loop), then the run
         // decided whole, if any.
         let mut lo = first;
@@ -182,7 +188,8 @@ impl FaceTest<'_> {
                 }
                 hi = (hi + RUN).min(end);
             }
-            degenerate += self.face_by_face(lo, hi, &mut keep);
+            let (k, d) = self.face_by_face(lo, hi, out, kept);
+            (kept, degenerate) = (k, degenerate + d);
             let Some((c, side)) = decided else {
                 break;
             };
@@ -190,68 +197,81 @@ impl FaceTest<'_> {
             if side == Side::Back {
                 degenerate += u64::from(c.zero);
             } else {
-                (hi as u32..next as u32).for_each(&mut keep);
+                for (o, f) in out[kept..kept + (next - hi)].iter_mut().zip(hi as u32..) {
+                    *o = f;
+                }
+                kept += next - hi;
                 for &v in runs.verts(c) {
                     self.marks.set(v as usize, self.stamp);
                 }
             }
             lo = next;
         }
-        degenerate
+        (kept, degenerate)
     }
 
-    /// The front faces among `lo..hi` tested one by one, as [`FaceTest::scan`] gives them
-    /// (the loop chosen by the kind of view outside it: 2.8 fewer instructions a face
-    /// than one loop asking inside, callgrind, the bunny at 640x480, 97.07 → 95.90 M
-    /// for 6 frames).
+    /// The front faces among `lo..hi` tested one by one, written to `out` from `kept`
+    /// on, as [`FaceTest::scan`] gives them; returns the new `kept` and the count of
+    /// the others with a zero normal (the loop chosen by the kind of view outside it:
+    /// 2.8 fewer instructions a face than one loop asking inside, callgrind, the bunny
+    /// at 640x480, 97.07 → 95.90 M for 6 frames).
     #[inline(always)]
-    fn face_by_face(&self, lo: usize, hi: usize, keep: &mut impl FnMut(u32)) -> u64 {
+    fn face_by_face(&self, lo: usize, hi: usize, out: &mut [u32], kept: usize) -> (usize, u64) {
         if self.ortho {
-            self.face_by_face_in::<true>(lo, hi, keep)
+            self.face_by_face_in::<true>(lo, hi, out, kept)
         } else {
-            self.face_by_face_in::<false>(lo, hi, keep)
+            self.face_by_face_in::<false>(lo, hi, out, kept)
         }
     }
 
-    /// [`FaceTest::face_by_face`] for an orthographic view (`ORTHO`) or a perspective one.
+    /// [`FaceTest::face_by_face`] for an orthographic view (`ORTHO`) or a perspective
+    /// one. Without a branch on the side of a face (the bunny's faces fall front and
+    /// back at random): every face is written at `kept`, which only the front ones
+    /// advance; their vertices are marked afterwards, from the list.
     #[inline(always)]
-    fn face_by_face_in<const ORTHO: bool>(&self, lo: usize, hi: usize, keep: &mut impl FnMut(u32)) -> u64 {
-        let mut degenerate = 0u64;
-        for (f, (t, &n)) in self.tris[lo..hi].iter().zip(&self.normals[lo..hi]).enumerate() {
+    fn face_by_face_in<const ORTHO: bool>(
+        &self,
+        lo: usize,
+        hi: usize,
+        out: &mut [u32],
+        kept: usize,
+    ) -> (usize, u64) {
+        let (start, mut kept, mut degenerate) = (kept, kept, 0u64);
+        for (f, (t, &n)) in (lo as u32..).zip(self.tris[lo..hi].iter().zip(&self.normals[lo..hi])) {
             let toward = if ORTHO {
                 n.dot(self.eye_pos)
             } else {
                 n.dot(self.positions[t[0] as usize] - self.eye_pos)
             };
-            if toward < 0.0 {
-                keep((lo + f) as u32);
-                self.mark(t);
-            } else {
-                degenerate += u64::from(n == Vec3::ZERO);
+            let front = toward < 0.0;
+            out[kept] = f;
+            kept += usize::from(front);
+            degenerate += u64::from(!front & (n == Vec3::ZERO));
+        }
+        for &f in &out[start..kept] {
+            for &v in &self.tris[f as usize] {
+                self.marks.set(v as usize, self.stamp);
             }
         }
-        degenerate
+        (kept, degenerate)
     }
 
     /// The one-thread pass of [`run`]: the front faces into `faces` (in order), their
     /// vertices marked; returns how many back faces have a zero normal.
     fn front_faces(&self, faces: &mut Vec<u32>) -> u64 {
-        faces.clear();
-        // Room for every face: after the first frame, pushing never allocates.
-        faces.reserve(self.tris.len());
-        self.scan(0, self.tris.len(), |f| faces.push(f))
+        // Room for every face (after the first frame, no allocation; the zeros written
+        // are the faces that were not kept the frame before).
+        faces.resize(self.tris.len(), 0);
+        let (kept, degenerate) = self.scan(0, faces);
+        faces.truncate(kept);
+        degenerate
     }
 
     /// One chunk of the parallel pass: the front faces among `first..first +
     /// out.len()` into the start of `out` (in order), their vertices marked; returns
     /// how many there are and how many of the others have a zero normal.
     fn chunk(&self, first: usize, out: &mut [u32]) -> (usize, u64) {
-        let mut kept = 0;
-        let degenerate = self.scan(first, first + out.len(), |f| {
-            out[kept] = f;
-            kept += 1;
-        });
-        (kept, degenerate)
+        self.scan(first, out)
     }
 }
 
@@ -365,6 +385,76 @@ mod tests {
             let eye = if ortho { d } else { d.normalize() * dist * (1.0 + bumps) };
             let by_face = cull(&mesh, eye, ortho, false, None);
             prop_assert_eq!(cull(&mesh, eye, ortho, true, chunk), by_face);
+        }
+    }
+
+    /// The definition, face by face and with nothing shared with the system's loops:
+    /// the faces with `N·(p₀ − eye) < 0` (or `N·d < 0`), the back faces with a zero
+    /// normal, and the marks (1 on every vertex of a front face, 0 elsewhere).
+    fn by_definition(mesh: &Mesh, eye: Vec3, ortho: bool) -> (Vec<u32>, u64, Vec<u32>) {
+        let (mut faces, mut degenerate) = (Vec::new(), 0);
+        let mut marks = vec![0; mesh.positions().len()];
+        for (f, (t, &n)) in mesh.triangles().iter().zip(mesh.face_normals()).enumerate() {
+            let p0 = mesh.positions()[t[0] as usize];
+            let toward = if ortho { n.dot(eye) } else { n.dot(p0 - eye) };
+            if toward < 0.0 {
+                faces.push(f as u32);
+                for &v in t {
+                    marks[v as usize] = 1;
+                }
+            } else if n == Vec3::ZERO {
+                degenerate += 1;
+            }
+        }
+        (faces, degenerate, marks)
+    }
+
+    /// `mesh` with its faces in a scattered order (face `i` goes to `i·k mod n`, `k`
+    /// coprime to `n`), as a scanned model's come, so that front and back alternate.
+    fn scattered(mesh: &Mesh) -> Mesh {
+        let tris = mesh.triangles();
+        let n = tris.len();
+        let k = (n / 2 + 1..).find(|k| gcd(*k, n) == 1).unwrap();
+        let mut out = vec![[0; 3]; n];
+        for (i, t) in tris.iter().enumerate() {
+            out[i * k % n] = *t;
+        }
+        Mesh::with_computed_normals(mesh.positions().to_vec(), out).unwrap()
+    }
+
+    fn gcd(a: usize, b: usize) -> usize {
+        if b == 0 {
+            a
+        } else {
+            gcd(b, a % b)
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// The system's pass (with the runs' cones or face by face, in one pass or in
+        /// chunks) gives the definition's face list, counts and marks, on coherent and
+        /// scattered face orders.
+        #[test]
+        fn the_pass_gives_the_definition(
+            slices in 3u32..60,
+            stacks in 2u32..30,
+            bumps in prop_oneof![Just(0.0f32), 0.0f32..0.2],
+            flat in 0usize..5,
+            scatter in any::<bool>(),
+            dir in (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0),
+            dist in prop_oneof![1.0001f32..1.1, 1.1f32..10.0],
+            ortho in any::<bool>(),
+            cones in any::<bool>(),
+            chunk in prop_oneof![Just(None), Just(Some(RUN)), Just(Some(4 * RUN))],
+        ) {
+            let mesh = bumpy(slices, stacks, bumps, flat);
+            let mesh = if scatter { scattered(&mesh) } else { mesh };
+            let d = Vec3::new(dir.0, dir.1, dir.2);
+            prop_assume!(d.length() > 1e-3);
+            let eye = if ortho { d } else { d.normalize() * dist * (1.0 + bumps) };
+            prop_assert_eq!(cull(&mesh, eye, ortho, cones, chunk), by_definition(&mesh, eye, ortho));
         }
     }
 
