@@ -119,9 +119,41 @@
 //!   alternating rounds, per-round ratios against the loop over all rows: the bunny
 //!   at 640x480 0.918 (the row bound alone 0.949), at 1080p 0.974; two threads at
 //!   1080p 0.938 (the row bound alone 0.974). The same PNGs.
+//! - the depth-tested Gouraud batches compiled for AVX-512 F and VL (32 vector
+//!   registers instead of 16), AMD EPYC (Zen 5) VM, one thread, 5 alternating rounds:
+//!   the bunny at 640x480 took 1.024 the time of the build before, the AVX2 build 1.032
+//!   in the same rounds: no gain worth a second copy of the kernel. A first
+//!   try had measured 3.0x: with a second caller, [`fill_batch`]'s `array::map`
+//!   closures were left out of line, and with them every intrinsic inside
+//!   (`channels!`, which writes them out, since).
 
 use super::masked::Written;
 use super::Scissor;
+
+/// `[e(0), e(1), e(2)]` for the three channels, written out: an `array::map` closure is
+/// a function of its own, which does not take its caller's `target_feature`s, so where
+/// the inliner declines it every intrinsic inside becomes a call. That happened to
+/// [`fill_batch`] once it had a second caller with the same parameters: the bunny at
+/// 640x480 took 3.25x the time (perf: `_mm256_mul_ps` and `_mm256_add_ps` out of line),
+/// where written out it takes 1.001 the time of the closures (7 rounds).
+macro_rules! channels {
+    (|$k:ident| $e:expr) => {
+        [
+            {
+                let $k = 0;
+                $e
+            },
+            {
+                let $k = 1;
+                $e
+            },
+            {
+                let $k = 2;
+                $e
+            },
+        ]
+    };
+}
 
 /// Triangles in a batch (the lanes of one AVX2 register).
 pub const LANES: usize = 8;
@@ -515,8 +547,13 @@ unsafe fn corner<const FLAT: bool, const PERSP: bool>(
             return ([x, y, z, w, zero, zero, zero], [zero; 3]);
         }
         let steps = _mm256_set1_ps(255.0);
-        let c = gather(colors, idx).map(|c| _mm256_mul_ps(c, steps));
-        let a = if PERSP { c.map(|c| _mm256_mul_ps(c, w)) } else { c };
+        let c = gather(colors, idx);
+        let c = channels!(|k| _mm256_mul_ps(c[k], steps));
+        let a = if PERSP {
+            channels!(|k| _mm256_mul_ps(c[k], w))
+        } else {
+            c
+        };
         ([x, y, z, w, a[0], a[1], a[2]], c)
     }
 }
@@ -902,14 +939,14 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
         // `GouraudShader::new`: `clamp(min(min(c0, c1), c2), 0, 255)` by compares
         // (`min_by_compare(a, b)` is `vminps(b, a)`).
         let bound = _mm256_set1_ps(255.0);
-        let lo = [0, 1, 2].map(|k| clamp8(_mm256_min_ps(c2[k], _mm256_min_ps(c1[k], c0[k])), zero, bound));
-        let hi = [0, 1, 2].map(|k| clamp8(_mm256_max_ps(c2[k], _mm256_max_ps(c1[k], c0[k])), zero, bound));
+        let lo = channels!(|k| clamp8(_mm256_min_ps(c2[k], _mm256_min_ps(c1[k], c0[k])), zero, bound));
+        let hi = channels!(|k| clamp8(_mm256_max_ps(c2[k], _mm256_max_ps(c1[k], c0[k])), zero, bound));
         let e = edges(&mut a, &mut b, &mut c, scissor);
         // `plane_setup`, relative to the top corner.
         let inv_area = _mm256_div_ps(_mm256_set1_ps(1.0), e.area);
         let [dzdx, dzdy] = gradient(&a, &b, &c, 2, e.e, inv_area);
         let [dwdx, dwdy] = gradient(&a, &b, &c, 3, e.e, inv_area);
-        let attr = [4, 5, 6].map(|k| gradient(&a, &b, &c, k, e.e, inv_area));
+        let attr = channels!(|k| gradient(&a, &b, &c, 4 + k, e.e, inv_area));
         let magic = _mm256_set1_ps(12_582_912.0);
         let byte = _mm256_set1_epi32(0xFF);
         // Where each row span starts in the band (`(row − row0)·width + first`), its
@@ -950,7 +987,7 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
             rows = k + 1;
             let dy = s.dy;
             // `Setup::row_attrs` and `row_plane` at `y_c`.
-            let ar = [0, 1, 2].map(|ch| _mm256_add_ps(a[4 + ch], _mm256_mul_ps(attr[ch][1], dy)));
+            let ar = channels!(|ch| _mm256_add_ps(a[4 + ch], _mm256_mul_ps(attr[ch][1], dy)));
             let zr = _mm256_add_ps(a[2], _mm256_mul_ps(dzdy, dy));
             let wr = _mm256_add_ps(a[3], _mm256_mul_ps(dwdy, dy));
             // Flat colours need no per-pixel work, nor, without the depth test, do
@@ -967,13 +1004,13 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
                 if FLAT {
                     continue;
                 }
-                let mut ch = [0, 1, 2].map(|ch| _mm256_add_ps(ar[ch], _mm256_mul_ps(attr[ch][0], x)));
+                let mut ch = channels!(|ch| _mm256_add_ps(ar[ch], _mm256_mul_ps(attr[ch][0], x)));
                 if PERSP {
                     let inv = _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_add_ps(wr, _mm256_mul_ps(dwdx, x)));
-                    ch = ch.map(|v| _mm256_mul_ps(v, inv));
+                    ch = channels!(|k| _mm256_mul_ps(ch[k], inv));
                 }
                 // `to_byte(clamp(a, lo, hi))`, packed `0x00RRGGBB`.
-                let q = [0, 1, 2].map(|k| {
+                let q = channels!(|k| {
                     _mm256_and_si256(
                         _mm256_castps_si256(_mm256_add_ps(clamp8(ch[k], lo[k], hi[k]), magic)),
                         byte,
