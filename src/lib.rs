@@ -96,6 +96,7 @@ pub mod lod;
 pub mod math;
 pub mod mesh;
 pub mod mesh_levels;
+pub mod mesh_order;
 pub mod obj;
 pub mod optics;
 pub mod reference;

@@ -116,6 +116,24 @@ impl ObjModel {
         }
     }
 
+    /// The model with every part's faces in spatial order
+    /// ([`Mesh::spatially_ordered`]): the same surfaces, bounds and materials, drawn
+    /// faster where the file lists its faces in no spatial order.
+    pub fn spatially_ordered(&self) -> ObjModel {
+        ObjModel {
+            parts: self
+                .parts
+                .iter()
+                .map(|p| ModelPart {
+                    mesh: MeshRef::new(p.mesh.0.spatially_ordered()),
+                    ..p.clone()
+                })
+                .collect(),
+            warnings: self.warnings.clone(),
+            bounds: self.bounds,
+        }
+    }
+
     /// Each part's material: its own with `overrides` applied, or `default` (with them
     /// too) where it has none.
     pub fn materials(&self, default: Material, overrides: &MaterialOverride) -> Vec<Material> {

@@ -1431,6 +1431,8 @@ impl Builder<'_> {
                 if *normalize {
                     model = model.normalized();
                 }
+                // Drawn faster, and the same picture (`Mesh::spatially_ordered`).
+                model = model.spatially_ordered();
                 Loaded {
                     model: Arc::new(model),
                     sphere: None,

@@ -462,7 +462,7 @@ impl SceneArgs {
                 for w in &model.warnings {
                     eprintln!("warning: {w}");
                 }
-                Scene::model(&model.normalized(), &opts, &self.overrides())
+                Scene::model(&model.normalized().spatially_ordered(), &opts, &self.overrides())
             }
             (None, None) => Scene::seed(slices, stacks, &opts).map_err(|e| e.to_string())?,
         };
