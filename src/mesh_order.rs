@@ -7,7 +7,7 @@
 //! vertices through their indices. A scanned model lists its faces in no spatial
 //! order (the Stanford bunny's runs of 64 faces span a median normal half-angle of
 //! 138°), so the back-face test falls front and back at random, the runs' normal cones
-//! ([`crate::face_cones`]) decide almost none of them whole, and the vertex reads miss
+//! (the back-face system's) decide almost none of them whole, and the vertex reads miss
 //! the caches. Sorted, neighbouring faces share vertices and face the same way.
 //!
 //! The code interleaves the bits of the centroid quantized to [`BITS`] bits per axis
