@@ -362,32 +362,6 @@ mod tests {
         }
     }
 
-    proptest! {
-        #![proptest_config(ProptestConfig::with_cases(64))]
-
-        /// The runs give the face list, the counts and the marks of the face-by-face
-        /// test, from any eye (near, far, grazing, orthographic), on smooth, bumpy and
-        /// partly degenerate surfaces, in one pass and in chunks.
-        #[test]
-        fn runs_give_the_face_by_face_result(
-            slices in 3u32..80,
-            stacks in 2u32..40,
-            bumps in prop_oneof![Just(0.0f32), 0.0f32..0.2],
-            flat in 0usize..5,
-            dir in (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0),
-            dist in prop_oneof![1.0001f32..1.1, 1.1f32..10.0, 10.0f32..1e6],
-            ortho in any::<bool>(),
-            chunk in prop_oneof![Just(None), Just(Some(RUN)), Just(Some(4 * RUN))],
-        ) {
-            let mesh = bumpy(slices, stacks, bumps, flat);
-            let d = Vec3::new(dir.0, dir.1, dir.2);
-            prop_assume!(d.length() > 1e-3);
-            let eye = if ortho { d } else { d.normalize() * dist * (1.0 + bumps) };
-            let by_face = cull(&mesh, eye, ortho, false, None);
-            prop_assert_eq!(cull(&mesh, eye, ortho, true, chunk), by_face);
-        }
-    }
-
     /// The definition, face by face and with nothing shared with the system's loops:
     /// the faces with `N·(p₀ − eye) < 0` (or `N·d < 0`), the back faces with a zero
     /// normal, and the marks (1 on every vertex of a front face, 0 elsewhere).
@@ -434,17 +408,18 @@ mod tests {
         #![proptest_config(ProptestConfig::with_cases(64))]
 
         /// The system's pass (with the runs' cones or face by face, in one pass or in
-        /// chunks) gives the definition's face list, counts and marks, on coherent and
-        /// scattered face orders.
+        /// chunks) gives the definition's face list, counts and marks, from any eye
+        /// (near, far, grazing, orthographic), on smooth, bumpy and partly degenerate
+        /// surfaces whose faces come in coherent or scattered order.
         #[test]
         fn the_pass_gives_the_definition(
-            slices in 3u32..60,
-            stacks in 2u32..30,
+            slices in 3u32..80,
+            stacks in 2u32..40,
             bumps in prop_oneof![Just(0.0f32), 0.0f32..0.2],
             flat in 0usize..5,
             scatter in any::<bool>(),
             dir in (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0),
-            dist in prop_oneof![1.0001f32..1.1, 1.1f32..10.0],
+            dist in prop_oneof![1.0001f32..1.1, 1.1f32..10.0, 10.0f32..1e6],
             ortho in any::<bool>(),
             cones in any::<bool>(),
             chunk in prop_oneof![Just(None), Just(Some(RUN)), Just(Some(4 * RUN))],
