@@ -473,22 +473,61 @@ impl Mesh {
     /// ```
     pub fn spatially_ordered(&self) -> Mesh {
         let order = crate::mesh_order::morton_order(&self.positions, &self.triangles);
-        let mut mesh = self.faces_in_order(&order, true);
-        // The same sphere (the same vertices, faces and mapping), listed otherwise.
-        mesh.unit_sphere = self.unit_sphere;
-        mesh
+        let (positions, normals, uvs, triangles) = self.faces_in_order(&order, true);
+        // The same points and faces: the bounds, the convexity (an `O(faces·vertices)`
+        // test) and each face's normal carry over; only the runs follow the new order.
+        let face_normals: Vec<Vec3> = order.iter().map(|&f| self.face_normals[f]).collect();
+        let face_runs = face_runs(&positions, &triangles, &face_normals);
+        Mesh {
+            positions,
+            normals,
+            triangles,
+            face_normals,
+            face_runs,
+            bounds: self.bounds,
+            convex: self.convex,
+            id: next_id(),
+            normals_given: self.normals_given,
+            // The same sphere (the same vertices, faces and mapping), listed otherwise.
+            unit_sphere: self.unit_sphere,
+            uvs,
+        }
     }
 
     /// The mesh of the triangles `triangles` (indices into [`Mesh::triangles`]), in that
     /// order, with the vertices they use in order of first use: positions and normals
     /// copied bit for bit (how a model is cut into one mesh per material).
     pub(crate) fn submesh(&self, triangles: &[usize]) -> Mesh {
-        self.faces_in_order(triangles, false)
+        let (positions, normals, uvs, tris) = self.faces_in_order(triangles, false);
+        let bounds = bounding_sphere(&positions);
+        let face_normals = face_normals(&positions, &tris);
+        let convex = is_convex(&positions, &tris, &face_normals, bounds.radius);
+        let face_runs = face_runs(&positions, &tris, &face_normals);
+        Mesh {
+            positions,
+            normals,
+            triangles: tris,
+            face_normals,
+            face_runs,
+            bounds,
+            convex,
+            id: next_id(),
+            normals_given: self.normals_given,
+            unit_sphere: false,
+            uvs,
+        }
     }
 
-    /// [`Mesh::submesh`], and with `keep_unused` the vertices no face uses after the
-    /// others, in their order.
-    fn faces_in_order(&self, triangles: &[usize], keep_unused: bool) -> Mesh {
+    /// The positions, normals, texture coordinates (empty without them) and vertex
+    /// indices of the triangles `triangles`, in that order, their vertices in order of
+    /// first use and copied bit for bit; with `keep_unused` the vertices no face uses
+    /// follow, in their order.
+    #[allow(clippy::type_complexity)]
+    fn faces_in_order(
+        &self,
+        triangles: &[usize],
+        keep_unused: bool,
+    ) -> (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<[u32; 3]>) {
         let mut index: Vec<u32> = vec![u32::MAX; self.positions.len()];
         let (mut positions, mut normals) = (Vec::new(), Vec::new());
         let mut uvs = Vec::new();
@@ -520,23 +559,7 @@ impl Mesh {
                 }
             }
         }
-        let bounds = bounding_sphere(&positions);
-        let face_normals = face_normals(&positions, &tris);
-        let convex = is_convex(&positions, &tris, &face_normals, bounds.radius);
-        let face_runs = face_runs(&positions, &tris, &face_normals);
-        Mesh {
-            positions,
-            normals,
-            triangles: tris,
-            face_normals,
-            face_runs,
-            bounds,
-            convex,
-            id: next_id(),
-            normals_given: self.normals_given,
-            unit_sphere: false,
-            uvs,
-        }
+        (positions, normals, uvs, tris)
     }
 
     /// The same mesh moved by `−center` and scaled by `1 / radius` (by 1 if `radius` is

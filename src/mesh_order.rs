@@ -6,9 +6,9 @@
 //! Why: every per-face pass of a frame walks the face list and reads the faces'
 //! vertices through their indices. A scanned model lists its faces in no spatial
 //! order (the Stanford bunny's runs of 64 faces span a median normal half-angle of
-//! 138°), so the back-face test falls front and back at random, the runs' normal cones
-//! (the back-face system's) decide almost none of them whole, and the vertex reads miss
-//! the caches. Sorted, neighbouring faces share vertices and face the same way.
+//! 138°, as the back-face system's notes measured), so the back-face test falls front
+//! and back at random, the runs' normal cones decide almost none of them whole, and
+//! the vertex reads miss the caches. Sorted, neighbouring faces share vertices and face the same way.
 //!
 //! The code interleaves the bits of the centroid quantized to [`BITS`] bits per axis
 //! over the mesh's bounding box (x in the lowest bit); the sort is stable, so faces of

@@ -87,6 +87,20 @@ fn spatial_order_keeps_the_surface() {
     assert_eq!(sorted.bounds(), mesh.bounds());
     assert_eq!(sorted.normals_given(), mesh.normals_given());
     assert_ne!(sorted.id(), mesh.id());
+    // What the mesh carries over (the bounds, the convexity, the face normals) is what
+    // building it afresh from its arrays gives: a convex mesh and one that is not (the
+    // far unused vertex lies in front of every face's plane).
+    for (m, convex) in [(sphere.spatially_ordered(), true), (sorted.clone(), false)] {
+        let built = Mesh::new(
+            m.positions().to_vec(),
+            m.normals().to_vec(),
+            m.triangles().to_vec(),
+        )
+        .unwrap();
+        assert_eq!(m.bounds(), built.bounds());
+        assert_eq!((m.is_convex(), built.is_convex()), (convex, convex));
+        assert_eq!(m.face_normals(), built.face_normals());
+    }
     // Each vertex as its bits: position, normal, texture coordinate.
     let vertex = |m: &Mesh, v: u32| {
         let v = v as usize;
