@@ -287,16 +287,20 @@ impl<P: Power, const W: usize> RowChunks<3, W> for PhongOneLight<P> {
 
 /// Runs `$body` with `$one` bound to the one-light model of `$material` under `$rig`
 /// (see [`applies`]), its colour products folded once and its specular power chosen
-/// once: none when `ks = 0`, repeated squaring for an integer exponent up to 1024,
+/// once: none when `ks = 0`, repeated squaring for an integer exponent up to 1024
+/// (unrolled for the default material's 4: [`ConstPower`](crate::optics::power::ConstPower)),
 /// `powf` otherwise. (A macro, because a closure cannot be generic over the power.)
 macro_rules! with_one_light {
     ($material:expr, $rig:expr, |$one:ident| $body:block) => {{
         use $crate::optics::one_light::PhongOneLight;
-        use $crate::optics::power::{IntPower, NoSpecular, RealPower};
+        use $crate::optics::power::{ConstPower, IntPower, NoSpecular, RealPower};
         let (material, rig) = ($material, $rig);
         let n = material.shininess;
         if material.ks == 0.0 {
             let $one = &PhongOneLight::new(material, rig, NoSpecular);
+            $body
+        } else if n == 4.0 {
+            let $one = &PhongOneLight::new(material, rig, ConstPower::<4>);
             $body
         } else if n.fract() == 0.0 && (0.0..=1024.0).contains(&n) {
             let $one = &PhongOneLight::new(material, rig, IntPower(n as u32));
