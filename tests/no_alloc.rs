@@ -71,6 +71,31 @@ fn allocations_with(
     steady_frames(&mut world, &mut r)
 }
 
+/// [`allocations_over_frames`] for the seed and 24 small spheres around it, overlapping
+/// (the depth test on).
+fn allocations_many(mode: ShadingMode, threads: usize) -> (u64, u64) {
+    let opts = SceneOptions {
+        mode,
+        ..Default::default()
+    };
+    let (mut world, _) = scene::seed(32, 16, &opts).unwrap();
+    for k in 0..24 {
+        let a = k as f64 * std::f64::consts::TAU / 24.0;
+        world.spawn((
+            MeshRef::new(Mesh::uv_sphere(12, 6).unwrap()),
+            Transform {
+                translation: DVec3::new(0.8 * a.cos(), 0.8 * a.sin(), 0.3),
+                scale: Vec3::splat(0.2),
+                ..Default::default()
+            },
+            Material::default(),
+            mode,
+        ));
+    }
+    let mut r = Renderer::builder().threads(threads).build().unwrap();
+    steady_frames(&mut world, &mut r)
+}
+
 /// One test in this binary, so the test harness allocates nothing (no other test's
 /// output) while frames are counted.
 #[test]
@@ -110,6 +135,17 @@ fn steady_state_frames_allocate_nothing() {
                 "{mode} {s}x{t}: {n} allocations in 200 frames on 2 threads"
             );
         }
+    }
+    // Many entities (the systems' per-entity loop spread across the threads): on one
+    // thread none at all, on two no more than rayon's own deques above.
+    for mode in ShadingMode::ALL {
+        let (_, n) = allocations_many(mode, 1);
+        assert_eq!(n, 0, "{mode}, 25 entities: {n} allocations in 200 frames");
+        let (n, _) = allocations_many(mode, 2);
+        assert!(
+            n < 20,
+            "{mode}, 25 entities: {n} allocations in 200 frames on 2 threads"
+        );
     }
     // With an error budget (issue 13): the level-of-detail system chooses every frame,
     // and a steady view (the seed spins in place) keeps its level, so nothing is built.

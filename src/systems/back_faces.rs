@@ -50,6 +50,7 @@
 //! (`std::hint::select_unpredictable` between the two targets): the compiler saw the
 //! sink unread and made the selection a branch again (1.007 and 1.008).
 
+use super::entities::for_each_entity;
 use super::{FrameStats, Marks, RenderCache, CHUNK};
 use crate::components::MeshRef;
 use crate::face_cones::{eye_in_range, FaceRuns, Side, RUN};
@@ -68,9 +69,9 @@ const _: () = assert!(CHUNK.is_multiple_of(RUN));
 /// exactly edge-on faces are dropped. With `parallel`, the per-face tests are split
 /// across the current rayon pool; the face list comes out in the same order.
 pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
-    for (mesh, prep) in world.query_mut::<(&MeshRef, &mut RenderCache)>() {
+    let counts = for_each_entity::<(&MeshRef, &mut RenderCache), _>(world, parallel, |(mesh, prep)| {
         if !prep.visible || prep.reuse {
-            continue;
+            return FrameStats::default();
         }
         let mesh = &mesh.0;
         let mut counts = FrameStats::default();
@@ -138,9 +139,10 @@ pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
         };
         counts.triangles_back = (tris.len() - faces.len()) as u64;
         counts.triangles_degenerate = degenerate;
-        stats.add(&counts);
         prep.counts = counts;
-    }
+        counts
+    });
+    stats.add(&counts);
 }
 
 /// What the back-face test of a face reads, and the vertex marks it sets.

@@ -112,8 +112,9 @@
 //!
 //! The systems keep their per-entity results in a [`RenderCache`] component ([`cache`])
 //! that the renderer adds on first sight and reuses, so steady-state frames do not
-//! allocate; [`compaction`] holds the parallel passes they share and [`stats`] their
-//! counts.
+//! allocate; [`compaction`] holds the parallel passes they share, `entities` the loop
+//! over entities that the threads share (a scene of many small meshes, each below one
+//! chunk, scales by it: `entities.rs` has the figures) and [`stats`] their counts.
 
 pub mod rotation;
 
@@ -144,6 +145,8 @@ pub mod silhouette;
 pub mod fill_textured;
 
 pub mod cache;
+
+mod entities;
 
 pub mod compaction;
 

@@ -12,8 +12,9 @@
 //! eight vertices at a time in `vertex_lanes` (the same bits as the scalar
 //! code), in the chunks the threads share.
 
+use super::entities::for_each_entity;
 use super::vertex_lanes::{clip_and_screen, unit_normals, view_positions};
-use super::{for_each_chunk, FrameContext, RenderCache, CHUNK};
+use super::{for_each_chunk, FrameContext, FrameStats, RenderCache, CHUNK};
 use crate::components::{MeshRef, ShadingMode};
 use hecs::World;
 
@@ -23,10 +24,11 @@ use hecs::World;
 /// camera make shading depend on position. Flat shading needs no vertex normals.
 pub fn run(world: &mut World, ctx: &FrameContext) {
     let needs_position = ctx.needs_position();
-    for (mesh, mode, prep) in world.query_mut::<(&MeshRef, Option<&ShadingMode>, &mut RenderCache)>() {
+    type Q<'a> = (&'a MeshRef, Option<&'a ShadingMode>, &'a mut RenderCache);
+    for_each_entity::<Q, _>(world, ctx.parallel, |(mesh, mode, prep)| {
         let mode = &super::surface(mode, None).0;
         if !prep.visible || prep.reuse {
-            continue;
+            return FrameStats::default();
         }
         let mesh = &mesh.0;
         let n = mesh.positions().len();
@@ -108,7 +110,8 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
                 view_positions(m, &positions[at.clone()], &marks[at], stamp, out);
             });
         }
-    }
+        FrameStats::default()
+    });
 }
 
 fn resize<T: Default + Clone>(v: &mut Vec<T>, n: usize) {

@@ -4,8 +4,9 @@
 //! ([`crate::optics::one_light`]), otherwise through
 //! [`LightRig::shade`](crate::optics::LightRig::shade).
 
+use super::entities::for_each_entity;
 use super::vertex_lanes::one_light_colors;
-use super::{for_each_chunk, for_each_indexed, FrameContext, RenderCache, CUT};
+use super::{for_each_chunk, for_each_indexed, FrameContext, FrameStats, RenderCache, CUT};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::math::unit;
 use crate::optics::one_light::{self, with_one_light};
@@ -25,20 +26,21 @@ use hecs::World;
 /// - Phong: nothing here; the fill evaluates the model per pixel.
 pub fn run(world: &mut World, ctx: &FrameContext) {
     let needs_position = ctx.needs_position();
-    for (mesh, mode, material, texture, prep) in world.query_mut::<(
-        &MeshRef,
-        Option<&ShadingMode>,
-        Option<&Material>,
-        Option<&crate::texture::Texture>,
-        &mut RenderCache,
-    )>() {
+    type Q<'a> = (
+        &'a MeshRef,
+        Option<&'a ShadingMode>,
+        Option<&'a Material>,
+        Option<&'a crate::texture::Texture>,
+        &'a mut RenderCache,
+    );
+    for_each_entity::<Q, _>(world, ctx.parallel, |(mesh, mode, material, texture, prep)| {
         let (mode, material) = &super::surface(mode, material);
         if !prep.visible || prep.reuse {
-            continue;
+            return FrameStats::default();
         }
         if super::fill_textured::textured(&mesh.0, texture).is_some() {
             super::shading_textured::run_entity(&mesh.0, *mode, material, prep, ctx);
-            continue;
+            return FrameStats::default();
         }
         let mesh = &mesh.0;
         let par = ctx.parallel;
@@ -108,7 +110,8 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
             }
             ShadingMode::Phong => {}
         }
-    }
+        FrameStats::default()
+    });
 }
 
 /// Whether the frame is lit by one directional light seen from infinity (the seed

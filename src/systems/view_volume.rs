@@ -33,6 +33,7 @@
 //! (1.22x), bunny 3.63 → 3.43 ms (1.06x). With more than one sample per pixel a face
 //! that covers a sample but no centre is drawn, so the test is off there.
 
+use super::entities::for_each_entity;
 use super::{classify_chunks, gather, tally, FrameContext, FrameStats, RenderCache, CUT};
 use crate::components::MeshRef;
 use crate::raster::masked;
@@ -68,9 +69,9 @@ const WALKED_ROWS: u32 = BATCH as u32;
 /// outcodes and screen positions of the normal transformation.
 pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
     let (width, height) = (ctx.width as usize, ctx.height as usize);
-    for (mesh, prep) in world.query_mut::<(&MeshRef, &mut RenderCache)>() {
+    let counts = for_each_entity::<(&MeshRef, &mut RenderCache), _>(world, ctx.parallel, |(mesh, prep)| {
         if !prep.visible || prep.reuse {
-            continue;
+            return FrameStats::default();
         }
         let tris = mesh.0.triangles();
         let RenderCache {
@@ -130,9 +131,10 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             triangles_empty: hist[usize::from(EMPTY)],
             ..FrameStats::default()
         };
-        stats.add(&counts);
         prep.counts.add(&counts);
-    }
+        counts
+    });
+    stats.add(&counts);
 }
 
 /// What the classification of one entity's front faces reads.
