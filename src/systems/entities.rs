@@ -4,9 +4,9 @@
 //!
 //! Each system splits one entity's work into chunks of [`CHUNK`](super::CHUNK) vertices
 //! or faces for the threads, which leaves a scene of many small meshes on one thread:
-//! `assets/scenes/field.toml` (1000 spheres of 960 triangles, none above one chunk) took
-//! 39.8 ms on one thread and 34.4 ms on two (1.16x), its per-vertex systems all on the
-//! main thread. Here the entities themselves go to the threads, one at a time (hecs batches of one,
+//! `assets/scenes/field.toml` (1000 spheres of 960 triangles, none above one chunk) ran
+//! 1.17x faster on two threads than on one (table below), its per-vertex systems all
+//! on the main thread. Here the entities themselves go to the threads, one at a time (hecs batches of one,
 //! taken from a shared iterator), and a large entity still splits its own
 //! work as before (nested parallelism). What a system writes is its entity's own
 //! [`RenderCache`](super::RenderCache); the counts are sums of integers, the same in any
