@@ -123,7 +123,41 @@ pub struct Mesh {
     uvs: Vec<Vec2>,
 }
 
+/// What a constructor gives [`Mesh::from_parts`]: the arrays and what is known of them;
+/// the runs' cones and the identifier are made there, so that no constructor can keep
+/// cones of another face order or an identifier of other content.
+struct Parts {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    triangles: Vec<[u32; 3]>,
+    face_normals: Vec<Vec3>,
+    bounds: BoundingSphere,
+    convex: bool,
+    normals_given: bool,
+    unit_sphere: bool,
+    uvs: Vec<Vec2>,
+}
+
 impl Mesh {
+    /// The mesh of `p`, with the cones of its runs of faces ([`crate::face_cones`]) built
+    /// in its face order and a new [`Mesh::id`].
+    fn from_parts(p: Parts) -> Mesh {
+        let face_runs = face_runs(&p.positions, &p.triangles, &p.face_normals);
+        Mesh {
+            positions: p.positions,
+            normals: p.normals,
+            triangles: p.triangles,
+            face_normals: p.face_normals,
+            face_runs,
+            bounds: p.bounds,
+            convex: p.convex,
+            id: next_id(),
+            normals_given: p.normals_given,
+            unit_sphere: p.unit_sphere,
+            uvs: p.uvs,
+        }
+    }
+
     /// A mesh from positions, per-vertex normals and triangles.
     ///
     /// Normals are renormalized; a zero or non-finite normal is replaced by the
@@ -160,20 +194,17 @@ impl Mesh {
         let bounds = bounding_sphere(&positions);
         let face_normals = face_normals(&positions, &triangles);
         let convex = is_convex(&positions, &triangles, &face_normals, bounds.radius);
-        let face_runs = face_runs(&positions, &triangles, &face_normals);
-        Ok(Mesh {
+        Ok(Mesh::from_parts(Parts {
             positions,
             normals,
             triangles,
             face_normals,
-            face_runs,
             bounds,
             convex,
-            id: next_id(),
             normals_given: true,
             unit_sphere: false,
             uvs: Vec::new(),
-        })
+        }))
     }
 
     /// A mesh from positions and triangles, with smooth vertex normals computed as the
@@ -185,20 +216,17 @@ impl Mesh {
         let bounds = bounding_sphere(&positions);
         let face_normals = face_normals(&positions, &triangles);
         let convex = is_convex(&positions, &triangles, &face_normals, bounds.radius);
-        let face_runs = face_runs(&positions, &triangles, &face_normals);
-        Ok(Mesh {
+        Ok(Mesh::from_parts(Parts {
             positions,
             normals,
             triangles,
             face_normals,
-            face_runs,
             bounds,
             convex,
-            id: next_id(),
             normals_given: false,
             unit_sphere: false,
             uvs: Vec::new(),
-        })
+        }))
     }
 
     /// Loads an OBJ file as one mesh: [`crate::obj::load_obj`].
@@ -361,24 +389,21 @@ impl Mesh {
             })
             .collect();
         let face_normals = face_normals(&positions, &triangles);
-        let face_runs = face_runs(&positions, &triangles, &face_normals);
-        Mesh {
+        Mesh::from_parts(Parts {
             positions,
             normals,
             triangles,
             face_normals,
-            face_runs,
             bounds: BoundingSphere {
                 center: Vec3::ZERO,
                 radius: 1.0,
             },
             // Every vertex lies on the unit sphere, so the polyhedron is convex.
             convex: true,
-            id: next_id(),
             normals_given: true,
             unit_sphere: true,
             uvs,
-        }
+        })
     }
 
     /// The same mesh with texture coordinates `uvs`, one per position (a new
@@ -477,21 +502,18 @@ impl Mesh {
         // The same points and faces: the bounds, the convexity (an `O(faces·vertices)`
         // test) and each face's normal carry over; only the runs follow the new order.
         let face_normals: Vec<Vec3> = order.iter().map(|&f| self.face_normals[f]).collect();
-        let face_runs = face_runs(&positions, &triangles, &face_normals);
-        Mesh {
+        Mesh::from_parts(Parts {
             positions,
             normals,
             triangles,
             face_normals,
-            face_runs,
             bounds: self.bounds,
             convex: self.convex,
-            id: next_id(),
             normals_given: self.normals_given,
             // The same sphere (the same vertices, faces and mapping), listed otherwise.
             unit_sphere: self.unit_sphere,
             uvs,
-        }
+        })
     }
 
     /// The mesh of the triangles `triangles` (indices into [`Mesh::triangles`]), in that
@@ -502,20 +524,17 @@ impl Mesh {
         let bounds = bounding_sphere(&positions);
         let face_normals = face_normals(&positions, &tris);
         let convex = is_convex(&positions, &tris, &face_normals, bounds.radius);
-        let face_runs = face_runs(&positions, &tris, &face_normals);
-        Mesh {
+        Mesh::from_parts(Parts {
             positions,
             normals,
             triangles: tris,
             face_normals,
-            face_runs,
             bounds,
             convex,
-            id: next_id(),
             normals_given: self.normals_given,
             unit_sphere: false,
             uvs,
-        }
+        })
     }
 
     /// The positions, normals, texture coordinates (empty without them) and vertex
