@@ -6,9 +6,10 @@
 //! or faces for the threads, which leaves a scene of many small meshes on one thread:
 //! `assets/scenes/field.toml` (1000 spheres of 960 triangles, none above one chunk) ran
 //! 1.17x faster on two threads than on one (table below), its per-vertex systems all
-//! on the main thread. Here the entities themselves go to the threads, one at a time (hecs batches of one,
-//! taken from a shared iterator), and a large entity still splits its own
-//! work as before (nested parallelism). What a system writes is its entity's own
+//! on the main thread. Here the entities themselves go to the threads, in hecs batches
+//! taken from a shared iterator (about [`BATCHES_PER_THREAD`] a thread), and a large
+//! entity still splits its own work as before (nested parallelism). What a system
+//! writes is its entity's own
 //! [`RenderCache`](super::RenderCache); the counts are sums of integers, the same in any
 //! order, so the frame is the same at every thread count.
 //!
@@ -35,7 +36,7 @@ use std::sync::Mutex;
 
 /// Runs `body` on every entity that `Q` matches and returns the sum of the counts it
 /// returns. With `parallel` and more than one such entity, the threads of the current
-/// rayon pool take the entities one at a time from a shared iterator; otherwise they
+/// rayon pool take the entities batch by batch from a shared iterator; otherwise they
 /// run in order on this thread. No allocation either way: hecs' batched iterator is on
 /// the stack behind a mutex, and the workers are started by nested `rayon::join`s (rayon's
 /// `par_bridge` allocates a flag per thread on every call: 4 allocations a frame).
