@@ -101,9 +101,26 @@
 //!   640x480 on one thread 0.942 in Gouraud and 0.972 in flat, the 1024x512 sphere at
 //!   1920x1080 on two threads 0.901, the seed at 1080p 0.967; callgrind, the 512x256
 //!   sphere, 3 frames: 218.8 → 206.3 M instructions. The same PNGs (35 scenes, `cmp`).
-//! - left: with the depth test the pixels are written by a scalar loop per triangle
-//!   (the order must be the faces' order, so no scatter across lanes). Tried and
-//!   dropped for the depth test: each triangle's
+//! - with the depth test, where the CPU has AVX-512 F, VL and CD, a batch's pixels
+//!   are compressed into a list (where, depth, colour, lane; row by row and column by
+//!   column), the list tested for a pixel named twice by conflict detection
+//!   (`vpconflictd` within each register of 16 and on each pair of 8-lane halves of
+//!   two registers), and where none is, depth-tested by one gather and written by two
+//!   scatters per register ([`scatter_depth_tested`]): every pixel then meets the
+//!   depth the batch found, as the writes in the batch's order would have it. A batch
+//!   with a pixel twice (two of its triangles over one pixel: a fold of the mesh) or
+//!   more than [`SCATTERED`] pixels goes by the loop per triangle below. AMD EPYC
+//!   (Zen 5) VM, 7 alternating rounds against the loop, the same PNGs (51 scenes,
+//!   `cmp`): the bunny at 640x480 on one thread 0.871, at 1080p on two threads 0.829,
+//!   a bumpy 1 M-triangle mesh at 1080p on two threads 0.899 (5 rounds). With room for
+//!   fewer pixels: one register gave the bunny at 640x480 0.913 and the bumpy mesh
+//!   0.937 (5 rounds, the list built before its count was known); for the bunny at
+//!   1080p (whose batches hold 16 to 112 pixels) 2 registers gave 0.994, 3 0.944, 5
+//!   0.871 and 8 0.829; at 640x480 (under 32 a batch) 5 and 8 the same.
+//! - before that, with the depth test the pixels were written by a scalar loop per
+//!   triangle, as they still are without AVX-512 (the order must be the faces'
+//!   order where two triangles share a pixel). Tried and dropped for the depth test:
+//!   each triangle's
 //!   rows by AVX-512 masked loads, compares and masked stores after an 8×8 transpose
 //!   per row (the same PNGs): the bunny at 640x480 took 1.086 the time (one thread,
 //!   11 alternating rounds), perhaps because a masked load cannot take its data from
@@ -295,6 +312,8 @@ pub unsafe fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
     unsafe {
         if !DEPTH && super::masked::avx512() {
             fill_gouraud_scattered::<PERSP>(batch, screen, colors, color, scissor)
+        } else if DEPTH && avx512cd() {
+            fill_gouraud_depth_scattered::<PERSP>(batch, screen, colors, color, depth, scissor)
         } else {
             fill_batch::<false, PERSP, DEPTH, false>(batch, screen, colors, color, depth, scissor)
         }
@@ -320,6 +339,35 @@ unsafe fn fill_gouraud_scattered<const PERSP: bool>(
     unsafe { fill_batch::<false, PERSP, false, true>(batch, screen, colors, color, &mut [], scissor) }
 }
 
+/// [`fill_gouraud`] with the depth test, the pixels of a batch written by AVX-512
+/// gathers and scatters where no two of them are the same pixel
+/// ([`scatter_depth_tested`]), one by one otherwise.
+///
+/// # Safety
+///
+/// The CPU must support AVX2 and AVX-512 F, VL and CD ([`avx512cd`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx512f,avx512vl,avx512cd")]
+unsafe fn fill_gouraud_depth_scattered<const PERSP: bool>(
+    batch: &Batch,
+    screen: &[[f32; 4]],
+    colors: &[[f32; 3]],
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+) -> Filled {
+    // SAFETY: AVX2, AVX-512 F, VL and CD are enabled here.
+    unsafe { fill_batch::<false, PERSP, true, true>(batch, screen, colors, color, depth, scissor) }
+}
+
+/// Whether the CPU has AVX-512 F and VL ([`super::masked::avx512`]) and CD (conflict
+/// detection), for the depth-tested scatters (std caches the checks).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn avx512cd() -> bool {
+    super::masked::avx512() && std::arch::is_x86_feature_detected!("avx512cd")
+}
+
 /// [`fill_gouraud`] for flat triangles, each in its colour ([`Batch::push_flat`]): the
 /// same pixels and depths as [`super::masked::fill_triangle`] with one colour per
 /// triangle (the depth is interpolated on screen, so the projection does not matter).
@@ -340,6 +388,8 @@ pub unsafe fn fill_flat<const DEPTH: bool>(
     unsafe {
         if !DEPTH && super::masked::avx512() {
             fill_flat_scattered(batch, screen, color, scissor)
+        } else if DEPTH && avx512cd() {
+            fill_flat_depth_scattered(batch, screen, color, depth, scissor)
         } else {
             fill_batch::<true, false, DEPTH, false>(batch, screen, &[], color, depth, scissor)
         }
@@ -362,6 +412,25 @@ unsafe fn fill_flat_scattered(
 ) -> Filled {
     // SAFETY: AVX2, AVX-512 F and VL are enabled here.
     unsafe { fill_batch::<true, false, false, true>(batch, screen, &[], color, &mut [], scissor) }
+}
+
+/// [`fill_flat`] with the depth test, written as [`fill_gouraud`]'s depth-tested
+/// batches are with AVX-512 ([`scatter_depth_tested`]).
+///
+/// # Safety
+///
+/// The CPU must support AVX2 and AVX-512 F, VL and CD ([`avx512cd`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx512f,avx512vl,avx512cd")]
+unsafe fn fill_flat_depth_scattered(
+    batch: &Batch,
+    screen: &[[f32; 4]],
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+) -> Filled {
+    // SAFETY: AVX2, AVX-512 F, VL and CD are enabled here.
+    unsafe { fill_batch::<true, false, true, true>(batch, screen, &[], color, depth, scissor) }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -899,11 +968,13 @@ fn done(pixels: u64, rect: [i32; 4]) -> Filled {
 
 /// The body of [`fill_gouraud`] and (`FLAT`: no vertex colours, `colors` unused)
 /// [`fill_flat`]; without the depth test the pixels are written by [`scatter_spans`]
-/// (by AVX-512 scatters with `SCATTER`).
+/// (by AVX-512 scatters with `SCATTER`), with it by [`scatter_depth_tested`] where it
+/// can (with `SCATTER`) and otherwise triangle by triangle.
 ///
 /// # Safety
 ///
-/// AVX2 enabled in the caller, and AVX-512 F and VL with `SCATTER`.
+/// AVX2 enabled in the caller, and AVX-512 F and VL with `SCATTER`, and CD too with
+/// `SCATTER` and `DEPTH`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, const SCATTER: bool>(
@@ -1037,6 +1108,23 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
                 grow(&mut pixels, &mut rect, w as u32, &r, l);
             }
             return done(pixels, rect);
+        }
+        // With AVX-512 (`SCATTER`), the batch's pixels by gathers and scatters where no
+        // two are one pixel.
+        if SCATTER {
+            let flat = FLAT.then(|| _mm256_loadu_si256(batch.colors.as_ptr().cast()));
+            let spans = Spans {
+                at: &at,
+                n: &n,
+                longest: &longest[..rows],
+                count,
+            };
+            if let Some(wrote) = scatter_depth_tested(color, depth, &spans, rgb, zs, flat) {
+                for (l, &w) in wrote.iter().enumerate().take(count) {
+                    grow(&mut pixels, &mut rect, w as u32, &r, l);
+                }
+                return done(pixels, rect);
+            }
         }
         // The pixels, triangle by triangle in the batch's order.
         for l in 0..count {
@@ -1197,6 +1285,170 @@ unsafe fn scatter_spans<const K: bool>(
         }
         let mut wrote = [0i32; LANES];
         _mm256_storeu_si256(wrote.as_mut_ptr().cast(), total);
+        Some(wrote)
+    }
+}
+
+/// A batch's spans: row `k`'s span of lane `l` is `n[k][l]` pixels from `at[k][l]` in the
+/// band, for the first `count` lanes and the rows `k < longest.len()`, whose longest span
+/// is `longest[k]`.
+#[derive(Clone, Copy)]
+struct Spans<'a> {
+    at: &'a [[i32; LANES]; ROWS],
+    n: &'a [[i32; LANES]; ROWS],
+    longest: &'a [usize],
+    count: usize,
+}
+
+/// The pixels a batch gathers and scatters at most ([`scatter_depth_tested`]): eight
+/// 512-bit registers (the bunny's batches at 1080p hold up to about 112; module notes).
+const SCATTERED: usize = 16 * 8;
+
+/// Depth-tests and writes the spans of the batch's first `count` triangles (as
+/// [`scatter_spans`] names them, with the depths `zs[k][p][l]` and the colours
+/// `rgb[k][p][l]`, or lane `l` of `flat` for flat faces) by AVX-512 gathers of the
+/// depths and scatters of depths and colours, 16 pixels at a time, where the spans hold
+/// at most [`SCATTERED`] pixels and no pixel twice: then each pixel is tested against
+/// the depth the batch found, which is what the triangle-by-triangle writes in the
+/// batch's order give, in any order. Returns each lane's count of pixels that passed,
+/// or `None`, having written nothing, where a span leaves the buffers, the spans hold
+/// more pixels, or a pixel twice (two triangles of the batch over one pixel).
+///
+/// # Safety
+///
+/// AVX2 and AVX-512 F, VL and CD; `rgb` and `zs` written for every lane of rows
+/// `k < longest.len()` and pixels `p < longest[k]`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn scatter_depth_tested(
+    color: &mut [u32],
+    depth: &mut [f32],
+    spans: &Spans<'_>,
+    rgb: *const [[[u32; LANES]; COLS]; ROWS],
+    zs: *const [[[f32; LANES]; COLS]; ROWS],
+    flat: Option<__m256i>,
+) -> Option<[i32; LANES]> {
+    let Spans {
+        at,
+        n,
+        longest,
+        count,
+    } = *spans;
+    unsafe {
+        let lanes = ((1u32 << count) - 1) as __mmask8;
+        // Every span with pixels within both buffers (signed: the lengths fit), and no
+        // more pixels than the registers take (counted before any is gathered).
+        let end = _mm256_set1_epi32(i32::try_from(color.len().min(depth.len())).ok()?);
+        let zero = _mm256_setzero_si256();
+        let mut sum = zero;
+        for k in 0..longest.len() {
+            let (at, n) = (
+                _mm256_loadu_si256(at[k].as_ptr().cast()),
+                _mm256_loadu_si256(n[k].as_ptr().cast()),
+            );
+            sum = _mm256_add_epi32(sum, _mm256_maskz_max_epi32(lanes, n, zero));
+            let out = _mm256_or_si256(
+                _mm256_cmpgt_epi32(zero, at),
+                _mm256_cmpgt_epi32(_mm256_add_epi32(at, n), end),
+            );
+            let used = _mm256_and_si256(_mm256_cmpgt_epi32(n, zero), out);
+            if _mm256_movemask_epi8(used) & lane_bytes(count) != 0 {
+                return None;
+            }
+        }
+        let s4 = _mm_add_epi32(_mm256_castsi256_si128(sum), _mm256_extracti128_si256::<1>(sum));
+        let s2 = _mm_add_epi32(s4, _mm_shuffle_epi32::<0b00_00_11_10>(s4));
+        if _mm_cvtsi128_si32(_mm_add_epi32(s2, _mm_shuffle_epi32::<0b00_00_00_01>(s2))) > SCATTERED as i32 {
+            return None;
+        }
+        // The pixels in a row: where, their depths and colours, and their lanes, each
+        // row and column's lanes compressed after the last.
+        let mut where_ = [0i32; SCATTERED + LANES];
+        let mut z = [0f32; SCATTERED + LANES];
+        let mut rgbs = [0u32; SCATTERED + LANES];
+        let mut who = [0i32; SCATTERED + LANES];
+        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let mut total = 0usize;
+        for (k, &len) in longest.iter().enumerate() {
+            let (atk, nk) = (
+                _mm256_loadu_si256(at[k].as_ptr().cast()),
+                _mm256_loadu_si256(n[k].as_ptr().cast()),
+            );
+            for p in 0..len {
+                let pv = _mm256_set1_epi32(p as i32);
+                let m = _mm256_mask_cmpgt_epi32_mask(lanes, nk, pv);
+                let c = m.count_ones() as usize;
+                // Counted above; checked again, as the stores rely on it.
+                if total + c > SCATTERED {
+                    return None;
+                }
+                // `total ≤ SCATTERED`: eight lanes from there fit the arrays.
+                _mm256_storeu_si256(
+                    where_.as_mut_ptr().add(total).cast(),
+                    _mm256_maskz_compress_epi32(m, _mm256_add_epi32(atk, pv)),
+                );
+                _mm256_storeu_ps(
+                    z.as_mut_ptr().add(total),
+                    _mm256_maskz_compress_ps(m, _mm256_loadu_ps((&raw const (*zs)[k][p]).cast())),
+                );
+                let v = match flat {
+                    Some(c) => c,
+                    None => _mm256_loadu_si256((&raw const (*rgb)[k][p]).cast()),
+                };
+                _mm256_storeu_si256(
+                    rgbs.as_mut_ptr().add(total).cast(),
+                    _mm256_maskz_compress_epi32(m, v),
+                );
+                _mm256_storeu_si256(
+                    who.as_mut_ptr().add(total).cast(),
+                    _mm256_maskz_compress_epi32(m, lane),
+                );
+                total += c;
+            }
+        }
+        // The pixels in registers of 16 lanes, the last one's valid lanes first; each
+        // register's, and each pair of halves (8 lanes) of two registers, tested for
+        // lanes at the same pixel (lane `i`'s conflict bits name the earlier lanes with
+        // its value; a later half's lanes are tested, in the upper lanes).
+        let regs = total.div_ceil(16);
+        let lanes_of = |from: usize, width: usize| total.saturating_sub(from).min(width);
+        let ones = _mm512_set1_epi32(-1);
+        let mut conflict = 0u16;
+        for r in 0..regs {
+            let m = ((1u32 << lanes_of(16 * r, 16)) - 1) as u16;
+            let v = _mm512_loadu_si512(where_.as_ptr().add(16 * r).cast());
+            conflict |= _mm512_test_epi32_mask(_mm512_maskz_conflict_epi32(m, v), ones);
+        }
+        for h in 2..total.div_ceil(8) {
+            let m = (((1u32 << lanes_of(8 * h, 8)) - 1) << 8) as u16;
+            let y = _mm256_loadu_si256(where_.as_ptr().add(8 * h).cast());
+            for g in 0..(h & !1) {
+                let x = _mm256_loadu_si256(where_.as_ptr().add(8 * g).cast());
+                let pair = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(x), y);
+                conflict |= _mm512_test_epi32_mask(_mm512_maskz_conflict_epi32(m, pair), ones);
+            }
+        }
+        if conflict != 0 {
+            return None;
+        }
+        let (zbase, cbase) = (depth.as_mut_ptr(), color.as_mut_ptr());
+        let mut wrote = [0i32; LANES];
+        for r in 0..regs {
+            let valid = ((1u32 << lanes_of(16 * r, 16)) - 1) as u16;
+            let at = _mm512_loadu_si512(where_.as_ptr().add(16 * r).cast());
+            let old = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), valid, at, zbase.cast_const());
+            let zv = _mm512_loadu_ps(z.as_ptr().add(16 * r));
+            // NaN never passes.
+            let pass = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(valid, zv, old);
+            _mm512_mask_i32scatter_ps::<4>(zbase, pass, at, zv);
+            let v = _mm512_loadu_si512(rgbs.as_ptr().add(16 * r).cast());
+            _mm512_mask_i32scatter_epi32::<4>(cbase.cast(), pass, at, v);
+            let w = _mm512_loadu_si512(who.as_ptr().add(16 * r).cast());
+            for (l, wrote) in wrote.iter_mut().enumerate().take(count) {
+                *wrote +=
+                    (pass & _mm512_cmpeq_epi32_mask(w, _mm512_set1_epi32(l as i32))).count_ones() as i32;
+            }
+        }
         Some(wrote)
     }
 }
@@ -1509,6 +1761,100 @@ mod tests {
                     assert!(written.is_empty());
                 }
             }
+        }
+    }
+
+    /// The depth-tested scatters write a batch's pixels, tested against the depths
+    /// before the batch, where no pixel is in two spans and they hold at most
+    /// [`SCATTERED`]; otherwise (and for a span outside the rows) they write nothing and
+    /// leave the batch to the writes in order.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn depth_tested_scatters_take_distinct_pixels_only() {
+        if !avx512cd() {
+            return;
+        }
+        const PIXELS: usize = 4096;
+        let mut rgb = [[[0u32; LANES]; COLS]; ROWS];
+        let mut zs = [[[0f32; LANES]; COLS]; ROWS];
+        for k in 0..ROWS {
+            for p in 0..COLS {
+                for l in 0..LANES {
+                    rgb[k][p][l] = 1 + l as u32;
+                    // Lane 1 is behind the depths already there (1.0); lane 3 NaN.
+                    zs[k][p][l] = [0.5, 2.0, 0.25, f32::NAN][l % 4];
+                }
+            }
+        }
+        let run = |spans: &[(usize, usize, i32, i32)], count: usize, flat: bool| {
+            let (mut at, mut n) = ([[0i32; LANES]; ROWS], [[0i32; LANES]; ROWS]);
+            let mut longest = [0usize; ROWS];
+            for &(k, l, place, len) in spans {
+                (at[k][l], n[k][l]) = (place, len);
+                longest[k] = longest[k].max(len as usize);
+            }
+            let rows = longest.iter().rposition(|&m| m > 0).map_or(0, |k| k + 1);
+            let (mut color, mut depth) = (vec![0u32; PIXELS], vec![1.0f32; PIXELS]);
+            let spans = Spans {
+                at: &at,
+                n: &n,
+                longest: &longest[..rows],
+                count,
+            };
+            // SAFETY: AVX2 and AVX-512 F, VL and CD were detected; `rgb` and `zs` are
+            // initialised.
+            let wrote = unsafe {
+                let flat = flat.then(|| _mm256_set1_epi32(9));
+                scatter_depth_tested(&mut color, &mut depth, &spans, &rgb, &zs, flat)
+            };
+            (wrote, color, depth)
+        };
+        // Three lanes, one row each, no pixel shared: lane 0 passes, lane 1 fails, lane
+        // 2 passes on the second row; lane 4 (past the batch) is never written.
+        let ok = [(0, 0, 5, 3), (0, 1, 20, 2), (1, 2, 30, 1), (0, 4, 40, 2)];
+        for flat in [false, true] {
+            let (wrote, color, depth) = run(&ok, 3, flat);
+            assert_eq!(wrote.map(|w| w[..3].to_vec()), Some(vec![3, 0, 1]));
+            let c = |l: u32| if flat { 9 } else { l };
+            for i in 0..PIXELS {
+                let (want_c, want_z) = match i {
+                    5..=7 => (c(1), 0.5),
+                    30 => (c(3), 0.25),
+                    _ => (0, 1.0),
+                };
+                assert_eq!((color[i], depth[i]), (want_c, want_z), "pixel {i}, flat {flat}");
+            }
+        }
+        // A NaN depth never passes.
+        let (wrote, color, _) = run(&[(0, 3, 8, 2)], 4, false);
+        assert_eq!(wrote.map(|w| w[3]), Some(0));
+        assert!(color.iter().all(|&c| c == 0));
+        // Every lane's span of `len` pixels on rows `0..rows`, each in a place of its own.
+        let spread = |rows: usize, len: i32| -> Vec<(usize, usize, i32, i32)> {
+            (0..rows)
+                .flat_map(|k| (0..LANES).map(move |l| (k, l, 16 * (LANES * k + l) as i32, len)))
+                .collect()
+        };
+        // As many pixels as the registers hold: accepted where distinct, lanes 0, 2, 4
+        // and 6 passing (lanes 1 and 5 are behind, 3 and 7 NaN).
+        let (rows, len) = (2, (SCATTERED / (2 * LANES)) as i32);
+        let full = spread(rows, len);
+        let (wrote, color, _) = run(&full, LANES, false);
+        let passed = 2 * len;
+        assert_eq!(wrote, Some([passed, 0, passed, 0, passed, 0, passed, 0]));
+        assert_eq!(color.iter().filter(|&&c| c != 0).count(), 4 * passed as usize);
+        // Refused, nothing written: a pixel in two spans (lane 2's row over lane 0's),
+        // a pixel of the last register also in the first, one pixel more than the
+        // registers hold, a span past the rows.
+        let shared = vec![(0, 0, 5, 3), (1, 2, 7, 1)];
+        let mut far = full.clone();
+        far.last_mut().unwrap().2 = 3;
+        let many = spread(rows, len + 1);
+        let past = vec![(0, 0, PIXELS as i32 - 2, 3)];
+        for (spans, count) in [(shared, 3), (far, LANES), (many, LANES), (past, 1)] {
+            let (wrote, color, depth) = run(&spans, count, false);
+            assert!(wrote.is_none(), "{spans:?}");
+            assert!(color.iter().all(|&c| c == 0) && depth.iter().all(|&z| z == 1.0));
         }
     }
 
