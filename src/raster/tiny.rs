@@ -117,6 +117,13 @@
 //!   0.937 (5 rounds, the list built before its count was known); for the bunny at
 //!   1080p (whose batches hold 16 to 112 pixels) 2 registers gave 0.994, 3 0.944, 5
 //!   0.871 and 8 0.829; at 640x480 (under 32 a batch) 5 and 8 the same.
+//! - per-pixel Phong batches the same way ([`points_scattered`]): each pixel's depth and
+//!   attributes computed in the lanes for each row and column (the operations of the
+//!   loop per triangle, the same bits), compressed, depth-tested by gathers and
+//!   scatters, and those that pass compressed again and shaded [`LANES`] at a time.
+//!   7 alternating rounds against the loop, the same PNGs (47 scenes in Phong and
+//!   Gouraud, `cmp`): the bunny in Phong at 1080p on two threads 0.955, at 640x480 on
+//!   one thread 0.946 (5 rounds); the teapot at 1080p 0.990 (5 rounds).
 //! - before that, with the depth test the pixels were written by a scalar loop per
 //!   triangle, as they still are without AVX-512 (the order must be the faces'
 //!   order where two triangles share a pixel). Tried and dropped for the depth test:
@@ -1336,29 +1343,8 @@ unsafe fn scatter_depth_tested(
     } = *spans;
     unsafe {
         let lanes = ((1u32 << count) - 1) as __mmask8;
-        // Every span with pixels within both buffers (signed: the lengths fit), and no
-        // more pixels than the registers take (counted before any is gathered).
-        let end = _mm256_set1_epi32(i32::try_from(color.len().min(depth.len())).ok()?);
-        let zero = _mm256_setzero_si256();
-        let mut sum = zero;
-        for k in 0..longest.len() {
-            let (at, n) = (
-                _mm256_loadu_si256(at[k].as_ptr().cast()),
-                _mm256_loadu_si256(n[k].as_ptr().cast()),
-            );
-            sum = _mm256_add_epi32(sum, _mm256_maskz_max_epi32(lanes, n, zero));
-            let out = _mm256_or_si256(
-                _mm256_cmpgt_epi32(zero, at),
-                _mm256_cmpgt_epi32(_mm256_add_epi32(at, n), end),
-            );
-            let used = _mm256_and_si256(_mm256_cmpgt_epi32(n, zero), out);
-            if _mm256_movemask_epi8(used) & lane_bytes(count) != 0 {
-                return None;
-            }
-        }
-        let s4 = _mm_add_epi32(_mm256_castsi256_si128(sum), _mm256_extracti128_si256::<1>(sum));
-        let s2 = _mm_add_epi32(s4, _mm_shuffle_epi32::<0b00_00_11_10>(s4));
-        if _mm_cvtsi128_si32(_mm_add_epi32(s2, _mm_shuffle_epi32::<0b00_00_00_01>(s2))) > SCATTERED as i32 {
+        let len = color.len().min(depth.len());
+        if !scatterable(spans, len) {
             return None;
         }
         // The pixels in a row: where, their depths and colours, and their lanes, each
@@ -1406,31 +1392,11 @@ unsafe fn scatter_depth_tested(
                 total += c;
             }
         }
-        // The pixels in registers of 16 lanes, the last one's valid lanes first; each
-        // register's, and each pair of halves (8 lanes) of two registers, tested for
-        // lanes at the same pixel (lane `i`'s conflict bits name the earlier lanes with
-        // its value; a later half's lanes are tested, in the upper lanes).
-        let regs = total.div_ceil(16);
-        let lanes_of = |from: usize, width: usize| total.saturating_sub(from).min(width);
-        let ones = _mm512_set1_epi32(-1);
-        let mut conflict = 0u16;
-        for r in 0..regs {
-            let m = ((1u32 << lanes_of(16 * r, 16)) - 1) as u16;
-            let v = _mm512_loadu_si512(where_.as_ptr().add(16 * r).cast());
-            conflict |= _mm512_test_epi32_mask(_mm512_maskz_conflict_epi32(m, v), ones);
-        }
-        for h in 2..total.div_ceil(8) {
-            let m = (((1u32 << lanes_of(8 * h, 8)) - 1) << 8) as u16;
-            let y = _mm256_loadu_si256(where_.as_ptr().add(8 * h).cast());
-            for g in 0..(h & !1) {
-                let x = _mm256_loadu_si256(where_.as_ptr().add(8 * g).cast());
-                let pair = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(x), y);
-                conflict |= _mm512_test_epi32_mask(_mm512_maskz_conflict_epi32(m, pair), ones);
-            }
-        }
-        if conflict != 0 {
+        if named_twice(&where_, total) {
             return None;
         }
+        let regs = total.div_ceil(16);
+        let lanes_of = |from: usize, width: usize| total.saturating_sub(from).min(width);
         let (zbase, cbase) = (depth.as_mut_ptr(), color.as_mut_ptr());
         let mut wrote = [0i32; LANES];
         for r in 0..regs {
@@ -1450,6 +1416,261 @@ unsafe fn scatter_depth_tested(
             }
         }
         Some(wrote)
+    }
+}
+
+/// The lines of a batch of per-pixel Phong triangles ([`points_body`]): each row's
+/// first column, `[z, 1/w, attributes…]` at each row's centre line, and per triangle
+/// `[x₀, ∂z/∂x, ∂(1/w)/∂x]` and the attributes' `x` gradients, lane by lane.
+#[cfg(target_arch = "x86_64")]
+struct Lines<'a> {
+    first: &'a [[i32; LANES]; ROWS],
+    rows: *const [[[f32; LANES]; 8]; ROWS],
+    dx: &'a [[f32; LANES]; 3],
+    dadx: &'a [[f32; LANES]; 6],
+}
+
+/// [`scatter_depth_tested`] for per-pixel Phong batches: each pixel's depth and
+/// attributes computed by the operations of [`points_body`]'s loop (the same bits),
+/// lane by lane for each row and column, the pixels compressed into a list, tested for
+/// a pixel named twice, depth-tested by gathers and scatters, and those that pass
+/// shaded [`LANES`] at a time and written. Returns each lane's count of pixels that
+/// passed, or `None`, having written nothing, as [`scatter_depth_tested`] does.
+///
+/// # Safety
+///
+/// AVX2 and AVX-512 F, VL and CD enabled in the caller; the rows of `lines.rows` written
+/// for every `k < spans.longest.len()` with a span.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>(
+    color: &mut [u32],
+    depth: &mut [f32],
+    spans: &Spans<'_>,
+    lines: &Lines<'_>,
+    shader: &S,
+) -> Option<[i32; LANES]> {
+    let Spans {
+        at,
+        n,
+        longest,
+        count,
+    } = *spans;
+    unsafe {
+        let lanes = ((1u32 << count) - 1) as __mmask8;
+        if !scatterable(spans, color.len().min(depth.len())) {
+            return None;
+        }
+        // Where, depth, lane and attributes of every pixel, compressed row by row and
+        // column by column.
+        let mut where_ = [0i32; SCATTERED + LANES];
+        let mut z = [0f32; SCATTERED + LANES];
+        let mut who = [0i32; SCATTERED + LANES];
+        let mut attrs = [[0f32; SCATTERED + LANES]; N];
+        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let (x0, dz, dw) = (
+            _mm256_loadu_ps(lines.dx[0].as_ptr()),
+            _mm256_loadu_ps(lines.dx[1].as_ptr()),
+            _mm256_loadu_ps(lines.dx[2].as_ptr()),
+        );
+        let mut d = [_mm256_setzero_ps(); N];
+        for ch in 0..N {
+            d[ch] = _mm256_loadu_ps(lines.dadx[ch].as_ptr());
+        }
+        let mut total = 0usize;
+        for (k, &len) in longest.iter().enumerate() {
+            let (atk, nk) = (
+                _mm256_loadu_si256(at[k].as_ptr().cast()),
+                _mm256_loadu_si256(n[k].as_ptr().cast()),
+            );
+            if len == 0 {
+                continue;
+            }
+            // Written: row `k` has a span.
+            let row = &(*lines.rows)[k];
+            let first = _mm256_loadu_si256(lines.first[k].as_ptr().cast());
+            let (zr, wr) = (_mm256_loadu_ps(row[0].as_ptr()), _mm256_loadu_ps(row[1].as_ptr()));
+            let mut ar = [_mm256_setzero_ps(); N];
+            for ch in 0..N {
+                ar[ch] = _mm256_loadu_ps(row[2 + ch].as_ptr());
+            }
+            for p in 0..len {
+                let pv = _mm256_set1_epi32(p as i32);
+                let m = _mm256_mask_cmpgt_epi32_mask(lanes, nk, pv);
+                let c = m.count_ones() as usize;
+                // Counted by `scatterable`; checked again, as the stores rely on it.
+                if total + c > SCATTERED {
+                    return None;
+                }
+                // `(i + ½) − x0`, then `z` and the attributes as `points_body` has them.
+                let x = _mm256_sub_ps(
+                    _mm256_add_ps(
+                        _mm256_cvtepi32_ps(_mm256_add_epi32(first, pv)),
+                        _mm256_set1_ps(0.5),
+                    ),
+                    x0,
+                );
+                let q = if PERSP {
+                    _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_add_ps(wr, _mm256_mul_ps(dw, x)))
+                } else {
+                    _mm256_set1_ps(1.0)
+                };
+                // `total ≤ SCATTERED`: eight lanes from there fit the arrays.
+                for ch in 0..N {
+                    let mut v = _mm256_add_ps(ar[ch], _mm256_mul_ps(d[ch], x));
+                    if PERSP {
+                        v = _mm256_mul_ps(v, q);
+                    }
+                    _mm256_storeu_ps(attrs[ch].as_mut_ptr().add(total), _mm256_maskz_compress_ps(m, v));
+                }
+                _mm256_storeu_ps(
+                    z.as_mut_ptr().add(total),
+                    _mm256_maskz_compress_ps(m, _mm256_add_ps(zr, _mm256_mul_ps(dz, x))),
+                );
+                _mm256_storeu_si256(
+                    where_.as_mut_ptr().add(total).cast(),
+                    _mm256_maskz_compress_epi32(m, _mm256_add_epi32(atk, pv)),
+                );
+                _mm256_storeu_si256(
+                    who.as_mut_ptr().add(total).cast(),
+                    _mm256_maskz_compress_epi32(m, lane),
+                );
+                total += c;
+            }
+        }
+        if named_twice(&where_, total) {
+            return None;
+        }
+        // The depth test, 16 pixels at a time; those that pass compressed again (where
+        // and attributes), to be shaded.
+        let lanes_of = |from: usize, width: usize| total.saturating_sub(from).min(width);
+        let zbase = depth.as_mut_ptr();
+        let mut wrote = [0i32; LANES];
+        let mut shade_at = [0i32; SCATTERED + 16];
+        let mut shade_a = [[0f32; SCATTERED + 16]; N];
+        let mut passed = 0usize;
+        for r in 0..total.div_ceil(16) {
+            let valid = ((1u32 << lanes_of(16 * r, 16)) - 1) as u16;
+            let at = _mm512_loadu_si512(where_.as_ptr().add(16 * r).cast());
+            let old = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), valid, at, zbase.cast_const());
+            let zv = _mm512_loadu_ps(z.as_ptr().add(16 * r));
+            // NaN never passes.
+            let pass = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(valid, zv, old);
+            _mm512_mask_i32scatter_ps::<4>(zbase, pass, at, zv);
+            let w = _mm512_loadu_si512(who.as_ptr().add(16 * r).cast());
+            for (l, wrote) in wrote.iter_mut().enumerate().take(count) {
+                *wrote +=
+                    (pass & _mm512_cmpeq_epi32_mask(w, _mm512_set1_epi32(l as i32))).count_ones() as i32;
+            }
+            // `passed ≤ 16·r`: sixteen lanes from there fit the arrays.
+            _mm512_storeu_si512(
+                shade_at.as_mut_ptr().add(passed).cast(),
+                _mm512_maskz_compress_epi32(pass, at),
+            );
+            for ch in 0..N {
+                let v = _mm512_loadu_ps(attrs[ch].as_ptr().add(16 * r));
+                _mm512_storeu_ps(
+                    shade_a[ch].as_mut_ptr().add(passed),
+                    _mm512_maskz_compress_ps(pass, v),
+                );
+            }
+            passed += pass.count_ones() as usize;
+        }
+        // Shaded `LANES` at a time; the lanes past the last pixel repeat the group's
+        // first (shaded, not written), as the queue of `points_body` does.
+        for g in (0..passed).step_by(LANES) {
+            let k = (passed - g).min(LANES);
+            let mut a = [[0f32; LANES]; N];
+            for ch in 0..N {
+                for (j, v) in a[ch].iter_mut().enumerate() {
+                    *v = shade_a[ch][g + if j < k { j } else { 0 }];
+                }
+            }
+            let c = shader.point_colors(&a);
+            for j in 0..k {
+                // A pixel of a span, inside `color` (`scatterable`).
+                color[shade_at[g + j] as usize] = c[j];
+            }
+        }
+        Some(wrote)
+    }
+}
+
+/// Whether the batch's spans may go to [`scatter_depth_tested`] or [`points_scattered`]:
+/// every span with pixels within the first `len` pixels of the band (signed: the
+/// lengths fit), and at most [`SCATTERED`] pixels in all.
+///
+/// # Safety
+///
+/// AVX2 and AVX-512 F and VL enabled in the caller.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn scatterable(spans: &Spans<'_>, len: usize) -> bool {
+    let Spans {
+        at,
+        n,
+        longest,
+        count,
+    } = *spans;
+    unsafe {
+        let lanes = ((1u32 << count) - 1) as __mmask8;
+        let Ok(len) = i32::try_from(len) else {
+            return false;
+        };
+        let end = _mm256_set1_epi32(len);
+        let zero = _mm256_setzero_si256();
+        let mut sum = zero;
+        for k in 0..longest.len() {
+            let (at, n) = (
+                _mm256_loadu_si256(at[k].as_ptr().cast()),
+                _mm256_loadu_si256(n[k].as_ptr().cast()),
+            );
+            sum = _mm256_add_epi32(sum, _mm256_maskz_max_epi32(lanes, n, zero));
+            let out = _mm256_or_si256(
+                _mm256_cmpgt_epi32(zero, at),
+                _mm256_cmpgt_epi32(_mm256_add_epi32(at, n), end),
+            );
+            let used = _mm256_and_si256(_mm256_cmpgt_epi32(n, zero), out);
+            if _mm256_movemask_epi8(used) & lane_bytes(count) != 0 {
+                return false;
+            }
+        }
+        let s4 = _mm_add_epi32(_mm256_castsi256_si128(sum), _mm256_extracti128_si256::<1>(sum));
+        let s2 = _mm_add_epi32(s4, _mm_shuffle_epi32::<0b00_00_11_10>(s4));
+        _mm_cvtsi128_si32(_mm_add_epi32(s2, _mm_shuffle_epi32::<0b00_00_00_01>(s2))) <= SCATTERED as i32
+    }
+}
+
+/// Whether two of the first `total` pixel indices of `where_` are one pixel: the
+/// indices in registers of 16 lanes, each register's, and each pair of halves (8 lanes)
+/// of two registers, tested by conflict detection (lane `i`'s conflict bits name the
+/// earlier lanes with its value; a later half's lanes are tested, in the upper lanes).
+///
+/// # Safety
+///
+/// AVX2 and AVX-512 F, VL and CD enabled in the caller; `total ≤ SCATTERED`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn named_twice(where_: &[i32; SCATTERED + LANES], total: usize) -> bool {
+    unsafe {
+        let lanes_of = |from: usize, width: usize| total.saturating_sub(from).min(width);
+        let ones = _mm512_set1_epi32(-1);
+        let mut conflict = 0u16;
+        for r in 0..total.div_ceil(16) {
+            let m = ((1u32 << lanes_of(16 * r, 16)) - 1) as u16;
+            let v = _mm512_loadu_si512(where_.as_ptr().add(16 * r).cast());
+            conflict |= _mm512_test_epi32_mask(_mm512_maskz_conflict_epi32(m, v), ones);
+        }
+        for h in 2..total.div_ceil(8) {
+            let m = (((1u32 << lanes_of(8 * h, 8)) - 1) << 8) as u16;
+            let y = _mm256_loadu_si256(where_.as_ptr().add(8 * h).cast());
+            for g in 0..(h & !1) {
+                let x = _mm256_loadu_si256(where_.as_ptr().add(8 * g).cast());
+                let pair = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(x), y);
+                conflict |= _mm512_test_epi32_mask(_mm512_maskz_conflict_epi32(m, pair), ones);
+            }
+        }
+        conflict != 0
     }
 }
 
@@ -1475,7 +1696,9 @@ pub trait PointColors<const N: usize> {
 /// interpolated `1/w` at the pixel): the same pixels, colours and depths as
 /// [`super::masked::fill_triangle`] with those rows gives for each triangle in turn.
 /// The pixels that pass the depth test wait in a queue of [`LANES`] and are shaded
-/// together, so the shading's lanes are full whatever the triangles' shapes.
+/// together, so the shading's lanes are full whatever the triangles' shapes; with the
+/// depth test and AVX-512 CD, a batch with no pixel twice is tested and written by
+/// gathers and scatters ([`points_scattered`]).
 ///
 /// # Safety
 ///
@@ -1484,6 +1707,71 @@ pub trait PointColors<const N: usize> {
 #[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn fill_points<const N: usize, const PERSP: bool, const DEPTH: bool, S: PointColors<N>>(
+    batch: &Batch,
+    screen: &[[f32; 4]],
+    normals: &[[f32; 3]],
+    positions: &[[f32; 3]],
+    shader: &S,
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+) -> Filled {
+    // SAFETY: AVX2 is enabled here, AVX-512 F, VL and CD where `avx512cd` found them.
+    unsafe {
+        if DEPTH && avx512cd() {
+            fill_points_scattered::<N, PERSP, S>(
+                batch, screen, normals, positions, shader, color, depth, scissor,
+            )
+        } else {
+            points_body::<N, PERSP, DEPTH, false, S>(
+                batch, screen, normals, positions, shader, color, depth, scissor,
+            )
+        }
+    }
+}
+
+/// [`fill_points`] with the depth test, a batch's pixels depth-tested and written by
+/// AVX-512 gathers and scatters where no two are one pixel ([`points_scattered`]).
+///
+/// # Safety
+///
+/// The CPU must support AVX2 and AVX-512 F, VL and CD ([`avx512cd`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx512f,avx512vl,avx512cd")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn fill_points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>(
+    batch: &Batch,
+    screen: &[[f32; 4]],
+    normals: &[[f32; 3]],
+    positions: &[[f32; 3]],
+    shader: &S,
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+) -> Filled {
+    // SAFETY: AVX2, AVX-512 F, VL and CD are enabled here.
+    unsafe {
+        points_body::<N, PERSP, true, true, S>(
+            batch, screen, normals, positions, shader, color, depth, scissor,
+        )
+    }
+}
+
+/// The body of [`fill_points`] (with `SCATTER`, of [`fill_points_scattered`]).
+///
+/// # Safety
+///
+/// AVX2 enabled in the caller, and with `SCATTER` AVX-512 F, VL and CD.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn points_body<
+    const N: usize,
+    const PERSP: bool,
+    const DEPTH: bool,
+    const SCATTER: bool,
+    S: PointColors<N>,
+>(
     batch: &Batch,
     screen: &[[f32; 4]],
     normals: &[[f32; 3]],
@@ -1538,6 +1826,7 @@ pub unsafe fn fill_points<const N: usize, const PERSP: bool, const DEPTH: bool, 
         let mut at = [[0i32; LANES]; ROWS];
         let mut n = [[0i32; LANES]; ROWS];
         let mut first = [[0i32; LANES]; ROWS];
+        let mut longest = [0usize; ROWS];
         // Not initialised: a row's values are read only where its span is not empty,
         // which only the rows written below have.
         let mut rowv = std::mem::MaybeUninit::<[[[f32; LANES]; 8]; ROWS]>::uninit();
@@ -1555,6 +1844,7 @@ pub unsafe fn fill_points<const N: usize, const PERSP: bool, const DEPTH: bool, 
             store_i(&mut at[k], s.at);
             store_i(&mut n[k], s.len);
             store_i(&mut first[k], s.first);
+            longest[k] = s.longest as usize;
             let row = &mut (*rowv)[k];
             store_f(&mut row[0], _mm256_add_ps(a[2], _mm256_mul_ps(dzdy, s.dy)));
             store_f(&mut row[1], _mm256_add_ps(a[3], _mm256_mul_ps(dwdy, s.dy)));
@@ -1571,13 +1861,33 @@ pub unsafe fn fill_points<const N: usize, const PERSP: bool, const DEPTH: bool, 
             prefetch_spans(at, color, DEPTH.then_some(&*depth));
         }
         let r = bounds(&e);
+        let mut pixels = 0u64;
+        let mut rect = [i32::MAX, 0, i32::MAX, 0];
+        if SCATTER {
+            let spans = Spans {
+                at: &at,
+                n: &n,
+                longest: &longest[..rows],
+                count,
+            };
+            let lines = Lines {
+                first: &first,
+                rows: rowv,
+                dx: &dx,
+                dadx: &dadx,
+            };
+            if let Some(wrote) = points_scattered::<N, PERSP, S>(color, depth, &spans, &lines, shader) {
+                for (l, &w) in wrote.iter().enumerate().take(count) {
+                    grow(&mut pixels, &mut rect, w as u32, &r, l);
+                }
+                return done(pixels, rect);
+            }
+        }
         // The pixels, triangle by triangle in the batch's order: each depth-tested
         // (and its depth written) at once, its colour queued, the queue shaded and
         // written whenever it is full and at the end, in the order of the queue (so a
         // pixel written twice keeps the later triangle's colour).
         let mut queue = Queue::<N>::new();
-        let mut pixels = 0u64;
-        let mut rect = [i32::MAX, 0, i32::MAX, 0];
         for l in 0..count {
             let mut wrote = 0u32;
             let (x0, dz, dw) = (dx[0][l], dx[1][l], dx[2][l]);
