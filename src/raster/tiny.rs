@@ -1395,25 +1395,13 @@ unsafe fn scatter_depth_tested(
         if named_twice(&where_, total) {
             return None;
         }
-        let regs = total.div_ceil(16);
-        let lanes_of = |from: usize, width: usize| total.saturating_sub(from).min(width);
-        let (zbase, cbase) = (depth.as_mut_ptr(), color.as_mut_ptr());
         let mut wrote = [0i32; LANES];
-        for r in 0..regs {
-            let valid = ((1u32 << lanes_of(16 * r, 16)) - 1) as u16;
+        let pass = depth_test_list(depth, &where_, &z, &who, total, count, &mut wrote);
+        let cbase = color.as_mut_ptr();
+        for (r, &pass) in pass.iter().enumerate().take(total.div_ceil(16)) {
             let at = _mm512_loadu_si512(where_.as_ptr().add(16 * r).cast());
-            let old = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), valid, at, zbase.cast_const());
-            let zv = _mm512_loadu_ps(z.as_ptr().add(16 * r));
-            // NaN never passes.
-            let pass = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(valid, zv, old);
-            _mm512_mask_i32scatter_ps::<4>(zbase, pass, at, zv);
             let v = _mm512_loadu_si512(rgbs.as_ptr().add(16 * r).cast());
             _mm512_mask_i32scatter_epi32::<4>(cbase.cast(), pass, at, v);
-            let w = _mm512_loadu_si512(who.as_ptr().add(16 * r).cast());
-            for (l, wrote) in wrote.iter_mut().enumerate().take(count) {
-                *wrote +=
-                    (pass & _mm512_cmpeq_epi32_mask(w, _mm512_set1_epi32(l as i32))).count_ones() as i32;
-            }
         }
         Some(wrote)
     }
@@ -1541,27 +1529,15 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
         if named_twice(&where_, total) {
             return None;
         }
-        // The depth test, 16 pixels at a time; those that pass compressed again (where
-        // and attributes), to be shaded.
-        let lanes_of = |from: usize, width: usize| total.saturating_sub(from).min(width);
-        let zbase = depth.as_mut_ptr();
+        // The depth test; the pixels that pass compressed again (where and attributes),
+        // to be shaded.
         let mut wrote = [0i32; LANES];
+        let pass = depth_test_list(depth, &where_, &z, &who, total, count, &mut wrote);
         let mut shade_at = [0i32; SCATTERED + 16];
         let mut shade_a = [[0f32; SCATTERED + 16]; N];
         let mut passed = 0usize;
-        for r in 0..total.div_ceil(16) {
-            let valid = ((1u32 << lanes_of(16 * r, 16)) - 1) as u16;
+        for (r, &pass) in pass.iter().enumerate().take(total.div_ceil(16)) {
             let at = _mm512_loadu_si512(where_.as_ptr().add(16 * r).cast());
-            let old = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), valid, at, zbase.cast_const());
-            let zv = _mm512_loadu_ps(z.as_ptr().add(16 * r));
-            // NaN never passes.
-            let pass = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(valid, zv, old);
-            _mm512_mask_i32scatter_ps::<4>(zbase, pass, at, zv);
-            let w = _mm512_loadu_si512(who.as_ptr().add(16 * r).cast());
-            for (l, wrote) in wrote.iter_mut().enumerate().take(count) {
-                *wrote +=
-                    (pass & _mm512_cmpeq_epi32_mask(w, _mm512_set1_epi32(l as i32))).count_ones() as i32;
-            }
             // `passed ≤ 16·r`: sixteen lanes from there fit the arrays.
             _mm512_storeu_si512(
                 shade_at.as_mut_ptr().add(passed).cast(),
@@ -1593,6 +1569,48 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
             }
         }
         Some(wrote)
+    }
+}
+
+/// Depth-tests the first `total` pixels of a list (`where_`: their places in the band,
+/// no two the same; `z`: their depths; `who`: their lanes) against `depth`, 16 at a
+/// time: one gather, an ordered `z < depth` (NaN never passes), the depths that pass
+/// scattered. Returns each register's mask of the pixels that passed, and adds each of
+/// the first `count` lanes' passes to `wrote`.
+///
+/// # Safety
+///
+/// AVX2 and AVX-512 F and VL enabled in the caller; `total ≤ SCATTERED`, and every
+/// place inside `depth`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn depth_test_list(
+    depth: &mut [f32],
+    where_: &[i32; SCATTERED + LANES],
+    z: &[f32; SCATTERED + LANES],
+    who: &[i32; SCATTERED + LANES],
+    total: usize,
+    count: usize,
+    wrote: &mut [i32; LANES],
+) -> [u16; SCATTERED / 16] {
+    unsafe {
+        let zbase = depth.as_mut_ptr();
+        let mut passes = [0u16; SCATTERED / 16];
+        for (r, passes) in passes.iter_mut().enumerate().take(total.div_ceil(16)) {
+            let valid = ((1u32 << total.saturating_sub(16 * r).min(16)) - 1) as u16;
+            let at = _mm512_loadu_si512(where_.as_ptr().add(16 * r).cast());
+            let old = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), valid, at, zbase.cast_const());
+            let zv = _mm512_loadu_ps(z.as_ptr().add(16 * r));
+            let pass = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(valid, zv, old);
+            _mm512_mask_i32scatter_ps::<4>(zbase, pass, at, zv);
+            let w = _mm512_loadu_si512(who.as_ptr().add(16 * r).cast());
+            for (l, wrote) in wrote.iter_mut().enumerate().take(count) {
+                *wrote +=
+                    (pass & _mm512_cmpeq_epi32_mask(w, _mm512_set1_epi32(l as i32))).count_ones() as i32;
+            }
+            *passes = pass;
+        }
+        passes
     }
 }
 
