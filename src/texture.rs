@@ -644,6 +644,71 @@ impl TextureImage {
         }
     }
 
+    /// The level-0 lookup of 16 lanes in AVX-512 registers: [`Filter::Bilinear`], or
+    /// with `bilinear` false [`Filter::Nearest`], by the operations of
+    /// [`TextureImage::bilinear_level0_lanes`] and [`TextureImage::nearest_level0_lanes`]
+    /// lane by lane (the same bits); each row of the bilinear footprint's texel pairs by
+    /// two gathers of eight 8-byte pairs, the nearest texels by one gather. Returns the
+    /// channels `[r, g, b]` of the texels at `(u, v)`.
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    pub(crate) unsafe fn level0_zmm(
+        &self,
+        bilinear: bool,
+        u: std::arch::x86_64::__m512,
+        v: std::arch::x86_64::__m512,
+    ) -> [std::arch::x86_64::__m512; 3] {
+        use std::arch::x86_64::*;
+        // SAFETY (whole block): AVX-512 F in the caller; the texel reads are in range
+        // (below).
+        unsafe {
+            let (u, v) = avx512::wrap_clamp(u, v);
+            if bilinear {
+                let Level { width, height, .. } = self.levels[0];
+                let stride = width as usize + 2;
+                let (fx, tx) = avx512::cell(u, width as f32);
+                let (fy, ty) = avx512::cell(v, height as f32);
+                // In range as in `bilinear_level0_lanes`: the last corner,
+                // base + stride + 1, is inside the padded level.
+                let last = (self.padded.len() - 1 - (stride + 1)) as i32;
+                let base = _mm512_min_epi32(
+                    _mm512_add_epi32(_mm512_mullo_epi32(fy, _mm512_set1_epi32(stride as i32)), fx),
+                    _mm512_set1_epi32(last),
+                );
+                let src = self.padded.as_ptr();
+                let (ta, tb) = avx512::pairs(src, base);
+                let (tc, td) = avx512::pairs(src.add(stride), base);
+                let (a, b, c, d) = (avx512::ch(ta), avx512::ch(tb), avx512::ch(tc), avx512::ch(td));
+                let mut out = [_mm512_setzero_ps(); 3];
+                for ch in 0..3 {
+                    let top = avx512::lerp(a[ch], b[ch], tx);
+                    let bottom = avx512::lerp(c[ch], d[ch], tx);
+                    out[ch] = avx512::lerp(top, bottom, ty);
+                }
+                out
+            } else {
+                let Level {
+                    width,
+                    height,
+                    offset,
+                } = self.levels[0];
+                let (i, j) = (avx512::nearest_cell(u, width), avx512::nearest_cell(v, height));
+                // In range: j·w + i < w·h, level 0's length; the minimum makes it so
+                // without a branch.
+                let at = _mm512_min_epi32(
+                    _mm512_add_epi32(_mm512_mullo_epi32(j, _mm512_set1_epi32(width as i32)), i),
+                    _mm512_set1_epi32((width * height - 1) as i32),
+                );
+                let src = self.texels.as_ptr().add(offset as usize);
+                avx512::ch(_mm512_i32gather_epi32::<4>(at, src.cast()))
+            }
+        }
+    }
+
     /// Bilinear lookups, lane `k` in level `l[k]` (see the module docs): `x = u·w − ½`,
     /// texels `⌊x⌋` and `⌊x⌋ + 1` wrapped, weight `x − ⌊x⌋`; rows likewise, clamped.
     #[inline(always)]
@@ -1005,6 +1070,129 @@ mod avx2 {
     pub(super) unsafe fn lerp(p: __m256, q: __m256, t: __m256) -> __m256 {
         // SAFETY: the caller's AVX2.
         unsafe { _mm256_add_ps(p, _mm256_mul_ps(_mm256_sub_ps(q, p), t)) }
+    }
+}
+
+/// The pieces of [`TextureImage::level0_zmm`]: [`avx2`]'s at 16 lanes, each
+/// inlined into its caller (whose instruction set must include AVX-512 F).
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use std::arch::x86_64::*;
+
+    /// [`super::wrap`] of `u` and [`super::clamp_v`] of `v`, lane by lane, the same bits.
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller.
+    #[inline(always)]
+    pub(super) unsafe fn wrap_clamp(u: __m512, v: __m512) -> (__m512, __m512) {
+        // SAFETY: the caller's AVX-512 F.
+        unsafe {
+            let zero = _mm512_setzero_ps();
+            let one = _mm512_set1_ps(1.0);
+            // wrap: t = u − ⌊u⌋, then 0 unless 0 < t < 1 (NaN fails both).
+            let t = _mm512_sub_ps(
+                u,
+                _mm512_roundscale_ps::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(u),
+            );
+            let inside = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(t, zero) & _mm512_cmp_ps_mask::<_CMP_LT_OQ>(t, one);
+            let u = _mm512_maskz_mov_ps(inside, t);
+            // clamp_v: v < 1 ? v : 1, then 0 unless v > 0 (NaN fails).
+            let below = _mm512_mask_blend_ps(_mm512_cmp_ps_mask::<_CMP_LT_OQ>(v, one), one, v);
+            let v = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask::<_CMP_GT_OQ>(v, zero), below);
+            (u, v)
+        }
+    }
+
+    /// [`super::avx2::nearest_cell`] at 16 lanes.
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller.
+    #[inline(always)]
+    pub(super) unsafe fn nearest_cell(t: __m512, side: u32) -> __m512i {
+        // SAFETY: the caller's AVX-512 F.
+        unsafe {
+            let x = _mm512_mul_ps(t, _mm512_set1_ps(side as f32));
+            let c = _mm512_min_ps(
+                _mm512_max_ps(x, _mm512_setzero_ps()),
+                _mm512_set1_ps((side - 1) as f32),
+            );
+            _mm512_cvttps_epi32(c)
+        }
+    }
+
+    /// [`super::avx2::cell`] at 16 lanes.
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller.
+    #[inline(always)]
+    pub(super) unsafe fn cell(t: __m512, s: f32) -> (__m512i, __m512) {
+        // SAFETY: the caller's AVX-512 F.
+        unsafe {
+            let x = _mm512_add_ps(_mm512_mul_ps(t, _mm512_set1_ps(s)), _mm512_set1_ps(0.5));
+            let c = _mm512_min_ps(_mm512_max_ps(x, _mm512_setzero_ps()), _mm512_set1_ps(s));
+            let i = _mm512_cvttps_epi32(c);
+            (i, _mm512_sub_ps(x, _mm512_cvtepi32_ps(i)))
+        }
+    }
+
+    /// [`super::avx2::ch`] at 16 lanes.
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller.
+    #[inline(always)]
+    pub(super) unsafe fn ch(t: __m512i) -> [__m512; 3] {
+        // SAFETY: the caller's AVX-512 F.
+        unsafe {
+            let k = _mm512_set1_ps(1.0 / 255.0);
+            let mask = _mm512_set1_epi32(0xff);
+            [
+                _mm512_mul_ps(
+                    _mm512_cvtepi32_ps(_mm512_and_si512(_mm512_srli_epi32::<16>(t), mask)),
+                    k,
+                ),
+                _mm512_mul_ps(
+                    _mm512_cvtepi32_ps(_mm512_and_si512(_mm512_srli_epi32::<8>(t), mask)),
+                    k,
+                ),
+                _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_and_si512(t, mask)), k),
+            ]
+        }
+    }
+
+    /// The left and right texels `src[at[k]]`, `src[at[k] + 1]` of every lane, by two
+    /// gathers of eight 8-byte pairs and two permutations that split them in order.
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller; `src + at[k] + 1` inside the padded level.
+    #[inline(always)]
+    pub(super) unsafe fn pairs(src: *const u32, at: __m512i) -> (__m512i, __m512i) {
+        // SAFETY: the caller's AVX-512 F and range.
+        unsafe {
+            let lo = _mm512_i32gather_epi64::<4>(_mm512_castsi512_si256(at), src.cast());
+            let hi = _mm512_i32gather_epi64::<4>(_mm512_extracti64x4_epi64::<1>(at), src.cast());
+            let even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+            let odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+            (
+                _mm512_permutex2var_epi32(lo, even, hi),
+                _mm512_permutex2var_epi32(lo, odd, hi),
+            )
+        }
+    }
+
+    /// `p + (q − p)·t`.
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller.
+    #[inline(always)]
+    pub(super) unsafe fn lerp(p: __m512, q: __m512, t: __m512) -> __m512 {
+        // SAFETY: the caller's AVX-512 F.
+        unsafe { _mm512_add_ps(p, _mm512_mul_ps(_mm512_sub_ps(q, p), t)) }
     }
 }
 

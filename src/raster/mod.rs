@@ -28,6 +28,7 @@ pub mod lanes;
 pub mod masked;
 pub mod multisample;
 pub mod packed;
+pub mod packed_zmm;
 pub mod scan;
 pub mod span;
 pub mod tiny;

@@ -520,7 +520,7 @@ unsafe fn depth_pass<const W: usize, const K: bool>(zdst: *mut f32, n: i32, whol
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::raster::lanes::{centre_offsets, Simd};
     use crate::raster::masked::{self, RowChunks};
@@ -533,9 +533,9 @@ mod tests {
     /// writers' interface) and as packed chunks ([`PixelChunks`]), each computing the
     /// row values its own way.
     #[derive(Clone, Copy)]
-    struct Probe;
+    pub(in crate::raster) struct Probe;
 
-    fn mix<const N: usize, const W: usize>(a: [[f32; W]; N]) -> [u32; W] {
+    pub(in crate::raster) fn mix<const N: usize, const W: usize>(a: [[f32; W]; N]) -> [u32; W] {
         std::array::from_fn(|k| {
             let h = a.iter().fold(0x811c_9dc5u32, |h, c| {
                 (h ^ c[k].to_bits()).wrapping_mul(0x0100_0193)
@@ -545,7 +545,7 @@ mod tests {
     }
 
     #[derive(Clone, Copy)]
-    struct ProbeRow<const N: usize> {
+    pub(in crate::raster) struct ProbeRow<const N: usize> {
         ar: [f32; N],
         d: [f32; N],
         x0: f32,
@@ -583,7 +583,7 @@ mod tests {
         }
     }
 
-    const SENTINEL: u32 = 0xDEAD_BEEF;
+    pub(in crate::raster) const SENTINEL: u32 = 0xDEAD_BEEF;
 
     type Buffers = (Vec<u32>, Vec<u32>, masked::Written);
 

@@ -108,6 +108,20 @@
 //!   bookkeeping (`raster::packed`'s notes: a scattering variant of the bookkeeping
 //!   measured no faster). So the 1.6x needs a
 //!   cheaper pixel than these chunks give, not a cheaper lookup alone.
+//! - flat and Gouraud with nearest or bilinear filtering in packed chunks of 16 lanes
+//!   in AVX-512 registers ([`crate::raster::packed_zmm`], the lookup in
+//!   `TextureImage::level0_zmm`), on CPUs with AVX-512 F and VL; trilinear, Phong and
+//!   anti-aliased fills keep the 8-lane chunks. AMD EPYC (Zen 5) VM, `bench --size
+//!   1920x1080 --threads 2 --frames 200`, 7 alternating rounds against the 8-lane
+//!   chunks, medians of the per-round ratios new/old: Gouraud bilinear 0.813 (3.65 →
+//!   2.95 ms), nearest 0.830, flat bilinear 0.725, Gouraud bilinear on one thread
+//!   0.839; the untextured frame 1.007 and `assets/scenes/spot.toml` (trilinear) 1.001
+//!   (untouched). The same pixels (22 PNGs of both modes, both filters, perspective,
+//!   point lights, odd sizes, 1 to 3 threads, the spot model and scenes, compared with
+//!   `cmp`). Textured Gouraud still takes about 2.5x the untextured frame: without
+//!   any shading (each chunk's colour a constant: an experiment) the 16-lane chunks
+//!   took 1.7x the untextured frame on one thread, and perf put 12 % of those samples
+//!   on the colour scatter (`vpscatterdd`).
 
 use super::fill::{by_spans, chunk_span, draw_triangle, faces_in_band, masked_rows, Band};
 use super::{FrameContext, FrameStats, RenderCache};
@@ -458,13 +472,19 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
             if prep.face_parts.len() < prep.faces.len() {
                 return;
             }
-            fill::<2, WIDE, PERSP, DEPTH, _>(&e, band, stats, uv, |k| {
+            let flat = |k: usize| {
                 let p = prep.face_parts[k];
                 FlatTexel {
                     mul: [p[0], p[1], p[2]],
                     add: [p[3], p[4], p[5]],
                 }
-            });
+            };
+            #[cfg(target_arch = "x86_64")]
+            if zmm::applies(ctx, band, texture.filter) {
+                zmm::fill::<2, PERSP, DEPTH, _>(&e, band, stats, uv, flat);
+                return;
+            }
+            fill::<2, WIDE, PERSP, DEPTH, _>(&e, band, stats, uv, flat);
         }
         ShadingMode::Gouraud => {
             if prep.vertex_parts.len() != mesh.positions().len() {
@@ -475,6 +495,11 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
                 let p = prep.vertex_parts[v as usize];
                 [u, t, p[0], p[1], p[2], p[3], p[4], p[5]]
             };
+            #[cfg(target_arch = "x86_64")]
+            if zmm::applies(ctx, band, texture.filter) {
+                zmm::fill::<8, PERSP, DEPTH, _>(&e, band, stats, attrs, |_| GouraudTexel);
+                return;
+            }
             fill::<8, WIDE, PERSP, DEPTH, _>(&e, band, stats, attrs, |_| GouraudTexel);
         }
         ShadingMode::Phong => {
@@ -582,6 +607,169 @@ fn fill<const N: usize, const W: usize, const PERSP: bool, const DEPTH: bool, S>
             };
             draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, by_spans(span));
         }
+    }
+}
+
+/// Textured flat and Gouraud pixels in packed chunks of 16 lanes in AVX-512 registers
+/// ([`crate::raster::packed_zmm`]), for nearest and bilinear filtering: the operations
+/// of [`TexRows::shade`] with [`FlatTexel`] and [`GouraudTexel`], lane by lane in the
+/// same order, so the same bits as the 8-lane chunks.
+#[cfg(target_arch = "x86_64")]
+mod zmm {
+    use super::super::fill::{draw_triangle, faces_in_band, masked_rows, record, Band};
+    use super::super::{FrameContext, FrameStats};
+    use super::{Entity, FlatTexel, GouraudTexel};
+    use crate::raster::packed_zmm::{self, ZmmPixels};
+    use crate::raster::{ScreenVertex, Setup};
+    use crate::texture::{Filter, TextureImage};
+    use std::arch::x86_64::*;
+
+    /// Whether the band's textured flat and Gouraud faces take this path: a CPU with
+    /// AVX-512 F and VL, the masked writers, no anti-aliasing, and a filter without
+    /// mip levels.
+    #[inline]
+    pub(super) fn applies(ctx: &FrameContext, band: &Band<'_>, filter: Filter) -> bool {
+        masked_rows(ctx) && band.aa.is_none() && filter != Filter::Trilinear && packed_zmm::available()
+    }
+
+    /// The lighting a texel is modulated by, `texel ⊙ m + s`, from a pixel's attributes.
+    pub(super) trait ZmmLight<const N: usize>: Copy {
+        /// `(m, s)`, three channels of 16 lanes each.
+        ///
+        /// # Safety
+        ///
+        /// AVX-512 F enabled in the caller.
+        unsafe fn parts(&self, a: &[__m512; N]) -> ([__m512; 3], [__m512; 3]);
+    }
+
+    impl ZmmLight<2> for FlatTexel {
+        #[inline(always)]
+        unsafe fn parts(&self, _: &[__m512; 2]) -> ([__m512; 3], [__m512; 3]) {
+            // SAFETY: the caller's AVX-512 F.
+            unsafe {
+                (
+                    self.mul.map(|m| _mm512_set1_ps(m)),
+                    self.add.map(|s| _mm512_set1_ps(s)),
+                )
+            }
+        }
+    }
+
+    impl ZmmLight<8> for GouraudTexel {
+        #[inline(always)]
+        unsafe fn parts(&self, a: &[__m512; 8]) -> ([__m512; 3], [__m512; 3]) {
+            ([a[2], a[3], a[4]], [a[5], a[6], a[7]])
+        }
+    }
+
+    /// One triangle's pixels: its lighting, the texture and whether it is bilinear.
+    #[derive(Clone, Copy)]
+    struct TexZmm<'a, const PERSP: bool, L> {
+        light: L,
+        image: &'a TextureImage,
+        bilinear: bool,
+    }
+
+    impl<const N: usize, const PERSP: bool, L: ZmmLight<N>> ZmmPixels<N> for TexZmm<'_, PERSP, L> {
+        #[inline(always)]
+        unsafe fn colors(&self, setup: &Setup<N>, i: __m512i, j: __m512i) -> __m512i {
+            // SAFETY (whole block): the caller's AVX2, AVX-512 F and VL.
+            unsafe {
+                let half = _mm512_set1_ps(0.5);
+                let dy = _mm512_sub_ps(
+                    _mm512_add_ps(_mm512_cvtepi32_ps(j), half),
+                    _mm512_set1_ps(setup.y0),
+                );
+                let x = _mm512_sub_ps(
+                    _mm512_add_ps(_mm512_cvtepi32_ps(i), half),
+                    _mm512_set1_ps(setup.x0),
+                );
+                let mut a = [_mm512_setzero_ps(); N];
+                for (n, a) in a.iter_mut().enumerate() {
+                    let row = _mm512_add_ps(
+                        _mm512_set1_ps(setup.a0[n]),
+                        _mm512_mul_ps(_mm512_set1_ps(setup.dady[n]), dy),
+                    );
+                    *a = _mm512_add_ps(row, _mm512_mul_ps(_mm512_set1_ps(setup.dadx[n]), x));
+                }
+                if PERSP {
+                    let wr = _mm512_add_ps(
+                        _mm512_set1_ps(setup.inv_w[0]),
+                        _mm512_mul_ps(_mm512_set1_ps(setup.inv_w[2]), dy),
+                    );
+                    let w = _mm512_add_ps(wr, _mm512_mul_ps(_mm512_set1_ps(setup.inv_w[1]), x));
+                    let q = _mm512_div_ps(_mm512_set1_ps(1.0), w);
+                    for a in a.iter_mut() {
+                        *a = _mm512_mul_ps(*a, q);
+                    }
+                }
+                let t = self.image.level0_zmm(self.bilinear, a[0], a[1]);
+                let (m, s) = self.light.parts(&a);
+                let (zero, one) = (_mm512_setzero_ps(), _mm512_set1_ps(1.0));
+                let mut rgb = _mm512_setzero_si512();
+                for c in 0..3 {
+                    let v = _mm512_add_ps(_mm512_mul_ps(t[c], m[c]), s[c]);
+                    let v = _mm512_min_ps(_mm512_max_ps(v, zero), one);
+                    let v = _mm512_add_ps(
+                        _mm512_mul_ps(v, _mm512_set1_ps(255.0)),
+                        _mm512_set1_ps(12_582_912.0),
+                    );
+                    let b = _mm512_and_si512(_mm512_castps_si512(v), _mm512_set1_epi32(0xFF));
+                    rgb = _mm512_or_si512(_mm512_slli_epi32::<8>(rgb), b);
+                }
+                rgb
+            }
+        }
+    }
+
+    /// The faces of the entity in the band (as [`super::fill`] takes them), each with
+    /// the attributes `attrs(vertex)` at its corners and the lighting `light(entry)`;
+    /// only where [`applies`] holds.
+    #[inline(always)]
+    pub(super) fn fill<const N: usize, const PERSP: bool, const DEPTH: bool, L: ZmmLight<N>>(
+        e: &Entity<'_>,
+        band: &mut Band<'_>,
+        stats: &mut FrameStats,
+        attrs: impl Fn(u32) -> [f32; N],
+        light: impl Fn(usize) -> L,
+    ) {
+        let Entity {
+            mesh,
+            prep,
+            ctx,
+            image,
+            filter,
+        } = *e;
+        let bilinear = filter == Filter::Bilinear;
+        for (k, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+            band.clear_to(end);
+            let rows = TexZmm::<PERSP, L> {
+                light: light(k),
+                image,
+                bilinear,
+            };
+            let a = tri.map(&attrs);
+            draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, |s, band, stats| {
+                raster::<N, PERSP, DEPTH, L>(s, band, stats, &rows)
+            });
+        }
+    }
+
+    /// Sets up one screen triangle and writes its pixels
+    /// ([`packed_zmm::fill_triangle`], depth-tested with `DEPTH`).
+    #[inline(always)]
+    fn raster<const N: usize, const PERSP: bool, const DEPTH: bool, L: ZmmLight<N>>(
+        s: &[ScreenVertex<N>; 3],
+        band: &mut Band<'_>,
+        stats: &mut FrameStats,
+        rows: &TexZmm<'_, PERSP, L>,
+    ) {
+        // SAFETY: `applies` checked that the CPU has AVX2, AVX-512 F and VL.
+        let w = unsafe {
+            packed_zmm::fill_triangle::<N, DEPTH, _>(s, band.color, band.depth, band.scissor, rows)
+        }
+        .expect("a band's colour rows cover its scissor");
+        record(w, band, stats);
     }
 }
 

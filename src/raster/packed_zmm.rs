@@ -1,0 +1,344 @@
+//! Packed chunks of 16 lanes in AVX-512 registers: [`super::packed`]'s pixels of several
+//! rows gathered into full chunks before they are shaded, for CPUs with AVX-512 F and
+//! VL and shaders that can work on a whole 512-bit register ([`ZmmPixels`]).
+//!
+//! A triangle's rows are walked as the masked writers walk them ([`begin`], four rows'
+//! spans at a time, the rounding instruction). Each row is taken 16 columns at a time:
+//! with the depth test, `z = z_row + ∂z/∂x·(i + ½ − x₀)` (a multiply, then an add, as
+//! every writer computes it) is compared with an ordered `z < depth` under the row's
+//! mask and stored where it passes; the columns that passed (all of them without the
+//! depth test) are compressed (`vpcompressd`) and rotated into the lanes after the
+//! pending ones (`vpermd` under a mask), so the pending chunk holds no holes, and the
+//! columns that do not fit start the next chunk from the same rotation. A full chunk
+//! (and the last, partial one) is shaded in registers and its colours scattered
+//! (`vpscatterdd`) to `(j − row₀)·width + i`: a triangle names each pixel once, so no two
+//! lanes of a chunk write the same place.
+//!
+//! The shader gets each lane's column and row and computes its attributes from the
+//! plane equations, `a₀ + ∂a/∂y·(y_c − y₀)` then `+ ∂a/∂x·(i + ½ − x₀)`, so a pixel's
+//! bits do not depend on the chunk it falls in.
+//!
+//! ## Design notes
+//! Against [`super::packed`]'s 8-lane chunks (AVX2 registers, each chunk's colours
+//! stored run by run), the chunk's arithmetic is half the instructions per pixel; the
+//! 16-lane masked rows had lost to those chunks (rows of about 6 pixels left most of
+//! their lanes empty: `systems::fill_textured`'s notes). Textured Gouraud at
+//! 1920x1080 on two threads took 0.81 of the 8-lane chunks' time, flat 0.73 (measured
+//! there, the same pixels). What is left: the colour scatter (12 % of the samples of
+//! a frame without shading), which runs of masked stores could replace.
+
+#[cfg(target_arch = "x86_64")]
+use std::arch::x86_64::*;
+
+#[cfg(target_arch = "x86_64")]
+use super::masked::Written;
+#[cfg(target_arch = "x86_64")]
+use super::scan::{begin, Scan};
+#[cfg(target_arch = "x86_64")]
+use super::{Scissor, ScreenVertex, Setup};
+
+/// Rows whose spans the walk computes together (as the masked writers do).
+#[cfg(target_arch = "x86_64")]
+const ROWS: usize = 4;
+
+/// The colours of a triangle's pixels at arbitrary places, 16 at a time, in AVX-512
+/// registers.
+#[cfg(target_arch = "x86_64")]
+pub trait ZmmPixels<const N: usize> {
+    /// The colours (`0x00RRGGBB`) of the 16 pixels at columns `i` and rows `j` (lane by
+    /// lane) of the triangle with plane equations `setup`.
+    ///
+    /// # Safety
+    ///
+    /// AVX2, AVX-512 F and VL enabled in the caller (the implementations are inlined
+    /// into [`fill_triangle`]).
+    unsafe fn colors(&self, setup: &Setup<N>, i: __m512i, j: __m512i) -> __m512i;
+}
+
+/// Whether this CPU runs [`fill_triangle`] (AVX2, AVX-512 F and VL, and POPCNT).
+#[inline]
+pub fn available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        super::masked::available() && super::masked::avx512() && std::arch::is_x86_feature_detected!("popcnt")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Writes every pixel of triangle `v` inside `scissor` into `color` with the colours
+/// of `rows`: the pixels and the depth test (with `DEPTH`) of
+/// [`super::masked::fill_triangle`], the pixels shaded in packed chunks of 16 lanes.
+/// Returns `None` when `color` (or, with `DEPTH`, `depth`) is too short for the scissor
+/// (nothing is written).
+///
+/// # Safety
+///
+/// The CPU must support what [`available`] asks for.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx512f,avx512vl,popcnt")]
+pub unsafe fn fill_triangle<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
+    v: &[ScreenVertex<N>; 3],
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+    rows: &R,
+) -> Option<Written> {
+    let Scan::Rows(mut walk) = begin::<N, true>(v, scissor) else {
+        return Some(Written {
+            pixels: 0,
+            rect: [0; 4],
+        });
+    };
+    let width = scissor.width;
+    let len = (scissor.row1 - scissor.row0) * width;
+    if color.len() < len || (DEPTH && depth.len() < len) || walk.end_row() > scissor.row1 {
+        return None;
+    }
+    let end = walk.end_row();
+    let (base, zbase) = (color.as_mut_ptr(), depth.as_mut_ptr());
+    let mut setup: Option<Setup<N>> = None;
+    let mut pixels = 0u64;
+    let iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    // The pending chunk: columns and rows of lanes 0..n.
+    let (mut ci, mut cj) = (_mm512_setzero_si512(), _mm512_setzero_si512());
+    let mut n = 0u32;
+    let places = Places {
+        row0: scissor.row0 as i32,
+        width: width as i32,
+    };
+    let mut next = walk.next_rows::<ROWS, true>();
+    while let Some((j0, [b0, b1])) = next {
+        next = walk.next_rows::<ROWS, true>();
+        let count: [i32; ROWS] = std::array::from_fn(|k| (b1[k] - b0[k]).max(0));
+        if count == [0; ROWS] {
+            continue;
+        }
+        let setup = &*setup.get_or_insert_with(|| walk.setup(v));
+        for k in 0..ROWS.min(end - j0) {
+            if count[k] == 0 {
+                continue;
+            }
+            let j = j0 + k;
+            let row = (j - scissor.row0) * width;
+            let (mut p, mut left) = (b0[k], count[k]);
+            let (zr, dz, x0) = if DEPTH {
+                (setup.row_plane(setup.z, j), setup.z[1], setup.x0)
+            } else {
+                (0.0, 0.0, 0.0)
+            };
+            loop {
+                let take = left.min(16);
+                let span = ((1u32 << take) - 1) as u16;
+                let cols = _mm512_add_epi32(_mm512_set1_epi32(p), iota);
+                let mask = if DEPTH {
+                    let x = _mm512_sub_ps(
+                        _mm512_add_ps(_mm512_cvtepi32_ps(cols), _mm512_set1_ps(0.5)),
+                        _mm512_set1_ps(x0),
+                    );
+                    let z = _mm512_add_ps(_mm512_set1_ps(zr), _mm512_mul_ps(_mm512_set1_ps(dz), x));
+                    let zdst = zbase.wrapping_add(row + p as usize);
+                    // SAFETY: the lanes under `span` lie in the row (`p + take <= width`,
+                    // inside the checked length); masked-off lanes are neither read nor
+                    // written.
+                    unsafe {
+                        let old = _mm512_maskz_loadu_ps(span, zdst.cast_const());
+                        let pass = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(span, z, old);
+                        _mm512_mask_storeu_ps(zdst, pass, z);
+                        pass
+                    }
+                } else {
+                    span
+                };
+                if mask != 0 {
+                    let c = mask.count_ones();
+                    let packed = _mm512_maskz_compress_epi32(mask, cols);
+                    // Lane l takes packed[(l − n) mod 16]: lanes n..n + c of this chunk,
+                    // and those past 16 start the next.
+                    let turn = _mm512_sub_epi32(iota, _mm512_set1_epi32(n as i32));
+                    let into = (((1u32 << c) - 1) << n) as u16;
+                    ci = _mm512_mask_permutexvar_epi32(ci, into, turn, packed);
+                    cj = _mm512_mask_mov_epi32(cj, into, _mm512_set1_epi32(j as i32));
+                    n += c;
+                    pixels += u64::from(c);
+                    if n >= 16 {
+                        // SAFETY: AVX-512 F here; every lane's place is a pixel of the
+                        // triangle inside the checked rows.
+                        unsafe { flush(rows, setup, ci, cj, 0xFFFF, places, base) };
+                        ci = _mm512_permutexvar_epi32(turn, packed);
+                        cj = _mm512_set1_epi32(j as i32);
+                        n -= 16;
+                    }
+                }
+                if left <= 16 {
+                    break;
+                }
+                p += 16;
+                left -= 16;
+            }
+        }
+    }
+    if let (Some(setup), true) = (&setup, n > 0) {
+        // SAFETY: as above; lanes from n on are not written.
+        unsafe { flush(rows, setup, ci, cj, ((1u32 << n) - 1) as u16, places, base) };
+    }
+    let rect = if pixels > 0 { walk.bounds() } else { [0; 4] };
+    Some(Written { pixels, rect })
+}
+
+/// Where a pixel lies in the band's colour rows: `(j − row0)·width + i`.
+#[cfg(target_arch = "x86_64")]
+#[derive(Debug, Clone, Copy)]
+struct Places {
+    row0: i32,
+    width: i32,
+}
+
+/// Shades the chunk of columns `i` and rows `j` with `rows` and scatters the lanes of
+/// `mask` into the colour rows at `base`. A function, not a closure, so that it is
+/// compiled with its caller's instruction set.
+///
+/// # Safety
+///
+/// AVX2, AVX-512 F and VL enabled in the caller; each lane of `mask` names a distinct
+/// pixel inside the rows.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn flush<const N: usize, R: ZmmPixels<N>>(
+    rows: &R,
+    setup: &Setup<N>,
+    i: __m512i,
+    j: __m512i,
+    mask: u16,
+    places: Places,
+    base: *mut u32,
+) {
+    // SAFETY: the caller's instruction sets and places.
+    unsafe {
+        let c = rows.colors(setup, i, j);
+        let at = _mm512_add_epi32(
+            _mm512_mullo_epi32(
+                _mm512_sub_epi32(j, _mm512_set1_epi32(places.row0)),
+                _mm512_set1_epi32(places.width),
+            ),
+            i,
+        );
+        _mm512_mask_i32scatter_epi32::<4>(base.cast(), mask, at, c);
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use crate::raster::lanes::{centre_offsets, Simd};
+    use crate::raster::masked;
+    use crate::raster::packed::tests::{mix, Probe, SENTINEL};
+    use crate::raster::test_floats::{float64_in, float_in};
+    use proptest::prelude::*;
+
+    impl<const N: usize> ZmmPixels<N> for Probe {
+        unsafe fn colors(&self, setup: &Setup<N>, i: __m512i, j: __m512i) -> __m512i {
+            let (mut ci, mut cj) = ([0i32; 16], [0i32; 16]);
+            // SAFETY: the caller's AVX-512 F; the stores and the load are of 16 lanes.
+            unsafe {
+                _mm512_storeu_si512(ci.as_mut_ptr().cast(), i);
+                _mm512_storeu_si512(cj.as_mut_ptr().cast(), j);
+                let (dy, x) = (
+                    centre_offsets(Simd::PORTABLE, &cj, setup.y0),
+                    centre_offsets(Simd::PORTABLE, &ci, setup.x0),
+                );
+                let c = mix::<N, 16>(std::array::from_fn(|n| {
+                    std::array::from_fn(|k| (setup.a0[n] + setup.dady[n] * dy[k]) + setup.dadx[n] * x[k])
+                }));
+                _mm512_loadu_si512(c.as_ptr().cast())
+            }
+        }
+    }
+
+    type Buffers = (Vec<u32>, Vec<u32>, masked::Written);
+
+    /// The triangle through the masked rows (8 lanes) and through 16-lane packed
+    /// chunks, each into fresh buffers: colours, depth bits and what was written.
+    fn both<const DEPTH: bool>(v: &[ScreenVertex<3>; 3], s: Scissor, z: &[f32]) -> (Buffers, Buffers) {
+        let len = (s.row1 - s.row0) * s.width;
+        let run = |packed: bool| {
+            let mut color = vec![SENTINEL; len];
+            let mut depth: Vec<f32> = if DEPTH {
+                (0..len).map(|k| z[k % z.len()]).collect()
+            } else {
+                Vec::new()
+            };
+            // SAFETY: the caller checked `available`.
+            let w = unsafe {
+                if packed {
+                    fill_triangle::<3, DEPTH, _>(v, &mut color, &mut depth, s, &Probe)
+                } else {
+                    masked::fill_triangle::<3, 8, DEPTH, _>(v, &mut color, &mut depth, s, &Probe)
+                }
+            }
+            .unwrap();
+            (color, depth.iter().map(|d| d.to_bits()).collect(), w)
+        };
+        (run(false), run(true))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(3000))]
+
+        /// Any triangle (slivers, both windings, partly or wholly outside a band of an
+        /// odd-sized image, spans longer than a chunk), with and without a depth test
+        /// against random depths (ties included): 16-lane packed chunks write the
+        /// pixels, colours and depths the masked rows write, bit for bit, and count
+        /// them alike.
+        #[test]
+        fn zmm_chunks_write_what_the_masked_rows_write(
+            p in prop::collection::vec((float_in(-30.0, 90.0), float_in(-30.0, 70.0), float_in(0.0, 1.0)), 3),
+            c in prop::collection::vec((float_in(-5.0, 5.0), float_in(-300.0, 300.0), float_in(0.0, 1.0)), 3),
+            (w, h) in (1usize..70, 1usize..50),
+            band in (float64_in(0.0, 1.0), float64_in(0.0, 1.0)),
+            z in prop::collection::vec(float_in(0.0, 1.0), 1..40),
+            level in any::<bool>(),
+        ) {
+            prop_assume!(available());
+            let depth_of = |k: usize| if level { z[0] } else { p[k].2 };
+            let v: [ScreenVertex<3>; 3] = std::array::from_fn(|k| ScreenVertex {
+                x: p[k].0,
+                y: p[k].1,
+                z: depth_of(k),
+                inv_w: 1.0,
+                attrs: [c[k].0, c[k].1, c[k].2],
+            });
+            let (a, b) = ((band.0 * h as f64) as usize, (band.1 * h as f64) as usize);
+            let s = Scissor { width: w, row0: a.min(b), row1: a.max(b).max(a.min(b) + 1).min(h) };
+            prop_assume!(s.row0 < s.row1);
+            for (rows, packed) in [both::<false>(&v, s, &z), both::<true>(&v, s, &z)] {
+                prop_assert_eq!(&packed.0, &rows.0);
+                prop_assert_eq!(&packed.1, &rows.1);
+                prop_assert_eq!(packed.2, rows.2);
+            }
+        }
+
+        /// A short color buffer is refused, nothing written.
+        #[test]
+        fn short_buffers_are_refused(w in 1usize..40, h in 2usize..30) {
+            prop_assume!(available());
+            let v: [ScreenVertex<3>; 3] = [(0.0, 0.0), (w as f32, 0.0), (0.0, h as f32)].map(|(x, y)| ScreenVertex {
+                x,
+                y,
+                z: 0.5,
+                inv_w: 1.0,
+                attrs: [0.0; 3],
+            });
+            let s = Scissor { width: w, row0: 0, row1: h };
+            let mut color = vec![SENTINEL; w * h - 1];
+            let mut depth = vec![1.0f32; w * h];
+            // SAFETY: `available` checked.
+            let out = unsafe { fill_triangle::<3, true, _>(&v, &mut color, &mut depth, s, &Probe) };
+            prop_assert!(out.is_none());
+            prop_assert!(color.iter().all(|&c| c == SENTINEL));
+            prop_assert!(depth.iter().all(|&d| d == 1.0));
+        }
+    }
+}
