@@ -1347,14 +1347,10 @@ unsafe fn scatter_depth_tested(
         if !scatterable(spans, len) {
             return None;
         }
-        // The pixels in a row: where, their depths and colours, and their lanes, each
-        // row and column's lanes compressed after the last.
-        let mut where_ = [0i32; SCATTERED + LANES];
-        let mut z = [0f32; SCATTERED + LANES];
+        // The pixels in a row, each row and column's lanes compressed after the last,
+        // and their colours at the same offsets.
+        let mut list = PixelList::new();
         let mut rgbs = [0u32; SCATTERED + LANES];
-        let mut who = [0i32; SCATTERED + LANES];
-        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-        let mut total = 0usize;
         for (k, &len) in longest.iter().enumerate() {
             let (atk, nk) = (
                 _mm256_loadu_si256(at[k].as_ptr().cast()),
@@ -1363,40 +1359,25 @@ unsafe fn scatter_depth_tested(
             for p in 0..len {
                 let pv = _mm256_set1_epi32(p as i32);
                 let m = _mm256_mask_cmpgt_epi32_mask(lanes, nk, pv);
-                let c = m.count_ones() as usize;
-                // Counted above; checked again, as the stores rely on it.
-                if total + c > SCATTERED {
-                    return None;
-                }
-                // `total ≤ SCATTERED`: eight lanes from there fit the arrays.
-                _mm256_storeu_si256(
-                    where_.as_mut_ptr().add(total).cast(),
-                    _mm256_maskz_compress_epi32(m, _mm256_add_epi32(atk, pv)),
-                );
-                _mm256_storeu_ps(
-                    z.as_mut_ptr().add(total),
-                    _mm256_maskz_compress_ps(m, _mm256_loadu_ps((&raw const (*zs)[k][p]).cast())),
-                );
+                let zv = _mm256_loadu_ps((&raw const (*zs)[k][p]).cast());
+                let off = list.push(m, _mm256_add_epi32(atk, pv), zv)?;
                 let v = match flat {
                     Some(c) => c,
                     None => _mm256_loadu_si256((&raw const (*rgb)[k][p]).cast()),
                 };
+                // `off ≤ SCATTERED` (`push`): eight lanes from there fit the array.
                 _mm256_storeu_si256(
-                    rgbs.as_mut_ptr().add(total).cast(),
+                    rgbs.as_mut_ptr().add(off).cast(),
                     _mm256_maskz_compress_epi32(m, v),
                 );
-                _mm256_storeu_si256(
-                    who.as_mut_ptr().add(total).cast(),
-                    _mm256_maskz_compress_epi32(m, lane),
-                );
-                total += c;
             }
         }
-        if named_twice(&where_, total) {
+        if list.named_twice() {
             return None;
         }
         let mut wrote = [0i32; LANES];
-        let pass = depth_test_list(depth, &where_, &z, &who, total, count, &mut wrote);
+        let pass = list.depth_test(depth, count, &mut wrote);
+        let (where_, total) = (&list.where_, list.total);
         let cbase = color.as_mut_ptr();
         for (r, &pass) in pass.iter().enumerate().take(total.div_ceil(16)) {
             let at = _mm512_loadu_si512(where_.as_ptr().add(16 * r).cast());
@@ -1449,13 +1430,10 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
         if !scatterable(spans, color.len().min(depth.len())) {
             return None;
         }
-        // Where, depth, lane and attributes of every pixel, compressed row by row and
-        // column by column.
-        let mut where_ = [0i32; SCATTERED + LANES];
-        let mut z = [0f32; SCATTERED + LANES];
-        let mut who = [0i32; SCATTERED + LANES];
+        // Every pixel, compressed row by row and column by column, and its attributes
+        // at the same offsets.
+        let mut list = PixelList::new();
         let mut attrs = [[0f32; SCATTERED + LANES]; N];
-        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
         let (x0, dz, dw) = (
             _mm256_loadu_ps(lines.dx[0].as_ptr()),
             _mm256_loadu_ps(lines.dx[1].as_ptr()),
@@ -1465,7 +1443,6 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
         for ch in 0..N {
             d[ch] = _mm256_loadu_ps(lines.dadx[ch].as_ptr());
         }
-        let mut total = 0usize;
         for (k, &len) in longest.iter().enumerate() {
             let (atk, nk) = (
                 _mm256_loadu_si256(at[k].as_ptr().cast()),
@@ -1485,11 +1462,6 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
             for p in 0..len {
                 let pv = _mm256_set1_epi32(p as i32);
                 let m = _mm256_mask_cmpgt_epi32_mask(lanes, nk, pv);
-                let c = m.count_ones() as usize;
-                // Counted by `scatterable`; checked again, as the stores rely on it.
-                if total + c > SCATTERED {
-                    return None;
-                }
                 // `(i + ½) − x0`, then `z` and the attributes as `points_body` has them.
                 let x = _mm256_sub_ps(
                     _mm256_add_ps(
@@ -1503,36 +1475,26 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
                 } else {
                     _mm256_set1_ps(1.0)
                 };
-                // `total ≤ SCATTERED`: eight lanes from there fit the arrays.
+                let zv = _mm256_add_ps(zr, _mm256_mul_ps(dz, x));
+                let off = list.push(m, _mm256_add_epi32(atk, pv), zv)?;
+                // `off ≤ SCATTERED` (`push`): eight lanes from there fit the arrays.
                 for ch in 0..N {
                     let mut v = _mm256_add_ps(ar[ch], _mm256_mul_ps(d[ch], x));
                     if PERSP {
                         v = _mm256_mul_ps(v, q);
                     }
-                    _mm256_storeu_ps(attrs[ch].as_mut_ptr().add(total), _mm256_maskz_compress_ps(m, v));
+                    _mm256_storeu_ps(attrs[ch].as_mut_ptr().add(off), _mm256_maskz_compress_ps(m, v));
                 }
-                _mm256_storeu_ps(
-                    z.as_mut_ptr().add(total),
-                    _mm256_maskz_compress_ps(m, _mm256_add_ps(zr, _mm256_mul_ps(dz, x))),
-                );
-                _mm256_storeu_si256(
-                    where_.as_mut_ptr().add(total).cast(),
-                    _mm256_maskz_compress_epi32(m, _mm256_add_epi32(atk, pv)),
-                );
-                _mm256_storeu_si256(
-                    who.as_mut_ptr().add(total).cast(),
-                    _mm256_maskz_compress_epi32(m, lane),
-                );
-                total += c;
             }
         }
-        if named_twice(&where_, total) {
+        if list.named_twice() {
             return None;
         }
         // The depth test; the pixels that pass compressed again (where and attributes),
         // to be shaded.
         let mut wrote = [0i32; LANES];
-        let pass = depth_test_list(depth, &where_, &z, &who, total, count, &mut wrote);
+        let pass = list.depth_test(depth, count, &mut wrote);
+        let (where_, total) = (&list.where_, list.total);
         let mut shade_at = [0i32; SCATTERED + 16];
         let mut shade_a = [[0f32; SCATTERED + 16]; N];
         let mut passed = 0usize;
@@ -1572,45 +1534,111 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
     }
 }
 
-/// Depth-tests the first `total` pixels of a list (`where_`: their places in the band,
-/// no two the same; `z`: their depths; `who`: their lanes) against `depth`, 16 at a
-/// time: one gather, an ordered `z < depth` (NaN never passes), the depths that pass
-/// scattered. Returns each register's mask of the pixels that passed, and adds each of
-/// the first `count` lanes' passes to `wrote`.
-///
-/// # Safety
-///
-/// AVX2 and AVX-512 F and VL enabled in the caller; `total ≤ SCATTERED`, and every
-/// place inside `depth`.
+/// A batch's pixels as a list ([`scatter_depth_tested`], [`points_scattered`]): their
+/// places in the band (`where_`), depths and lanes, the first `total` in use. Room for
+/// [`SCATTERED`] pixels and the 8 lanes a compressed store may write past them.
 #[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn depth_test_list(
-    depth: &mut [f32],
-    where_: &[i32; SCATTERED + LANES],
-    z: &[f32; SCATTERED + LANES],
-    who: &[i32; SCATTERED + LANES],
+struct PixelList {
+    where_: [i32; SCATTERED + LANES],
+    z: [f32; SCATTERED + LANES],
+    who: [i32; SCATTERED + LANES],
     total: usize,
-    count: usize,
-    wrote: &mut [i32; LANES],
-) -> [u16; SCATTERED / 16] {
-    unsafe {
-        let zbase = depth.as_mut_ptr();
-        let mut passes = [0u16; SCATTERED / 16];
-        for (r, passes) in passes.iter_mut().enumerate().take(total.div_ceil(16)) {
-            let valid = ((1u32 << total.saturating_sub(16 * r).min(16)) - 1) as u16;
-            let at = _mm512_loadu_si512(where_.as_ptr().add(16 * r).cast());
-            let old = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), valid, at, zbase.cast_const());
-            let zv = _mm512_loadu_ps(z.as_ptr().add(16 * r));
-            let pass = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(valid, zv, old);
-            _mm512_mask_i32scatter_ps::<4>(zbase, pass, at, zv);
-            let w = _mm512_loadu_si512(who.as_ptr().add(16 * r).cast());
-            for (l, wrote) in wrote.iter_mut().enumerate().take(count) {
-                *wrote +=
-                    (pass & _mm512_cmpeq_epi32_mask(w, _mm512_set1_epi32(l as i32))).count_ones() as i32;
-            }
-            *passes = pass;
+}
+
+#[cfg(target_arch = "x86_64")]
+impl PixelList {
+    /// No pixels.
+    #[inline(always)]
+    fn new() -> Self {
+        PixelList {
+            where_: [0; SCATTERED + LANES],
+            z: [0.0; SCATTERED + LANES],
+            who: [0; SCATTERED + LANES],
+            total: 0,
         }
-        passes
+    }
+
+    /// Appends the lanes of `m` (their places and depths compressed, in lane order)
+    /// and returns the offset of the first, so that a caller stores its own lanes there
+    /// (`off ≤ SCATTERED`); `None`, appending nothing, where they would pass
+    /// [`SCATTERED`] pixels.
+    ///
+    /// # Safety
+    ///
+    /// AVX2 and AVX-512 F and VL enabled in the caller.
+    #[inline(always)]
+    unsafe fn push(&mut self, m: __mmask8, places: __m256i, z: __m256) -> Option<usize> {
+        let (off, c) = (self.total, m.count_ones() as usize);
+        if off + c > SCATTERED {
+            return None;
+        }
+        // SAFETY: the caller's instruction sets; `off ≤ SCATTERED`, so eight lanes from
+        // there fit the arrays.
+        unsafe {
+            let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            _mm256_storeu_si256(
+                self.where_.as_mut_ptr().add(off).cast(),
+                _mm256_maskz_compress_epi32(m, places),
+            );
+            _mm256_storeu_ps(self.z.as_mut_ptr().add(off), _mm256_maskz_compress_ps(m, z));
+            _mm256_storeu_si256(
+                self.who.as_mut_ptr().add(off).cast(),
+                _mm256_maskz_compress_epi32(m, lane),
+            );
+        }
+        self.total = off + c;
+        Some(off)
+    }
+
+    /// Whether a place is in the list twice ([`named_twice`]).
+    ///
+    /// # Safety
+    ///
+    /// AVX2 and AVX-512 F, VL and CD enabled in the caller.
+    #[inline(always)]
+    unsafe fn named_twice(&self) -> bool {
+        // SAFETY: the caller's instruction sets.
+        unsafe { named_twice(&self.where_, self.total) }
+    }
+
+    /// Depth-tests the list against `depth`, 16 pixels at a time: one gather, an
+    /// ordered `z < depth` (NaN never passes), the depths that pass scattered (no two
+    /// places the same: [`PixelList::named_twice`] is false). Returns each register's
+    /// mask of the pixels that passed, and adds each of the first `count` lanes' passes
+    /// to `wrote`.
+    ///
+    /// # Safety
+    ///
+    /// AVX2 and AVX-512 F and VL enabled in the caller; every place inside `depth`.
+    #[inline(always)]
+    unsafe fn depth_test(
+        &self,
+        depth: &mut [f32],
+        count: usize,
+        wrote: &mut [i32; LANES],
+    ) -> [u16; SCATTERED / 16] {
+        let total = self.total;
+        // SAFETY: the caller's instruction sets and places; `total ≤ SCATTERED`, so
+        // each 16-lane load from `16·r < total` fits the arrays.
+        unsafe {
+            let zbase = depth.as_mut_ptr();
+            let mut passes = [0u16; SCATTERED / 16];
+            for (r, passes) in passes.iter_mut().enumerate().take(total.div_ceil(16)) {
+                let valid = ((1u32 << total.saturating_sub(16 * r).min(16)) - 1) as u16;
+                let at = _mm512_loadu_si512(self.where_.as_ptr().add(16 * r).cast());
+                let old = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), valid, at, zbase.cast_const());
+                let zv = _mm512_loadu_ps(self.z.as_ptr().add(16 * r));
+                let pass = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(valid, zv, old);
+                _mm512_mask_i32scatter_ps::<4>(zbase, pass, at, zv);
+                let w = _mm512_loadu_si512(self.who.as_ptr().add(16 * r).cast());
+                for (l, wrote) in wrote.iter_mut().enumerate().take(count) {
+                    *wrote +=
+                        (pass & _mm512_cmpeq_epi32_mask(w, _mm512_set1_epi32(l as i32))).count_ones() as i32;
+                }
+                *passes = pass;
+            }
+            passes
+        }
     }
 }
 
