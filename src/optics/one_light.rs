@@ -176,6 +176,74 @@ impl<P: Power> PhongOneLight<P> {
         (m, s)
     }
 
+    /// [`PhongOneLight::parts_lanes`] at 16 lanes in AVX-512 registers: the operations
+    /// of [`PhongOneLight::cosines`] and `parts_lanes` lane by lane, in the same order
+    /// (a square root and an IEEE division for `1/|N|`; `min` for `N·L < 1 ? N·L : 1`,
+    /// which x86 evaluates so; the power through [`Power::pow_lanes`]), so the same bits.
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    pub(crate) unsafe fn parts_zmm(
+        &self,
+        n: [std::arch::x86_64::__m512; 3],
+    ) -> ([std::arch::x86_64::__m512; 3], [std::arch::x86_64::__m512; 3]) {
+        use std::arch::x86_64::*;
+        // SAFETY (whole block): the caller's AVX-512 F; the load and store are of 16 lanes.
+        unsafe {
+            let (lx, ly, lz) = (
+                _mm512_set1_ps(self.l.x),
+                _mm512_set1_ps(self.l.y),
+                _mm512_set1_ps(self.l.z),
+            );
+            let [nx, ny, nz] = n;
+            let zero = _mm512_setzero_ps();
+            let len2 = _mm512_add_ps(
+                _mm512_add_ps(_mm512_mul_ps(nx, nx), _mm512_mul_ps(ny, ny)),
+                _mm512_mul_ps(nz, nz),
+            );
+            let inv = _mm512_maskz_mov_ps(
+                _mm512_cmp_ps_mask::<_CMP_GT_OQ>(len2, zero),
+                _mm512_div_ps(_mm512_set1_ps(1.0), _mm512_sqrt_ps(len2)),
+            );
+            let l = _mm512_mul_ps(
+                _mm512_add_ps(
+                    _mm512_add_ps(_mm512_mul_ps(nx, lx), _mm512_mul_ps(ny, ly)),
+                    _mm512_mul_ps(nz, lz),
+                ),
+                inv,
+            );
+            let l = _mm512_min_ps(l, _mm512_set1_ps(1.0));
+            let rv = _mm512_sub_ps(
+                _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(2.0), l), _mm512_mul_ps(nz, inv)),
+                lz,
+            );
+            let mut lanes = [0.0f32; 16];
+            _mm512_storeu_ps(lanes.as_mut_ptr(), rv);
+            self.power.pow_lanes(&mut lanes);
+            let rv = _mm512_loadu_ps(lanes.as_ptr());
+            let lit = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(l, zero);
+            let (dn, sp) = (_mm512_maskz_mov_ps(lit, l), _mm512_maskz_mov_ps(lit, rv));
+            let (base, dif, spe) = (
+                self.base.to_array(),
+                self.diffuse.to_array(),
+                self.specular.to_array(),
+            );
+            let mut m = [zero; 3];
+            let mut s = [zero; 3];
+            for ch in 0..3 {
+                m[ch] = _mm512_add_ps(
+                    _mm512_set1_ps(base[ch]),
+                    _mm512_mul_ps(_mm512_set1_ps(dif[ch]), dn),
+                );
+                s[ch] = _mm512_mul_ps(_mm512_set1_ps(spe[ch]), sp);
+            }
+            (m, s)
+        }
+    }
+
     /// Row `j` of a triangle whose normals have the plane equations `setup`.
     #[inline(always)]
     pub fn row(&self, setup: &Setup<3>, j: usize) -> PhongRow<P> {
@@ -519,6 +587,66 @@ mod tests {
                     "pixel {}: {:?} against {:?}", p + k, g, w
                 );
             }
+        }
+    }
+
+    /// A component of an unnormalized normal: any float, a small range, or one of
+    /// the awkward values (NaN, both zeros, infinity).
+    #[cfg(target_arch = "x86_64")]
+    fn component() -> impl Strategy<Value = f32> {
+        prop_oneof![
+            4 => float_in(-2.0, 2.0),
+            1 => any::<f32>(),
+            1 => prop::sample::select(vec![0.0, -0.0, f32::NAN, f32::INFINITY, 1.0]),
+        ]
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// The 16-lane AVX-512 parts give the bits of the lane loops, lane by lane, for
+        /// every power the folded model takes.
+        #[test]
+        fn zmm_parts_give_the_bits_of_the_lane_loops(
+            n in prop::array::uniform3(prop::array::uniform16(component())),
+            l in direction(),
+            m in material(),
+            ambient in color(1.0),
+            radiance in color(2.0),
+        ) {
+            prop_assume!(std::arch::is_x86_feature_detected!("avx512f"));
+            let rig = rig(l, ambient, radiance);
+            let bits = |c: [[f32; 16]; 3]| c.map(|ch| ch.map(f32::to_bits));
+            with_one_light!(&m, &rig, |one| {
+                let (m8, s8) = one.parts_lanes::<16>(n);
+                // SAFETY: AVX-512 F checked above; the loads and stores are of 16 lanes.
+                let (mz, sz) = unsafe { zmm_parts(one, n) };
+                prop_assert_eq!(bits(mz), bits(m8));
+                prop_assert_eq!(bits(sz), bits(s8));
+            });
+        }
+    }
+
+    /// [`PhongOneLight::parts_zmm`] from and to arrays.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn zmm_parts<P: Power>(
+        one: &PhongOneLight<P>,
+        n: [[f32; 16]; 3],
+    ) -> ([[f32; 16]; 3], [[f32; 16]; 3]) {
+        use std::arch::x86_64::*;
+        // SAFETY: AVX-512 F is enabled here; every load and store is of 16 lanes.
+        unsafe {
+            let (m, s) = one.parts_zmm(n.map(|c| _mm512_loadu_ps(c.as_ptr())));
+            let out = |v: [__m512; 3]| {
+                v.map(|v| {
+                    let mut a = [0.0f32; 16];
+                    _mm512_storeu_ps(a.as_mut_ptr(), v);
+                    a
+                })
+            };
+            (out(m), out(s))
         }
     }
 }

@@ -122,6 +122,13 @@
 //!   any shading (each chunk's colour a constant: an experiment) the 16-lane chunks
 //!   took 1.7x the untextured frame on one thread, and perf put 12 % of those samples
 //!   on the colour scatter (`vpscatterdd`).
+//! - one-light Phong (orthographic) the same way, the folded model in zmm registers
+//!   (`PhongOneLight::parts_zmm`, the bits of its lane loops: a proptest): 7
+//!   alternating rounds against the 8-lane chunks, two threads at 1920x1080, textured
+//!   Phong bilinear 0.516 of the time (4.95 → 2.63 ms), nearest 0.495, one thread 0.548;
+//!   the same pixels (33 PNGs, `cmp`). In one run of 7 rounds, textured against
+//!   untextured Phong (per-round ratios' medians): bilinear 1.46x, nearest 1.13x,
+//!   trilinear (still 8 lanes) 4.15x; Gouraud bilinear 2.46x, nearest 1.97x.
 
 use super::fill::{by_spans, chunk_span, draw_triangle, faces_in_band, masked_rows, Band};
 use super::{FrameContext, FrameStats, RenderCache};
@@ -510,7 +517,16 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
             };
             if !PERSP && one_light::applies(rig) {
                 with_one_light!(material, rig, |one| {
-                    fill::<5, WIDE, PERSP, DEPTH, _>(&e, band, stats, normal, |_| OneLightTexel(one));
+                    #[cfg(target_arch = "x86_64")]
+                    let wide = zmm::applies(ctx, band, texture.filter);
+                    #[cfg(not(target_arch = "x86_64"))]
+                    let wide = false;
+                    if wide {
+                        #[cfg(target_arch = "x86_64")]
+                        zmm::fill::<5, PERSP, DEPTH, _>(&e, band, stats, normal, |_| OneLightTexel(one));
+                    } else {
+                        fill::<5, WIDE, PERSP, DEPTH, _>(&e, band, stats, normal, |_| OneLightTexel(one));
+                    }
                 });
             } else {
                 let attrs = |v: u32| {
@@ -610,21 +626,23 @@ fn fill<const N: usize, const W: usize, const PERSP: bool, const DEPTH: bool, S>
     }
 }
 
-/// Textured flat and Gouraud pixels in packed chunks of 16 lanes in AVX-512 registers
-/// ([`crate::raster::packed_zmm`]), for nearest and bilinear filtering: the operations
-/// of [`TexRows::shade`] with [`FlatTexel`] and [`GouraudTexel`], lane by lane in the
-/// same order, so the same bits as the 8-lane chunks.
+/// Textured flat, Gouraud and one-light Phong pixels in packed chunks of 16 lanes in
+/// AVX-512 registers ([`crate::raster::packed_zmm`]), for nearest and bilinear
+/// filtering: the operations of [`TexRows::shade`] with [`FlatTexel`], [`GouraudTexel`]
+/// and [`OneLightTexel`], lane by lane in the same order, so the same bits as the 8-lane
+/// chunks.
 #[cfg(target_arch = "x86_64")]
 mod zmm {
     use super::super::fill::{draw_triangle, faces_in_band, masked_rows, record, Band};
     use super::super::{FrameContext, FrameStats};
-    use super::{Entity, FlatTexel, GouraudTexel};
+    use super::{Entity, FlatTexel, GouraudTexel, OneLightTexel};
+    use crate::optics::power::Power;
     use crate::raster::packed_zmm::{self, ZmmPixels};
     use crate::raster::{ScreenVertex, Setup};
     use crate::texture::{Filter, TextureImage};
     use std::arch::x86_64::*;
 
-    /// Whether the band's textured flat and Gouraud faces take this path: a CPU with
+    /// Whether the band's textured flat, Gouraud and one-light Phong faces take this path: a CPU with
     /// AVX-512 F and VL, the masked writers, no anti-aliasing, and a filter without
     /// mip levels.
     #[inline]
@@ -646,12 +664,23 @@ mod zmm {
         #[inline(always)]
         unsafe fn parts(&self, _: &[__m512; 2]) -> ([__m512; 3], [__m512; 3]) {
             // SAFETY: the caller's AVX-512 F.
+            // (No closures: a closure does not take the caller's instruction set.)
             unsafe {
+                let [m0, m1, m2] = self.mul;
+                let [s0, s1, s2] = self.add;
                 (
-                    self.mul.map(|m| _mm512_set1_ps(m)),
-                    self.add.map(|s| _mm512_set1_ps(s)),
+                    [_mm512_set1_ps(m0), _mm512_set1_ps(m1), _mm512_set1_ps(m2)],
+                    [_mm512_set1_ps(s0), _mm512_set1_ps(s1), _mm512_set1_ps(s2)],
                 )
             }
+        }
+    }
+
+    impl<P: Power> ZmmLight<5> for OneLightTexel<'_, P> {
+        #[inline(always)]
+        unsafe fn parts(&self, a: &[__m512; 5]) -> ([__m512; 3], [__m512; 3]) {
+            // SAFETY: the caller's AVX-512 F.
+            unsafe { self.0.parts_zmm([a[2], a[3], a[4]]) }
         }
     }
 
