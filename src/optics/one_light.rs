@@ -325,6 +325,57 @@ impl<P: Power> PhongOneLight<P> {
     }
 }
 
+/// The one-light model in 16-lane packed chunks ([`crate::raster::packed_zmm`]): the
+/// normal `a₀ + ∂a/∂y·(y_c − y₀)` then `+ ∂a/∂x·(i + ½ − x₀)` per lane (as
+/// [`PhongRow`] has it), [`PhongOneLight::parts_zmm`], and the colour
+/// `M + S` clamped and packed by the operations of [`PhongOneLight::colors_at`] (x86's
+/// `max` and `min` select as its comparisons do), so the same bits.
+#[cfg(target_arch = "x86_64")]
+impl<P: Power> crate::raster::packed_zmm::ZmmPixels<3> for PhongOneLight<P> {
+    #[inline(always)]
+    unsafe fn colors(
+        &self,
+        setup: &Setup<3>,
+        i: std::arch::x86_64::__m512i,
+        j: std::arch::x86_64::__m512i,
+    ) -> std::arch::x86_64::__m512i {
+        use std::arch::x86_64::*;
+        // SAFETY (whole block): the caller's AVX2, AVX-512 F and VL.
+        unsafe {
+            let half = _mm512_set1_ps(0.5);
+            let dy = _mm512_sub_ps(
+                _mm512_add_ps(_mm512_cvtepi32_ps(j), half),
+                _mm512_set1_ps(setup.y0),
+            );
+            let x = _mm512_sub_ps(
+                _mm512_add_ps(_mm512_cvtepi32_ps(i), half),
+                _mm512_set1_ps(setup.x0),
+            );
+            let mut n = [_mm512_setzero_ps(); 3];
+            for (c, n) in n.iter_mut().enumerate() {
+                let row = _mm512_add_ps(
+                    _mm512_set1_ps(setup.a0[c]),
+                    _mm512_mul_ps(_mm512_set1_ps(setup.dady[c]), dy),
+                );
+                *n = _mm512_add_ps(row, _mm512_mul_ps(_mm512_set1_ps(setup.dadx[c]), x));
+            }
+            let (m, s) = self.parts_zmm(n);
+            let (zero, one) = (_mm512_setzero_ps(), _mm512_set1_ps(1.0));
+            let mut rgb = _mm512_setzero_si512();
+            for c in 0..3 {
+                let v = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(m[c], s[c]), zero), one);
+                let v = _mm512_add_ps(
+                    _mm512_mul_ps(v, _mm512_set1_ps(255.0)),
+                    _mm512_set1_ps(12_582_912.0),
+                );
+                let b = _mm512_and_si512(_mm512_castps_si512(v), _mm512_set1_epi32(0xFF));
+                rgb = _mm512_or_si512(_mm512_slli_epi32::<8>(rgb), b);
+            }
+            rgb
+        }
+    }
+}
+
 /// The per-pixel rows' colours at the interpolated normals of [`crate::raster::tiny`]'s
 /// batches.
 impl<P: Power> crate::raster::tiny::PointColors<3> for PhongOneLight<P> {

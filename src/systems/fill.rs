@@ -17,6 +17,16 @@
 //! Phong, whose pixels are then shaded eight at a time too); a batch is written before
 //! any other face is drawn, so the faces reach the band in their order and the image
 //! is the same.
+//!
+//! Per-pixel Phong under one light, on CPUs with AVX-512: faces narrower than
+//! [`NARROW`] pixels that do not join a batch are shaded in 16-lane packed chunks
+//! ([`crate::raster::packed_zmm`]: the pixels of several rows in one register), wider
+//! ones in the masked rows, whose chunks their rows fill. The same pixels either way.
+//! AMD EPYC (Zen 5) VM in a slow, noisy spell, `bench --size 1920x1080 --threads 2
+//! --frames 300 --mode phong`, 9 alternating rounds against the masked rows, medians of
+//! the per-round ratios: the seed 0.877, the teapot 0.936, the bunny 0.901, the seed at
+//! 640x480 on one thread 0.877. With every face packed (no width test) the teapot had
+//! taken 1.06x the time (7 rounds), its wider faces filling the rows' chunks already.
 
 use super::fill_samples::{self, ShaderRows};
 use super::{FrameContext, FrameStats, RenderCache, CUT};
@@ -631,6 +641,19 @@ fn fill_phong_lanes<const N: usize, const PERSP: bool, const DEPTH: bool, P: Pow
     }
 }
 
+/// Triangles narrower than this (in pixels, the screen bounding box) take the 16-lane
+/// packed chunks in [`fill_phong_one_light`], wider ones the masked rows.
+const NARROW: f32 = 24.0;
+
+/// Whether a screen triangle is narrower than [`NARROW`], so that its rows fill 16
+/// lanes better packed ([`crate::raster::packed_zmm`]) than in row chunks of their own
+/// (the module notes). Either way the same pixels.
+#[inline(always)]
+fn narrow<const N: usize>(s: &[crate::raster::ScreenVertex<N>; 3]) -> bool {
+    let (lo, hi) = (s[0].x.min(s[1].x).min(s[2].x), s[0].x.max(s[1].x).max(s[2].x));
+    hi - lo < NARROW
+}
+
 fn fill_phong_one_light<const DEPTH: bool, P: Power>(
     mesh: &crate::mesh::Mesh,
     prep: &RenderCache,
@@ -640,6 +663,8 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
     stats: &mut FrameStats,
 ) {
     let (masked, wide) = (masked_rows(ctx), wide_512());
+    // Larger triangles in 16-lane packed chunks where the CPU has AVX-512 (module notes).
+    let zmm = crate::raster::packed_zmm::available();
     // Tiny triangles eight at a time, as in `fill_phong_lanes`.
     let batched = masked && band.aa.is_none();
     let mut batch = tiny::Batch::default();
@@ -648,6 +673,29 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
         if band.aa.is_some() {
             draw_triangle::<3, false, _>(prep, tri, normals, cut, ctx, band, stats, |s, band, stats| {
                 fill_samples::fill::<3, LANES, _>(s, band, stats, shader)
+            });
+        } else if masked && zmm {
+            #[cfg(target_arch = "x86_64")]
+            draw_triangle::<3, false, _>(prep, tri, normals, cut, ctx, band, stats, |s, band, stats| {
+                if !narrow(s) {
+                    return if wide {
+                        raster_masked::<3, WIDE_512, DEPTH, _>(s, band, stats, shader)
+                    } else {
+                        raster_masked::<3, LANES, DEPTH, _>(s, band, stats, shader)
+                    };
+                }
+                // SAFETY: `packed_zmm::available` holds (`zmm`).
+                let w = unsafe {
+                    crate::raster::packed_zmm::fill_triangle::<3, DEPTH, _>(
+                        s,
+                        band.color,
+                        band.depth,
+                        band.scissor,
+                        shader,
+                    )
+                }
+                .expect("a band's colour rows cover its scissor");
+                record(w, band, stats);
             });
         } else if masked && wide {
             draw_triangle::<3, false, _>(prep, tri, normals, cut, ctx, band, stats, |s, band, stats| {
