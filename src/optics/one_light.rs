@@ -339,39 +339,17 @@ impl<P: Power> crate::raster::packed_zmm::ZmmPixels<3> for PhongOneLight<P> {
         i: std::arch::x86_64::__m512i,
         j: std::arch::x86_64::__m512i,
     ) -> std::arch::x86_64::__m512i {
+        use crate::raster::packed_zmm;
         use std::arch::x86_64::*;
-        // SAFETY (whole block): the caller's AVX2, AVX-512 F and VL.
+        // SAFETY: the caller's AVX2, AVX-512 F and VL.
         unsafe {
-            let half = _mm512_set1_ps(0.5);
-            let dy = _mm512_sub_ps(
-                _mm512_add_ps(_mm512_cvtepi32_ps(j), half),
-                _mm512_set1_ps(setup.y0),
-            );
-            let x = _mm512_sub_ps(
-                _mm512_add_ps(_mm512_cvtepi32_ps(i), half),
-                _mm512_set1_ps(setup.x0),
-            );
-            let mut n = [_mm512_setzero_ps(); 3];
-            for (c, n) in n.iter_mut().enumerate() {
-                let row = _mm512_add_ps(
-                    _mm512_set1_ps(setup.a0[c]),
-                    _mm512_mul_ps(_mm512_set1_ps(setup.dady[c]), dy),
-                );
-                *n = _mm512_add_ps(row, _mm512_mul_ps(_mm512_set1_ps(setup.dadx[c]), x));
-            }
+            let (n, _, _) = packed_zmm::attributes(setup, i, j);
             let (m, s) = self.parts_zmm(n);
-            let (zero, one) = (_mm512_setzero_ps(), _mm512_set1_ps(1.0));
-            let mut rgb = _mm512_setzero_si512();
-            for c in 0..3 {
-                let v = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(m[c], s[c]), zero), one);
-                let v = _mm512_add_ps(
-                    _mm512_mul_ps(v, _mm512_set1_ps(255.0)),
-                    _mm512_set1_ps(12_582_912.0),
-                );
-                let b = _mm512_and_si512(_mm512_castps_si512(v), _mm512_set1_epi32(0xFF));
-                rgb = _mm512_or_si512(_mm512_slli_epi32::<8>(rgb), b);
-            }
-            rgb
+            packed_zmm::pack_rgb([
+                _mm512_add_ps(m[0], s[0]),
+                _mm512_add_ps(m[1], s[1]),
+                _mm512_add_ps(m[2], s[2]),
+            ])
         }
     }
 }

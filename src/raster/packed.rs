@@ -618,6 +618,44 @@ pub(super) mod tests {
         (run(false), run(true))
     }
 
+    /// A triangle of the packed fills' proptests (slivers, both windings, partly or
+    /// wholly outside a band of an odd-sized image, spans longer than a chunk, its
+    /// corners at one depth or three), its band, and the depths the band holds.
+    pub(in crate::raster) fn triangle_case(
+    ) -> impl Strategy<Value = ([ScreenVertex<3>; 3], Scissor, Vec<f32>)> {
+        (
+            prop::collection::vec(
+                (float_in(-30.0, 90.0), float_in(-30.0, 70.0), float_in(0.0, 1.0)),
+                3,
+            ),
+            prop::collection::vec(
+                (float_in(-5.0, 5.0), float_in(-300.0, 300.0), float_in(0.0, 1.0)),
+                3,
+            ),
+            (1usize..70, 1usize..50),
+            (float64_in(0.0, 1.0), float64_in(0.0, 1.0)),
+            prop::collection::vec(float_in(0.0, 1.0), 1..40),
+            any::<bool>(),
+        )
+            .prop_map(|(p, c, (w, h), band, z, level)| {
+                let v: [ScreenVertex<3>; 3] = std::array::from_fn(|k| ScreenVertex {
+                    x: p[k].0,
+                    y: p[k].1,
+                    z: if level { z[0] } else { p[k].2 },
+                    inv_w: 1.0,
+                    attrs: [c[k].0, c[k].1, c[k].2],
+                });
+                let (a, b) = ((band.0 * h as f64) as usize, (band.1 * h as f64) as usize);
+                let s = Scissor {
+                    width: w,
+                    row0: a.min(b),
+                    row1: a.max(b).max(a.min(b) + 1).min(h),
+                };
+                (v, s, z)
+            })
+            .prop_filter("a band with rows", |(_, s, _)| s.row0 < s.row1)
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(2000))]
 
@@ -627,26 +665,8 @@ pub(super) mod tests {
         /// and (where the CPU has them) AVX-512's: packed chunks write the pixels, colours
         /// and depths the masked rows write, bit for bit, and count them alike.
         #[test]
-        fn packed_chunks_write_what_the_masked_rows_write(
-            p in prop::collection::vec((float_in(-30.0, 90.0), float_in(-30.0, 70.0), float_in(0.0, 1.0)), 3),
-            c in prop::collection::vec((float_in(-5.0, 5.0), float_in(-300.0, 300.0), float_in(0.0, 1.0)), 3),
-            (w, h) in (1usize..70, 1usize..50),
-            band in (float64_in(0.0, 1.0), float64_in(0.0, 1.0)),
-            z in prop::collection::vec(float_in(0.0, 1.0), 1..40),
-            level in any::<bool>(),
-        ) {
+        fn packed_chunks_write_what_the_masked_rows_write((v, s, z) in triangle_case()) {
             prop_assume!(masked::available());
-            let depth_of = |k: usize| if level { z[0] } else { p[k].2 };
-            let v: [ScreenVertex<3>; 3] = std::array::from_fn(|k| ScreenVertex {
-                x: p[k].0,
-                y: p[k].1,
-                z: depth_of(k),
-                inv_w: 1.0,
-                attrs: [c[k].0, c[k].1, c[k].2],
-            });
-            let (a, b) = ((band.0 * h as f64) as usize, (band.1 * h as f64) as usize);
-            let s = Scissor { width: w, row0: a.min(b), row1: a.max(b).max(a.min(b) + 1).min(h) };
-            prop_assume!(s.row0 < s.row1);
             let cases = [
                 both::<8, false, false>(&v, s, &z),
                 both::<8, true, false>(&v, s, &z),

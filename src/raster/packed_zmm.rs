@@ -55,6 +55,71 @@ pub trait ZmmPixels<const N: usize> {
     unsafe fn colors(&self, setup: &Setup<N>, i: __m512i, j: __m512i) -> __m512i;
 }
 
+/// The attributes of `setup` at the pixels of columns `i` and rows `j`, lane by lane:
+/// `a₀ + ∂a/∂y·(y_c − y₀)`, then `+ ∂a/∂x·(i + ½ − x₀)` (each a multiply, then an
+/// add, as [`Setup::row_attrs`] and the row chunks compute them, so the same bits).
+/// Returns them with the pixels' offsets `y_c − y₀` and `x_c − x₀`.
+///
+/// # Safety
+///
+/// AVX-512 F enabled in the caller.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub unsafe fn attributes<const N: usize>(
+    setup: &Setup<N>,
+    i: __m512i,
+    j: __m512i,
+) -> ([__m512; N], __m512, __m512) {
+    // SAFETY: the caller's AVX-512 F.
+    unsafe {
+        let half = _mm512_set1_ps(0.5);
+        let dy = _mm512_sub_ps(
+            _mm512_add_ps(_mm512_cvtepi32_ps(j), half),
+            _mm512_set1_ps(setup.y0),
+        );
+        let x = _mm512_sub_ps(
+            _mm512_add_ps(_mm512_cvtepi32_ps(i), half),
+            _mm512_set1_ps(setup.x0),
+        );
+        let mut a = [_mm512_setzero_ps(); N];
+        for (n, a) in a.iter_mut().enumerate() {
+            let row = _mm512_add_ps(
+                _mm512_set1_ps(setup.a0[n]),
+                _mm512_mul_ps(_mm512_set1_ps(setup.dady[n]), dy),
+            );
+            *a = _mm512_add_ps(row, _mm512_mul_ps(_mm512_set1_ps(setup.dadx[n]), x));
+        }
+        (a, dy, x)
+    }
+}
+
+/// The colours `0x00RRGGBB` of channels `c`, each `round(255·clamp(c, 0, 1))` by the
+/// operations of [`super::span::clamp`] and [`super::span::to_byte`] (x86's `max` and
+/// `min` select as their comparisons do: NaN becomes 0), so the same bits.
+///
+/// # Safety
+///
+/// AVX-512 F enabled in the caller.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub unsafe fn pack_rgb(c: [__m512; 3]) -> __m512i {
+    // SAFETY: the caller's AVX-512 F.
+    unsafe {
+        let (zero, one) = (_mm512_setzero_ps(), _mm512_set1_ps(1.0));
+        let mut rgb = _mm512_setzero_si512();
+        for v in c {
+            let v = _mm512_min_ps(_mm512_max_ps(v, zero), one);
+            let v = _mm512_add_ps(
+                _mm512_mul_ps(v, _mm512_set1_ps(255.0)),
+                _mm512_set1_ps(12_582_912.0),
+            );
+            let b = _mm512_and_si512(_mm512_castps_si512(v), _mm512_set1_epi32(0xFF));
+            rgb = _mm512_or_si512(_mm512_slli_epi32::<8>(rgb), b);
+        }
+        rgb
+    }
+}
+
 /// Whether this CPU runs [`fill_triangle`] (AVX2, AVX-512 F and VL, and POPCNT).
 #[inline]
 pub fn available() -> bool {
@@ -234,8 +299,7 @@ mod tests {
     use super::*;
     use crate::raster::lanes::{centre_offsets, Simd};
     use crate::raster::masked;
-    use crate::raster::packed::tests::{mix, Probe, SENTINEL};
-    use crate::raster::test_floats::{float64_in, float_in};
+    use crate::raster::packed::tests::{mix, triangle_case, Probe, SENTINEL};
     use proptest::prelude::*;
 
     impl<const N: usize> ZmmPixels<N> for Probe {
@@ -293,26 +357,8 @@ mod tests {
         /// pixels, colours and depths the masked rows write, bit for bit, and count
         /// them alike.
         #[test]
-        fn zmm_chunks_write_what_the_masked_rows_write(
-            p in prop::collection::vec((float_in(-30.0, 90.0), float_in(-30.0, 70.0), float_in(0.0, 1.0)), 3),
-            c in prop::collection::vec((float_in(-5.0, 5.0), float_in(-300.0, 300.0), float_in(0.0, 1.0)), 3),
-            (w, h) in (1usize..70, 1usize..50),
-            band in (float64_in(0.0, 1.0), float64_in(0.0, 1.0)),
-            z in prop::collection::vec(float_in(0.0, 1.0), 1..40),
-            level in any::<bool>(),
-        ) {
+        fn zmm_chunks_write_what_the_masked_rows_write((v, s, z) in triangle_case()) {
             prop_assume!(available());
-            let depth_of = |k: usize| if level { z[0] } else { p[k].2 };
-            let v: [ScreenVertex<3>; 3] = std::array::from_fn(|k| ScreenVertex {
-                x: p[k].0,
-                y: p[k].1,
-                z: depth_of(k),
-                inv_w: 1.0,
-                attrs: [c[k].0, c[k].1, c[k].2],
-            });
-            let (a, b) = ((band.0 * h as f64) as usize, (band.1 * h as f64) as usize);
-            let s = Scissor { width: w, row0: a.min(b), row1: a.max(b).max(a.min(b) + 1).min(h) };
-            prop_assume!(s.row0 < s.row1);
             for (rows, packed) in [both::<false>(&v, s, &z), both::<true>(&v, s, &z)] {
                 prop_assert_eq!(&packed.0, &rows.0);
                 prop_assert_eq!(&packed.1, &rows.1);

@@ -704,23 +704,7 @@ mod zmm {
         unsafe fn colors(&self, setup: &Setup<N>, i: __m512i, j: __m512i) -> __m512i {
             // SAFETY (whole block): the caller's AVX2, AVX-512 F and VL.
             unsafe {
-                let half = _mm512_set1_ps(0.5);
-                let dy = _mm512_sub_ps(
-                    _mm512_add_ps(_mm512_cvtepi32_ps(j), half),
-                    _mm512_set1_ps(setup.y0),
-                );
-                let x = _mm512_sub_ps(
-                    _mm512_add_ps(_mm512_cvtepi32_ps(i), half),
-                    _mm512_set1_ps(setup.x0),
-                );
-                let mut a = [_mm512_setzero_ps(); N];
-                for (n, a) in a.iter_mut().enumerate() {
-                    let row = _mm512_add_ps(
-                        _mm512_set1_ps(setup.a0[n]),
-                        _mm512_mul_ps(_mm512_set1_ps(setup.dady[n]), dy),
-                    );
-                    *a = _mm512_add_ps(row, _mm512_mul_ps(_mm512_set1_ps(setup.dadx[n]), x));
-                }
+                let (mut a, dy, x) = packed_zmm::attributes(setup, i, j);
                 if PERSP {
                     let wr = _mm512_add_ps(
                         _mm512_set1_ps(setup.inv_w[0]),
@@ -734,19 +718,11 @@ mod zmm {
                 }
                 let t = self.image.level0_zmm(self.bilinear, a[0], a[1]);
                 let (m, s) = self.light.parts(&a);
-                let (zero, one) = (_mm512_setzero_ps(), _mm512_set1_ps(1.0));
-                let mut rgb = _mm512_setzero_si512();
-                for c in 0..3 {
-                    let v = _mm512_add_ps(_mm512_mul_ps(t[c], m[c]), s[c]);
-                    let v = _mm512_min_ps(_mm512_max_ps(v, zero), one);
-                    let v = _mm512_add_ps(
-                        _mm512_mul_ps(v, _mm512_set1_ps(255.0)),
-                        _mm512_set1_ps(12_582_912.0),
-                    );
-                    let b = _mm512_and_si512(_mm512_castps_si512(v), _mm512_set1_epi32(0xFF));
-                    rgb = _mm512_or_si512(_mm512_slli_epi32::<8>(rgb), b);
-                }
-                rgb
+                packed_zmm::pack_rgb([
+                    _mm512_add_ps(_mm512_mul_ps(t[0], m[0]), s[0]),
+                    _mm512_add_ps(_mm512_mul_ps(t[1], m[1]), s[1]),
+                    _mm512_add_ps(_mm512_mul_ps(t[2], m[2]), s[2]),
+                ])
             }
         }
     }
