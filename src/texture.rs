@@ -55,6 +55,18 @@
 //!   seed at 1920x1080, two threads, 5 alternating rounds, nearest 4.32 → 2.72 ms
 //!   (per-round ratio 0.625; 0.863 of bilinear's time, where it had been 1.25x), the
 //!   same pixels (PNGs of every mode, perspective, `--aa 4` and the checkerboard).
+//! - the 16-lane bilinear lookups (`level0_zmm`) of a magnified triangle read its
+//!   `WindowZmm`: 8×8 texels of the padded level 0 around the cells of its corners,
+//!   loaded once per triangle into four AVX-512 registers and looked up by two
+//!   permutations and a blend per corner of the footprint, where the four gathers of
+//!   8-byte pairs and their four permutations had taken 22 % of the textured Gouraud
+//!   fill's samples. Each chunk checks that its live lanes' footprints lie in the
+//!   window and takes the gathers otherwise (a minified texture, the seam, a texture
+//!   under 6 texels a side), so the texels are the same. Zen 5 VM, two threads, 5
+//!   alternating rounds at 1920x1080 against the gathers, with the set-up hoist of
+//!   `raster::packed_zmm` (noisy): textured Gouraud 0.88 of the time, flat 0.84, Phong
+//!   0.94, spot with the checkerboard 0.90; against main 5a973db, Gouraud 0.81, Phong
+//!   0.89, one thread 0.91, the untextured frames 1.00 and 0.99.
 
 use glam::Vec3;
 use std::fmt;
@@ -644,21 +656,78 @@ impl TextureImage {
         }
     }
 
-    /// The level-0 lookup of 16 lanes in AVX-512 registers: [`Filter::Bilinear`], or
-    /// with `bilinear` false [`Filter::Nearest`], by the operations of
-    /// [`TextureImage::bilinear_level0_lanes`] and [`TextureImage::nearest_level0_lanes`]
-    /// lane by lane (the same bits); each row of the bilinear footprint's texel pairs by
-    /// two gathers of eight 8-byte pairs, the nearest texels by one gather. Returns the
-    /// channels `[r, g, b]` of the texels at `(u, v)`.
+    /// The [`WindowZmm`] of the padded level 0 around the bilinear footprints of a
+    /// triangle with texture coordinates `uv` at its corners: `None` when their cells
+    /// are more than [`WindowZmm::SLACK`] apart (a minified texture) or the window would
+    /// leave the level (a texture under 6 texels a side).
     ///
     /// # Safety
     ///
-    /// AVX-512 F enabled in the caller.
+    /// AVX2 and AVX-512 F enabled in the caller.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    pub(crate) unsafe fn window_zmm(&self, uv: [[f32; 2]; 3]) -> Option<WindowZmm> {
+        use std::arch::x86_64::*;
+        let Level { width, height, .. } = self.levels[0];
+        let (w, h) = (width as f32, height as f32);
+        // The cells as `cells` computes them (NaN and infinities wrap or clamp into
+        // range); a guess only, since each chunk checks its own lanes.
+        let cell = |t: f32, s: f32| (t * s + 0.5).clamp(0.0, s) as i32;
+        let fx = uv.map(|[u, _]| cell(wrap(u), w));
+        let fy = uv.map(|[_, v]| cell(clamp_v(v), h));
+        let stride = width as i32 + 2;
+        let side = WindowZmm::SIDE as i32;
+        // The window's origin: the cells centred in its slack, then moved inside the
+        // padded level ((w + 2) × (h + 2)), where it must still hold them.
+        let origin = |f: [i32; 3], size: i32| {
+            let (lo, hi) = (f[0].min(f[1]).min(f[2]), f[0].max(f[1]).max(f[2]));
+            let o = (lo - (WindowZmm::SLACK - (hi - lo)) / 2).min(size - side).max(0);
+            (hi - lo <= WindowZmm::SLACK && size >= side && lo >= o && hi <= o + WindowZmm::SLACK)
+                .then_some(o)
+        };
+        let (x0, y0) = (origin(fx, stride)?, origin(fy, height as i32 + 2)?);
+        // In range: x0 + 8 <= w + 2 and y0 + 8 <= h + 2, so every row's eight texels lie in
+        // the padded level.
+        debug_assert!(((y0 + side - 1) * stride + x0 + side) as usize <= self.padded.len());
+        let (src, at) = (self.padded.as_ptr(), |r: i32| ((y0 + r) * stride + x0) as usize);
+        // SAFETY: the caller's AVX-512 F; the loads are in range (above).
+        unsafe {
+            let mut rows = [_mm512_setzero_si512(); 4];
+            // (A loop, not `from_fn`: a closure does not take the caller's instruction set.)
+            for (q, row) in rows.iter_mut().enumerate() {
+                let r = 2 * q as i32;
+                *row = _mm512_inserti64x4::<1>(
+                    _mm512_castsi256_si512(_mm256_loadu_si256(src.add(at(r)).cast())),
+                    _mm256_loadu_si256(src.add(at(r + 1)).cast()),
+                );
+            }
+            Some(WindowZmm {
+                origin: [x0, y0],
+                rows,
+            })
+        }
+    }
+
+    /// The level-0 lookup of 16 lanes in AVX-512 registers: [`Filter::Bilinear`], or
+    /// with `bilinear` false [`Filter::Nearest`], by the operations of
+    /// [`TextureImage::bilinear_level0_lanes`] and [`TextureImage::nearest_level0_lanes`]
+    /// lane by lane (the same bits). The bilinear footprint's texels come from `window`
+    /// when every lane of `live` has its footprint in it (permutations of registers),
+    /// otherwise by two gathers of eight 8-byte pairs per row of the footprint; the
+    /// nearest texels by one gather. Returns the channels `[r, g, b]` of the texels at
+    /// `(u, v)`.
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller; `window` made by this image's
+    /// [`TextureImage::window_zmm`].
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     pub(crate) unsafe fn level0_zmm(
         &self,
         bilinear: bool,
+        window: Option<&WindowZmm>,
+        live: u16,
         u: std::arch::x86_64::__m512,
         v: std::arch::x86_64::__m512,
     ) -> [std::arch::x86_64::__m512; 3] {
@@ -679,9 +748,27 @@ impl TextureImage {
                     _mm512_add_epi32(_mm512_mullo_epi32(fy, _mm512_set1_epi32(stride as i32)), fx),
                     _mm512_set1_epi32(last),
                 );
-                let src = self.padded.as_ptr();
-                let (ta, tb) = avx512::pairs(src, base);
-                let (tc, td) = avx512::pairs(src.add(stride), base);
+                let hit = match window {
+                    Some(win) if win.holds(fx, fy, live) => Some(win),
+                    _ => None,
+                };
+                let (ta, tb, tc, td) = if let Some(win) = hit {
+                    // The footprint's corners at dy·8 + dx, + 1, + 8 and + 9.
+                    let k = win.index(fx, fy);
+                    let side = _mm512_set1_epi32(WindowZmm::SIDE as i32);
+                    let right = _mm512_add_epi32(k, _mm512_set1_epi32(1));
+                    (
+                        win.texels(k),
+                        win.texels(right),
+                        win.texels(_mm512_add_epi32(k, side)),
+                        win.texels(_mm512_add_epi32(right, side)),
+                    )
+                } else {
+                    let src = self.padded.as_ptr();
+                    let (ta, tb) = avx512::pairs(src, base);
+                    let (tc, td) = avx512::pairs(src.add(stride), base);
+                    (ta, tb, tc, td)
+                };
                 let (a, b, c, d) = (avx512::ch(ta), avx512::ch(tb), avx512::ch(tc), avx512::ch(td));
                 let mut out = [_mm512_setzero_ps(); 3];
                 for ch in 0..3 {
@@ -751,6 +838,87 @@ impl TextureImage {
                 top + (bottom - top) * ty[k]
             })
         })
+    }
+}
+
+/// Eight rows of eight texels of the padded level 0 (rows `origin[1]..+ 8`, columns
+/// `origin[0]..+ 8`) in four AVX-512 registers, register `q` holding rows `2q` and
+/// `2q + 1`: the texels a magnified triangle's bilinear footprints read, looked up by
+/// permutations instead of gathers ([`TextureImage::window_zmm`]).
+#[cfg(target_arch = "x86_64")]
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WindowZmm {
+    origin: [i32; 2],
+    rows: [std::arch::x86_64::__m512i; 4],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl WindowZmm {
+    /// The window's side in texels.
+    const SIDE: usize = 8;
+    /// How far apart the footprints' first cells may lie along an axis (their 2×2
+    /// blocks then end inside the window).
+    const SLACK: i32 = Self::SIDE as i32 - 2;
+
+    /// Whether every lane of `live` with footprint cell `(fx, fy)` has its 2×2 block in
+    /// the window: `0 <= fx − x0 <= SLACK`, the same for `y` (unsigned compares).
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller.
+    #[inline(always)]
+    unsafe fn holds(
+        &self,
+        fx: std::arch::x86_64::__m512i,
+        fy: std::arch::x86_64::__m512i,
+        live: u16,
+    ) -> bool {
+        use std::arch::x86_64::*;
+        // SAFETY: the caller's AVX-512 F.
+        unsafe {
+            let slack = _mm512_set1_epi32(Self::SLACK);
+            let dx = _mm512_sub_epi32(fx, _mm512_set1_epi32(self.origin[0]));
+            let dy = _mm512_sub_epi32(fy, _mm512_set1_epi32(self.origin[1]));
+            (_mm512_mask_cmpgt_epu32_mask(live, dx, slack) | _mm512_mask_cmpgt_epu32_mask(live, dy, slack))
+                == 0
+        }
+    }
+
+    /// Each lane's top-left footprint texel in the window, `(fy − y0)·8 + (fx − x0)`.
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller.
+    #[inline(always)]
+    unsafe fn index(
+        &self,
+        fx: std::arch::x86_64::__m512i,
+        fy: std::arch::x86_64::__m512i,
+    ) -> std::arch::x86_64::__m512i {
+        use std::arch::x86_64::*;
+        // SAFETY: the caller's AVX-512 F.
+        unsafe {
+            let dx = _mm512_sub_epi32(fx, _mm512_set1_epi32(self.origin[0]));
+            let dy = _mm512_sub_epi32(fy, _mm512_set1_epi32(self.origin[1]));
+            _mm512_add_epi32(_mm512_slli_epi32::<3>(dy), dx)
+        }
+    }
+
+    /// The texels at window indices `k` (only their low 6 bits are read): two
+    /// permutations of register pairs and a blend by bit 5.
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller.
+    #[inline(always)]
+    unsafe fn texels(&self, k: std::arch::x86_64::__m512i) -> std::arch::x86_64::__m512i {
+        use std::arch::x86_64::*;
+        // SAFETY: the caller's AVX-512 F.
+        unsafe {
+            let lo = _mm512_permutex2var_epi32(self.rows[0], k, self.rows[1]);
+            let hi = _mm512_permutex2var_epi32(self.rows[2], k, self.rows[3]);
+            _mm512_mask_blend_epi32(_mm512_test_epi32_mask(k, _mm512_set1_epi32(32)), lo, hi)
+        }
     }
 }
 
@@ -1250,6 +1418,114 @@ mod tests {
                 let want4: Texels<4> = std::array::from_fn(|c| std::array::from_fn(|k| want[c][k]));
                 proptest::prop_assert_eq!(four.map(|c| c.map(f32::to_bits)), want4.map(|c| c.map(f32::to_bits)));
             }
+        }
+    }
+
+    /// The 16-lane bilinear lookup of `(u, v)` for the lanes of `live`, through the
+    /// window of the triangle `tri` (where it has one) or by gathers, as bits; and
+    /// whether a window was made.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f,avx512vl")]
+    fn zmm_bilinear(
+        t: &TextureImage,
+        tri: Option<[[f32; 2]; 3]>,
+        u: [f32; 16],
+        v: [f32; 16],
+        live: u16,
+    ) -> ([[u32; 16]; 3], bool) {
+        use std::arch::x86_64::*;
+        // SAFETY: the callers check AVX2, AVX-512 F and VL; the window is this image's.
+        unsafe {
+            let window = tri.and_then(|uv| t.window_zmm(uv));
+            let c = t.level0_zmm(
+                true,
+                window.as_ref(),
+                live,
+                _mm512_loadu_ps(u.as_ptr()),
+                _mm512_loadu_ps(v.as_ptr()),
+            );
+            let mut out = [[0u32; 16]; 3];
+            for (o, c) in out.iter_mut().zip(c) {
+                _mm512_storeu_ps(o.as_mut_ptr().cast(), c);
+            }
+            (out, window.is_some())
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    fn zmm_available() -> bool {
+        crate::raster::masked::available() && crate::raster::masked::avx512()
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    proptest::proptest! {
+        /// The 16-lane bilinear lookup through a triangle's window of texels gives the
+        /// portable lookup's bits on every live lane, whether the lanes fall in the
+        /// window (points of the triangle, a little outside it, or anywhere at all:
+        /// those chunks go to the gathers) and whatever the texture's size.
+        #[test]
+        fn window_lookups_are_the_portable_ones(
+            (w, h) in proptest::sample::select(vec![(1u32, 1u32), (3, 2), (7, 5), (8, 6), (9, 9), (256, 128)]),
+            corner in (coordinate(), coordinate()),
+            spread in proptest::sample::select(vec![0.0f32, 0.5, 2.0, 6.0, 40.0]),
+            offsets in proptest::array::uniform6(-1.0f32..1.0),
+            mix in proptest::array::uniform32(0.0f32..1.0),
+            stray in proptest::array::uniform16(proptest::option::weighted(0.05, (coordinate(), coordinate()))),
+            live in proptest::num::u16::ANY,
+        ) {
+            if zmm_available() {
+                let t = TextureImage::from_fn(w, h, "pattern", |i, j| {
+                    [(i * 37 + j * 11) % 256, (i * 5 + j * 71) % 256, (i ^ j) * 3 % 256].map(|c| c as f32 / 255.0)
+                })
+                .unwrap();
+                // A triangle `spread` texels across at `corner`, and points of it.
+                let (du, dv) = (spread / w as f32, spread / h as f32);
+                let tri: [[f32; 2]; 3] = std::array::from_fn(|k| {
+                    [corner.0 + offsets[2 * k] * du, corner.1 + offsets[2 * k + 1] * dv]
+                });
+                let point = |k: usize| {
+                    let (a, b) = (mix[2 * k], mix[2 * k + 1] * (1.0 - mix[2 * k]));
+                    let at = |c: usize| tri[0][c] + (tri[1][c] - tri[0][c]) * a + (tri[2][c] - tri[0][c]) * b;
+                    stray[k].unwrap_or((at(0), at(1)))
+                };
+                let (u, v): (Vec<f32>, Vec<f32>) = (0..16).map(point).unzip();
+                let (u, v): ([f32; 16], [f32; 16]) = (u.try_into().unwrap(), v.try_into().unwrap());
+                let bits = |t: Texels<16>| t.map(|c| c.map(f32::to_bits));
+                let want = bits(t.bilinear_level0(u.map(wrap), v.map(clamp_v)));
+                for tri in [Some(tri), None] {
+                    // SAFETY: checked above.
+                    let (got, _) = unsafe { zmm_bilinear(&t, tri, u, v, live) };
+                    for k in (0..16).filter(|k| live >> k & 1 == 1) {
+                        for c in 0..3 {
+                            proptest::prop_assert_eq!(got[c][k], want[c][k], "lane {} channel {}", k, c);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// A magnified triangle (its corners two texels apart) gets a window; one spread
+    /// over a tenth of the texture, one across the seam, or one on a texture too small
+    /// for a window, does not.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn magnified_triangles_get_a_window_and_minified_ones_do_not() {
+        if !zmm_available() {
+            return;
+        }
+        let t =
+            TextureImage::from_fn(256, 128, "t", |i, j| [i as f32 / 255.0, j as f32 / 127.0, 0.5]).unwrap();
+        let small = TextureImage::from_fn(4, 4, "s", |i, j| [i as f32 / 3.0, j as f32 / 3.0, 0.5]).unwrap();
+        let tri = |s: f32| [[0.3, 0.6], [0.3 + s / 256.0, 0.6], [0.3, 0.6 + s / 128.0]];
+        let (u, v) = ([0.3 + 0.5 / 256.0; 16], [0.6 + 0.5 / 128.0; 16]);
+        // SAFETY: checked above.
+        unsafe {
+            assert!(zmm_bilinear(&t, Some(tri(2.0)), u, v, 0xFFFF).1);
+            // Across the seam, u = 1 wraps to 0: the cells are a texture apart.
+            assert!(!zmm_bilinear(&t, Some([[0.999, 0.0], [1.0, 0.0], [0.999, 0.01]]), u, v, 0xFFFF).1);
+            assert!(!zmm_bilinear(&t, Some(tri(25.6)), u, v, 0xFFFF).1);
+            assert!(!zmm_bilinear(&small, Some([[0.5, 0.5]; 3]), u, v, 0xFFFF).1);
         }
     }
 

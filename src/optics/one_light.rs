@@ -332,12 +332,19 @@ impl<P: Power> PhongOneLight<P> {
 /// `max` and `min` select as its comparisons do), so the same bits.
 #[cfg(target_arch = "x86_64")]
 impl<P: Power> crate::raster::packed_zmm::ZmmPixels<3> for PhongOneLight<P> {
+    type Triangle = ();
+
+    #[inline(always)]
+    unsafe fn triangle(&self, _: &[crate::raster::ScreenVertex<3>; 3]) {}
+
     #[inline(always)]
     unsafe fn colors(
         &self,
+        _: &(),
         setup: &Setup<3>,
         i: std::arch::x86_64::__m512i,
         j: std::arch::x86_64::__m512i,
+        _: u16,
     ) -> std::arch::x86_64::__m512i {
         use crate::raster::packed_zmm;
         use std::arch::x86_64::*;

@@ -26,6 +26,14 @@
 //! 1920x1080 on two threads took 0.81 of the 8-lane chunks' time, flat 0.73 (measured
 //! there, the same pixels). What is left: the colour scatter (12 % of the samples of
 //! a frame without shading), which runs of masked stores could replace.
+//!
+//! The set-up used to be made lazily inside the loop over row groups, so the compiler
+//! broadcast the shader's plane constants (and spilled them) once per group of four
+//! rows; perf put 17 % of the textured Gouraud fill's samples there. Made before the
+//! loop, once a row group has pixels, and with [`ZmmPixels::triangle`] for what a
+//! shader takes once per triangle (the textured shaders' window of texels): textured
+//! Gouraud at 1920x1080 on two threads 0.965 of the time, flat 0.90 (5 alternating
+//! rounds, Zen 5 VM, noisy; the same pixels).
 
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
@@ -45,14 +53,35 @@ const ROWS: usize = 4;
 /// registers.
 #[cfg(target_arch = "x86_64")]
 pub trait ZmmPixels<const N: usize> {
+    /// What the shader takes from a triangle once, before its first chunk (`()` where
+    /// it takes nothing).
+    type Triangle;
+
+    /// The [`ZmmPixels::Triangle`] of the triangle with corners `v` (called once a
+    /// triangle has pixels to shade).
+    ///
+    /// # Safety
+    ///
+    /// As for [`ZmmPixels::colors`].
+    unsafe fn triangle(&self, v: &[ScreenVertex<N>; 3]) -> Self::Triangle;
+
     /// The colours (`0x00RRGGBB`) of the 16 pixels at columns `i` and rows `j` (lane by
-    /// lane) of the triangle with plane equations `setup`.
+    /// lane) of the triangle `tri` with plane equations `setup`; only the lanes of
+    /// `live` are written (the others hold other pixels of the triangle, or column and
+    /// row 0).
     ///
     /// # Safety
     ///
     /// AVX2, AVX-512 F and VL enabled in the caller (the implementations are inlined
     /// into [`fill_triangle`]).
-    unsafe fn colors(&self, setup: &Setup<N>, i: __m512i, j: __m512i) -> __m512i;
+    unsafe fn colors(
+        &self,
+        tri: &Self::Triangle,
+        setup: &Setup<N>,
+        i: __m512i,
+        j: __m512i,
+        live: u16,
+    ) -> __m512i;
 }
 
 /// The attributes of `setup` at the pixels of columns `i` and rows `j`, lane by lane:
@@ -164,7 +193,26 @@ pub unsafe fn fill_triangle<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
     }
     let end = walk.end_row();
     let (base, zbase) = (color.as_mut_ptr(), depth.as_mut_ptr());
-    let mut setup: Option<Setup<N>> = None;
+    let mut next = walk.next_rows::<ROWS, true>();
+    // The set-up waits for the first row group with pixels (many triangles have none),
+    // and is made before the loop, so that what the shader derives from it once per
+    // triangle (its broadcasts) is not made again for every group of rows.
+    let setup = loop {
+        match next {
+            None => {
+                return Some(Written {
+                    pixels: 0,
+                    rect: [0; 4],
+                })
+            }
+            Some((_, [b0, b1])) if (0..ROWS).all(|k| b1[k] <= b0[k]) => next = walk.next_rows::<ROWS, true>(),
+            Some(_) => break walk.setup(v),
+        }
+    };
+    let setup = &setup;
+    // SAFETY: this function's instruction sets.
+    let tri = unsafe { rows.triangle(v) };
+    let tri = &tri;
     let mut pixels = 0u64;
     let iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     // The pending chunk: columns and rows of lanes 0..n.
@@ -174,14 +222,12 @@ pub unsafe fn fill_triangle<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
         row0: scissor.row0 as i32,
         width: width as i32,
     };
-    let mut next = walk.next_rows::<ROWS, true>();
     while let Some((j0, [b0, b1])) = next {
         next = walk.next_rows::<ROWS, true>();
         let count: [i32; ROWS] = std::array::from_fn(|k| (b1[k] - b0[k]).max(0));
         if count == [0; ROWS] {
             continue;
         }
-        let setup = &*setup.get_or_insert_with(|| walk.setup(v));
         for k in 0..ROWS.min(end - j0) {
             if count[k] == 0 {
                 continue;
@@ -231,7 +277,7 @@ pub unsafe fn fill_triangle<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
                     if n >= 16 {
                         // SAFETY: AVX-512 F here; every lane's place is a pixel of the
                         // triangle inside the checked rows.
-                        unsafe { flush(rows, setup, ci, cj, 0xFFFF, places, base) };
+                        unsafe { flush(rows, tri, setup, ci, cj, 0xFFFF, places, base) };
                         ci = _mm512_permutexvar_epi32(turn, packed);
                         cj = _mm512_set1_epi32(j as i32);
                         n -= 16;
@@ -245,9 +291,9 @@ pub unsafe fn fill_triangle<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
             }
         }
     }
-    if let (Some(setup), true) = (&setup, n > 0) {
+    if n > 0 {
         // SAFETY: as above; lanes from n on are not written.
-        unsafe { flush(rows, setup, ci, cj, ((1u32 << n) - 1) as u16, places, base) };
+        unsafe { flush(rows, tri, setup, ci, cj, ((1u32 << n) - 1) as u16, places, base) };
     }
     let rect = if pixels > 0 { walk.bounds() } else { [0; 4] };
     Some(Written { pixels, rect })
@@ -271,8 +317,10 @@ struct Places {
 /// pixel inside the rows.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 unsafe fn flush<const N: usize, R: ZmmPixels<N>>(
     rows: &R,
+    tri: &R::Triangle,
     setup: &Setup<N>,
     i: __m512i,
     j: __m512i,
@@ -282,7 +330,7 @@ unsafe fn flush<const N: usize, R: ZmmPixels<N>>(
 ) {
     // SAFETY: the caller's instruction sets and places.
     unsafe {
-        let c = rows.colors(setup, i, j);
+        let c = rows.colors(tri, setup, i, j, mask);
         let at = _mm512_add_epi32(
             _mm512_mullo_epi32(
                 _mm512_sub_epi32(j, _mm512_set1_epi32(places.row0)),
@@ -303,7 +351,11 @@ mod tests {
     use proptest::prelude::*;
 
     impl<const N: usize> ZmmPixels<N> for Probe {
-        unsafe fn colors(&self, setup: &Setup<N>, i: __m512i, j: __m512i) -> __m512i {
+        type Triangle = ();
+
+        unsafe fn triangle(&self, _: &[ScreenVertex<N>; 3]) {}
+
+        unsafe fn colors(&self, _: &(), setup: &Setup<N>, i: __m512i, j: __m512i, _: u16) -> __m512i {
             let (mut ci, mut cj) = ([0i32; 16], [0i32; 16]);
             // SAFETY: the caller's AVX-512 F; the stores and the load are of 16 lanes.
             unsafe {

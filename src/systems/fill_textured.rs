@@ -1,8 +1,10 @@
 //! The fill of textured entities (issue 15): every front face of an entity that has a
 //! [`Texture`] and a mesh with texture coordinates ([`Mesh::uvs`]), the texel sampled
 //! per pixel. The faces go through the same projection, clipping and walk as the
-//! untextured fill ([`super::fill::draw_triangle`]); with AVX2 their pixels are shaded
-//! in packed chunks ([`crate::raster::packed`], through [`PixelChunks`]: the pixels of
+//! untextured fill ([`super::fill::draw_triangle`]); with AVX-512 (F and VL) the flat,
+//! Gouraud and one-light Phong pixels with nearest or bilinear filtering are shaded in
+//! 16-lane packed chunks ([`crate::raster::packed_zmm`]), with AVX2 the rest in 8-lane
+//! packed chunks ([`crate::raster::packed`], through [`PixelChunks`]: the pixels of
 //! several rows in one chunk of lanes, the same colours as the masked rows of
 //! [`RowChunks`] give), otherwise by the portable span writers through [`Chunk`], and
 //! anti-aliased by the multisampled fill through [`RowChunks`].
@@ -639,7 +641,7 @@ mod zmm {
     use crate::optics::power::Power;
     use crate::raster::packed_zmm::{self, ZmmPixels};
     use crate::raster::{ScreenVertex, Setup};
-    use crate::texture::{Filter, TextureImage};
+    use crate::texture::{Filter, TextureImage, WindowZmm};
     use std::arch::x86_64::*;
 
     /// Whether the band's textured flat, Gouraud and one-light Phong faces take this path: a CPU with
@@ -700,8 +702,32 @@ mod zmm {
     }
 
     impl<const N: usize, const PERSP: bool, L: ZmmLight<N>> ZmmPixels<N> for TexZmm<'_, PERSP, L> {
+        /// The window of texels a bilinear triangle's footprints fall in, where it has one.
+        type Triangle = Option<WindowZmm>;
+
         #[inline(always)]
-        unsafe fn colors(&self, setup: &Setup<N>, i: __m512i, j: __m512i) -> __m512i {
+        unsafe fn triangle(&self, v: &[ScreenVertex<N>; 3]) -> Option<WindowZmm> {
+            if !self.bilinear {
+                return None;
+            }
+            // The corners' (u, v): the attributes, divided by `1/w` under perspective.
+            let uv = v.map(|c| {
+                let q = if PERSP { c.inv_w } else { 1.0 };
+                [c.attrs[0] / q, c.attrs[1] / q]
+            });
+            // SAFETY: the caller's AVX2 and AVX-512 F.
+            unsafe { self.image.window_zmm(uv) }
+        }
+
+        #[inline(always)]
+        unsafe fn colors(
+            &self,
+            tri: &Option<WindowZmm>,
+            setup: &Setup<N>,
+            i: __m512i,
+            j: __m512i,
+            live: u16,
+        ) -> __m512i {
             // SAFETY (whole block): the caller's AVX2, AVX-512 F and VL.
             unsafe {
                 let (mut a, dy, x) = packed_zmm::attributes(setup, i, j);
@@ -716,7 +742,9 @@ mod zmm {
                         *a = _mm512_mul_ps(*a, q);
                     }
                 }
-                let t = self.image.level0_zmm(self.bilinear, a[0], a[1]);
+                let t = self
+                    .image
+                    .level0_zmm(self.bilinear, tri.as_ref(), live, a[0], a[1]);
                 let (m, s) = self.light.parts(&a);
                 packed_zmm::pack_rgb([
                     _mm512_add_ps(_mm512_mul_ps(t[0], m[0]), s[0]),
