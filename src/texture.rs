@@ -66,7 +66,11 @@
 //!   alternating rounds at 1920x1080 against the gathers, with the set-up hoist of
 //!   `raster::packed_zmm` (noisy): textured Gouraud 0.88 of the time, flat 0.84, Phong
 //!   0.94, spot with the checkerboard 0.90; against main 5a973db, Gouraud 0.81, Phong
-//!   0.89, one thread 0.91, the untextured frames 1.00 and 0.99.
+//!   0.89, one thread 0.91, the untextured frames 1.00 and 0.99. Nearest lookups read
+//!   the same window (texel `(i, j)` is the padded level's `(i + 1, j + 1)`): perf put
+//!   21 % of the textured Gouraud fill's samples (nearest, one thread) just after its
+//!   one gather, 0.4 % after the change; the timings of that session were too noisy
+//!   to show it (an A/A run of one binary against its copy gave 0.88).
 
 use glam::Vec3;
 use std::fmt;
@@ -656,23 +660,31 @@ impl TextureImage {
         }
     }
 
-    /// The [`WindowZmm`] of the padded level 0 around the bilinear footprints of a
-    /// triangle with texture coordinates `uv` at its corners: `None` when their cells
-    /// are more than [`WindowZmm::SLACK`] apart (a minified texture) or the window would
-    /// leave the level (a texture under 6 texels a side).
+    /// The [`WindowZmm`] of the padded level 0 around the bilinear footprints (or with
+    /// `bilinear` false the nearest texels) of a triangle with texture coordinates `uv`
+    /// at its corners: `None` when their cells are more than [`WindowZmm::SLACK`] apart
+    /// (a minified texture) or the window would leave the level (a texture under 6
+    /// texels a side).
     ///
     /// # Safety
     ///
     /// AVX2 and AVX-512 F enabled in the caller.
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    pub(crate) unsafe fn window_zmm(&self, uv: [[f32; 2]; 3]) -> Option<WindowZmm> {
+    pub(crate) unsafe fn window_zmm(&self, bilinear: bool, uv: [[f32; 2]; 3]) -> Option<WindowZmm> {
         use std::arch::x86_64::*;
         let Level { width, height, .. } = self.levels[0];
         let (w, h) = (width as f32, height as f32);
-        // The cells as `cells` computes them (NaN and infinities wrap or clamp into
-        // range); a guess only, since each chunk checks its own lanes.
-        let cell = |t: f32, s: f32| (t * s + 0.5).clamp(0.0, s) as i32;
+        // The cells in the padded level as `cells` (bilinear) and `nearest_cell` (the
+        // texel, one column and row in) compute them, NaN and infinities wrapped or
+        // clamped into range; a guess only, since each chunk checks its own lanes.
+        let cell = |t: f32, s: f32| {
+            if bilinear {
+                (t * s + 0.5).clamp(0.0, s) as i32
+            } else {
+                (t * s).clamp(0.0, s - 1.0) as i32 + 1
+            }
+        };
         let fx = uv.map(|[u, _]| cell(wrap(u), w));
         let fy = uv.map(|[_, v]| cell(clamp_v(v), h));
         let stride = width as i32 + 2;
@@ -711,11 +723,11 @@ impl TextureImage {
     /// The level-0 lookup of 16 lanes in AVX-512 registers: [`Filter::Bilinear`], or
     /// with `bilinear` false [`Filter::Nearest`], by the operations of
     /// [`TextureImage::bilinear_level0_lanes`] and [`TextureImage::nearest_level0_lanes`]
-    /// lane by lane (the same bits). The bilinear footprint's texels come from `window`
-    /// when every lane of `live` has its footprint in it (permutations of registers),
-    /// otherwise by two gathers of eight 8-byte pairs per row of the footprint; the
-    /// nearest texels by one gather. Returns the channels `[r, g, b]` of the texels at
-    /// `(u, v)`.
+    /// lane by lane (the same bits). The texels come from `window` (made for the same
+    /// filter) when every lane of `live` has its footprint in it (permutations of
+    /// registers), otherwise by two gathers of eight 8-byte pairs per row of the
+    /// bilinear footprint, or one gather of the nearest texels. Returns the channels
+    /// `[r, g, b]` of the texels at `(u, v)`.
     ///
     /// # Safety
     ///
@@ -784,6 +796,14 @@ impl TextureImage {
                     offset,
                 } = self.levels[0];
                 let (i, j) = (avx512::nearest_cell(u, width), avx512::nearest_cell(v, height));
+                // Texel (i, j) is the padded level's (i + 1, j + 1).
+                let one = _mm512_set1_epi32(1);
+                let (pi, pj) = (_mm512_add_epi32(i, one), _mm512_add_epi32(j, one));
+                if let Some(win) = window {
+                    if win.holds(pi, pj, live) {
+                        return avx512::ch(win.texels(win.index(pi, pj)));
+                    }
+                }
                 // In range: j·w + i < w·h, level 0's length; the minimum makes it so
                 // without a branch.
                 let at = _mm512_min_epi32(
@@ -1421,13 +1441,14 @@ mod tests {
         }
     }
 
-    /// The 16-lane bilinear lookup of `(u, v)` for the lanes of `live`, through the
-    /// window of the triangle `tri` (where it has one) or by gathers, as bits; and
-    /// whether a window was made.
+    /// The 16-lane lookup (bilinear or nearest) of `(u, v)` for the lanes of `live`,
+    /// through the window of the triangle `tri` (where it has one) or by gathers, as
+    /// bits; and whether a window was made.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,avx512f,avx512vl")]
-    fn zmm_bilinear(
+    fn zmm_lookup(
         t: &TextureImage,
+        bilinear: bool,
         tri: Option<[[f32; 2]; 3]>,
         u: [f32; 16],
         v: [f32; 16],
@@ -1436,9 +1457,9 @@ mod tests {
         use std::arch::x86_64::*;
         // SAFETY: the callers check AVX2, AVX-512 F and VL; the window is this image's.
         unsafe {
-            let window = tri.and_then(|uv| t.window_zmm(uv));
+            let window = tri.and_then(|uv| t.window_zmm(bilinear, uv));
             let c = t.level0_zmm(
-                true,
+                bilinear,
                 window.as_ref(),
                 live,
                 _mm512_loadu_ps(u.as_ptr()),
@@ -1459,12 +1480,13 @@ mod tests {
 
     #[cfg(target_arch = "x86_64")]
     proptest::proptest! {
-        /// The 16-lane bilinear lookup through a triangle's window of texels gives the
-        /// portable lookup's bits on every live lane, whether the lanes fall in the
-        /// window (points of the triangle, a little outside it, or anywhere at all:
-        /// those chunks go to the gathers) and whatever the texture's size.
+        /// The 16-lane lookups (bilinear and nearest) through a triangle's window of
+        /// texels give the portable lookups' bits on every live lane, whether the lanes
+        /// fall in the window (points of the triangle, a little outside it, or anywhere
+        /// at all: those chunks go to the gathers) and whatever the texture's size.
         #[test]
         fn window_lookups_are_the_portable_ones(
+            filter in proptest::sample::select(vec![Filter::Nearest, Filter::Bilinear]),
             (w, h) in proptest::sample::select(vec![(1u32, 1u32), (3, 2), (7, 5), (8, 6), (9, 9), (256, 128)]),
             corner in (coordinate(), coordinate()),
             spread in proptest::sample::select(vec![0.0f32, 0.5, 2.0, 6.0, 40.0]),
@@ -1490,11 +1512,17 @@ mod tests {
                 };
                 let (u, v): (Vec<f32>, Vec<f32>) = (0..16).map(point).unzip();
                 let (u, v): ([f32; 16], [f32; 16]) = (u.try_into().unwrap(), v.try_into().unwrap());
-                let bits = |t: Texels<16>| t.map(|c| c.map(f32::to_bits));
-                let want = bits(t.bilinear_level0(u.map(wrap), v.map(clamp_v)));
+                // The portable lookups, 8 lanes at a time.
+                let half = |h: usize| {
+                    let (u, v) = (std::array::from_fn(|k| u[8 * h + k]), std::array::from_fn(|k| v[8 * h + k]));
+                    t.sample_lanes_on::<8>(false, filter, u, v, [0.0; 8])
+                };
+                let (lo, hi) = (half(0), half(1));
+                let want: [[u32; 16]; 3] =
+                    std::array::from_fn(|c| std::array::from_fn(|k| if k < 8 { lo[c][k] } else { hi[c][k - 8] }.to_bits()));
                 for tri in [Some(tri), None] {
                     // SAFETY: checked above.
-                    let (got, _) = unsafe { zmm_bilinear(&t, tri, u, v, live) };
+                    let (got, _) = unsafe { zmm_lookup(&t, filter == Filter::Bilinear, tri, u, v, live) };
                     for k in (0..16).filter(|k| live >> k & 1 == 1) {
                         for c in 0..3 {
                             proptest::prop_assert_eq!(got[c][k], want[c][k], "lane {} channel {}", k, c);
@@ -1520,12 +1548,16 @@ mod tests {
         let tri = |s: f32| [[0.3, 0.6], [0.3 + s / 256.0, 0.6], [0.3, 0.6 + s / 128.0]];
         let (u, v) = ([0.3 + 0.5 / 256.0; 16], [0.6 + 0.5 / 128.0; 16]);
         // SAFETY: checked above.
-        unsafe {
-            assert!(zmm_bilinear(&t, Some(tri(2.0)), u, v, 0xFFFF).1);
-            // Across the seam, u = 1 wraps to 0: the cells are a texture apart.
-            assert!(!zmm_bilinear(&t, Some([[0.999, 0.0], [1.0, 0.0], [0.999, 0.01]]), u, v, 0xFFFF).1);
-            assert!(!zmm_bilinear(&t, Some(tri(25.6)), u, v, 0xFFFF).1);
-            assert!(!zmm_bilinear(&small, Some([[0.5, 0.5]; 3]), u, v, 0xFFFF).1);
+        for bilinear in [true, false] {
+            // SAFETY: checked above.
+            unsafe {
+                assert!(zmm_lookup(&t, bilinear, Some(tri(2.0)), u, v, 0xFFFF).1);
+                // Across the seam, u = 1 wraps to 0: the cells are a texture apart.
+                let seam = [[0.999, 0.0], [1.0, 0.0], [0.999, 0.01]];
+                assert!(!zmm_lookup(&t, bilinear, Some(seam), u, v, 0xFFFF).1);
+                assert!(!zmm_lookup(&t, bilinear, Some(tri(25.6)), u, v, 0xFFFF).1);
+                assert!(!zmm_lookup(&small, bilinear, Some([[0.5, 0.5]; 3]), u, v, 0xFFFF).1);
+            }
         }
     }
 

@@ -702,21 +702,18 @@ mod zmm {
     }
 
     impl<const N: usize, const PERSP: bool, L: ZmmLight<N>> ZmmPixels<N> for TexZmm<'_, PERSP, L> {
-        /// The window of texels a bilinear triangle's footprints fall in, where it has one.
+        /// The window of texels a triangle's lookups fall in, where it has one.
         type Triangle = Option<WindowZmm>;
 
         #[inline(always)]
         unsafe fn triangle(&self, v: &[ScreenVertex<N>; 3]) -> Option<WindowZmm> {
-            if !self.bilinear {
-                return None;
-            }
             // The corners' (u, v): the attributes, divided by `1/w` under perspective.
             let uv = v.map(|c| {
                 let q = if PERSP { c.inv_w } else { 1.0 };
                 [c.attrs[0] / q, c.attrs[1] / q]
             });
             // SAFETY: the caller's AVX2 and AVX-512 F.
-            unsafe { self.image.window_zmm(uv) }
+            unsafe { self.image.window_zmm(self.bilinear, uv) }
         }
 
         #[inline(always)]
