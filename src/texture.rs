@@ -863,8 +863,9 @@ impl TextureImage {
 
 /// Eight rows of eight texels of the padded level 0 (rows `origin[1]..+ 8`, columns
 /// `origin[0]..+ 8`) in four AVX-512 registers, register `q` holding rows `2q` and
-/// `2q + 1`: the texels a magnified triangle's bilinear footprints read, looked up by
-/// permutations instead of gathers ([`TextureImage::window_zmm`]).
+/// `2q + 1`: the texels a magnified triangle's bilinear footprints (or nearest
+/// texels) read, looked up by permutations instead of gathers
+/// ([`TextureImage::window_zmm`]).
 #[cfg(target_arch = "x86_64")]
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct WindowZmm {
@@ -881,7 +882,8 @@ impl WindowZmm {
     const SLACK: i32 = Self::SIDE as i32 - 2;
 
     /// Whether every lane of `live` with footprint cell `(fx, fy)` has its 2×2 block in
-    /// the window: `0 <= fx − x0 <= SLACK`, the same for `y` (unsigned compares).
+    /// the window: `0 <= fx − x0 <= SLACK`, the same for `y` (unsigned compares; a
+    /// nearest texel, one cell, is held a fortiori).
     ///
     /// # Safety
     ///
