@@ -663,7 +663,8 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
     stats: &mut FrameStats,
 ) {
     let (masked, wide) = (masked_rows(ctx), wide_512());
-    // Larger triangles in 16-lane packed chunks where the CPU has AVX-512 (module notes).
+    // Narrow triangles that do not join a batch in 16-lane packed chunks where the CPU
+    // has AVX-512 (module notes).
     let zmm = crate::raster::packed_zmm::available();
     // Tiny triangles eight at a time, as in `fill_phong_lanes`.
     let batched = masked && band.aa.is_none();
@@ -684,18 +685,8 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
                         raster_masked::<3, LANES, DEPTH, _>(s, band, stats, shader)
                     };
                 }
-                // SAFETY: `packed_zmm::available` holds (`zmm`).
-                let w = unsafe {
-                    crate::raster::packed_zmm::fill_triangle::<3, DEPTH, _>(
-                        s,
-                        band.color,
-                        band.depth,
-                        band.scissor,
-                        shader,
-                    )
-                }
-                .expect("a band's colour rows cover its scissor");
-                record(w, band, stats);
+                // `packed_zmm::available` holds (`zmm`).
+                raster_zmm::<3, DEPTH, _>(s, band, stats, shader)
             });
         } else if masked && wide {
             draw_triangle::<3, false, _>(prep, tri, normals, cut, ctx, band, stats, |s, band, stats| {
@@ -928,6 +919,25 @@ pub(super) fn raster_masked<const N: usize, const W: usize, const DEPTH: bool, R
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = (s, band, stats, rows);
+}
+
+/// Sets up one screen triangle and writes its pixels in 16-lane packed chunks
+/// ([`crate::raster::packed_zmm::fill_triangle`], depth-tested with `DEPTH`); only
+/// called where [`crate::raster::packed_zmm::available`] holds.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(super) fn raster_zmm<const N: usize, const DEPTH: bool, R: crate::raster::packed_zmm::ZmmPixels<N>>(
+    s: &[ScreenVertex<N>; 3],
+    band: &mut Band<'_>,
+    stats: &mut FrameStats,
+    rows: &R,
+) {
+    // SAFETY: the caller checked `packed_zmm::available`.
+    let w = unsafe {
+        crate::raster::packed_zmm::fill_triangle::<N, DEPTH, R>(s, band.color, band.depth, band.scissor, rows)
+    }
+    .expect("a band's colour rows cover its scissor");
+    record(w, band, stats);
 }
 
 /// Counts the pixels the masked writers (or a batch of tiny triangles) wrote and grows

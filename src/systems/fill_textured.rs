@@ -635,7 +635,7 @@ fn fill<const N: usize, const W: usize, const PERSP: bool, const DEPTH: bool, S>
 /// chunks.
 #[cfg(target_arch = "x86_64")]
 mod zmm {
-    use super::super::fill::{draw_triangle, faces_in_band, masked_rows, record, Band};
+    use super::super::fill::{draw_triangle, faces_in_band, masked_rows, raster_zmm, Band};
     use super::super::{FrameContext, FrameStats};
     use super::{Entity, FlatTexel, GouraudTexel, OneLightTexel};
     use crate::optics::power::Power;
@@ -779,27 +779,11 @@ mod zmm {
                 bilinear,
             };
             let a = tri.map(&attrs);
+            // `applies` checked that the CPU has AVX2, AVX-512 F and VL.
             draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, |s, band, stats| {
-                raster::<N, PERSP, DEPTH, L>(s, band, stats, &rows)
+                raster_zmm::<N, DEPTH, _>(s, band, stats, &rows)
             });
         }
-    }
-
-    /// Sets up one screen triangle and writes its pixels
-    /// ([`packed_zmm::fill_triangle`], depth-tested with `DEPTH`).
-    #[inline(always)]
-    fn raster<const N: usize, const PERSP: bool, const DEPTH: bool, L: ZmmLight<N>>(
-        s: &[ScreenVertex<N>; 3],
-        band: &mut Band<'_>,
-        stats: &mut FrameStats,
-        rows: &TexZmm<'_, PERSP, L>,
-    ) {
-        // SAFETY: `applies` checked that the CPU has AVX2, AVX-512 F and VL.
-        let w = unsafe {
-            packed_zmm::fill_triangle::<N, DEPTH, _>(s, band.color, band.depth, band.scissor, rows)
-        }
-        .expect("a band's colour rows cover its scissor");
-        record(w, band, stats);
     }
 }
 
