@@ -14,6 +14,13 @@
 //! (`vpscatterdd`) to `(j − row₀)·width + i`: a triangle names each pixel once, so no two
 //! lanes of a chunk write the same place.
 //!
+//! [`fill_paired`] takes the same rows two at a time instead, with no packing: lanes
+//! 0–7 hold up to eight columns of a row and lanes 8–15 of the next, each half stored
+//! to its row by a masked store. It leaves lanes empty where a row pair is shorter
+//! than eight columns, but costs no compression, rotation or scatter: the better
+//! trade for a cheap pixel (untextured Phong, `systems::fill`'s notes), not for a
+//! textured one (textured Gouraud took 1.072x the time in it, 9 rounds).
+//!
 //! The shader gets each lane's column and row and computes its attributes from the
 //! plane equations, `a₀ + ∂a/∂y·(y_c − y₀)` then `+ ∂a/∂x·(i + ½ − x₀)`, so a pixel's
 //! bits do not depend on the chunk it falls in.
@@ -25,7 +32,11 @@
 //! their lanes empty: `systems::fill_textured`'s notes). Textured Gouraud at
 //! 1920x1080 on two threads took 0.81 of the 8-lane chunks' time, flat 0.73 (measured
 //! there, the same pixels). What is left: the colour scatter (12 % of the samples of
-//! a frame without shading), which runs of masked stores could replace.
+//! a frame without shading). Lost: runs of masked stores in its place (each run of a
+//! row remembered with the chunk, its lanes rotated down, expanded to its columns and
+//! stored under them; the same pixels): perf put 3.5 % of a textured Gouraud frame's
+//! samples on those stores against 3.7 % on the scatter, and 7 alternating rounds
+//! could not tell the two apart (Gouraud 0.998, Phong 0.967).
 //!
 //! The set-up used to be made lazily inside the loop over row groups, so the compiler
 //! broadcast the shader's plane constants (and spilled them) once per group of four
@@ -299,6 +310,148 @@ pub unsafe fn fill_triangle<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
     Some(Written { pixels, rect })
 }
 
+/// [`fill_triangle`]'s pixels in chunks of two rows: lanes 0–7 hold up to eight
+/// columns of a row and lanes 8–15 as many of the next, with no packing; a row longer
+/// than eight columns takes one chunk per eight. Each chunk is shaded in registers and
+/// its halves stored to their rows under their masks (two masked stores, no scatter).
+/// The same pixels, colours, depths and counts as [`fill_triangle`]; for shaders whose
+/// pixel is cheap enough that packing does not pay (the module notes).
+///
+/// # Safety
+///
+/// The CPU must support what [`available`] asks for.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx512f,avx512vl,popcnt")]
+pub unsafe fn fill_paired<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
+    v: &[ScreenVertex<N>; 3],
+    color: &mut [u32],
+    depth: &mut [f32],
+    scissor: Scissor,
+    rows: &R,
+) -> Option<Written> {
+    let Scan::Rows(mut walk) = begin::<N, true>(v, scissor) else {
+        return Some(Written {
+            pixels: 0,
+            rect: [0; 4],
+        });
+    };
+    let width = scissor.width;
+    let len = (scissor.row1 - scissor.row0) * width;
+    if color.len() < len || (DEPTH && depth.len() < len) || walk.end_row() > scissor.row1 {
+        return None;
+    }
+    let end = walk.end_row();
+    let (base, zbase) = (color.as_mut_ptr(), depth.as_mut_ptr());
+    let mut next = walk.next_rows::<ROWS, true>();
+    // The set-up at the first row group with pixels, before the loop (as in
+    // `fill_triangle`).
+    let setup = loop {
+        match next {
+            None => {
+                return Some(Written {
+                    pixels: 0,
+                    rect: [0; 4],
+                })
+            }
+            Some((_, [b0, b1])) if (0..ROWS).all(|k| b1[k] <= b0[k]) => next = walk.next_rows::<ROWS, true>(),
+            Some(_) => break walk.setup(v),
+        }
+    };
+    let setup = &setup;
+    // SAFETY: this function's instruction sets.
+    let tri = unsafe { rows.triangle(v) };
+    let tri = &tri;
+    let mut pixels = 0u64;
+    let half = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7);
+    // The lanes of a chunk's second row.
+    const UPPER: u16 = 0xFF00;
+    while let Some((j0, [b0, b1])) = next {
+        next = walk.next_rows::<ROWS, true>();
+        // Rows past the triangle's last count as empty.
+        let count: [i32; ROWS] =
+            std::array::from_fn(|k| if j0 + k < end { (b1[k] - b0[k]).max(0) } else { 0 });
+        for pair in 0..ROWS / 2 {
+            let (ka, kb) = (2 * pair, 2 * pair + 1);
+            let (mut la, mut lb) = (count[ka], count[kb]);
+            if la == 0 && lb == 0 {
+                continue;
+            }
+            let (ja, jb) = (j0 + ka, j0 + kb);
+            // An empty second row may lie past the scissor: its places are then only
+            // formed (wrapping), never read or written (its lanes are masked off).
+            let (ra, rb) = ((ja - scissor.row0) * width, (jb - scissor.row0) * width);
+            let (mut pa, mut pb) = (b0[ka], b0[kb]);
+            let j =
+                _mm512_mask_blend_epi32(UPPER, _mm512_set1_epi32(ja as i32), _mm512_set1_epi32(jb as i32));
+            let zr = if DEPTH {
+                let za = setup.row_plane(setup.z, ja);
+                let zb = if lb > 0 { setup.row_plane(setup.z, jb) } else { za };
+                _mm512_mask_blend_ps(UPPER, _mm512_set1_ps(za), _mm512_set1_ps(zb))
+            } else {
+                _mm512_setzero_ps()
+            };
+            loop {
+                let (ta, tb) = (la.clamp(0, 8) as u32, lb.clamp(0, 8) as u32);
+                let (ma, mb) = (((1u32 << ta) - 1) as u8, ((1u32 << tb) - 1) as u8);
+                let span = u16::from(ma) | (u16::from(mb) << 8);
+                let cols = _mm512_add_epi32(
+                    _mm512_mask_blend_epi32(UPPER, _mm512_set1_epi32(pa), _mm512_set1_epi32(pb)),
+                    half,
+                );
+                let (at_a, at_b) = (ra.wrapping_add(pa as usize), rb.wrapping_add(pb as usize));
+                let mask = if DEPTH {
+                    let x = _mm512_sub_ps(
+                        _mm512_add_ps(_mm512_cvtepi32_ps(cols), _mm512_set1_ps(0.5)),
+                        _mm512_set1_ps(setup.x0),
+                    );
+                    let z = _mm512_add_ps(zr, _mm512_mul_ps(_mm512_set1_ps(setup.z[1]), x));
+                    let (za, zb) = (zbase.wrapping_add(at_a), zbase.wrapping_add(at_b));
+                    // SAFETY: the lanes under each half's mask lie in its row (inside the
+                    // checked length); masked-off lanes are neither read nor written.
+                    unsafe {
+                        let lo = _mm256_maskz_loadu_ps(ma, za.cast_const());
+                        let hi = _mm256_maskz_loadu_ps(mb, zb.cast_const());
+                        let old = _mm512_castpd_ps(_mm512_insertf64x4::<1>(
+                            _mm512_castpd256_pd512(_mm256_castps_pd(lo)),
+                            _mm256_castps_pd(hi),
+                        ));
+                        let pass = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(span, z, old);
+                        _mm256_mask_storeu_ps(za, pass as u8, _mm512_castps512_ps256(z));
+                        _mm256_mask_storeu_ps(
+                            zb,
+                            (pass >> 8) as u8,
+                            _mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(_mm512_castps_pd(z))),
+                        );
+                        pass
+                    }
+                } else {
+                    span
+                };
+                if mask != 0 {
+                    pixels += u64::from(mask.count_ones());
+                    // SAFETY: this function's instruction sets; the stores as the depth's.
+                    unsafe {
+                        let c = rows.colors(tri, setup, cols, j, mask);
+                        let (ca, cb) = (base.wrapping_add(at_a), base.wrapping_add(at_b));
+                        _mm256_mask_storeu_epi32(ca.cast(), mask as u8, _mm512_castsi512_si256(c));
+                        _mm256_mask_storeu_epi32(
+                            cb.cast(),
+                            (mask >> 8) as u8,
+                            _mm512_extracti64x4_epi64::<1>(c),
+                        );
+                    }
+                }
+                if la <= 8 && lb <= 8 {
+                    break;
+                }
+                (pa, pb, la, lb) = (pa + 8, pb + 8, la - 8, lb - 8);
+            }
+        }
+    }
+    let rect = if pixels > 0 { walk.bounds() } else { [0; 4] };
+    Some(Written { pixels, rect })
+}
+
 /// Where a pixel lies in the band's colour rows: `(j − row0)·width + i`.
 #[cfg(target_arch = "x86_64")]
 #[derive(Debug, Clone, Copy)]
@@ -375,11 +528,16 @@ mod tests {
 
     type Buffers = (Vec<u32>, Vec<u32>, masked::Written);
 
-    /// The triangle through the masked rows (8 lanes) and through 16-lane packed
-    /// chunks, each into fresh buffers: colours, depth bits and what was written.
-    fn both<const DEPTH: bool>(v: &[ScreenVertex<3>; 3], s: Scissor, z: &[f32]) -> (Buffers, Buffers) {
+    /// The triangle through the masked rows (8 lanes), 16-lane packed chunks and
+    /// chunks of two rows, each into fresh buffers: colours, depth bits and what was
+    /// written.
+    fn both<const DEPTH: bool>(
+        v: &[ScreenVertex<3>; 3],
+        s: Scissor,
+        z: &[f32],
+    ) -> (Buffers, Buffers, Buffers) {
         let len = (s.row1 - s.row0) * s.width;
-        let run = |packed: bool| {
+        let run = |writer: u8| {
             let mut color = vec![SENTINEL; len];
             let mut depth: Vec<f32> = if DEPTH {
                 (0..len).map(|k| z[k % z.len()]).collect()
@@ -388,16 +546,16 @@ mod tests {
             };
             // SAFETY: the caller checked `available`.
             let w = unsafe {
-                if packed {
-                    fill_triangle::<3, DEPTH, _>(v, &mut color, &mut depth, s, &Probe)
-                } else {
-                    masked::fill_triangle::<3, 8, DEPTH, _>(v, &mut color, &mut depth, s, &Probe)
+                match writer {
+                    0 => masked::fill_triangle::<3, 8, DEPTH, _>(v, &mut color, &mut depth, s, &Probe),
+                    1 => fill_triangle::<3, DEPTH, _>(v, &mut color, &mut depth, s, &Probe),
+                    _ => fill_paired::<3, DEPTH, _>(v, &mut color, &mut depth, s, &Probe),
                 }
             }
             .unwrap();
             (color, depth.iter().map(|d| d.to_bits()).collect(), w)
         };
-        (run(false), run(true))
+        (run(0), run(1), run(2))
     }
 
     proptest! {
@@ -411,10 +569,12 @@ mod tests {
         #[test]
         fn zmm_chunks_write_what_the_masked_rows_write((v, s, z) in triangle_case()) {
             prop_assume!(available());
-            for (rows, packed) in [both::<false>(&v, s, &z), both::<true>(&v, s, &z)] {
-                prop_assert_eq!(&packed.0, &rows.0);
-                prop_assert_eq!(&packed.1, &rows.1);
-                prop_assert_eq!(packed.2, rows.2);
+            for (rows, packed, paired) in [both::<false>(&v, s, &z), both::<true>(&v, s, &z)] {
+                for chunks in [packed, paired] {
+                    prop_assert_eq!(&chunks.0, &rows.0);
+                    prop_assert_eq!(&chunks.1, &rows.1);
+                    prop_assert_eq!(chunks.2, rows.2);
+                }
             }
         }
 
@@ -434,6 +594,9 @@ mod tests {
             let mut depth = vec![1.0f32; w * h];
             // SAFETY: `available` checked.
             let out = unsafe { fill_triangle::<3, true, _>(&v, &mut color, &mut depth, s, &Probe) };
+            prop_assert!(out.is_none());
+            // SAFETY: as above.
+            let out = unsafe { fill_paired::<3, true, _>(&v, &mut color, &mut depth, s, &Probe) };
             prop_assert!(out.is_none());
             prop_assert!(color.iter().all(|&c| c == SENTINEL));
             prop_assert!(depth.iter().all(|&d| d == 1.0));

@@ -18,15 +18,26 @@
 //! any other face is drawn, so the faces reach the band in their order and the image
 //! is the same.
 //!
-//! Per-pixel Phong under one light, on CPUs with AVX-512: faces narrower than
-//! [`NARROW`] pixels that do not join a batch are shaded in 16-lane packed chunks
-//! ([`crate::raster::packed_zmm`]: the pixels of several rows in one register), wider
-//! ones in the masked rows, whose chunks their rows fill. The same pixels either way.
-//! AMD EPYC (Zen 5) VM in a slow, noisy spell, `bench --size 1920x1080 --threads 2
-//! --frames 300 --mode phong`, 9 alternating rounds against the masked rows, medians of
-//! the per-round ratios: the seed 0.877, the teapot 0.936, the bunny 0.901, the seed at
-//! 640x480 on one thread 0.877. With every face packed (no width test) the teapot had
-//! taken 1.06x the time (7 rounds), its wider faces filling the rows' chunks already.
+//! Per-pixel Phong under one light, on CPUs with AVX-512: the faces that do not join a
+//! batch are shaded in 16-lane chunks of two rows
+//! ([`crate::raster::packed_zmm::fill_paired`]: eight columns of a row and eight of the
+//! next in one register, each half stored to its row under its mask). The same pixels
+//! as the masked rows. History, on an AMD EPYC (Zen 5) VM, `bench --size 1920x1080
+//! --threads 2 --mode phong`, alternating rounds, medians of the per-round ratios:
+//! - faces narrower than 24 pixels in 16-lane packed chunks
+//!   ([`crate::raster::packed_zmm::fill_triangle`]: the pixels of several rows
+//!   compressed into one register, its colours scattered), wider ones in the masked
+//!   rows, against the masked rows (9 rounds): the seed 0.877, the teapot 0.936, the
+//!   bunny 0.901, the seed at 640x480 on one thread 0.877. With every face packed (no
+//!   width test) the teapot had taken 1.06x the time (7 rounds).
+//! - every face in chunks of two rows, against that (7 rounds, 200 frames): the seed
+//!   0.815, the bunny 0.925, the teapot 0.881, the 16x8 sphere (faces of hundreds of
+//!   pixels a row) 0.927, the seed on one thread 0.904, the bunny at 640x480 1.013.
+//!   With the narrow faces alone in them: 0.828, 0.992, 0.916, 0.974, 0.899 and 0.958.
+//!   The Phong pixel is cheap enough that the packing's compressions, rotations and
+//!   scatter cost more than the lanes a row pair leaves empty; the textured pixels,
+//!   whose lookups cost more, stay packed (textured Gouraud took 1.072x the time in
+//!   chunks of two rows, 9 rounds).
 
 use super::fill_samples::{self, ShaderRows};
 use super::{FrameContext, FrameStats, RenderCache, CUT};
@@ -641,19 +652,6 @@ fn fill_phong_lanes<const N: usize, const PERSP: bool, const DEPTH: bool, P: Pow
     }
 }
 
-/// Triangles narrower than this (in pixels, the screen bounding box) take the 16-lane
-/// packed chunks in [`fill_phong_one_light`], wider ones the masked rows.
-const NARROW: f32 = 24.0;
-
-/// Whether a screen triangle is narrower than [`NARROW`], so that its rows fill 16
-/// lanes better packed ([`crate::raster::packed_zmm`]) than in row chunks of their own
-/// (the module notes). Either way the same pixels.
-#[inline(always)]
-fn narrow<const N: usize>(s: &[crate::raster::ScreenVertex<N>; 3]) -> bool {
-    let (lo, hi) = (s[0].x.min(s[1].x).min(s[2].x), s[0].x.max(s[1].x).max(s[2].x));
-    hi - lo < NARROW
-}
-
 fn fill_phong_one_light<const DEPTH: bool, P: Power>(
     mesh: &crate::mesh::Mesh,
     prep: &RenderCache,
@@ -663,7 +661,7 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
     stats: &mut FrameStats,
 ) {
     let (masked, wide) = (masked_rows(ctx), wide_512());
-    // Narrow triangles that do not join a batch in 16-lane packed chunks where the CPU
+    // The faces that do not join a batch in 16-lane chunks of two rows where the CPU
     // has AVX-512 (module notes).
     let zmm = crate::raster::packed_zmm::available();
     // Tiny triangles eight at a time, as in `fill_phong_lanes`.
@@ -678,15 +676,8 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
         } else if masked && zmm {
             #[cfg(target_arch = "x86_64")]
             draw_triangle::<3, false, _>(prep, tri, normals, cut, ctx, band, stats, |s, band, stats| {
-                if !narrow(s) {
-                    return if wide {
-                        raster_masked::<3, WIDE_512, DEPTH, _>(s, band, stats, shader)
-                    } else {
-                        raster_masked::<3, LANES, DEPTH, _>(s, band, stats, shader)
-                    };
-                }
                 // `packed_zmm::available` holds (`zmm`).
-                raster_zmm::<3, DEPTH, _>(s, band, stats, shader)
+                raster_zmm::<3, DEPTH, true, _>(s, band, stats, shader)
             });
         } else if masked && wide {
             draw_triangle::<3, false, _>(prep, tri, normals, cut, ctx, band, stats, |s, band, stats| {
@@ -921,20 +912,31 @@ pub(super) fn raster_masked<const N: usize, const W: usize, const DEPTH: bool, R
     let _ = (s, band, stats, rows);
 }
 
-/// Sets up one screen triangle and writes its pixels in 16-lane packed chunks
-/// ([`crate::raster::packed_zmm::fill_triangle`], depth-tested with `DEPTH`); only
+/// Sets up one screen triangle and writes its pixels in 16-lane chunks, packed
+/// ([`crate::raster::packed_zmm::fill_triangle`]) or of two rows with `PAIRED`
+/// ([`crate::raster::packed_zmm::fill_paired`]), depth-tested with `DEPTH`; only
 /// called where [`crate::raster::packed_zmm::available`] holds.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-pub(super) fn raster_zmm<const N: usize, const DEPTH: bool, R: crate::raster::packed_zmm::ZmmPixels<N>>(
+pub(super) fn raster_zmm<
+    const N: usize,
+    const DEPTH: bool,
+    const PAIRED: bool,
+    R: crate::raster::packed_zmm::ZmmPixels<N>,
+>(
     s: &[ScreenVertex<N>; 3],
     band: &mut Band<'_>,
     stats: &mut FrameStats,
     rows: &R,
 ) {
+    use crate::raster::packed_zmm::{fill_paired, fill_triangle};
     // SAFETY: the caller checked `packed_zmm::available`.
     let w = unsafe {
-        crate::raster::packed_zmm::fill_triangle::<N, DEPTH, R>(s, band.color, band.depth, band.scissor, rows)
+        if PAIRED {
+            fill_paired::<N, DEPTH, R>(s, band.color, band.depth, band.scissor, rows)
+        } else {
+            fill_triangle::<N, DEPTH, R>(s, band.color, band.depth, band.scissor, rows)
+        }
     }
     .expect("a band's colour rows cover its scissor");
     record(w, band, stats);

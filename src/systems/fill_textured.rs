@@ -781,7 +781,7 @@ mod zmm {
             let a = tri.map(&attrs);
             // `applies` checked that the CPU has AVX2, AVX-512 F and VL.
             draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, |s, band, stats| {
-                raster_zmm::<N, DEPTH, _>(s, band, stats, &rows)
+                raster_zmm::<N, DEPTH, false, _>(s, band, stats, &rows)
             });
         }
     }
