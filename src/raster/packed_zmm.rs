@@ -2,7 +2,7 @@
 //! rows gathered into full chunks before they are shaded, for CPUs with AVX-512 F and
 //! VL and shaders that can work on a whole 512-bit register ([`ZmmPixels`]).
 //!
-//! A triangle's rows are walked as the masked writers walk them ([`begin`], four rows'
+//! A triangle's rows are walked as the masked writers walk them (`scan::begin`, four rows'
 //! spans at a time, the rounding instruction). Each row is taken 16 columns at a time:
 //! with the depth test, `z = z_row + ∂z/∂x·(i + ½ − x₀)` (a multiply, then an add, as
 //! every writer computes it) is compared with an ordered `z < depth` under the row's
@@ -52,7 +52,7 @@ use std::arch::x86_64::*;
 #[cfg(target_arch = "x86_64")]
 use super::masked::Written;
 #[cfg(target_arch = "x86_64")]
-use super::scan::{begin, Scan};
+use super::scan::{groups, Groups, Start};
 #[cfg(target_arch = "x86_64")]
 use super::{Scissor, ScreenVertex, Setup};
 
@@ -173,6 +173,29 @@ pub fn available() -> bool {
     }
 }
 
+/// The row groups of triangle `v` for the writers here: `None` inside when it has no
+/// pixel to write, `None` outside when `color` (or, with `DEPTH`, `depth`) is too short
+/// for the scissor.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn start<const N: usize, const DEPTH: bool>(
+    v: &[ScreenVertex<N>; 3],
+    color: &[u32],
+    depth: &[f32],
+    scissor: Scissor,
+) -> Option<Option<Groups<ROWS>>> {
+    let len = if DEPTH {
+        color.len().min(depth.len())
+    } else {
+        color.len()
+    };
+    match groups::<N, ROWS>(v, scissor, len) {
+        Start::Empty => Some(None),
+        Start::Short => None,
+        Start::Rows(groups) => Some(Some(groups)),
+    }
+}
+
 /// Writes every pixel of triangle `v` inside `scissor` into `color` with the colours
 /// of `rows`: the pixels and the depth test (with `DEPTH`) of
 /// [`super::masked::fill_triangle`], the pixels shaded in packed chunks of 16 lanes.
@@ -191,36 +214,18 @@ pub unsafe fn fill_triangle<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
     scissor: Scissor,
     rows: &R,
 ) -> Option<Written> {
-    let Scan::Rows(mut walk) = begin::<N, true>(v, scissor) else {
+    let Some(mut groups) = start::<N, DEPTH>(v, color, depth, scissor)? else {
         return Some(Written {
             pixels: 0,
             rect: [0; 4],
         });
     };
-    let width = scissor.width;
-    let len = (scissor.row1 - scissor.row0) * width;
-    if color.len() < len || (DEPTH && depth.len() < len) || walk.end_row() > scissor.row1 {
-        return None;
-    }
-    let end = walk.end_row();
+    let (width, end) = (scissor.width, groups.end);
     let (base, zbase) = (color.as_mut_ptr(), depth.as_mut_ptr());
-    let mut next = walk.next_rows::<ROWS, true>();
-    // The set-up waits for the first row group with pixels (many triangles have none),
-    // and is made before the loop, so that what the shader derives from it once per
-    // triangle (its broadcasts) is not made again for every group of rows.
-    let setup = loop {
-        match next {
-            None => {
-                return Some(Written {
-                    pixels: 0,
-                    rect: [0; 4],
-                })
-            }
-            Some((_, [b0, b1])) if (0..ROWS).all(|k| b1[k] <= b0[k]) => next = walk.next_rows::<ROWS, true>(),
-            Some(_) => break walk.setup(v),
-        }
-    };
-    let setup = &setup;
+    // The set-up once the triangle has a row group with pixels (many have none), made
+    // before the loop, so that what the shader derives from it once per triangle (its
+    // broadcasts) is not made again for every group of rows.
+    let setup = &groups.setup(v);
     // SAFETY: this function's instruction sets.
     let tri = unsafe { rows.triangle(v) };
     let tri = &tri;
@@ -233,12 +238,7 @@ pub unsafe fn fill_triangle<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
         row0: scissor.row0 as i32,
         width: width as i32,
     };
-    while let Some((j0, [b0, b1])) = next {
-        next = walk.next_rows::<ROWS, true>();
-        let count: [i32; ROWS] = std::array::from_fn(|k| (b1[k] - b0[k]).max(0));
-        if count == [0; ROWS] {
-            continue;
-        }
+    while let Some((j0, b0, count)) = groups.next() {
         for k in 0..ROWS.min(end - j0) {
             if count[k] == 0 {
                 continue;
@@ -306,7 +306,7 @@ pub unsafe fn fill_triangle<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
         // SAFETY: as above; lanes from n on are not written.
         unsafe { flush(rows, tri, setup, ci, cj, ((1u32 << n) - 1) as u16, places, base) };
     }
-    let rect = if pixels > 0 { walk.bounds() } else { [0; 4] };
+    let rect = if pixels > 0 { groups.bounds() } else { [0; 4] };
     Some(Written { pixels, rect })
 }
 
@@ -329,35 +329,16 @@ pub unsafe fn fill_paired<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
     scissor: Scissor,
     rows: &R,
 ) -> Option<Written> {
-    let Scan::Rows(mut walk) = begin::<N, true>(v, scissor) else {
+    let Some(mut groups) = start::<N, DEPTH>(v, color, depth, scissor)? else {
         return Some(Written {
             pixels: 0,
             rect: [0; 4],
         });
     };
     let width = scissor.width;
-    let len = (scissor.row1 - scissor.row0) * width;
-    if color.len() < len || (DEPTH && depth.len() < len) || walk.end_row() > scissor.row1 {
-        return None;
-    }
-    let end = walk.end_row();
     let (base, zbase) = (color.as_mut_ptr(), depth.as_mut_ptr());
-    let mut next = walk.next_rows::<ROWS, true>();
-    // The set-up at the first row group with pixels, before the loop (as in
-    // `fill_triangle`).
-    let setup = loop {
-        match next {
-            None => {
-                return Some(Written {
-                    pixels: 0,
-                    rect: [0; 4],
-                })
-            }
-            Some((_, [b0, b1])) if (0..ROWS).all(|k| b1[k] <= b0[k]) => next = walk.next_rows::<ROWS, true>(),
-            Some(_) => break walk.setup(v),
-        }
-    };
-    let setup = &setup;
+    // The set-up before the loop, as in `fill_triangle`.
+    let setup = &groups.setup(v);
     // SAFETY: this function's instruction sets.
     let tri = unsafe { rows.triangle(v) };
     let tri = &tri;
@@ -365,11 +346,7 @@ pub unsafe fn fill_paired<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
     let half = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7);
     // The lanes of a chunk's second row.
     const UPPER: u16 = 0xFF00;
-    while let Some((j0, [b0, b1])) = next {
-        next = walk.next_rows::<ROWS, true>();
-        // Rows past the triangle's last count as empty.
-        let count: [i32; ROWS] =
-            std::array::from_fn(|k| if j0 + k < end { (b1[k] - b0[k]).max(0) } else { 0 });
+    while let Some((j0, b0, count)) = groups.next() {
         for pair in 0..ROWS / 2 {
             let (ka, kb) = (2 * pair, 2 * pair + 1);
             let (mut la, mut lb) = (count[ka], count[kb]);
@@ -448,7 +425,7 @@ pub unsafe fn fill_paired<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
             }
         }
     }
-    let rect = if pixels > 0 { walk.bounds() } else { [0; 4] };
+    let rect = if pixels > 0 { groups.bounds() } else { [0; 4] };
     Some(Written { pixels, rect })
 }
 

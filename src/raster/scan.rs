@@ -449,6 +449,87 @@ where
     }
 }
 
+/// A triangle's groups of `B` rows, as the 16-lane writers walk them ([`groups`]): the
+/// walk, the group it has computed ahead and the row past the triangle's last.
+pub(crate) struct Groups<const B: usize> {
+    walk: Walk,
+    next: Option<(usize, [[i32; B]; 2])>,
+    /// The row past the triangle's last.
+    pub end: usize,
+}
+
+/// What [`groups`] finds.
+pub(crate) enum Start<const B: usize> {
+    /// No pixel to write: the triangle covers no pixel centre of the scissor.
+    Empty,
+    /// A buffer shorter than the scissor needs (`len` pixels), or rows past it.
+    Short,
+    /// The groups of rows, the first of them with pixels.
+    Rows(Groups<B>),
+}
+
+/// Begins the walk of `v` inside `scissor` for a writer whose colour (and depth)
+/// buffers hold `len` pixels each: checks them against the scissor and skips the
+/// groups of `B` rows without pixels, so that a writer makes its set-up
+/// ([`Groups::setup`]) once, before its loop, and only for a triangle with pixels.
+#[inline(always)]
+pub(crate) fn groups<const N: usize, const B: usize>(
+    v: &[ScreenVertex<N>; 3],
+    scissor: Scissor,
+    len: usize,
+) -> Start<B> {
+    let Scan::Rows(mut walk) = begin::<N, true>(v, scissor) else {
+        return Start::Empty;
+    };
+    if len < (scissor.row1 - scissor.row0) * scissor.width || walk.end_row() > scissor.row1 {
+        return Start::Short;
+    }
+    loop {
+        let (j0, [b0, b1]) = match walk.next_rows::<B, true>() {
+            None => return Start::Empty,
+            Some(group) => group,
+        };
+        if (0..B).any(|k| b1[k] > b0[k]) {
+            let end = walk.end_row();
+            return Start::Rows(Groups {
+                walk,
+                next: Some((j0, [b0, b1])),
+                end,
+            });
+        }
+    }
+}
+
+impl<const B: usize> Groups<B> {
+    /// The plane equations of `v`, the triangle walked ([`Walk::setup`]).
+    #[inline(always)]
+    pub fn setup<const N: usize>(&self, v: &[ScreenVertex<N>; 3]) -> Setup<N> {
+        self.walk.setup(v)
+    }
+
+    /// The next group with pixels: `(first row, first columns, pixel counts)`, one lane
+    /// per row (0 for a row past the triangle's last or one its centre line misses).
+    /// The group after it is computed first: its spans do not depend on this group's
+    /// pixels, and so do not wait behind the writer's mispredicted branches.
+    #[inline(always)]
+    pub fn next(&mut self) -> Option<(usize, [i32; B], [i32; B])> {
+        loop {
+            let (j0, [b0, b1]) = self.next?;
+            self.next = self.walk.next_rows::<B, true>();
+            let count: [i32; B] = std::array::from_fn(|k| (b1[k] - b0[k]).max(0));
+            if count != [0; B] {
+                return Some((j0, b0, count));
+            }
+        }
+    }
+
+    /// [`Walk::bounds`].
+    #[inline(always)]
+    pub fn bounds(&self) -> [usize; 4] {
+        self.walk.bounds()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
