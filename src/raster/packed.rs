@@ -520,7 +520,7 @@ unsafe fn depth_pass<const W: usize, const K: bool>(zdst: *mut f32, n: i32, whol
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
-pub(super) mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::raster::lanes::{centre_offsets, Simd};
     use crate::raster::masked::{self, RowChunks};
@@ -583,7 +583,7 @@ pub(super) mod tests {
         }
     }
 
-    pub(in crate::raster) const SENTINEL: u32 = 0xDEAD_BEEF;
+    pub(crate) const SENTINEL: u32 = 0xDEAD_BEEF;
 
     type Buffers = (Vec<u32>, Vec<u32>, masked::Written);
 
@@ -621,8 +621,7 @@ pub(super) mod tests {
     /// A triangle of the packed fills' proptests (slivers, both windings, partly or
     /// wholly outside a band of an odd-sized image, spans longer than a chunk, its
     /// corners at one depth or three), its band, and the depths the band holds.
-    pub(in crate::raster) fn triangle_case(
-    ) -> impl Strategy<Value = ([ScreenVertex<3>; 3], Scissor, Vec<f32>)> {
+    pub(crate) fn triangle_case() -> impl Strategy<Value = ([ScreenVertex<3>; 3], Scissor, Vec<f32>)> {
         (
             prop::collection::vec(
                 (float_in(-30.0, 90.0), float_in(-30.0, 70.0), float_in(0.0, 1.0)),

@@ -18,8 +18,9 @@
 //! 0–7 hold up to eight columns of a row and lanes 8–15 of the next, each half stored
 //! to its row by a masked store. It leaves lanes empty where a row pair is shorter
 //! than eight columns, but costs no compression, rotation or scatter: the better
-//! trade for a cheap pixel (untextured Phong, `systems::fill`'s notes), not for a
-//! textured one (textured Gouraud took 1.072x the time in it, 9 rounds).
+//! trade for a cheap pixel (untextured Phong and Gouraud, `systems::fill`'s notes), not
+//! for a textured one (textured Gouraud took 1.072x the time in it, 9 rounds) nor for
+//! the cheapest (flat, whose 16-lane masked rows fill a register from one row).
 //!
 //! The shader gets each lane's column and row and computes its attributes from the
 //! plane equations, `a₀ + ∂a/∂y·(y_c − y₀)` then `+ ∂a/∂x·(i + ½ − x₀)`, so a pixel's
@@ -130,6 +131,26 @@ pub unsafe fn attributes<const N: usize>(
             *a = _mm512_add_ps(row, _mm512_mul_ps(_mm512_set1_ps(setup.dadx[n]), x));
         }
         (a, dy, x)
+    }
+}
+
+/// The perspective factor `w = 1/(1/w)` at the pixels with offsets `dy = y_c − y₀` and
+/// `x = x_c − x₀` ([`attributes`]): `1/w` is `q₀ + ∂q/∂y·dy`, then `+ ∂q/∂x·x` (as
+/// [`Setup::row_plane`] and the row chunks compute it), and its reciprocal an IEEE
+/// division, so the same bits as theirs.
+///
+/// # Safety
+///
+/// AVX-512 F enabled in the caller.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub unsafe fn perspective<const N: usize>(setup: &Setup<N>, dy: __m512, x: __m512) -> __m512 {
+    // SAFETY: the caller's AVX-512 F.
+    unsafe {
+        let q = setup.inv_w;
+        let row = _mm512_add_ps(_mm512_set1_ps(q[0]), _mm512_mul_ps(_mm512_set1_ps(q[2]), dy));
+        let w = _mm512_add_ps(row, _mm512_mul_ps(_mm512_set1_ps(q[1]), x));
+        _mm512_div_ps(_mm512_set1_ps(1.0), w)
     }
 }
 

@@ -18,12 +18,22 @@
 //! any other face is drawn, so the faces reach the band in their order and the image
 //! is the same.
 //!
-//! Per-pixel Phong under one light, on CPUs with AVX-512: the faces that do not join a
-//! batch are shaded in 16-lane chunks of two rows
+//! Per-pixel Phong under one light and Gouraud, on CPUs with AVX-512: the faces that do
+//! not join a batch are shaded in 16-lane chunks of two rows
 //! ([`crate::raster::packed_zmm::fill_paired`]: eight columns of a row and eight of the
 //! next in one register, each half stored to its row under its mask). The same pixels
-//! as the masked rows. History, on an AMD EPYC (Zen 5) VM, `bench --size 1920x1080
-//! --threads 2 --mode phong`, alternating rounds, medians of the per-round ratios:
+//! as the masked rows (proptests here and in `packed_zmm`). Gouraud, against its 8-lane
+//! masked rows (AVX2 registers), on an AMD EPYC (Zen 5) VM, `bench --mode gouraud
+//! --size 1920x1080`: the seed 0.875 of the time on two threads and 0.859 on one, in
+//! perspective 0.931, the 16x8 sphere 0.763 (7 alternating rounds of 200 frames; the
+//! bunny, the teapot, the cow and the 1024x512 sphere, whose faces are batched, within
+//! the noise); `perf` on one thread, three alternating runs, put the fill at 8.3 times
+//! the samples of the unchanged vertex and face stages against 9.0 before (0.92).
+//! Flat faces lost in them (the 16x8 sphere 1.27x the time of the 16-lane masked rows:
+//! a flat pixel costs too little for the lanes a row pair leaves empty), so they stay
+//! in the masked rows. History of the Phong faces, the same machine, `bench --size
+//! 1920x1080 --threads 2 --mode phong`, alternating rounds, medians of the per-round
+//! ratios:
 //! - faces narrower than 24 pixels in 16-lane packed chunks
 //!   ([`crate::raster::packed_zmm::fill_triangle`]: the pixels of several rows
 //!   compressed into one register, its colours scattered), wider ones in the masked
@@ -411,6 +421,14 @@ fn gouraud_masked<const PERSP: bool, const DEPTH: bool>(
     // Colours in 8-bit steps, scaled at the vertices rather than per span or pixel.
     let colors = tri.map(|v| prep.vertex_color[v as usize].map(|c| c * 255.0));
     let rows = GouraudRows::<PERSP>(GouraudShader::new(colors));
+    #[cfg(target_arch = "x86_64")]
+    if crate::raster::packed_zmm::available() {
+        // In 16-lane chunks of two rows where the CPU has AVX-512 (module notes).
+        draw_triangle::<3, PERSP, _>(prep, tri, colors, cut, ctx, band, stats, |s, band, stats| {
+            raster_zmm::<3, DEPTH, true, _>(s, band, stats, &rows)
+        });
+        return;
+    }
     draw_triangle::<3, PERSP, _>(prep, tri, colors, cut, ctx, band, stats, |s, band, stats| {
         raster_masked::<3, WIDE, DEPTH, _>(s, band, stats, &rows)
     });
@@ -848,7 +866,8 @@ pub(super) fn masked_rows(ctx: &FrameContext) -> bool {
 /// Flat rows at 16 lanes against 8, the same machine, 7 alternating rounds: the seed
 /// at 1920x1080 0.945 on one thread and 0.95 on two, the teapot and the bunny 0.99
 /// (their small faces go to [`tiny`]'s batches). Gouraud rows at 16 lanes took 2.9x
-/// the time of 8 on the seed, and stay at [`WIDE`].
+/// the time of 8 on the seed, and stay at [`WIDE`] (with AVX-512 the Gouraud faces take
+/// the chunks of two rows instead: the module notes).
 #[inline]
 fn wide_512() -> bool {
     masked::avx512()
@@ -875,6 +894,53 @@ impl<const PERSP: bool> RowChunks<3, WIDE> for GouraudRows<PERSP> {
     #[inline(always)]
     fn row(&self, setup: &Setup<3>, j: usize) -> Self::Row {
         GouraudChunk::new(setup, j, &self.0)
+    }
+}
+
+/// Gouraud pixels in AVX-512 registers, for the 16-lane writers: each channel
+/// `a₀ + ∂a/∂y·(y_c − y₀) + ∂a/∂x·(x_c − x₀)` ([`crate::raster::packed_zmm::attributes`]),
+/// times `1/(1/w)` under perspective ([`crate::raster::packed_zmm::perspective`]), then
+/// clamped to the triangle's bounds and rounded, by the operations of the row chunks
+/// ([`GouraudChunk`]: x86's `max` and `min` select as `span::clamp`'s comparisons do,
+/// NaN to the lower bound), so the same bits.
+#[cfg(target_arch = "x86_64")]
+impl<const PERSP: bool> crate::raster::packed_zmm::ZmmPixels<3> for GouraudRows<PERSP> {
+    type Triangle = ();
+
+    #[inline(always)]
+    unsafe fn triangle(&self, _: &[ScreenVertex<3>; 3]) {}
+
+    #[inline(always)]
+    unsafe fn colors(
+        &self,
+        _: &(),
+        setup: &Setup<3>,
+        i: std::arch::x86_64::__m512i,
+        j: std::arch::x86_64::__m512i,
+        _: u16,
+    ) -> std::arch::x86_64::__m512i {
+        use crate::raster::packed_zmm;
+        use std::arch::x86_64::*;
+        // SAFETY (whole block): the caller's AVX2, AVX-512 F and VL.
+        unsafe {
+            let (mut a, dy, x) = packed_zmm::attributes(setup, i, j);
+            if PERSP {
+                let q = packed_zmm::perspective(setup, dy, x);
+                for a in a.iter_mut() {
+                    *a = _mm512_mul_ps(*a, q);
+                }
+            }
+            let GouraudShader { lo, hi } = self.0;
+            let mut rgb = _mm512_setzero_si512();
+            for k in 0..3 {
+                let v = _mm512_max_ps(a[k], _mm512_set1_ps(lo[k]));
+                let v = _mm512_min_ps(v, _mm512_set1_ps(hi[k]));
+                let v = _mm512_add_ps(v, _mm512_set1_ps(12_582_912.0));
+                let b = _mm512_and_si512(_mm512_castps_si512(v), _mm512_set1_epi32(0xFF));
+                rgb = _mm512_or_si512(_mm512_slli_epi32::<8>(rgb), b);
+            }
+            rgb
+        }
     }
 }
 
@@ -999,4 +1065,81 @@ fn raster<const N: usize, F>(
         });
     }
     stats.pixels_written += written;
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use crate::raster::packed::tests::{triangle_case, SENTINEL};
+    use crate::raster::packed_zmm;
+    use crate::raster::test_floats::float_in;
+    use proptest::prelude::*;
+
+    type Buffers = (Vec<u32>, Vec<u32>, masked::Written);
+
+    /// The Gouraud triangle through the 8-lane masked rows and through the 16-lane
+    /// chunks of two rows, each into fresh buffers: colours, depth bits and what was
+    /// written.
+    fn both<const PERSP: bool, const DEPTH: bool>(
+        v: &[ScreenVertex<3>; 3],
+        s: Scissor,
+        z: &[f32],
+    ) -> (Buffers, Buffers) {
+        let len = (s.row1 - s.row0) * s.width;
+        let colors = v.map(|c| c.attrs.map(|a| if PERSP { a / c.inv_w } else { a }));
+        let rows = GouraudRows::<PERSP>(GouraudShader::new(colors));
+        let run = |paired: bool| {
+            let mut color = vec![SENTINEL; len];
+            let mut depth: Vec<f32> = if DEPTH {
+                (0..len).map(|k| z[k % z.len()]).collect()
+            } else {
+                Vec::new()
+            };
+            // SAFETY: the caller checked `packed_zmm::available`.
+            let w = unsafe {
+                if paired {
+                    packed_zmm::fill_paired::<3, DEPTH, _>(v, &mut color, &mut depth, s, &rows)
+                } else {
+                    masked::fill_triangle::<3, WIDE, DEPTH, _>(v, &mut color, &mut depth, s, &rows)
+                }
+            }
+            .unwrap();
+            (color, depth.iter().map(|d| d.to_bits()).collect(), w)
+        };
+        (run(false), run(true))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(3000))]
+
+        /// Any Gouraud triangle (slivers, both windings, partly or wholly outside a band
+        /// of an odd-sized image, colours beyond `[0, 255]` that the bounds clamp), in
+        /// orthographic and perspective views (corners at `1/w` from 0.05 to 4), with and
+        /// without a depth test against random depths: the chunks of two rows write the
+        /// pixels, colours and depths the masked rows write, bit for bit, and count them
+        /// alike.
+        #[test]
+        fn gouraud_pairs_write_what_the_masked_rows_write(
+            (v, s, z) in triangle_case(),
+            inv_w in prop::array::uniform3(float_in(0.05, 4.0)),
+        ) {
+            prop_assume!(packed_zmm::available());
+            let mut p = v;
+            for (c, q) in p.iter_mut().zip(inv_w) {
+                c.inv_w = q;
+                c.attrs = c.attrs.map(|a| a * q);
+            }
+            let cases = [
+                both::<false, false>(&v, s, &z),
+                both::<false, true>(&v, s, &z),
+                both::<true, false>(&p, s, &z),
+                both::<true, true>(&p, s, &z),
+            ];
+            for (rows, pairs) in cases {
+                prop_assert_eq!(&pairs.0, &rows.0);
+                prop_assert_eq!(&pairs.1, &rows.1);
+                prop_assert_eq!(pairs.2, rows.2);
+            }
+        }
+    }
 }

@@ -729,12 +729,7 @@ mod zmm {
             unsafe {
                 let (mut a, dy, x) = packed_zmm::attributes(setup, i, j);
                 if PERSP {
-                    let wr = _mm512_add_ps(
-                        _mm512_set1_ps(setup.inv_w[0]),
-                        _mm512_mul_ps(_mm512_set1_ps(setup.inv_w[2]), dy),
-                    );
-                    let w = _mm512_add_ps(wr, _mm512_mul_ps(_mm512_set1_ps(setup.inv_w[1]), x));
-                    let q = _mm512_div_ps(_mm512_set1_ps(1.0), w);
+                    let q = packed_zmm::perspective(setup, dy, x);
                     for a in a.iter_mut() {
                         *a = _mm512_mul_ps(*a, q);
                     }
