@@ -93,22 +93,26 @@ where
 }
 
 /// The second pass of a stable compaction of the items `0..n` that [`classify`]
-/// counted in `kept`: `a` and `b` become the two halves of `emit(k)` for every kept `k`
-/// (for which `emit` must return `Some`), in order. In parallel when `parallel`: each
+/// counted in `kept`: `a` and `b` become the values of `emit(k) = (keep, a, b)` for every
+/// `k` that `emit` keeps (and `classify` counted as kept), in order. Every item's values
+/// are written at the next slot, which only a kept one advances, so the loop does not
+/// branch on whether an item is kept: the kept and dropped faces of a fine mesh
+/// alternate unpredictably, and the branch had been mispredicted (perf put about a
+/// fifth of this loop's samples on it). In parallel when `parallel`: each
 /// chunk writes its own part of the outputs, found from the counts, so the result
 /// does not depend on the thread count.
 pub fn gather<A, B, E>(parallel: bool, n: usize, kept: &[u32], a: &mut Vec<A>, b: &mut Vec<B>, emit: E)
 where
     A: Copy + Default + Send,
     B: Copy + Default + Send,
-    E: Fn(usize) -> Option<(A, B)> + Sync,
+    E: Fn(usize) -> (bool, A, B) + Sync,
 {
     let total: usize = kept.iter().map(|&c| c as usize).sum();
     a.clear();
     a.resize(total, A::default());
     b.clear();
     b.resize(total, B::default());
-    fn run<A: Send, B: Send, E: Fn(usize) -> Option<(A, B)> + Sync>(
+    fn run<A: Send, B: Send, E: Fn(usize) -> (bool, A, B) + Sync>(
         chunks: std::ops::Range<usize>,
         n: usize,
         kept: &[u32],
@@ -118,14 +122,15 @@ where
         parallel: bool,
     ) {
         if !parallel || chunks.len() <= 1 {
-            let mut slots = a.iter_mut().zip(b.iter_mut());
+            let (mut at, len) = (0, a.len().min(b.len()));
             for k in chunks.start * CHUNK..(chunks.end * CHUNK).min(n) {
-                if let Some((x, y)) = emit(k) {
-                    // `classify` counted exactly the items kept here.
-                    if let Some((sa, sb)) = slots.next() {
-                        (*sa, *sb) = (x, y);
-                    }
+                let (keep, x, y) = emit(k);
+                // `classify` counted exactly the items kept here, so only the items
+                // after the last kept one find no slot.
+                if at < len {
+                    (a[at], b[at]) = (x, y);
                 }
+                at += usize::from(keep);
             }
             return;
         }
@@ -211,7 +216,7 @@ mod tests {
                     });
                     assert_eq!(hist, want_hist, "n {n} parallel {parallel}");
                     gather(parallel, n, &kept, &mut a, &mut b, |k| {
-                        (items[k] >= 2).then_some((k as u32, items[k]))
+                        (items[k] >= 2, k as u32, items[k])
                     });
                 });
                 let got: Vec<(u32, u8)> = a.into_iter().zip(b).collect();

@@ -32,6 +32,19 @@
 //! medians of 5 alternated runs of 200 frames against main: sphere 9.96 → 8.19 ms
 //! (1.22x), bunny 3.63 → 3.43 ms (1.06x). With more than one sample per pixel a face
 //! that covers a sample but no centre is drawn, so the test is off there.
+//!
+//! Two later steps (issue 16, AMD EPYC Zen 5 VM, `bench --mode gouraud` on the 512x256
+//! sphere at 640x480, one thread, `perf` shares of alternating runs): where no vertex
+//! of the entity has an outcode set (the whole mesh inside the view volume, checked by
+//! one OR over the outcodes a frame), the AVX2 kernel reads none (it had gathered three
+//! dwords for every eight faces): the kernel's samples against the rest of the frame
+//! 0.258 → 0.234 (three runs each). The compaction ([`super::gather`]) writes every
+//! face at the next slot and advances only past a kept one, instead of branching on
+//! the class (a third of the faces of that sphere are dropped, irregularly): its share
+//! 7.1 → 3.6 % of the frame. Together, 9 alternating rounds of 200 frames: the sphere
+//! 0.905 of the time on one thread and 0.924 on two, the bunny at 640x480 0.942 and
+//! 0.927 (noisy: the seed at 1080p, little changed, 1.039). The same classes, lists
+//! and images.
 
 use super::entities::for_each_entity;
 use super::{classify_chunks, gather, tally, FrameContext, FrameStats, RenderCache, CUT};
@@ -52,6 +65,8 @@ const CUT_FLAG: u8 = 1;
 const OUTSIDE: u8 = 2;
 const DEGENERATE: u8 = 3;
 const EMPTY: u8 = 4;
+// The kept classes are the lowest (the compaction keeps `class <= CUT_FLAG`).
+const _: () = assert!(KEEP < CUT_FLAG && CUT_FLAG < OUTSIDE && OUTSIDE < DEGENERATE && DEGENERATE < EMPTY);
 
 /// Capacity for `n` items in `v` (one allocation the first time; none after).
 fn for_every_face<T>(v: &mut Vec<T>, n: usize) {
@@ -100,6 +115,7 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             width,
             height,
             pad: sample_pad(ctx.samples),
+            clips: any_outcode(outcodes),
         };
         // The masked row writers' check: AVX2, detected once.
         let simd = masked::available();
@@ -115,12 +131,10 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             faces_next,
             face_rows,
             |k| {
+                // Kept: KEEP and CUT_FLAG (the CUT bit set for the latter).
                 let (flag, rows) = face_class[k];
-                match flag {
-                    KEEP => Some((faces_ro[k], rows)),
-                    CUT_FLAG => Some((faces_ro[k] | CUT, rows)),
-                    _ => None,
-                }
+                let cut = if flag == CUT_FLAG { CUT } else { 0 };
+                (flag <= CUT_FLAG, faces_ro[k] | cut, rows)
             },
         );
         std::mem::swap(faces, faces_next);
@@ -153,6 +167,19 @@ struct Faces<'a> {
     /// How far the extent is widened on every side before the row and column tests:
     /// 0 with one sample per pixel, ½ with more ([`sample_pad`]).
     pad: f32,
+    /// Whether any of `outcodes` is non-zero ([`any_outcode`]); where none is, the
+    /// AVX2 kernel does not read them.
+    clips: bool,
+}
+
+/// Whether any vertex of `outcodes` lies outside a plane of the view volume. An OR of
+/// the bytes (vectorized: about 16 vertices an operation), once per entity and frame,
+/// which spares the classification its three outcode gathers for every eight faces when
+/// the whole mesh is inside (the seed, a framed model). The outcodes of the vertices
+/// no front face uses are last frame's, so this may say yes for a mesh that is inside
+/// now; it never says no for one that is not.
+fn any_outcode(outcodes: &[u8]) -> bool {
+    outcodes.iter().fold(0, |a, &c| a | c) != 0
 }
 
 /// The extent padding of [`Faces::pad`]: a face with a covered sample has one within ½
@@ -308,6 +335,7 @@ mod tests {
             width,
             height,
             pad: 0.0,
+            clips: any_outcode(&outcodes),
         };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let run = |simd: bool| {

@@ -220,7 +220,8 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
             let dword = unsafe { _mm256_i32gather_epi32::<1>(codes, d) };
             _mm256_and_si256(_mm256_srlv_epi32(dword, shift), byte)
         };
-        let c = v.map(code);
+        // Every outcode is 0 where none of the array's is (`Faces::clips`).
+        let c = if input.clips { v.map(code) } else { [zero_i; 3] };
         let none_all = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_and_si256(c[0], c[1]), c[2]), zero_i);
         let none_any = _mm256_cmpeq_epi32(_mm256_or_si256(_mm256_or_si256(c[0], c[1]), c[2]), zero_i);
         // SAFETY: every `v < screen.len()` (`ok`): vertex `v`'s `[x, y, z, 1/w]` is
@@ -433,22 +434,26 @@ mod tests {
             let first = first.min(faces.len());
             // Padded for samples or not.
             let pad = if samples { 0.5 } else { 0.0 };
-            let input = Faces { faces: &faces, tris: &tris, outcodes: &outcodes, screen: &screen, width, height, pad };
-            prop_assume!(fits(&input));
-            let n = faces.len() - first;
-            let mut want = vec![(9, [7, 7]); n];
-            let want_counts = input.chunk_scalar(first, &mut want);
-            let mut got = vec![(9, [7, 7]); n];
-            // SAFETY: AVX2 is available, and the arrays fit (assumed above).
-            let got_counts = unsafe { chunk(&input, first, &mut got) };
-            for (k, (g, w)) in got.iter().zip(&want).enumerate() {
-                let [a, b, c] = tris[faces[first + k] as usize];
-                prop_assert_eq!(g, w, "face {}: {:?} {:?} {:?}", first + k,
-                    (outcodes[a as usize], screen[a as usize]),
-                    (outcodes[b as usize], screen[b as usize]),
-                    (outcodes[c as usize], screen[c as usize]));
+            // The case's outcodes, and none set (the kernel then reads none).
+            for outcodes in [outcodes.clone(), vec![0; outcodes.len()]] {
+                let clips = super::super::any_outcode(&outcodes);
+                let input = Faces { faces: &faces, tris: &tris, outcodes: &outcodes, screen: &screen, width, height, pad, clips };
+                prop_assume!(fits(&input));
+                let n = faces.len() - first;
+                let mut want = vec![(9, [7, 7]); n];
+                let want_counts = input.chunk_scalar(first, &mut want);
+                let mut got = vec![(9, [7, 7]); n];
+                // SAFETY: AVX2 is available, and the arrays fit (assumed above).
+                let got_counts = unsafe { chunk(&input, first, &mut got) };
+                for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+                    let [a, b, c] = tris[faces[first + k] as usize];
+                    prop_assert_eq!(g, w, "face {} (clips {}): {:?} {:?} {:?}", first + k, clips,
+                        (outcodes[a as usize], screen[a as usize]),
+                        (outcodes[b as usize], screen[b as usize]),
+                        (outcodes[c as usize], screen[c as usize]));
+                }
+                prop_assert_eq!(got_counts, want_counts);
             }
-            prop_assert_eq!(got_counts, want_counts);
         }
     }
 }
