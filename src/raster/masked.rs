@@ -662,7 +662,7 @@ pub(crate) mod tests {
 
     /// A band's buffers: colour rows of `SENTINEL`, and depths from `z` (empty without
     /// a depth test).
-    fn buffers(s: Scissor, z: Option<&[f32]>) -> (Vec<u32>, Vec<f32>) {
+    pub(crate) fn buffers(s: Scissor, z: Option<&[f32]>) -> (Vec<u32>, Vec<f32>) {
         let len = (s.row1 - s.row0) * s.width;
         let depth = z.map_or(Vec::new(), |z| (0..len).map(|k| z[k % z.len()]).collect());
         (vec![SENTINEL; len], depth)

@@ -583,7 +583,7 @@ pub(crate) mod tests {
         }
     }
 
-    pub(crate) const SENTINEL: u32 = 0xDEAD_BEEF;
+    pub(in crate::raster) const SENTINEL: u32 = 0xDEAD_BEEF;
 
     type Buffers = (Vec<u32>, Vec<u32>, masked::Written);
 
@@ -594,14 +594,8 @@ pub(crate) mod tests {
         s: Scissor,
         z: &[f32],
     ) -> (Buffers, Buffers) {
-        let len = (s.row1 - s.row0) * s.width;
         let run = |packed: bool| {
-            let mut color = vec![SENTINEL; len];
-            let mut depth: Vec<f32> = if DEPTH {
-                (0..len).map(|k| z[k % z.len()]).collect()
-            } else {
-                Vec::new()
-            };
+            let (mut color, mut depth) = masked::tests::buffers(s, DEPTH.then_some(z));
             // SAFETY: the caller checked AVX2 (and with `K` AVX-512 F and VL).
             let w = unsafe {
                 if !packed {

@@ -167,13 +167,30 @@ pub unsafe fn pack_rgb(c: [__m512; 3]) -> __m512i {
     // SAFETY: the caller's AVX-512 F.
     unsafe {
         let (zero, one) = (_mm512_setzero_ps(), _mm512_set1_ps(1.0));
+        let mut steps = c;
+        // A loop, not a closure, so that it is compiled with the caller's instruction set.
+        for v in &mut steps {
+            *v = _mm512_mul_ps(_mm512_min_ps(_mm512_max_ps(*v, zero), one), _mm512_set1_ps(255.0));
+        }
+        pack_steps(steps)
+    }
+}
+
+/// The colours `0x00RRGGBB` of channels `c` in 8-bit steps, already within `[0, 255]`:
+/// each rounded as [`super::span::to_byte`] rounds it (`2²³ + 2²²` added, the low byte of
+/// the bits kept), so the same bits.
+///
+/// # Safety
+///
+/// AVX-512 F enabled in the caller.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub unsafe fn pack_steps(c: [__m512; 3]) -> __m512i {
+    // SAFETY: the caller's AVX-512 F.
+    unsafe {
         let mut rgb = _mm512_setzero_si512();
         for v in c {
-            let v = _mm512_min_ps(_mm512_max_ps(v, zero), one);
-            let v = _mm512_add_ps(
-                _mm512_mul_ps(v, _mm512_set1_ps(255.0)),
-                _mm512_set1_ps(12_582_912.0),
-            );
+            let v = _mm512_add_ps(v, _mm512_set1_ps(12_582_912.0));
             let b = _mm512_and_si512(_mm512_castps_si512(v), _mm512_set1_epi32(0xFF));
             rgb = _mm512_or_si512(_mm512_slli_epi32::<8>(rgb), b);
         }
@@ -534,14 +551,8 @@ mod tests {
         s: Scissor,
         z: &[f32],
     ) -> (Buffers, Buffers, Buffers) {
-        let len = (s.row1 - s.row0) * s.width;
         let run = |writer: u8| {
-            let mut color = vec![SENTINEL; len];
-            let mut depth: Vec<f32> = if DEPTH {
-                (0..len).map(|k| z[k % z.len()]).collect()
-            } else {
-                Vec::new()
-            };
+            let (mut color, mut depth) = masked::tests::buffers(s, DEPTH.then_some(z));
             // SAFETY: the caller checked `available`.
             let w = unsafe {
                 match writer {

@@ -931,15 +931,13 @@ impl<const PERSP: bool> crate::raster::packed_zmm::ZmmPixels<3> for GouraudRows<
                 }
             }
             let GouraudShader { lo, hi } = self.0;
-            let mut rgb = _mm512_setzero_si512();
+            // A loop, not a closure, so that it is compiled with the caller's instruction
+            // set.
             for k in 0..3 {
                 let v = _mm512_max_ps(a[k], _mm512_set1_ps(lo[k]));
-                let v = _mm512_min_ps(v, _mm512_set1_ps(hi[k]));
-                let v = _mm512_add_ps(v, _mm512_set1_ps(12_582_912.0));
-                let b = _mm512_and_si512(_mm512_castps_si512(v), _mm512_set1_epi32(0xFF));
-                rgb = _mm512_or_si512(_mm512_slli_epi32::<8>(rgb), b);
+                a[k] = _mm512_min_ps(v, _mm512_set1_ps(hi[k]));
             }
-            rgb
+            packed_zmm::pack_steps(a)
         }
     }
 }
@@ -1070,7 +1068,7 @@ fn raster<const N: usize, F>(
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
-    use crate::raster::packed::tests::{triangle_case, SENTINEL};
+    use crate::raster::packed::tests::triangle_case;
     use crate::raster::packed_zmm;
     use crate::raster::test_floats::float_in;
     use proptest::prelude::*;
@@ -1085,16 +1083,10 @@ mod tests {
         s: Scissor,
         z: &[f32],
     ) -> (Buffers, Buffers) {
-        let len = (s.row1 - s.row0) * s.width;
         let colors = v.map(|c| c.attrs.map(|a| if PERSP { a / c.inv_w } else { a }));
         let rows = GouraudRows::<PERSP>(GouraudShader::new(colors));
         let run = |paired: bool| {
-            let mut color = vec![SENTINEL; len];
-            let mut depth: Vec<f32> = if DEPTH {
-                (0..len).map(|k| z[k % z.len()]).collect()
-            } else {
-                Vec::new()
-            };
+            let (mut color, mut depth) = masked::tests::buffers(s, DEPTH.then_some(z));
             // SAFETY: the caller checked `packed_zmm::available`.
             let w = unsafe {
                 if paired {
