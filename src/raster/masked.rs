@@ -125,6 +125,14 @@ pub struct Written {
     pub rect: [usize; 4],
 }
 
+impl Written {
+    /// Nothing written (a triangle without pixels).
+    pub const NOTHING: Written = Written {
+        pixels: 0,
+        rect: [0; 4],
+    };
+}
+
 /// Writes every span of triangle `v` (any winding) inside `scissor` into `color`,
 /// which holds rows `scissor.row0..scissor.row1` of `scissor.width` pixels, with the
 /// colours of `rows`; with `DEPTH`, each pixel only where its depth
@@ -213,10 +221,7 @@ unsafe fn fill_rows<const N: usize, const W: usize, const DEPTH: bool, const K: 
     rows: &R,
 ) -> Option<Written> {
     let Scan::Rows(mut walk) = begin::<N, true>(v, scissor) else {
-        return Some(Written {
-            pixels: 0,
-            rect: [0; 4],
-        });
+        return Some(Written::NOTHING);
     };
     let width = scissor.width;
     let len = (scissor.row1 - scissor.row0) * width;

@@ -234,10 +234,7 @@ pub fn fill_coverage<const N: usize, const W: usize, const S: usize, R: RowChunk
     scissor: Scissor,
     rows: &R,
 ) -> Written {
-    let mut out = Written {
-        pixels: 0,
-        rect: [0; 4],
-    };
+    let mut out = Written::NOTHING;
     // The bounding box in tiles, before any set-up: any mark inside? (Most faces of a
     // mesh are nowhere near its silhouette.)
     let width = scissor.width;

@@ -318,10 +318,7 @@ unsafe fn fill_packed<
 ) -> Option<Written> {
     const { assert!(W == 4 || W == 8) };
     let Scan::Rows(mut walk) = begin::<N, true>(v, scissor) else {
-        return Some(Written {
-            pixels: 0,
-            rect: [0; 4],
-        });
+        return Some(Written::NOTHING);
     };
     let width = scissor.width;
     let len = (scissor.row1 - scissor.row0) * width;

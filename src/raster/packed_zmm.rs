@@ -253,10 +253,7 @@ pub unsafe fn fill_triangle<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
     rows: &R,
 ) -> Option<Written> {
     let Some(mut groups) = start::<N, DEPTH>(v, color, depth, scissor)? else {
-        return Some(Written {
-            pixels: 0,
-            rect: [0; 4],
-        });
+        return Some(Written::NOTHING);
     };
     let (width, end) = (scissor.width, groups.end);
     let (base, zbase) = (color.as_mut_ptr(), depth.as_mut_ptr());
@@ -368,10 +365,7 @@ pub unsafe fn fill_paired<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
     rows: &R,
 ) -> Option<Written> {
     let Some(mut groups) = start::<N, DEPTH>(v, color, depth, scissor)? else {
-        return Some(Written {
-            pixels: 0,
-            rect: [0; 4],
-        });
+        return Some(Written::NOTHING);
     };
     let width = scissor.width;
     let (base, zbase) = (color.as_mut_ptr(), depth.as_mut_ptr());
