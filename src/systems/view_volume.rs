@@ -40,8 +40,8 @@
 //! dwords for every eight faces): the kernel's samples against the rest of the frame
 //! 0.258 → 0.234 (three runs each). The compaction ([`super::gather`]) writes every
 //! face at the next slot and advances only past a kept one, instead of branching on
-//! the class (a third of the faces of that sphere are dropped, irregularly): its share
-//! 7.1 → 3.6 % of the frame. Together, 9 alternating rounds of 200 frames: the sphere
+//! the class (56.7 k of that sphere's 130.6 k front faces a frame are dropped as empty,
+//! irregularly): its share 6.6 → 3.5 % of the frame. Together, 9 alternating rounds of 200 frames: the sphere
 //! 0.905 of the time on one thread and 0.924 on two, the bunny at 640x480 0.942 and
 //! 0.927 (noisy: the seed at 1080p, little changed, 1.039). The same classes, lists
 //! and images.
