@@ -14,6 +14,10 @@ use std::f64::consts::PI;
 /// beyond it the request is an error rather than an allocation that may not succeed.
 pub const MAX_SPHERE_VERTICES: u64 = 1 << 24;
 
+/// The most triangles a mesh may have, 2³⁰ − 1 (12 GiB of indices): the renderer keeps
+/// two flags in the top bits of each face's index while it draws.
+pub const MAX_TRIANGLES: usize = (1 << 30) - 1;
+
 /// Why a mesh could not be built. Indices name the offending vertex or triangle.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MeshError {
@@ -78,6 +82,12 @@ pub enum MeshError {
     /// The mesh has no triangles.
     #[error("the mesh has no triangles")]
     Empty,
+    /// The mesh has more than [`MAX_TRIANGLES`] triangles.
+    #[error("{triangles} triangles, more than a mesh may have ({MAX_TRIANGLES})")]
+    TooManyTriangles {
+        /// Number of triangles.
+        triangles: usize,
+    },
 }
 
 /// A sphere enclosing a mesh, in the mesh's own (model) space.
@@ -662,9 +672,7 @@ impl Mesh {
 }
 
 fn validate(positions: &[Vec3], triangles: &[[u32; 3]]) -> Result<(), MeshError> {
-    if triangles.is_empty() {
-        return Err(MeshError::Empty);
-    }
+    check_count(triangles.len())?;
     if let Some((index, p)) = positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
         return Err(MeshError::NonFinitePosition {
             index,
@@ -681,6 +689,18 @@ fn validate(positions: &[Vec3], triangles: &[[u32; 3]]) -> Result<(), MeshError>
         }
     }
     Ok(())
+}
+
+/// [`MeshError::Empty`] or [`MeshError::TooManyTriangles`] for a mesh of `triangles`
+/// triangles that has too few or too many.
+fn check_count(triangles: usize) -> Result<(), MeshError> {
+    if triangles == 0 {
+        Err(MeshError::Empty)
+    } else if triangles > MAX_TRIANGLES {
+        Err(MeshError::TooManyTriangles { triangles })
+    } else {
+        Ok(())
+    }
 }
 
 /// Area-weighted vertex normals: each vertex gets the normalized sum of the unnormalized
@@ -872,6 +892,16 @@ mod tests {
             Err(MeshError::NonFinitePosition { index: 1, .. })
         ));
         assert_eq!(Mesh::with_computed_normals(p, vec![]), Err(MeshError::Empty));
+        // A mesh of 2³⁰ triangles would need 12 GiB: the count's check on its own.
+        assert_eq!(check_count(MAX_TRIANGLES), Ok(()));
+        assert_eq!(
+            check_count(MAX_TRIANGLES + 1),
+            Err(MeshError::TooManyTriangles {
+                triangles: MAX_TRIANGLES + 1
+            })
+        );
+        // No face index reaches the renderer's flag bits.
+        assert_eq!(MAX_TRIANGLES as u32 & !crate::systems::FACE_INDEX, 0);
     }
 
     #[test]

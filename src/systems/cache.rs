@@ -12,8 +12,18 @@ use glam::{Mat3, Mat4, Vec3, Vec4};
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 /// The flag on an entry of `RenderCache::faces` that says the triangle must be clipped;
-/// the rest of the entry is the triangle's index.
+/// the entry's [`FACE_INDEX`] bits are the triangle's index.
 pub const CUT: u32 = 1 << 31;
+
+/// The flag on an entry of `RenderCache::faces` that says the triangle may join a batch
+/// of tiny triangles ([`crate::raster::tiny::fits`] of its rows and screen x, never
+/// with [`CUT`]): set by the view-volume system, which has both at hand, so that the
+/// fill's loop over the faces does not read three vertices a face to decide it.
+pub const TINY: u32 = 1 << 30;
+
+/// The bits of an entry of `RenderCache::faces` that are the triangle's index (a mesh
+/// has fewer than 2³⁰ triangles: [`crate::mesh::MAX_TRIANGLES`]).
+pub const FACE_INDEX: u32 = !(CUT | TINY);
 
 /// Vertex marks that threads may set at once: `marks.view()[v] == stamp` when vertex `v`
 /// belongs to a front face this frame. Relaxed atomics (plain loads and stores on

@@ -16,7 +16,9 @@
 //! are filled eight at a time ([`crate::raster::tiny`]: Gouraud, flat and per-pixel
 //! Phong, whose pixels are then shaded eight at a time too); a batch is written before
 //! any other face is drawn, so the faces reach the band in their order and the image
-//! is the same.
+//! is the same. Whether a face fits a batch is the view-volume system's [`TINY`] flag
+//! on its entry (that system has its rows and screen x's at hand; `view_volume`'s
+//! notes have the figures), so the loop over the faces reads no vertex to decide it.
 //!
 //! Per-pixel Phong under one light and Gouraud, on CPUs with AVX-512: the faces that do
 //! not join a batch are shaded in 16-lane chunks of two rows
@@ -50,7 +52,7 @@
 //!   chunks of two rows, 9 rounds).
 
 use super::fill_samples::{self, ShaderRows};
-use super::{FrameContext, FrameStats, RenderCache, CUT};
+use super::{FrameContext, FrameStats, RenderCache, CUT, FACE_INDEX, TINY};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::framebuffer::{PendingClear, Rect};
 use crate::optics::one_light::{self, with_one_light, PhongOneLight, LANES};
@@ -203,22 +205,41 @@ fn outside_band(rows: &[u32; 2], scissor: Scissor) -> bool {
     rows[1] as usize <= scissor.row0 || rows[0] as usize >= scissor.row1
 }
 
-/// The front faces of `prep` that may touch the band: `(entry, vertex indices, cut,
-/// end row)`, where `entry` indexes `RenderCache::faces` (and the arrays parallel to
-/// it) and the end row is the face's last row + 1 (for [`Band::clear_to`]).
+/// The front faces of `prep` that may touch the band: `(entry, vertex indices, face
+/// flags, end row)`, where `entry` indexes `RenderCache::faces` (and the arrays
+/// parallel to it), the flags are the entry's [`CUT`] and [`TINY`] bits and the end row
+/// is the face's last row + 1 (for [`Band::clear_to`]).
 #[inline(always)]
 pub(super) fn faces_in_band<'a>(
     mesh: &'a crate::mesh::Mesh,
     prep: &'a RenderCache,
     scissor: Scissor,
-) -> impl Iterator<Item = (usize, [u32; 3], bool, u32)> + 'a {
+) -> impl Iterator<Item = (usize, [u32; 3], Flags, u32)> + 'a {
     let tris = mesh.triangles();
     prep.faces
         .iter()
         .zip(&prep.face_rows)
         .enumerate()
         .filter(move |(_, (_, rows))| !outside_band(rows, scissor))
-        .map(move |(k, (&f, rows))| (k, tris[(f & !CUT) as usize], f & CUT != 0, rows[1]))
+        .map(move |(k, (&f, rows))| (k, tris[(f & FACE_INDEX) as usize], Flags(f), rows[1]))
+}
+
+/// The flags of an entry of `RenderCache::faces` ([`faces_in_band`]).
+#[derive(Clone, Copy)]
+pub(super) struct Flags(u32);
+
+impl Flags {
+    /// [`CUT`]: the face must be clipped.
+    #[inline(always)]
+    pub(super) fn cut(self) -> bool {
+        self.0 & CUT != 0
+    }
+
+    /// [`TINY`]: the face may wait in a batch of tiny triangles ([`tiny::fits`]).
+    #[inline(always)]
+    pub(super) fn tiny(self) -> bool {
+        self.0 & TINY != 0
+    }
 }
 
 fn fill_flat<const PERSP: bool, const DEPTH: bool>(
@@ -232,13 +253,14 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
     // Tiny triangles eight at a time, as in `fill_gouraud`.
     let batched = masked && band.aa.is_none();
     let mut batch = tiny::Batch::default();
-    for (k, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+    for (k, tri, flags, end) in faces_in_band(mesh, prep, band.scissor) {
+        let cut = flags.cut();
         band.clear_to(end);
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;
         }
         let color = prep.face_color[k];
-        if batched && joins_batch(prep, k, tri, cut) {
+        if batched && flags.tiny() {
             if batch.push_flat(tri, color) {
                 flush_flat::<PERSP, DEPTH>(&mut batch, prep, ctx, band, stats);
             }
@@ -271,14 +293,6 @@ fn fill_flat<const PERSP: bool, const DEPTH: bool>(
     }
 }
 
-/// Whether face `tri` (entry `k` of the face list; `cut`: flagged for clipping) is
-/// small enough to wait in a batch of tiny triangles ([`tiny::fits`]); its vertices
-/// are read only when its rows fit.
-#[inline(always)]
-fn joins_batch(prep: &RenderCache, k: usize, tri: [u32; 3], cut: bool) -> bool {
-    !cut && tiny::fits_rows(prep.face_rows[k]) && tiny::fits_columns(tri.map(|v| prep.screen[v as usize][0]))
-}
-
 /// One flat triangle of colour `color` through the masked row writers (only where
 /// [`masked_rows`] holds and the band has one sample per pixel).
 #[inline(always)]
@@ -302,16 +316,17 @@ fn flat_masked<const PERSP: bool, const DEPTH: bool>(
 
 /// Writes the waiting tiny triangles of `batch` by `kernel` (one of [`tiny`]'s batch
 /// kernels, called only with at least [`tiny::MIN_BATCH`] triangles) or, where the
-/// kernel declines them (or too few wait), each by `one(triangle, band, stats)`;
-/// empties `batch`. Only where [`masked_rows`] holds (AVX2) and the band has one sample
-/// per pixel.
+/// kernel declines them (or too few wait), each by `one(batch, l, band, stats)` for its
+/// triangle `l`; empties `batch`. Only where [`masked_rows`] holds (AVX2) and the band
+/// has one sample per pixel. The batch is lent to `one` rather than copied for it (the
+/// copy had been a `memcpy` call on every flush).
 #[inline(always)]
 fn flush(
     batch: &mut tiny::Batch,
     band: &mut Band<'_>,
     stats: &mut FrameStats,
     kernel: impl FnOnce(&tiny::Batch, &mut Band<'_>) -> tiny::Filled,
-    mut one: impl FnMut(usize, &mut Band<'_>, &mut FrameStats),
+    mut one: impl FnMut(&tiny::Batch, usize, &mut Band<'_>, &mut FrameStats),
 ) {
     if batch.len() >= tiny::MIN_BATCH {
         if let tiny::Filled::Done(w) = kernel(batch, band) {
@@ -321,7 +336,7 @@ fn flush(
         }
     }
     for l in 0..batch.len() {
-        one(l, band, stats);
+        one(batch, l, band, stats);
     }
     batch.clear();
 }
@@ -345,8 +360,7 @@ fn flush_flat<const PERSP: bool, const DEPTH: bool>(
         #[cfg(not(target_arch = "x86_64"))]
         tiny::Filled::Fallback
     };
-    let tris = *batch;
-    flush(batch, band, stats, kernel, |l, band, stats| {
+    flush(batch, band, stats, kernel, |tris, l, band, stats| {
         flat_masked::<PERSP, DEPTH>(prep, tris.triangle(l), tris.color(l), false, ctx, band, stats)
     });
 }
@@ -363,12 +377,13 @@ fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
     // written before any other triangle is drawn.
     let batched = masked && band.aa.is_none();
     let mut batch = tiny::Batch::default();
-    for (k, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+    for (_, tri, flags, end) in faces_in_band(mesh, prep, band.scissor) {
+        let cut = flags.cut();
         band.clear_to(end);
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;
         }
-        if batched && joins_batch(prep, k, tri, cut) {
+        if batched && flags.tiny() {
             if batch.push(tri) {
                 flush_gouraud::<PERSP, DEPTH>(&mut batch, prep, ctx, band, stats);
             }
@@ -460,8 +475,7 @@ fn flush_gouraud<const PERSP: bool, const DEPTH: bool>(
         #[cfg(not(target_arch = "x86_64"))]
         tiny::Filled::Fallback
     };
-    let tris = *batch;
-    flush(batch, band, stats, kernel, |l, band, stats| {
+    flush(batch, band, stats, kernel, |tris, l, band, stats| {
         gouraud_masked::<PERSP, DEPTH>(prep, tris.triangle(l), false, ctx, band, stats)
     });
 }
@@ -495,8 +509,7 @@ fn flush_points<const N: usize, const PERSP: bool, const DEPTH: bool, S: tiny::P
         #[cfg(not(target_arch = "x86_64"))]
         tiny::Filled::Fallback
     };
-    let tris = *batch;
-    flush(batch, band, stats, kernel, |l, band, stats| {
+    flush(batch, band, stats, kernel, |tris, l, band, stats| {
         one(tris.triangle(l), band, stats)
     });
 }
@@ -649,12 +662,13 @@ fn fill_phong_lanes<const N: usize, const PERSP: bool, const DEPTH: bool, P: Pow
         }
     };
     let one = |tri: [u32; 3], band: &mut Band<'_>, stats: &mut FrameStats| draw(tri, false, band, stats);
-    for (k, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+    for (_, tri, flags, end) in faces_in_band(mesh, prep, band.scissor) {
+        let cut = flags.cut();
         band.clear_to(end);
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;
         }
-        if batched && joins_batch(prep, k, tri, cut) {
+        if batched && flags.tiny() {
             if batch.push(tri) {
                 flush_points::<N, PERSP, DEPTH, _>(&mut batch, prep, lanes, band, stats, &one);
             }
@@ -719,12 +733,13 @@ fn fill_phong_one_light<const DEPTH: bool, P: Power>(
         }
     };
     let one = |tri: [u32; 3], band: &mut Band<'_>, stats: &mut FrameStats| draw(tri, false, band, stats);
-    for (k, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+    for (_, tri, flags, end) in faces_in_band(mesh, prep, band.scissor) {
+        let cut = flags.cut();
         band.clear_to(end);
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;
         }
-        if batched && joins_batch(prep, k, tri, cut) {
+        if batched && flags.tiny() {
             if batch.push(tri) {
                 flush_points::<3, false, DEPTH, _>(&mut batch, prep, shader, band, stats, &one);
             }
@@ -748,7 +763,8 @@ fn fill_phong_with<const N: usize, const PERSP: bool, const DEPTH: bool, S: Pixe
     band: &mut Band<'_>,
     stats: &mut FrameStats,
 ) {
-    for (_, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+    for (_, tri, flags, end) in faces_in_band(mesh, prep, band.scissor) {
+        let cut = flags.cut();
         band.clear_to(end);
         if band.aa.is_some() && fill_samples::passes_over(band, prep, tri, cut) {
             continue;

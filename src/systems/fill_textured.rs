@@ -593,7 +593,8 @@ fn fill<const N: usize, const W: usize, const PERSP: bool, const DEPTH: bool, S>
     } = *e;
     let masked = masked_rows(ctx);
     let simd = Simd::detect();
-    for (k, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+    for (k, tri, flags, end) in faces_in_band(mesh, prep, band.scissor) {
+        let cut = flags.cut();
         band.clear_to(end);
         let rows = TexRows::<N, PERSP, S> {
             shader: shader(k),
@@ -766,7 +767,8 @@ mod zmm {
             filter,
         } = *e;
         let bilinear = filter == Filter::Bilinear;
-        for (k, tri, cut, end) in faces_in_band(mesh, prep, band.scissor) {
+        for (k, tri, flags, end) in faces_in_band(mesh, prep, band.scissor) {
+            let cut = flags.cut();
             band.clear_to(end);
             let rows = TexZmm::<PERSP, L> {
                 light: light(k),

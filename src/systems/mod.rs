@@ -153,7 +153,7 @@ pub mod compaction;
 pub mod stats;
 
 #[cfg_attr(not(feature = "internals"), allow(unused_imports))]
-pub use cache::{EntityKey, Marks, RenderCache, CUT};
+pub use cache::{EntityKey, Marks, RenderCache, CUT, FACE_INDEX, TINY};
 pub(crate) use compaction::CHUNK;
 // `classify` is the general form (its tests, `internals` users); the systems use the others.
 #[cfg_attr(not(feature = "internals"), allow(unused_imports))]

@@ -6,7 +6,7 @@
 
 use super::entities::for_each_entity;
 use super::vertex_lanes::one_light_colors;
-use super::{for_each_chunk, for_each_indexed, FrameContext, FrameStats, RenderCache, CUT};
+use super::{for_each_chunk, for_each_indexed, FrameContext, FrameStats, RenderCache, FACE_INDEX};
 use crate::components::{Material, MeshRef, ShadingMode};
 use crate::math::unit;
 use crate::optics::one_light::{self, with_one_light};
@@ -62,7 +62,8 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
             ShadingMode::Flat if one_directional_light(ctx) => {
                 face_color.resize(faces.len(), 0);
                 let (faces, normals) = (&*faces, mesh.face_normals());
-                let face_normal = |k: usize| unit(normal_from_model * normals[(faces[k] & !CUT) as usize]);
+                let face_normal =
+                    |k: usize| unit(normal_from_model * normals[(faces[k] & FACE_INDEX) as usize]);
                 with_one_light!(material, &ctx.rig, |one| {
                     for_each_indexed(par, face_color, |k, out| *out = pack(one.color(face_normal(k))));
                 })
@@ -71,7 +72,7 @@ pub fn run(world: &mut World, ctx: &FrameContext) {
                 face_color.resize(faces.len(), 0);
                 let faces = &*faces;
                 for_each_indexed(par, face_color, |k, out| {
-                    let f = faces[k] & !CUT;
+                    let f = faces[k] & FACE_INDEX;
                     let n = unit(normal_from_model * mesh.face_normals()[f as usize]);
                     let p = if needs_position {
                         let t = mesh.triangles()[f as usize];

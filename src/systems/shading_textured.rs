@@ -9,7 +9,7 @@
 //! A textured entity's per-entity results are not reused across frames (its key is
 //! cleared), so adding or removing a texture never leaves the fill stale arrays.
 
-use super::{for_each_indexed, FrameContext, RenderCache, CUT};
+use super::{for_each_indexed, FrameContext, RenderCache, FACE_INDEX};
 use crate::components::{Material, ShadingMode};
 use crate::math::unit;
 use crate::mesh::Mesh;
@@ -54,7 +54,7 @@ pub(crate) fn run_entity(
             face_parts.resize(faces.len(), [0.0; 6]);
             let faces = &*faces;
             let face_normal =
-                |k: usize| unit(normal_from_model * mesh.face_normals()[(faces[k] & !CUT) as usize]);
+                |k: usize| unit(normal_from_model * mesh.face_normals()[(faces[k] & FACE_INDEX) as usize]);
             if one {
                 with_one_light!(material, rig, |light| {
                     for_each_indexed(par, face_parts, |k, out| *out = join(light.parts(face_normal(k))));
@@ -62,7 +62,7 @@ pub(crate) fn run_entity(
             } else {
                 for_each_indexed(par, face_parts, |k, out| {
                     let p = if needs_position {
-                        let t = mesh.triangles()[(faces[k] & !CUT) as usize];
+                        let t = mesh.triangles()[(faces[k] & FACE_INDEX) as usize];
                         let c = t.iter().map(|&v| mesh.positions()[v as usize]).sum::<Vec3>() / 3.0;
                         view_from_model.transform_point3(c)
                     } else {

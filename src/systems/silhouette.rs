@@ -17,7 +17,7 @@
 //! must clip has no exact screen edges here, and takes the per-sample storage instead
 //! ([`RenderCache`]'s `silhouette_exact`).
 
-use super::{RenderCache, CUT};
+use super::{RenderCache, CUT, FACE_INDEX};
 use crate::components::MeshRef;
 use hecs::World;
 use std::collections::HashMap;
@@ -78,7 +78,7 @@ pub fn run(world: &mut World) {
         drawn.resize(tris.len(), 0);
         *silhouette_exact = true;
         for &f in faces.iter() {
-            drawn[(f & !CUT) as usize] = 1;
+            drawn[(f & FACE_INDEX) as usize] = 1;
             if f & CUT != 0 {
                 *silhouette_exact = false;
             }
@@ -88,9 +88,10 @@ pub fn run(world: &mut World) {
             continue;
         }
         for &f in faces.iter() {
-            let t = tris[f as usize];
+            let f = (f & FACE_INDEX) as usize;
+            let t = tris[f];
             for k in 0..3 {
-                let n = adjacency[f as usize][k];
+                let n = adjacency[f][k];
                 if n == NONE || drawn[n as usize] == 0 {
                     let (a, b) = (screen[t[k] as usize], screen[t[(k + 1) % 3] as usize]);
                     silhouette.push([a[0], a[1], b[0], b[1]]);

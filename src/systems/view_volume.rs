@@ -45,13 +45,28 @@
 //! 0.905 of the time on one thread and 0.924 on two, the bunny at 640x480 0.942 and
 //! 0.927 (noisy: the seed at 1080p, little changed, 1.039). The same classes, lists
 //! and images.
+//!
+//! The tiny faces (issue 16): a kept face whose rows and screen x's fit a batch of
+//! tiny triangles ([`tiny::fits`]) is classed [`KEEP_TINY`], and its entry in the face
+//! list carries the [`TINY`] flag, so that the fill's loop over the faces decides it
+//! from the list alone. It had read the face's three screen x's for that, loads that
+//! depend on the face's vertex indices, and `perf` put most of the loop's samples just
+//! after them. Same machine, `bench --size 640x480 --threads 1`, three alternating
+//! runs each: the fill loop's share of the bunny's frame 8.6, 7.8, 7.7 → 4.3, 4.4,
+//! 4.9 %, of the 512x256 sphere's 15.8, 11.3 → 10.1, 9.3 %, the view volume's share
+//! unchanged (11.6–13.9 % against 11.6–12.5 %). 9 alternating rounds: the bunny 0.938
+//! of the time on one thread and 0.964 on two, the sphere 0.957 on one; 7 at 1920x1080
+//! on two threads: the 1024x512 sphere 0.868, a bumpy mesh of a million faces with
+//! depth 0.960, the bunny 0.988 in Gouraud and in Phong, the seed 0.977 (noisy: the
+//! rounds ranged ±15 %). The same images.
 
 use super::entities::for_each_entity;
-use super::{classify_chunks, gather, tally, FrameContext, FrameStats, RenderCache, CUT};
+use super::{classify_chunks, gather, tally, FrameContext, FrameStats, RenderCache, CUT, TINY};
 use crate::components::MeshRef;
 use crate::raster::masked;
 use crate::raster::scan::BATCH;
 use crate::raster::span::{max_by_compare, min_by_compare};
+use crate::raster::tiny;
 use crate::raster::{begin_triangle, has_column_centre, row_range, Scan, Scissor, ScreenVertex};
 use glam::Vec2;
 use hecs::World;
@@ -59,14 +74,24 @@ use hecs::World;
 #[cfg(target_arch = "x86_64")]
 mod avx2;
 
-// Classes of a front face, as this system finds them.
+// Classes of a front face, as this system finds them (`KEEP_TINY`: kept, and small
+// enough for a batch of tiny triangles, the fill's `TINY` flag).
 const KEEP: u8 = 0;
-const CUT_FLAG: u8 = 1;
-const OUTSIDE: u8 = 2;
-const DEGENERATE: u8 = 3;
-const EMPTY: u8 = 4;
+const KEEP_TINY: u8 = 1;
+const CUT_FLAG: u8 = 2;
+const OUTSIDE: u8 = 3;
+const DEGENERATE: u8 = 4;
+const EMPTY: u8 = 5;
 // The kept classes are the lowest (the compaction keeps `class <= CUT_FLAG`).
-const _: () = assert!(KEEP < CUT_FLAG && CUT_FLAG < OUTSIDE && OUTSIDE < DEGENERATE && DEGENERATE < EMPTY);
+const _: () = assert!(
+    KEEP < KEEP_TINY
+        && KEEP_TINY < CUT_FLAG
+        && CUT_FLAG < OUTSIDE
+        && OUTSIDE < DEGENERATE
+        && DEGENERATE < EMPTY
+);
+/// The number of classes.
+const CLASSES: usize = EMPTY as usize + 1;
 
 /// Capacity for `n` items in `v` (one allocation the first time; none after).
 fn for_every_face<T>(v: &mut Vec<T>, n: usize) {
@@ -131,10 +156,15 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             faces_next,
             face_rows,
             |k| {
-                // Kept: KEEP and CUT_FLAG (the CUT bit set for the latter).
+                // Kept: KEEP, KEEP_TINY and CUT_FLAG (the TINY and CUT bits set for
+                // the last two).
                 let (flag, rows) = face_class[k];
-                let cut = if flag == CUT_FLAG { CUT } else { 0 };
-                (flag <= CUT_FLAG, faces_ro[k] | cut, rows)
+                let bits = match flag {
+                    KEEP_TINY => TINY,
+                    CUT_FLAG => CUT,
+                    _ => 0,
+                };
+                (flag <= CUT_FLAG, faces_ro[k] | bits, rows)
             },
         );
         std::mem::swap(faces, faces_next);
@@ -202,7 +232,8 @@ impl Faces<'_> {
     /// when its extent (widened by [`Faces::pad`]) holds no row centre or no column
     /// centre, or when, with no padding and at most [`WALKED_ROWS`] rows, the fill's walk
     /// of it yields no span ([`Faces::walk_has_span`]), [`KEEP`] with its [`row_range`]
-    /// otherwise. The specification of [`avx2::chunk`].
+    /// otherwise, or [`KEEP_TINY`] where those rows and its screen x's fit a batch of
+    /// tiny triangles ([`tiny::fits`]). The specification of [`avx2::chunk`].
     #[inline(always)]
     fn class(&self, k: usize) -> (u8, [u32; 2]) {
         let (width, height) = (self.width, self.height);
@@ -235,6 +266,8 @@ impl Faces<'_> {
             } else if self.pad == 0.0 && r[1] - r[0] <= WALKED_ROWS && !self.walk_has_span([p0, p1, p2]) {
                 // Its extent holds a pixel centre, but the triangle none.
                 (EMPTY, all_rows)
+            } else if tiny::fits(r, [p0.x, p1.x, p2.x]) {
+                (KEEP_TINY, r)
             } else {
                 (KEEP, r)
             }
@@ -283,7 +316,7 @@ impl Faces<'_> {
     fn chunk_scalar(&self, first: usize, out: &mut [(u8, [u32; 2])]) -> ([u64; 8], u32) {
         tally(first, out, |k, item| {
             *item = self.class(k);
-            (item.0, matches!(item.0, KEEP | CUT_FLAG))
+            (item.0, item.0 <= CUT_FLAG)
         })
     }
 }
@@ -291,7 +324,68 @@ impl Faces<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::systems::CHUNK;
+    use crate::systems::{CHUNK, FACE_INDEX};
+
+    /// After a frame, the face list's flags are what the fill asks of them: [`TINY`]
+    /// exactly on the uncut faces whose rows and screen x's fit a batch
+    /// ([`tiny::fits`], the test the fill made itself before the flag), [`CUT`] on the
+    /// faces to clip, never both; on one and two threads, in perspective with faces
+    /// cut by the near plane, and on a sphere whose faces are mostly too large for batches.
+    #[test]
+    fn the_face_list_flags_the_faces_that_fit_a_batch() {
+        use crate::components::Camera;
+        use crate::framebuffer::Framebuffer;
+        use crate::render::Renderer;
+        let views = [
+            (256, 128, None, 1),
+            (256, 128, None, 2),
+            (
+                512,
+                256,
+                Some(
+                    Camera::perspective(150f32.to_radians())
+                        .look_at(glam::DVec3::new(0.0, 0.0, 1.08), glam::DVec3::ZERO),
+                ),
+                1,
+            ),
+            (16, 8, None, 2),
+        ];
+        for (slices, stacks, camera, threads) in views {
+            let (mut world, sphere) = crate::scene::seed(slices, stacks, &Default::default()).unwrap();
+            if let Some(c) = camera {
+                for cam in world.query_mut::<&mut Camera>() {
+                    *cam = c;
+                }
+            }
+            let mut fb = Framebuffer::new(320, 240).unwrap();
+            let mut renderer = Renderer::builder().threads(threads).build().unwrap();
+            renderer.render(&mut world, &mut fb).unwrap();
+            let prep = world.get::<&RenderCache>(sphere).unwrap();
+            let mesh = world.get::<&crate::components::MeshRef>(sphere).unwrap();
+            let (mut tiny_faces, mut cut_faces) = (0, 0);
+            for (&f, &rows) in prep.faces.iter().zip(&prep.face_rows) {
+                let (cut, tiny_flag) = (f & CUT != 0, f & TINY != 0);
+                let tri = mesh.0.triangles()[(f & FACE_INDEX) as usize];
+                let fits = !cut && tiny::fits(rows, tri.map(|v| prep.screen[v as usize][0]));
+                assert_eq!(tiny_flag, fits, "{slices}x{stacks} face {}", f & FACE_INDEX);
+                tiny_faces += usize::from(tiny_flag);
+                cut_faces += usize::from(cut);
+            }
+            match (slices, camera.is_some()) {
+                (16, _) => assert!(
+                    tiny_faces < prep.faces.len() / 4,
+                    "{tiny_faces} of {}",
+                    prep.faces.len()
+                ),
+                (_, true) => assert!(tiny_faces > 0 && cut_faces > 0, "{tiny_faces} {cut_faces}"),
+                _ => assert!(
+                    tiny_faces > prep.faces.len() / 2,
+                    "{tiny_faces} of {}",
+                    prep.faces.len()
+                ),
+            }
+        }
+    }
 
     /// Through `classify_chunks` over several chunks, in parallel: the same classes and
     /// counts with and without the kernel, and an index out of bounds panics in both.
@@ -348,7 +442,7 @@ mod tests {
             (out, kept, hist)
         };
         let (want, want_kept, want_hist) = run(false);
-        assert!(want_hist[..5].iter().all(|&n| n > 0), "{want_hist:?}");
+        assert!(want_hist[..CLASSES].iter().all(|&n| n > 0), "{want_hist:?}");
         // Some faces are empty by the walk alone: their extent holds a pixel centre.
         let walked = (0..faces.len())
             .filter(|&k| {

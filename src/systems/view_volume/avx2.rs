@@ -25,7 +25,8 @@
 //! computed as `raster::scan`'s `begin` and `Walk::spans` compute them, and the faces
 //! whose walk yields no span made EMPTY (see the parent module for the figures).
 
-use super::{Faces, CUT_FLAG, DEGENERATE, EMPTY, KEEP, OUTSIDE, WALKED_ROWS};
+use super::{Faces, CLASSES, CUT_FLAG, DEGENERATE, EMPTY, KEEP, KEEP_TINY, OUTSIDE, WALKED_ROWS};
+use crate::raster::tiny;
 use crate::raster::tiny::load_lanes;
 
 /// Whether [`chunk`] can take these arrays: its gathers take signed 32-bit offsets
@@ -89,6 +90,10 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
     // `Faces::class`'s walk of the small kept faces, with one sample per pixel.
     let exact = input.pad == 0.0;
     let walked_rows = _mm256_set1_ps(WALKED_ROWS as f32);
+    let (tiny_rows, tiny_extent) = (
+        _mm256_set1_ps(tiny::ROWS as f32),
+        _mm256_set1_ps((tiny::COLS - 1) as f32),
+    );
     let col_end = _mm256_set1_ps(input.width as f32 + 0.5);
     // `column::<true>` of the walk (`raster::scan`): `⌈clamp(x, 0, width + ½) − ½⌉`,
     // the clamp by compares (`v > 0 ? v : 0`, then `v < hi ? v : hi`).
@@ -156,7 +161,7 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
         _mm256_and_ps(proper, any)
     };
     let class = |c: u8| _mm256_set1_epi32(i32::from(c));
-    let mut counts = [_mm256_setzero_si256(); 5];
+    let mut counts = [_mm256_setzero_si256(); CLASSES];
     let mut extra = [0u64; 8];
     // Unsigned `v ≤ last` ⇔ `max(v, last) = last`.
     let within = |v: __m256i, last: __m256i| _mm256_cmpeq_epi32(_mm256_max_epu32(v, last), last);
@@ -288,6 +293,18 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
         let keep = _mm256_cmpeq_epi32(cls, zero_i);
         let rows0 = _mm256_and_si256(_mm256_cvttps_epi32(r0), keep);
         let rows1 = _mm256_blendv_epi8(all_rows_end, _mm256_cvttps_epi32(r1), keep);
+        // `tiny::fits`: at most `tiny::ROWS` rows and an x extent under `COLS − 1`
+        // (the kept faces' coordinates are finite, so any order of the extremes
+        // gives the same extent).
+        let fits = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_LE_OQ>(_mm256_sub_ps(r1, r0), tiny_rows),
+            _mm256_cmp_ps::<_CMP_LT_OQ>(_mm256_sub_ps(max3(x), min3(x)), tiny_extent),
+        );
+        let cls = _mm256_blendv_epi8(
+            cls,
+            class(KEEP_TINY),
+            _mm256_and_si256(keep, _mm256_castps_si256(fits)),
+        );
         for (n, count) in counts.iter_mut().enumerate() {
             *count = _mm256_sub_epi32(*count, _mm256_cmpeq_epi32(cls, class(n as u8)));
         }
@@ -312,8 +329,8 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
     let rest = 8 * steps;
     let (hist_rest, _) = input.chunk_scalar(first + rest, &mut out[rest..]);
     hist.iter_mut().zip(hist_rest).for_each(|(a, b)| *a += b);
-    // Kept: the classes KEEP and CUT_FLAG.
-    let kept = hist[usize::from(KEEP)] + hist[usize::from(CUT_FLAG)];
+    // Kept: the classes KEEP, KEEP_TINY and CUT_FLAG.
+    let kept = hist[usize::from(KEEP)] + hist[usize::from(KEEP_TINY)] + hist[usize::from(CUT_FLAG)];
     (hist, kept as u32)
 }
 
