@@ -101,7 +101,8 @@ pub struct RenderCache {
     /// Model-space eye position (perspective) or view direction (orthographic, `w = 0`).
     pub(crate) eye_model: Vec4,
     /// Front-facing triangle indices; the view-volume system sets [`CUT`] on those that
-    /// cross the view volume's boundary and must be clipped.
+    /// cross the view volume's boundary and must be clipped, and [`TINY`] on those that
+    /// may join a batch of tiny triangles ([`FACE_INDEX`] masks both off).
     pub(crate) faces: Vec<u32>,
     /// Per-vertex clip outcodes (valid where marked), see [`crate::raster::outcode`].
     pub(crate) outcodes: Vec<u8>,
