@@ -49,6 +49,17 @@
 //! (noise). Lost: each vertex's mark stored to a sink of the loop's own for a back face
 //! (`std::hint::select_unpredictable` between the two targets): the compiler saw the
 //! sink unread and made the selection a branch again (1.007 and 1.008).
+//!
+//! The face-by-face test 16 faces at a time where the CPU has AVX-512 (`zmm::front`:
+//! the normals and first vertex indices of 16 faces by three loads and two
+//! permutations each, the first vertices gathered, the same float operations, the
+//! front faces' indices written by one compress-store). Zen 5 VM, one thread: `perf`
+//! put the system at 6.4 and 7.3 % of the bunny's frame at 640x480 against 9.2 and 9.2
+//! (two alternating runs); `stage_profile` on a bumpy million-face sphere at 1080p,
+//! 5.96 → 4.60 ms (one run each); 5 alternating rounds, the bunny 0.972 of the time,
+//! the bumpy mesh on two threads 0.981, the 512x256 sphere (its runs decided whole)
+//! 1.000. The same face lists (the proptest below, with and without it) and images
+//! (`cmp` of 36 + 22 + 9 PNGs).
 
 use super::entities::for_each_entity;
 use super::{FrameStats, Marks, RenderCache, CHUNK};
@@ -108,6 +119,7 @@ pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
             ortho,
             marks,
             stamp,
+            zmm: crate::raster::masked::avx512(),
         };
         let degenerate = if !parallel || tris.len() <= CHUNK {
             // One thread: one pass, the list pushed in face order.
@@ -156,6 +168,8 @@ struct FaceTest<'a> {
     ortho: bool,
     marks: &'a Marks,
     stamp: u32,
+    /// The CPU has AVX-512 F and VL: faces tested 16 at a time ([`zmm::front`]).
+    zmm: bool,
 }
 
 impl FaceTest<'_> {
@@ -239,6 +253,14 @@ impl FaceTest<'_> {
         kept: usize,
     ) -> (usize, u64) {
         let (start, mut kept, mut degenerate) = (kept, kept, 0u64);
+        let mut lo = lo;
+        #[cfg(target_arch = "x86_64")]
+        if self.zmm && zmm::fits(self) {
+            // SAFETY: `zmm` says the CPU has AVX-512 F and VL; `lo..hi` is inside the
+            // face arrays and `out` has room for a face at every index from `kept` on
+            // to `kept + hi − lo` (the caller's contract below).
+            (lo, kept, degenerate) = unsafe { zmm::front::<ORTHO>(self, lo, hi, out, kept) };
+        }
         for (f, (t, &n)) in (lo as u32..).zip(self.tris[lo..hi].iter().zip(&self.normals[lo..hi])) {
             let toward = if ORTHO {
                 n.dot(self.eye_pos)
@@ -277,6 +299,135 @@ impl FaceTest<'_> {
     }
 }
 
+/// The face-by-face test 16 faces at a time in AVX-512 registers: the same float
+/// operations as [`FaceTest::face_by_face_in`] in the same order (glam's `dot` is
+/// `(x·x′ + y·y′) + z·z′`, no FMA), so the same faces are front faces; the front faces'
+/// indices are written in order by one compress-store per 16.
+#[cfg(target_arch = "x86_64")]
+mod zmm {
+    use super::FaceTest;
+    use std::arch::x86_64::*;
+
+    /// Whether [`front`] can take the mesh: its vertex gathers take `3·v + 2` as a
+    /// signed 32-bit offset.
+    pub(super) fn fits(test: &FaceTest<'_>) -> bool {
+        test.positions.len() <= i32::MAX as usize / 3 && test.tris.len() <= i32::MAX as usize
+    }
+
+    /// Components `c` of the 16 items of three floats (or `u32`s) from `p`: lane `l`
+    /// holds float `3l + c`, by two two-source permutations of the three registers.
+    #[inline(always)]
+    unsafe fn component(r: [__m512; 3], c: i32) -> __m512 {
+        unsafe {
+            let mut first = [0i32; 16];
+            let mut second = [0i32; 16];
+            for l in 0..16 {
+                let e = 3 * l as i32 + c;
+                // From the first two registers where `e < 32`, else from the third.
+                first[l] = if e < 32 { e } else { 0 };
+                second[l] = if e < 32 { l as i32 } else { 16 + e - 32 };
+            }
+            let a = _mm512_permutex2var_ps(r[0], _mm512_loadu_si512(first.as_ptr().cast()), r[1]);
+            _mm512_permutex2var_ps(a, _mm512_loadu_si512(second.as_ptr().cast()), r[2])
+        }
+    }
+
+    /// The three registers of the 48 floats from `p`.
+    #[inline(always)]
+    unsafe fn three(p: *const f32) -> [__m512; 3] {
+        unsafe {
+            [
+                _mm512_loadu_ps(p),
+                _mm512_loadu_ps(p.add(16)),
+                _mm512_loadu_ps(p.add(32)),
+            ]
+        }
+    }
+
+    /// The front faces among `lo..hi`, 16 at a time, written to `out` from `kept` on;
+    /// returns the first face not tested (the rest, fewer than 16, are the caller's),
+    /// the new `kept` and the count of the back faces with a zero normal. A block with
+    /// a vertex index outside the positions stops the loop: the caller's loop then
+    /// panics on it as the scalar code does.
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F and VL; `lo..hi` inside `test.tris` and `test.normals`; `out` has
+    /// room at `kept..kept + hi − lo`; [`fits`].
+    #[target_feature(enable = "avx2,avx512f,avx512vl")]
+    pub(super) unsafe fn front<const ORTHO: bool>(
+        test: &FaceTest<'_>,
+        mut lo: usize,
+        hi: usize,
+        out: &mut [u32],
+        mut kept: usize,
+    ) -> (usize, usize, u64) {
+        let mut degenerate = 0u64;
+        let e = [
+            _mm512_set1_ps(test.eye_pos.x),
+            _mm512_set1_ps(test.eye_pos.y),
+            _mm512_set1_ps(test.eye_pos.z),
+        ];
+        let zero = _mm512_setzero_ps();
+        let lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+        let vertices = _mm512_set1_epi32(test.positions.len() as i32);
+        while lo + 16 <= hi && kept + 16 <= out.len() {
+            // SAFETY: faces `lo..lo + 16` are inside the arrays (`lo + 16 ≤ hi`), 48
+            // floats of normals and 48 indices from `lo`.
+            let (n, t0) = unsafe {
+                let n = three(test.normals.as_ptr().add(lo).cast());
+                let t = three(test.tris.as_ptr().add(lo).cast());
+                (
+                    [component(n, 0), component(n, 1), component(n, 2)],
+                    _mm512_castps_si512(component(t, 0)),
+                )
+            };
+            let toward = if ORTHO {
+                _mm512_add_ps(
+                    _mm512_add_ps(_mm512_mul_ps(n[0], e[0]), _mm512_mul_ps(n[1], e[1])),
+                    _mm512_mul_ps(n[2], e[2]),
+                )
+            } else {
+                // Unsigned `t₀ < vertices`: else the scalar loop takes the block.
+                if _mm512_cmplt_epu32_mask(t0, vertices) != 0xffff {
+                    break;
+                }
+                let at = _mm512_add_epi32(_mm512_add_epi32(t0, t0), t0);
+                let base: *const f32 = test.positions.as_ptr().cast();
+                // SAFETY: `3·t₀ + c` (`c < 3`) is inside the positions (`t₀ <
+                // vertices`), and fits in an i32 (`fits`).
+                let p = unsafe {
+                    [
+                        _mm512_i32gather_ps::<4>(at, base),
+                        _mm512_i32gather_ps::<4>(at, base.add(1)),
+                        _mm512_i32gather_ps::<4>(at, base.add(2)),
+                    ]
+                };
+                let d = [
+                    _mm512_sub_ps(p[0], e[0]),
+                    _mm512_sub_ps(p[1], e[1]),
+                    _mm512_sub_ps(p[2], e[2]),
+                ];
+                _mm512_add_ps(
+                    _mm512_add_ps(_mm512_mul_ps(n[0], d[0]), _mm512_mul_ps(n[1], d[1])),
+                    _mm512_mul_ps(n[2], d[2]),
+                )
+            };
+            let front = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(toward, zero);
+            let flat = _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(n[0], zero)
+                & _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(n[1], zero)
+                & _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(n[2], zero);
+            degenerate += u64::from((!front & flat).count_ones());
+            let ids = _mm512_add_epi32(_mm512_set1_epi32(lo as i32), lanes);
+            // SAFETY: `kept + 16 ≤ out.len()`.
+            unsafe { _mm512_mask_compressstoreu_epi32(out.as_mut_ptr().add(kept).cast(), front, ids) };
+            kept += front.count_ones() as usize;
+            lo += 16;
+        }
+        (lo, kept, degenerate)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -285,13 +436,15 @@ mod tests {
 
     /// The front faces, the back faces with a zero normal and the marked vertices of
     /// `mesh` seen from `eye` (a point, or with `ortho` a view direction), with the runs'
-    /// cones or face by face, in one pass or in chunks of `chunk` faces.
+    /// cones or face by face, in one pass or in chunks of `chunk` faces, with the
+    /// 16-lane test where `zmm` asks for it and the CPU has it.
     fn cull(
         mesh: &Mesh,
         eye: Vec3,
         ortho: bool,
         cones: bool,
         chunk: Option<usize>,
+        zmm: bool,
     ) -> (Vec<u32>, u64, Vec<u32>) {
         let mut marks = Marks::default();
         marks.reset(mesh.positions().len());
@@ -304,6 +457,7 @@ mod tests {
             ortho,
             marks: &marks,
             stamp: 1,
+            zmm: zmm && crate::raster::masked::avx512(),
         };
         let mut faces = Vec::new();
         let degenerate = match chunk {
@@ -425,13 +579,14 @@ mod tests {
             ortho in any::<bool>(),
             cones in any::<bool>(),
             chunk in prop_oneof![Just(None), Just(Some(RUN)), Just(Some(4 * RUN))],
+            zmm in any::<bool>(),
         ) {
             let mesh = bumpy(slices, stacks, bumps, flat);
             let mesh = if scatter { scattered(&mesh) } else { mesh };
             let d = Vec3::new(dir.0, dir.1, dir.2);
             prop_assume!(d.length() > 1e-3);
             let eye = if ortho { d } else { d.normalize() * dist * (1.0 + bumps) };
-            prop_assert_eq!(cull(&mesh, eye, ortho, cones, chunk), by_definition(&mesh, eye, ortho));
+            prop_assert_eq!(cull(&mesh, eye, ortho, cones, chunk, zmm), by_definition(&mesh, eye, ortho));
         }
     }
 
@@ -453,8 +608,8 @@ mod tests {
             (n.any_orthonormal_vector(), true),
         ] {
             assert_eq!(
-                cull(&mesh, eye, ortho, true, None),
-                cull(&mesh, eye, ortho, false, None),
+                cull(&mesh, eye, ortho, true, None, true),
+                cull(&mesh, eye, ortho, false, None, true),
                 "{eye} {ortho}"
             );
         }
