@@ -119,7 +119,7 @@ pub fn run(world: &mut World, parallel: bool, stats: &mut FrameStats) {
             ortho,
             marks,
             stamp,
-            zmm: crate::raster::masked::avx512(),
+            zmm: crate::raster::masked::avx512() && zmm_fits(positions.len(), tris.len()),
         };
         let degenerate = if !parallel || tris.len() <= CHUNK {
             // One thread: one pass, the list pushed in face order.
@@ -168,7 +168,8 @@ struct FaceTest<'a> {
     ortho: bool,
     marks: &'a Marks,
     stamp: u32,
-    /// The CPU has AVX-512 F and VL: faces tested 16 at a time ([`zmm::front`]).
+    /// The CPU has AVX-512 F and VL and the mesh fits [`zmm_fits`]: faces tested 16 at
+    /// a time ([`zmm::front`]).
     zmm: bool,
 }
 
@@ -255,10 +256,9 @@ impl FaceTest<'_> {
         let (start, mut kept, mut degenerate) = (kept, kept, 0u64);
         let mut lo = lo;
         #[cfg(target_arch = "x86_64")]
-        if self.zmm && zmm::fits(self) {
-            // SAFETY: `zmm` says the CPU has AVX-512 F and VL; `lo..hi` is inside the
-            // face arrays and `out` has room for a face at every index from `kept` on
-            // to `kept + hi − lo` (the caller's contract below).
+        if self.zmm {
+            // SAFETY: `zmm` says the CPU has AVX-512 F and VL and the mesh fits;
+            // `lo..hi` is inside the face arrays.
             (lo, kept, degenerate) = unsafe { zmm::front::<ORTHO>(self, lo, hi, out, kept) };
         }
         for (f, (t, &n)) in (lo as u32..).zip(self.tris[lo..hi].iter().zip(&self.normals[lo..hi])) {
@@ -299,6 +299,12 @@ impl FaceTest<'_> {
     }
 }
 
+/// Whether [`zmm::front`] can take a mesh of `vertices` positions and `faces` faces: its
+/// vertex gathers take `3·v + 2`, and its face indices `f`, as signed 32-bit lanes.
+fn zmm_fits(vertices: usize, faces: usize) -> bool {
+    vertices <= i32::MAX as usize / 3 && faces <= i32::MAX as usize
+}
+
 /// The face-by-face test 16 faces at a time in AVX-512 registers: the same float
 /// operations as [`FaceTest::face_by_face_in`] in the same order (glam's `dot` is
 /// `(x·x′ + y·y′) + z·z′`, no FMA), so the same faces are front faces; the front faces'
@@ -308,14 +314,9 @@ mod zmm {
     use super::FaceTest;
     use std::arch::x86_64::*;
 
-    /// Whether [`front`] can take the mesh: its vertex gathers take `3·v + 2` as a
-    /// signed 32-bit offset.
-    pub(super) fn fits(test: &FaceTest<'_>) -> bool {
-        test.positions.len() <= i32::MAX as usize / 3 && test.tris.len() <= i32::MAX as usize
-    }
-
-    /// Components `c` of the 16 items of three floats (or `u32`s) from `p`: lane `l`
-    /// holds float `3l + c`, by two two-source permutations of the three registers.
+    /// Component `c` of the 16 items of three floats (or `u32`s) held by the registers
+    /// `r` (from [`three`]): lane `l` holds float `3l + c`, by two two-source
+    /// permutations.
     #[inline(always)]
     unsafe fn component(r: [__m512; 3], c: i32) -> __m512 {
         unsafe {
@@ -352,8 +353,8 @@ mod zmm {
     ///
     /// # Safety
     ///
-    /// AVX-512 F and VL; `lo..hi` inside `test.tris` and `test.normals`; `out` has
-    /// room at `kept..kept + hi − lo`; [`fits`].
+    /// AVX-512 F and VL; `lo..hi` inside `test.tris` and `test.normals`; the mesh
+    /// fits [`super::zmm_fits`]. (The loop stops where `out` has no room for 16 more.)
     #[target_feature(enable = "avx2,avx512f,avx512vl")]
     pub(super) unsafe fn front<const ORTHO: bool>(
         test: &FaceTest<'_>,
@@ -372,15 +373,11 @@ mod zmm {
         let lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
         let vertices = _mm512_set1_epi32(test.positions.len() as i32);
         while lo + 16 <= hi && kept + 16 <= out.len() {
-            // SAFETY: faces `lo..lo + 16` are inside the arrays (`lo + 16 ≤ hi`), 48
-            // floats of normals and 48 indices from `lo`.
-            let (n, t0) = unsafe {
+            // SAFETY: faces `lo..lo + 16` are inside the arrays (`lo + 16 ≤ hi`): 48
+            // floats of normals from `lo`.
+            let n = unsafe {
                 let n = three(test.normals.as_ptr().add(lo).cast());
-                let t = three(test.tris.as_ptr().add(lo).cast());
-                (
-                    [component(n, 0), component(n, 1), component(n, 2)],
-                    _mm512_castps_si512(component(t, 0)),
-                )
+                [component(n, 0), component(n, 1), component(n, 2)]
             };
             let toward = if ORTHO {
                 _mm512_add_ps(
@@ -388,6 +385,9 @@ mod zmm {
                     _mm512_mul_ps(n[2], e[2]),
                 )
             } else {
+                // SAFETY: as for the normals, 48 vertex indices from `lo`.
+                let t0 =
+                    unsafe { _mm512_castps_si512(component(three(test.tris.as_ptr().add(lo).cast()), 0)) };
                 // Unsigned `t₀ < vertices`: else the scalar loop takes the block.
                 if _mm512_cmplt_epu32_mask(t0, vertices) != 0xffff {
                     break;
@@ -395,7 +395,7 @@ mod zmm {
                 let at = _mm512_add_epi32(_mm512_add_epi32(t0, t0), t0);
                 let base: *const f32 = test.positions.as_ptr().cast();
                 // SAFETY: `3·t₀ + c` (`c < 3`) is inside the positions (`t₀ <
-                // vertices`), and fits in an i32 (`fits`).
+                // vertices`), and fits in an i32 (`zmm_fits`).
                 let p = unsafe {
                     [
                         _mm512_i32gather_ps::<4>(at, base),

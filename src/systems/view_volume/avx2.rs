@@ -26,8 +26,7 @@
 //! whose walk yields no span made EMPTY (see the parent module for the figures).
 
 use super::{Faces, CLASSES, CUT_FLAG, DEGENERATE, EMPTY, KEEP, KEEP_TINY, OUTSIDE, WALKED_ROWS};
-use crate::raster::tiny;
-use crate::raster::tiny::load_lanes;
+use crate::raster::tiny::{self, load_lanes};
 
 /// Whether [`chunk`] can take these arrays: its gathers take signed 32-bit offsets
 /// (`3·triangle + 2` into the triangles where a face index is out of bounds, `vertex`
