@@ -14,7 +14,8 @@
 //! of a 512x256 sphere at 640x480 cover none). The clipping itself stays in the fill:
 //! only the cut faces need it, and few are. The classes are computed in parallel chunks
 //! and compacted stably ([`super::classify_chunks`], [`super::gather`]); where the CPU
-//! has AVX2, eight faces at a time by the kernel in `view_volume/avx2.rs`, whose
+//! has AVX2, eight faces at a time by the kernel in `view_volume/avx2.rs`, and where it
+//! has AVX-512 F and VL sixteen by the kernel in `view_volume/zmm.rs`, whose
 //! specification is the scalar `Faces::class`.
 //!
 //! The exact test (issue 16): the extent test keeps every face whose bounding box holds
@@ -59,6 +60,21 @@
 //! on two threads: the 1024x512 sphere 0.868, a bumpy mesh of a million faces with
 //! depth 0.960, the bunny 0.988 in Gouraud and in Phong, the seed 0.977 (noisy: the
 //! rounds ranged ±15 %). The same images.
+//!
+//! Sixteen faces a step (issue 16): the AVX2 kernel's operations in AVX-512 registers,
+//! its compare results as mask registers (blends and `and`s become mask moves, the
+//! slopes masked divisions, the class counts masked adds), the vertex indices and
+//! screen positions still by `load_lanes`' 16-byte loads, two per lane. Same machine,
+//! `perf` shares of alternating runs: `bench --obj stanford-bunny.obj --size 640x480
+//! --threads 1`, the kernel 14.1, 14.5 → 11.2, 11.7 % of the frame (0.78 of its time
+//! against the rest of the frame); the bumpy million-face mesh at 1920x1080 on two
+//! threads 11.9, 11.3 → 9.6, 10.1 % (the stage waits on memory there). Lost on the way:
+//! the screen positions by six 16-lane gathers (13.2 and 12.9 % of the bunny's frame);
+//! the fetch of the next step's vertex indices as a closure, which, called twice, was
+//! left out of line (2 % of the frame). Timings could not show it: 11 and 21
+//! alternating rounds ranged 0.49 to 1.56 in their per-round ratios on this machine.
+//! The same classes (a proptest against the scalar code, as the AVX2 kernel's) and
+//! images (`cmp` of 27 PNG configurations).
 
 use super::entities::for_each_entity;
 use super::{classify_chunks, gather, tally, FrameContext, FrameStats, RenderCache, CUT, TINY};
@@ -73,6 +89,8 @@ use hecs::World;
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
+#[cfg(target_arch = "x86_64")]
+mod zmm;
 
 // Classes of a front face, as this system finds them (`KEEP_TINY`: kept, and small
 // enough for a batch of tiny triangles, the fill's `TINY` flag).
@@ -142,8 +160,8 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             pad: sample_pad(ctx.samples),
             clips: any_outcode(outcodes),
         };
-        // The masked row writers' check: AVX2, detected once.
-        let simd = masked::available();
+        // The CPU's vector extensions, detected once.
+        let simd = Simd::detect();
         let hist = classify_chunks(ctx.parallel, face_class, kept_per_chunk, |first, out| {
             input.chunk(first, out, simd)
         });
@@ -179,6 +197,30 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
         counts
     });
     stats.add(&counts);
+}
+
+/// The classification kernel the CPU can run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Simd {
+    /// The scalar [`Faces::class`].
+    None,
+    /// [`avx2::chunk`] (the masked row writers' check, [`masked::available`]).
+    Avx2,
+    /// [`zmm::chunk`] ([`masked::avx512`]: AVX-512 F and VL, with AVX2).
+    Avx512,
+}
+
+impl Simd {
+    /// The widest kernel this CPU runs (std caches the checks).
+    fn detect() -> Self {
+        if !masked::available() {
+            Simd::None
+        } else if masked::avx512() {
+            Simd::Avx512
+        } else {
+            Simd::Avx2
+        }
+    }
 }
 
 /// What the classification of one entity's front faces reads.
@@ -299,14 +341,22 @@ impl Faces<'_> {
     }
 
     /// Classifies faces `first..first + out.len()` into `out` (see [`Faces::class`]):
-    /// the chunk function of [`classify_chunks`]. With `simd` (which says the CPU has
-    /// AVX2), eight faces at a time by [`avx2::chunk`].
+    /// the chunk function of [`classify_chunks`]. Sixteen faces at a time by
+    /// [`zmm::chunk`] where `simd` says the CPU has AVX-512, eight by [`avx2::chunk`]
+    /// where it has AVX2.
     #[inline]
-    fn chunk(&self, first: usize, out: &mut [(u8, [u32; 2])], simd: bool) -> ([u64; 8], u32) {
+    fn chunk(&self, first: usize, out: &mut [(u8, [u32; 2])], simd: Simd) -> ([u64; 8], u32) {
         #[cfg(target_arch = "x86_64")]
-        if simd && avx2::fits(self) {
-            // SAFETY: `simd` says that the CPU has AVX2, and the arrays fit.
-            return unsafe { avx2::chunk(self, first, out) };
+        if simd != Simd::None && avx2::fits(self) {
+            // SAFETY: `simd` says that the CPU has AVX2 (and AVX-512 F and VL for
+            // `Avx512`), and the arrays fit.
+            return unsafe {
+                if simd == Simd::Avx512 {
+                    zmm::chunk(self, first, out)
+                } else {
+                    avx2::chunk(self, first, out)
+                }
+            };
         }
         let _ = simd;
         self.chunk_scalar(first, out)
@@ -390,7 +440,7 @@ mod tests {
     /// Through `classify_chunks` over several chunks, in parallel: the same classes and
     /// counts with and without the kernel, and an index out of bounds panics in both.
     #[test]
-    fn chunked_classification_is_the_same_with_and_without_avx2() {
+    fn chunked_classification_is_the_same_with_and_without_simd() {
         let (width, height) = (640, 480);
         let mut r = 12345u64;
         let mut next = move || {
@@ -432,7 +482,7 @@ mod tests {
             clips: any_outcode(&outcodes),
         };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-        let run = |simd: bool| {
+        let run = |simd: Simd| {
             let (mut out, mut kept) = (vec![(0, [0, 0]); faces.len()], vec![]);
             let hist = pool.install(|| {
                 classify_chunks(true, &mut out, &mut kept, |first, out| {
@@ -441,7 +491,7 @@ mod tests {
             });
             (out, kept, hist)
         };
-        let (want, want_kept, want_hist) = run(false);
+        let (want, want_kept, want_hist) = run(Simd::None);
         assert!(want_hist[..CLASSES].iter().all(|&n| n > 0), "{want_hist:?}");
         // Some faces are empty by the walk alone: their extent holds a pixel centre.
         let walked = (0..faces.len())
@@ -454,24 +504,38 @@ mod tests {
             })
             .count();
         assert!(walked > 0);
-        let (got, got_kept, got_hist) = run(masked::available());
-        for (k, (g, w)) in got.iter().zip(&want).enumerate() {
-            assert_eq!(g, w, "face {k}");
+        // Every kernel this CPU runs.
+        let kernels: Vec<Simd> = [Simd::None, Simd::Avx2, Simd::Avx512]
+            .into_iter()
+            .filter(|&s| match s {
+                Simd::None => true,
+                Simd::Avx2 => masked::available(),
+                Simd::Avx512 => masked::available() && masked::avx512(),
+            })
+            .collect();
+        for &simd in &kernels[1..] {
+            let (got, got_kept, got_hist) = run(simd);
+            for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert_eq!(g, w, "{simd:?}: face {k}");
+            }
+            assert_eq!((&got_kept, got_hist), (&want_kept, want_hist), "{simd:?}");
         }
-        assert_eq!((got_kept, got_hist), (want_kept, want_hist));
-        // A vertex index past the outcodes panics on either path.
+        // A vertex index past the outcodes panics on every path (a step of sixteen
+        // faces for the AVX-512 kernel, and its remainder).
         let bad = [[0, 1, nv]];
-        let faces = [0u32; 9];
-        for simd in [false, true] {
+        let faces = [0u32; 19];
+        for &simd in &kernels {
             let input = Faces {
                 faces: &faces,
                 tris: &bad,
                 ..input
             };
-            let mut out = [(0, [0, 0]); 9];
-            let caught =
-                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| input.chunk(0, &mut out, simd)));
-            assert!(caught.is_err(), "simd {simd}");
+            for n in [3, 9, 16, 19] {
+                let mut out = vec![(0, [0, 0]); n];
+                let caught =
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| input.chunk(0, &mut out, simd)));
+                assert!(caught.is_err(), "{simd:?}, {n} faces");
+            }
         }
     }
 }

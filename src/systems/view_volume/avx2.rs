@@ -334,7 +334,7 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::raster::masked;
     use crate::raster::test_floats::float_in;
@@ -342,7 +342,7 @@ mod tests {
 
     /// Image width and height, outcodes, screen positions, triangles, front faces and
     /// the first face to classify.
-    type Case = (
+    pub(in crate::systems::view_volume) type Case = (
         usize,
         usize,
         Vec<u8>,
@@ -374,7 +374,7 @@ mod tests {
     /// Vertices with outcodes and screen positions (stale garbage where the outcode is
     /// set, as for the renderer), triangles over them (repeated vertices, both windings,
     /// slivers from nearly collinear points), and front faces over the triangles.
-    fn mesh() -> impl Strategy<Value = Case> {
+    pub(in crate::systems::view_volume) fn mesh() -> impl Strategy<Value = Case> {
         prop_oneof![3 => (1usize..120, 1usize..90), 1 => Just((1920usize, 1080usize))]
             .prop_flat_map(|(w, h)| {
                 let vertex = (
