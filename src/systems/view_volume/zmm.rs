@@ -323,7 +323,11 @@ mod tests {
             (width, height, outcodes, screen, tris, faces, first) in mesh(),
             samples in any::<bool>(),
         ) {
-            prop_assume!(masked::avx512());
+            // (Without AVX-512 there is nothing to test; an assumption would reject
+            // every case, which proptest reports as a failure.)
+            if !masked::avx512() {
+                return Ok(());
+            }
             let first = first.min(faces.len());
             let pad = if samples { 0.5 } else { 0.0 };
             for outcodes in [outcodes.clone(), vec![0; outcodes.len()]] {
