@@ -64,16 +64,19 @@
 //! Sixteen faces a step (issue 16): the AVX2 kernel's operations in AVX-512 registers,
 //! its compare results as mask registers (blends and `and`s become mask moves, the
 //! slopes masked divisions, the class counts masked adds), the vertex indices and
-//! screen positions still by `load_lanes`' 16-byte loads, two per lane. Same machine,
-//! `perf` shares of alternating runs: `bench --obj stanford-bunny.obj --size 640x480
-//! --threads 1`, the kernel 14.1, 14.5 → 11.2, 11.7 % of the frame (0.78 of its time
-//! against the rest of the frame); the bumpy million-face mesh at 1920x1080 on two
-//! threads 11.9, 11.3 → 9.6, 10.1 % (the stage waits on memory there). Lost on the way:
-//! the screen positions by six 16-lane gathers (13.2 and 12.9 % of the bunny's frame);
-//! the fetch of the next step's vertex indices as a closure, which, called twice, was
-//! left out of line (2 % of the frame). Timings could not show it: 11 and 21
-//! alternating rounds ranged 0.49 to 1.56 in their per-round ratios on this machine.
-//! The same classes (a proptest against the scalar code, as the AVX2 kernel's) and
+//! screen positions still by `load_lanes`' 16-byte loads (one per lane and vertex).
+//! Same machine, `perf` shares of alternating runs: `bench --obj stanford-bunny.obj
+//! --size 640x480 --threads 1`, the kernel 14.1, 14.5 → 11.2, 11.7 % of the frame (two
+//! later runs of the new build: 12.2, 12.6 %; about 0.8 of its time against the rest of
+//! the frame); the bumpy million-face mesh at 1920x1080 on two threads 11.9, 11.3 →
+//! 9.6, 10.1 % of the run's samples, its OBJ load included (the stage waits on memory
+//! there). Lost on the way: the screen positions by six 16-lane gathers (13.2 and
+//! 12.9 % of the bunny's frame); the fetch of the next step's vertex indices as a
+//! closure, which, called twice, was left out of line (2 % of the frame). No gain:
+//! the class counts by population counts of the masks (12.3–12.9 % against
+//! 12.2–12.8 %). Timings could not show the change: 11 and 21 alternating rounds
+//! ranged 0.49 to 1.56 in their per-round ratios on this machine. The same classes (a
+//! proptest against the scalar code, as the AVX2 kernel's) and
 //! images (`cmp` of 27 PNG configurations).
 
 use super::entities::for_each_entity;
