@@ -109,7 +109,7 @@ pub struct RenderCache {
     /// Scratch of the back-face culling with threads: each chunk's front faces.
     pub(crate) front_scratch: Vec<u32>,
     /// Scratch of the view-volume system: one class and row range per front face.
-    pub(crate) face_class: Vec<(u8, [u32; 2])>,
+    pub(crate) face_class: Vec<super::view_volume::FaceClass>,
     /// Scratch of the back-face culling and view-volume compaction: items kept per chunk.
     pub(crate) kept_per_chunk: Vec<u32>,
     /// Scratch of the view-volume system: the next face list.

@@ -75,7 +75,11 @@
 //! closure, which, called twice, was left out of line (2 % of the frame). No gain:
 //! the class counts by population counts of the masks (12.3–12.9 % against
 //! 12.2–12.8 %). Timings could not show the change: 11 and 21 alternating rounds
-//! ranged 0.49 to 1.56 in their per-round ratios on this machine. The same classes (a
+//! ranged 0.49 to 1.56 in their per-round ratios on this machine. Then each step's 16
+//! results stored by six permutations and three stores ([`FaceClass`] made three
+//! `u32`s, `repr(C)`, where a `(u8, [u32; 2])` had been written entry by entry with byte
+//! and dword extracts): the kernel 10.95, 11.91, 12.25, 11.86, 11.30 → 11.07, 10.47,
+//! 10.80, 10.43, 10.35 % of the bunny's frame (five alternating pairs). The same classes (a
 //! proptest against the scalar code, as the AVX2 kernel's) and
 //! images (`cmp` of 27 PNG configurations).
 
@@ -152,7 +156,7 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
         for_every_face(faces_next, tris.len());
         for_every_face(face_rows, tris.len());
         // Classify in parallel (pure per face), then compact, in parallel too.
-        face_class.resize(faces.len(), (KEEP, [0, 0]));
+        face_class.resize(faces.len(), FaceClass::default());
         let input = Faces {
             faces,
             tris,
@@ -179,7 +183,9 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
             |k| {
                 // Kept: KEEP, KEEP_TINY and CUT_FLAG (the TINY and CUT bits set for
                 // the last two).
-                let (flag, rows) = face_class[k];
+                let FaceClass { class, rows } = face_class[k];
+                // (A class is below `CLASSES`: the cast is exact.)
+                let flag = class as u8;
                 let bits = match flag {
                     KEEP_TINY => TINY,
                     CUT_FLAG => CUT,
@@ -200,6 +206,19 @@ pub fn run(world: &mut World, ctx: &FrameContext, stats: &mut FrameStats) {
         counts
     });
     stats.add(&counts);
+}
+
+/// A front face's class ([`KEEP`] to [`EMPTY`]) and the rows `[first, end)` it can
+/// touch (all rows unless kept), as the classification writes them for the
+/// compaction: three `u32`s in this order (`repr(C)`), which the AVX-512 kernel stores
+/// sixteen at a time by three vector stores.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct FaceClass {
+    /// The class.
+    pub(crate) class: u32,
+    /// The rows.
+    pub(crate) rows: [u32; 2],
 }
 
 /// The classification kernel the CPU can run.
@@ -348,7 +367,7 @@ impl Faces<'_> {
     /// [`zmm::chunk`] where `simd` says the CPU has AVX-512, eight by [`avx2::chunk`]
     /// where it has AVX2.
     #[inline]
-    fn chunk(&self, first: usize, out: &mut [(u8, [u32; 2])], simd: Simd) -> ([u64; 8], u32) {
+    fn chunk(&self, first: usize, out: &mut [FaceClass], simd: Simd) -> ([u64; 8], u32) {
         #[cfg(target_arch = "x86_64")]
         if simd != Simd::None && avx2::fits(self) {
             // SAFETY: `simd` says that the CPU has AVX2 (and AVX-512 F and VL for
@@ -366,10 +385,14 @@ impl Faces<'_> {
     }
 
     /// [`Faces::chunk`], one face at a time.
-    fn chunk_scalar(&self, first: usize, out: &mut [(u8, [u32; 2])]) -> ([u64; 8], u32) {
+    fn chunk_scalar(&self, first: usize, out: &mut [FaceClass]) -> ([u64; 8], u32) {
         tally(first, out, |k, item| {
-            *item = self.class(k);
-            (item.0, item.0 <= CUT_FLAG)
+            let (class, rows) = self.class(k);
+            *item = FaceClass {
+                class: u32::from(class),
+                rows,
+            };
+            (class, class <= CUT_FLAG)
         })
     }
 }
@@ -486,7 +509,7 @@ mod tests {
         };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let run = |simd: Simd| {
-            let (mut out, mut kept) = (vec![(0, [0, 0]); faces.len()], vec![]);
+            let (mut out, mut kept) = (vec![FaceClass::default(); faces.len()], vec![]);
             let hist = pool.install(|| {
                 classify_chunks(true, &mut out, &mut kept, |first, out| {
                     input.chunk(first, out, simd)
@@ -503,7 +526,7 @@ mod tests {
                 let (lo, hi) = (a[1].min(b[1]).min(c[1]), a[1].max(b[1]).max(c[1]));
                 let (left, right) = (a[0].min(b[0]).min(c[0]), a[0].max(b[0]).max(c[0]));
                 let r = row_range(lo, hi, height);
-                want[k].0 == EMPTY && r[0] < r[1] && has_column_centre(left, right, width)
+                want[k].class == u32::from(EMPTY) && r[0] < r[1] && has_column_centre(left, right, width)
             })
             .count();
         assert!(walked > 0);
@@ -534,7 +557,7 @@ mod tests {
                 ..input
             };
             for n in [3, 9, 16, 19] {
-                let mut out = vec![(0, [0, 0]); n];
+                let mut out = vec![FaceClass::default(); n];
                 let caught =
                     std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| input.chunk(0, &mut out, simd)));
                 assert!(caught.is_err(), "{simd:?}, {n} faces");

@@ -25,7 +25,7 @@
 //! computed as `raster::scan`'s `begin` and `Walk::spans` compute them, and the faces
 //! whose walk yields no span made EMPTY (see the parent module for the figures).
 
-use super::{Faces, CLASSES, CUT_FLAG, DEGENERATE, EMPTY, KEEP, KEEP_TINY, OUTSIDE, WALKED_ROWS};
+use super::{FaceClass, Faces, CLASSES, CUT_FLAG, DEGENERATE, EMPTY, KEEP, KEEP_TINY, OUTSIDE, WALKED_ROWS};
 use crate::raster::tiny::{self, load_lanes};
 
 /// Whether [`chunk`] can take these arrays: its gathers take signed 32-bit offsets
@@ -60,7 +60,7 @@ pub(super) fn fits(input: &Faces<'_>) -> bool {
 ///
 /// The CPU must support AVX2, and [`fits`] must hold.
 #[target_feature(enable = "avx2")]
-pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32; 2])]) -> ([u64; 8], u32) {
+pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [FaceClass]) -> ([u64; 8], u32) {
     use std::arch::x86_64::*;
     let faces = &input.faces[first..first + out.len()];
     let tris = input.tris.as_ptr().cast::<i32>();
@@ -315,7 +315,10 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
             _mm256_storeu_si256(b8.as_mut_ptr().cast(), rows1);
         }
         for (i, o) in out8.iter_mut().enumerate() {
-            *o = (c8[i] as u8, [a8[i], b8[i]]);
+            *o = FaceClass {
+                class: c8[i],
+                rows: [a8[i], b8[i]],
+            };
         }
     }
     let mut hist = extra;
@@ -456,9 +459,9 @@ pub(super) mod tests {
                 let input = Faces { faces: &faces, tris: &tris, outcodes: &outcodes, screen: &screen, width, height, pad, clips };
                 prop_assume!(fits(&input));
                 let n = faces.len() - first;
-                let mut want = vec![(9, [7, 7]); n];
+                let mut want = vec![FaceClass { class: 9, rows: [7, 7] }; n];
                 let want_counts = input.chunk_scalar(first, &mut want);
-                let mut got = vec![(9, [7, 7]); n];
+                let mut got = vec![FaceClass { class: 9, rows: [7, 7] }; n];
                 // SAFETY: AVX2 is available, and the arrays fit (assumed above).
                 let got_counts = unsafe { chunk(&input, first, &mut got) };
                 for (k, (g, w)) in got.iter().zip(&want).enumerate() {

@@ -3,12 +3,15 @@
 //! ranges and counts as the scalar [`Faces::class`] bit for bit (the proptest below holds
 //! it to that on the AVX2 kernel's random meshes). The operations are the AVX2
 //! kernel's ([`super::avx2::chunk`]) lane by lane: the same float operations in the same
-//! order (no FMA), its blends and `and`s with compare results as mask moves. A step
+//! order (no FMA), its blends and `and`s with compare results as mask moves; each
+//! step's results are stored by permutations (`store_interleaved`). A step
 //! whose face or vertex indices are not all in bounds goes through the AVX2 kernel (and
 //! from it the scalar code, which panics like the scalar code), and so does the
 //! remainder of fewer than sixteen faces.
 
-use super::{avx2, Faces, CLASSES, CUT_FLAG, DEGENERATE, EMPTY, KEEP, KEEP_TINY, OUTSIDE, WALKED_ROWS};
+use super::{
+    avx2, FaceClass, Faces, CLASSES, CUT_FLAG, DEGENERATE, EMPTY, KEEP, KEEP_TINY, OUTSIDE, WALKED_ROWS,
+};
 use crate::raster::tiny::{self, load_lanes};
 use std::arch::x86_64::*;
 
@@ -87,6 +90,49 @@ unsafe fn fetch(
     }
 }
 
+// `FaceClass` is three `u32`s, class first, with no padding.
+const _: () = assert!(std::mem::size_of::<FaceClass>() == 12 && std::mem::offset_of!(FaceClass, rows) == 4);
+
+/// The index vectors of [`store_interleaved`]: for output register `q`, the first
+/// permutation takes dword `i = 16q + l` from `a` (index `e`) or `b` (`16 + e`), for
+/// entry `e = i / 3` and field `i % 3` (0 or 1; field 2 is left for the second), the
+/// second keeps those (`l`) and takes field 2 from `c` (`16 + e`).
+const fn interleave(q: usize) -> ([i32; 16], [i32; 16]) {
+    let (mut first, mut second) = ([0i32; 16], [0i32; 16]);
+    let mut l = 0;
+    while l < 16 {
+        let i = 16 * q + l;
+        let e = (i / 3) as i32;
+        first[l] = match i % 3 {
+            0 => e,
+            1 => 16 + e,
+            _ => 0,
+        };
+        second[l] = if i % 3 == 2 { 16 + e } else { l as i32 };
+        l += 1;
+    }
+    (first, second)
+}
+
+/// The 16 entries `(a[l], b[l], c[l])` stored in order at `out` (48 `u32`s): two
+/// two-source permutations and one store per 16 dwords, where the lane-by-lane writes
+/// had taken byte and dword extracts for each entry.
+///
+/// # Safety
+///
+/// AVX-512 F; `out` writable for 48 `u32`s.
+#[inline(always)]
+unsafe fn store_interleaved(out: *mut u32, [a, b, c]: [__m512i; 3]) {
+    const PERMS: [([i32; 16], [i32; 16]); 3] = [interleave(0), interleave(1), interleave(2)];
+    unsafe {
+        for (q, (first, second)) in PERMS.iter().enumerate() {
+            let ab = _mm512_permutex2var_epi32(a, _mm512_loadu_si512(first.as_ptr().cast()), b);
+            let abc = _mm512_permutex2var_epi32(ab, _mm512_loadu_si512(second.as_ptr().cast()), c);
+            _mm512_storeu_si512(out.add(16 * q).cast(), abc);
+        }
+    }
+}
+
 /// [`Faces::chunk`](super::Faces) with AVX-512, sixteen faces per step, giving the
 /// same classes and rows as [`Faces::class`] bit for bit; see [`super::avx2::chunk`]
 /// for why each operation gives the scalar number.
@@ -95,7 +141,7 @@ unsafe fn fetch(
 ///
 /// The CPU must support AVX2 and AVX-512 F and VL, and [`avx2::fits`] must hold.
 #[target_feature(enable = "avx2,avx512f,avx512vl")]
-pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32; 2])]) -> ([u64; 8], u32) {
+pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [FaceClass]) -> ([u64; 8], u32) {
     let faces = &input.faces[first..first + out.len()];
     let tris = input.tris.as_ptr().cast::<f32>();
     let codes = input.outcodes.as_ptr().cast::<i32>();
@@ -282,16 +328,8 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [(u8, [u32
                 lane_one,
             );
         }
-        let (mut c16, mut a16, mut b16) = ([0u32; LANES], [0u32; LANES], [0u32; LANES]);
-        // SAFETY: each array is 64 writable bytes.
-        unsafe {
-            _mm512_storeu_si512(c16.as_mut_ptr().cast(), cls);
-            _mm512_storeu_si512(a16.as_mut_ptr().cast(), rows0);
-            _mm512_storeu_si512(b16.as_mut_ptr().cast(), rows1);
-        }
-        for (i, o) in out16.iter_mut().enumerate() {
-            *o = (c16[i] as u8, [a16[i], b16[i]]);
-        }
+        // SAFETY: `out16` is 16 `FaceClass`es, 48 writable `u32`s (`repr(C)`, no padding).
+        unsafe { store_interleaved(out16.as_mut_ptr().cast(), [cls, rows0, rows1]) };
     }
     for (n, count) in counts.iter().enumerate() {
         hist[n] += u64::from(_mm512_reduce_add_epi32(*count) as u32);
@@ -335,9 +373,9 @@ mod tests {
                 let input = Faces { faces: &faces, tris: &tris, outcodes: &outcodes, screen: &screen, width, height, pad, clips };
                 prop_assume!(avx2::fits(&input));
                 let n = faces.len() - first;
-                let mut want = vec![(9, [7, 7]); n];
+                let mut want = vec![FaceClass { class: 9, rows: [7, 7] }; n];
                 let want_counts = input.chunk_scalar(first, &mut want);
-                let mut got = vec![(9, [7, 7]); n];
+                let mut got = vec![FaceClass { class: 9, rows: [7, 7] }; n];
                 // SAFETY: AVX2 and AVX-512 F and VL are available, and the arrays fit.
                 let got_counts = unsafe { chunk(&input, first, &mut got) };
                 for (k, (g, w)) in got.iter().zip(&want).enumerate() {
