@@ -678,39 +678,30 @@ impl TextureImage {
         // The cells in the padded level as `cells` (bilinear) and `nearest_cell` (the
         // texel, one column and row in) compute them, NaN and infinities wrapped or
         // clamped into range; a guess only, since each chunk checks its own lanes.
-        let cell = |t: f32, s: f32| {
-            if bilinear {
-                (t * s + 0.5).clamp(0.0, s) as i32
-            } else {
-                (t * s).clamp(0.0, s - 1.0) as i32 + 1
-            }
-        };
-        let fx = uv.map(|[u, _]| cell(wrap(u), w));
-        let fy = uv.map(|[_, v]| cell(clamp_v(v), h));
+        // (Loops and functions, not closures and `map`: a closure does not take the
+        // caller's instruction set, and these had been left out of line, `floor` a
+        // call into libm: a tenth of a small-triangle frame's samples.)
+        let (mut fx, mut fy) = ([0i32; 3], [0i32; 3]);
+        for (k, [u, v]) in uv.into_iter().enumerate() {
+            fx[k] = window_cell(bilinear, wrap(u), w);
+            fy[k] = window_cell(bilinear, clamp_v(v), h);
+        }
         let stride = width as i32 + 2;
         let side = WindowZmm::SIDE as i32;
-        // The window's origin: the cells centred in its slack, then moved inside the
-        // padded level ((w + 2) × (h + 2)), where it must still hold them.
-        let origin = |f: [i32; 3], size: i32| {
-            let (lo, hi) = (f[0].min(f[1]).min(f[2]), f[0].max(f[1]).max(f[2]));
-            let o = (lo - (WindowZmm::SLACK - (hi - lo)) / 2).min(size - side).max(0);
-            (hi - lo <= WindowZmm::SLACK && size >= side && lo >= o && hi <= o + WindowZmm::SLACK)
-                .then_some(o)
-        };
-        let (x0, y0) = (origin(fx, stride)?, origin(fy, height as i32 + 2)?);
+        let (x0, y0) = (window_origin(fx, stride)?, window_origin(fy, height as i32 + 2)?);
         // In range: x0 + 8 <= w + 2 and y0 + 8 <= h + 2, so every row's eight texels lie in
         // the padded level.
         debug_assert!(((y0 + side - 1) * stride + x0 + side) as usize <= self.padded.len());
-        let (src, at) = (self.padded.as_ptr(), |r: i32| ((y0 + r) * stride + x0) as usize);
+        let src = self.padded.as_ptr();
         // SAFETY: the caller's AVX-512 F; the loads are in range (above).
         unsafe {
             let mut rows = [_mm512_setzero_si512(); 4];
             // (A loop, not `from_fn`: a closure does not take the caller's instruction set.)
             for (q, row) in rows.iter_mut().enumerate() {
-                let r = 2 * q as i32;
+                let at = ((y0 + 2 * q as i32) * stride + x0) as usize;
                 *row = _mm512_inserti64x4::<1>(
-                    _mm512_castsi256_si512(_mm256_loadu_si256(src.add(at(r)).cast())),
-                    _mm256_loadu_si256(src.add(at(r + 1)).cast()),
+                    _mm512_castsi256_si512(_mm256_loadu_si256(src.add(at).cast())),
+                    _mm256_loadu_si256(src.add(at + stride as usize).cast()),
                 );
             }
             Some(WindowZmm {
@@ -942,6 +933,32 @@ impl WindowZmm {
             _mm512_mask_blend_epi32(_mm512_test_epi32_mask(k, _mm512_set1_epi32(32)), lo, hi)
         }
     }
+}
+
+/// The cell of texture coordinate `t` (wrapped or clamped) on an axis of `s` texels,
+/// in the padded level 0: the bilinear footprint's first cell as `avx512::cell` computes
+/// it, or the nearest texel (one column or row in) as `avx512::nearest_cell` does.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn window_cell(bilinear: bool, t: f32, s: f32) -> i32 {
+    if bilinear {
+        (t * s + 0.5).clamp(0.0, s) as i32
+    } else {
+        (t * s).clamp(0.0, s - 1.0) as i32 + 1
+    }
+}
+
+/// The first cell along an axis of a [`WindowZmm`] holding cells `f` (its side
+/// [`WindowZmm::SIDE`], inside an axis of `size` cells): the cells centred in its
+/// slack, then moved inside the axis, where it must still hold them; `None` when it
+/// cannot.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn window_origin(f: [i32; 3], size: i32) -> Option<i32> {
+    let side = WindowZmm::SIDE as i32;
+    let (lo, hi) = (f[0].min(f[1]).min(f[2]), f[0].max(f[1]).max(f[2]));
+    let o = (lo - (WindowZmm::SLACK - (hi - lo)) / 2).min(size - side).max(0);
+    (hi - lo <= WindowZmm::SLACK && size >= side && lo >= o && hi <= o + WindowZmm::SLACK).then_some(o)
 }
 
 /// Level 0 of a `w × h` image padded for bilinear lookups: `(w + 2) × (h + 2)` texels,
@@ -1191,7 +1208,8 @@ mod avx2 {
         }
     }
 
-    /// The three channels of packed texels `0x00RRGGBB`, each in `[0, 1]`.
+    /// The three channels of packed texels `0x00RRGGBB` (the top byte 0, as every level
+    /// stores them), each in `[0, 1]`.
     ///
     /// # Safety
     ///
@@ -1203,10 +1221,8 @@ mod avx2 {
             let k = _mm256_set1_ps(1.0 / 255.0);
             let mask = _mm256_set1_epi32(0xff);
             [
-                _mm256_mul_ps(
-                    _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32::<16>(t), mask)),
-                    k,
-                ),
+                // Red: the top byte of a texel is 0, so the shift alone isolates it.
+                _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32::<16>(t)), k),
                 _mm256_mul_ps(
                     _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32::<8>(t), mask)),
                     k,
@@ -1340,10 +1356,8 @@ mod avx512 {
             let k = _mm512_set1_ps(1.0 / 255.0);
             let mask = _mm512_set1_epi32(0xff);
             [
-                _mm512_mul_ps(
-                    _mm512_cvtepi32_ps(_mm512_and_si512(_mm512_srli_epi32::<16>(t), mask)),
-                    k,
-                ),
+                // Red: the top byte of a texel is 0, so the shift alone isolates it.
+                _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_srli_epi32::<16>(t)), k),
                 _mm512_mul_ps(
                     _mm512_cvtepi32_ps(_mm512_and_si512(_mm512_srli_epi32::<8>(t), mask)),
                     k,

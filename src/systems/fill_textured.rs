@@ -131,6 +131,16 @@
 //!   the same pixels (33 PNGs, `cmp`). In one run of 7 rounds, textured against
 //!   untextured Phong (per-round ratios' medians): bilinear 1.46x, nearest 1.13x,
 //!   trilinear (still 8 lanes) 4.15x; Gouraud bilinear 2.46x, nearest 1.97x.
+//! - each triangle's window of texels (`TextureImage::window_zmm`) from loops and plain
+//!   functions instead of closures and `map`: the closures had been compiled without
+//!   the fill's instruction sets, so the corners' cells were an out-of-line call with
+//!   `floor` a call into libm (perf, textured Gouraud at 480x270 on one thread, where
+//!   a triangle has a few pixels: 12.7 % of the samples in those calls and 1.5 % in
+//!   `floorf`). Zen 5 VM, alternating rounds against the closures, medians of the
+//!   per-round ratios: Gouraud at 480x270 on one thread 0.887 (7 rounds), at
+//!   1920x1080 on one 0.941 (9 rounds, a noisy spell; on two, medians of 7 rounds
+//!   2.90 → 2.69 ms), Phong on two threads 0.955; the same pixels (23 textured PNGs,
+//!   `cmp`).
 
 use super::fill::{by_spans, chunk_span, draw_triangle, faces_in_band, masked_rows, Band};
 use super::{FrameContext, FrameStats, RenderCache};
@@ -708,11 +718,13 @@ mod zmm {
 
         #[inline(always)]
         unsafe fn triangle(&self, v: &[ScreenVertex<N>; 3]) -> Option<WindowZmm> {
-            // The corners' (u, v): the attributes, divided by `1/w` under perspective.
-            let uv = v.map(|c| {
+            // The corners' (u, v): the attributes, divided by `1/w` under perspective (a
+            // loop, not `map`: a closure does not take the caller's instruction set).
+            let mut uv = [[0.0; 2]; 3];
+            for (uv, c) in uv.iter_mut().zip(v) {
                 let q = if PERSP { c.inv_w } else { 1.0 };
-                [c.attrs[0] / q, c.attrs[1] / q]
-            });
+                *uv = [c.attrs[0] / q, c.attrs[1] / q];
+            }
             // SAFETY: the caller's AVX2 and AVX-512 F.
             unsafe { self.image.window_zmm(self.bilinear, uv) }
         }
