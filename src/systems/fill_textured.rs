@@ -618,7 +618,8 @@ fn fill<const N: usize, const W: usize, const PERSP: bool, const DEPTH: bool, S>
             filter,
             simd,
         };
-        let a = tri.map(&attrs);
+        // Three calls, not `map`, which the compiler had left out of line.
+        let a = [attrs(tri[0]), attrs(tri[1]), attrs(tri[2])];
         if band.aa.is_some() {
             // Anti-aliased: the same colour rows into the band's multisampled storage.
             if !super::fill_samples::passes_over(band, prep, tri, cut) {
@@ -787,7 +788,8 @@ mod zmm {
                 image,
                 bilinear,
             };
-            let a = tri.map(&attrs);
+            // Three calls, not `map`, which the compiler had left out of line.
+            let a = [attrs(tri[0]), attrs(tri[1]), attrs(tri[2])];
             // `applies` checked that the CPU has AVX2, AVX-512 F and VL.
             draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, |s, band, stats| {
                 raster_zmm::<N, DEPTH, false, _>(s, band, stats, &rows)

@@ -239,17 +239,17 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [FaceClass
     let lane_one = _mm512_set1_epi32(1);
     let mut hist = [0u64; 8];
     let all: __mmask16 = 0xFFFF;
-    let fetch = |f16: &[u32]| {
+    let fetch_step = |f16: &[u32]| {
         // SAFETY: AVX2 and AVX-512 F are enabled here; `fetch` checks the indices.
         unsafe { fetch(f16, tris, last_tri, wide.then_some(inner_tri)) }
     };
     let steps = faces.len() / LANES;
-    let mut next = faces.get(..LANES).and_then(fetch);
+    let mut next = faces.get(..LANES).and_then(fetch_step);
     for (k, out16) in out.chunks_exact_mut(LANES).enumerate() {
         let this = next;
         next = faces
             .get(LANES * k + LANES..LANES * k + 2 * LANES)
-            .and_then(fetch);
+            .and_then(fetch_step);
         let Some(v) = this.filter(|v| v.iter().all(|&v| _mm512_cmple_epu32_mask(v, last_vertex) == all))
         else {
             // SAFETY: AVX2 is enabled here and `fits` holds.
@@ -308,7 +308,7 @@ pub(super) unsafe fn chunk(input: &Faces<'_>, first: usize, out: &mut [FaceClass
         let mut cls = _mm512_mask_blend_epi32(none_all, class(OUTSIDE), cls);
         if exact {
             let small = _mm512_cmp_ps_mask::<_CMP_LE_OQ>(_mm512_sub_ps(r1, r0), walked_rows);
-            let candidates = _mm512_cmpeq_epi32_mask(cls, zero_i) & small;
+            let candidates = _mm512_cmpeq_epi32_mask(cls, class(KEEP)) & small;
             if candidates != 0 {
                 let spans = walk_has_span(x, y, r0, r1);
                 cls = _mm512_mask_mov_epi32(cls, candidates & !spans, class(EMPTY));
