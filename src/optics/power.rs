@@ -8,6 +8,12 @@
 //! monomorphized with its power and nothing is dispatched per pixel; an integer
 //! exponent by squaring costs `⌈log₂ n⌉` multiplications where `powf` is a call, and
 //! `k_s = 0` (a matte surface) skips the power altogether (517b9ab, b12a21f).
+//! Lost: the one-light model's 16-lane power (`PhongOneLight::parts_zmm`) squared in
+//! its zmm register instead of through a 16-float array and [`Power::pow_lanes`] (the
+//! same bits, a proptest): per-pixel Phong at 1920x1080, 7 alternating rounds, one
+//! thread 1.034x the time (fastest frames 1.012x), textured on two 1.02x; `perf` put
+//! the 16-lane fill at the same share (65.8, 72.4, 67.6 % against 65.5, 68.4,
+//! 68.6 %, runs disturbed by a build): no gain, not kept.
 
 /// `clamp(x, 0, 1)^n`, the specular power, chosen once per entity.
 pub trait Power: Copy {
