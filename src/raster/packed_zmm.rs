@@ -49,13 +49,13 @@
 //!
 //! Lost: each untextured Gouraud face's walk start and set-up made one face ahead, before
 //! the face before it was filled (the set-up's dependent chain, a division in it, and
-//! the walk's start make a fifth of the seed's Gouraud fill samples at 1920x1080, and
-//! were to run while the face before wrote its pixels, not after its loop's last,
-//! mispredicted branch). The same pixels (27 PNGs, `cmp`); moved between the steps by
-//! value, the walk cost memmove calls (17 % of the samples); written in place in two
-//! alternating slots, the two steps took 64 % of the samples against the one
-//! function's 63 %, and one thread 1.12x the time (7 alternating rounds; two threads
-//! 1.00x). The out-of-order core already overlaps the chain.
+//! the walk's start take a fifth of the samples of the seed's Gouraud frame at
+//! 1920x1080, one thread, and were to run while the face before wrote its pixels, not
+//! after its loop's last, mispredicted branch). The same pixels (27 PNGs, `cmp`); moved
+//! between the steps by value, the walk cost memmove calls (17 % of the samples);
+//! written in place in two alternating slots, the two steps took 64 % of the samples
+//! against the one function's 63 %, and one thread 1.12x the time (7 alternating
+//! rounds; two threads 1.00x): no gain, not kept.
 
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
