@@ -680,7 +680,7 @@ impl TextureImage {
         // clamped into range; a guess only, since each chunk checks its own lanes.
         // (Loops and functions, not closures and `map`: a closure does not take the
         // caller's instruction set, and these had been left out of line, `floor` a
-        // call into libm: 14 % of a small-triangle frame's samples.)
+        // call into libm: 12 % of a small-triangle frame's samples.)
         let (mut fx, mut fy) = ([0i32; 3], [0i32; 3]);
         for (k, [u, v]) in uv.into_iter().enumerate() {
             fx[k] = window_cell(bilinear, wrap(u), w);

@@ -135,9 +135,10 @@
 //!   functions instead of closures and `map`: the closures had been compiled without
 //!   the fill's instruction sets, so the corners' cells were an out-of-line call with
 //!   `floor` a call into libm (perf, textured Gouraud at 480x270 on one thread, where
-//!   a triangle has a few pixels: 12.7 % of the samples in those calls and 1.5 % in
-//!   `floorf`). Zen 5 VM, alternating rounds against the closures, medians of the
-//!   per-round ratios: Gouraud at 480x270 on one thread 0.887 (7 rounds), at
+//!   a triangle has a few pixels, call graphs: 10.5 % of the samples in those calls
+//!   and 1.5 % in `floorf`; the corners' attributes, by `map` too, 1.6 %, made three
+//!   calls in the commit after). Zen 5 VM, alternating rounds against the closures,
+//!   medians of the per-round ratios: Gouraud at 480x270 on one thread 0.887 (7 rounds), at
 //!   1920x1080 on one 0.941 (9 rounds, a noisy spell; on two, medians of 7 rounds
 //!   2.90 → 2.69 ms), Phong on two threads 0.955; the same pixels (23 textured PNGs,
 //!   `cmp`).
