@@ -150,6 +150,23 @@
 //!   try had measured 3.0x: with a second caller, [`fill_batch`]'s `array::map`
 //!   closures were left out of line, and with them every intrinsic inside
 //!   (`channels!`, which writes them out, since).
+//! - the depth-tested scatters report what passed as a count and a bit per lane
+//!   ([`Passed`]: the lanes' bits or-ed under the pass mask, one instruction a
+//!   register) instead of a count per lane (a compare, a mask and a count per lane and
+//!   register: 4.4 % of the kernel's samples on the bunny at 640x480), and
+//!   [`checked_indices`] checks and fills the corners' indices a register at a time
+//!   (its loop over 24 indices had 6.4 %). AMD EPYC (Zen 5) VM, the bunny at 640x480
+//!   on one thread, 9 alternating rounds, per-round ratios against the build before:
+//!   0.941 (1.251 → 1.184 ms; the first change alone 0.980); the same PNGs (27
+//!   scenes, `cmp`).
+//! - lost: the depth-tested batch resolved in a tile of 16 columns by up to 16 rows
+//!   held in 512-bit rows on the stack (each triangle's row span a 16-bit mask, its
+//!   depths and colours computed for the tile row's 16 columns at once, the rows
+//!   written back once under the mask of what passed; no list, no conflict test, no
+//!   gather or scatter, and folds resolved in order). The same PNGs, but the bunny at
+//!   640x480 on one thread took 1.214 the time (7 rounds): a span of one or two
+//!   pixels used 2 of the 16 lanes, where the lanes across the batch's triangles are
+//!   mostly full, and its loop over each triangle's rows branched on empty spans.
 
 use super::masked::Written;
 use super::Scissor;
@@ -914,9 +931,16 @@ unsafe fn bounds(e: &Edges) -> [[i32; LANES]; 4] {
 /// The checks every kernel makes before reading a vertex: `None` (draw one by one)
 /// when the batch is empty, a buffer is short, an array or the scissor too large for
 /// the lanes' `i32` offsets, or an index is outside `vertices`; else the indices with
-/// the unused lanes repeating the first triangle (their pixels are not written).
+/// the unused lanes repeating the first triangle (their pixels are not written). The
+/// indices are checked and filled in lanes, a register a corner (a loop over the 24
+/// had 6 % of the depth-tested Gouraud kernel's samples, the bunny at 640x480).
+///
+/// # Safety
+///
+/// AVX2.
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
-fn checked_indices(
+unsafe fn checked_indices(
     batch: &Batch,
     vertices: usize,
     longest_array: usize,
@@ -926,6 +950,8 @@ fn checked_indices(
 ) -> Option<[[u32; LANES]; 3]> {
     let len = (scissor.row1 - scissor.row0) * scissor.width;
     if batch.len == 0
+        || vertices == 0
+        || vertices > longest_array
         || color.len() < len
         || depth.is_some_and(|d| d.len() < len)
         || longest_array > i32::MAX as usize / 4
@@ -934,17 +960,24 @@ fn checked_indices(
     {
         return None;
     }
-    let mut idx = batch.tris;
-    let mut bad = 0u32;
-    for k in 0..3 {
-        for l in 0..LANES {
-            if l >= batch.len {
-                idx[k][l] = idx[k][0];
-            }
-            bad |= u32::from(idx[k][l] as usize >= vertices);
+    let mut idx = [[0u32; LANES]; 3];
+    // SAFETY: AVX2 (the caller's); `vertices − 1` fits a `u32` (below `longest_array`).
+    unsafe {
+        let used = _mm256_cmpgt_epi32(
+            _mm256_set1_epi32(batch.len as i32),
+            _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+        );
+        let last = _mm256_set1_epi32((vertices - 1) as u32 as i32);
+        let mut inside = _mm256_set1_epi32(-1);
+        for k in 0..3 {
+            let given = _mm256_loadu_si256(batch.tris[k].as_ptr().cast());
+            let v = _mm256_blendv_epi8(_mm256_set1_epi32(batch.tris[k][0] as i32), given, used);
+            _mm256_storeu_si256(idx[k].as_mut_ptr().cast(), v);
+            // Unsigned `v ≤ vertices − 1` ⇔ `max(v, vertices − 1) = vertices − 1`.
+            inside = _mm256_and_si256(inside, _mm256_cmpeq_epi32(_mm256_max_epu32(v, last), last));
         }
+        (_mm256_movemask_epi8(inside) == -1).then_some(idx)
     }
-    (bad == 0).then_some(idx)
 }
 
 /// Adds triangle `l`'s `wrote` pixels and walk bounds (`r`, from [`bounds`]) to the
@@ -959,6 +992,28 @@ fn grow(pixels: &mut u64, rect: &mut [i32; 4], wrote: u32, r: &[[i32; LANES]; 4]
             rect[2].min(r[0][l]),
             rect[3].max(r[1][l]),
         ];
+    }
+}
+
+/// What a batch's depth-tested scatters wrote ([`scatter_depth_tested`],
+/// [`points_scattered`]): the pixels that passed, and bit `l` set where triangle `l`
+/// wrote any.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Passed {
+    pixels: u32,
+    lanes: u32,
+}
+
+/// [`grow`] for every triangle of `passed`: its pixels to the batch's count, the walk
+/// bounds of each lane that wrote to the rectangle.
+#[inline(always)]
+fn grow_passed(pixels: &mut u64, rect: &mut [i32; 4], passed: Passed, r: &[[i32; LANES]; 4]) {
+    *pixels += u64::from(passed.pixels);
+    let mut lanes = passed.lanes;
+    while lanes != 0 {
+        let l = lanes.trailing_zeros() as usize;
+        lanes &= lanes - 1;
+        grow(&mut 0, rect, 1, r, l);
     }
 }
 
@@ -1126,10 +1181,8 @@ unsafe fn fill_batch<const FLAT: bool, const PERSP: bool, const DEPTH: bool, con
                 longest: &longest[..rows],
                 count,
             };
-            if let Some(wrote) = scatter_depth_tested(color, depth, &spans, rgb, zs, flat) {
-                for (l, &w) in wrote.iter().enumerate().take(count) {
-                    grow(&mut pixels, &mut rect, w as u32, &r, l);
-                }
+            if let Some(passed) = scatter_depth_tested(color, depth, &spans, rgb, zs, flat) {
+                grow_passed(&mut pixels, &mut rect, passed, &r);
                 return done(pixels, rect);
             }
         }
@@ -1317,8 +1370,8 @@ const SCATTERED: usize = 16 * 8;
 /// depths and scatters of depths and colours, 16 pixels at a time, where the spans hold
 /// at most [`SCATTERED`] pixels and no pixel twice: then each pixel is tested against
 /// the depth the batch found, which is what the triangle-by-triangle writes in the
-/// batch's order give, in any order. Returns each lane's count of pixels that passed,
-/// or `None`, having written nothing, where a span leaves the buffers, the spans hold
+/// batch's order give, in any order. Returns the pixels that passed and the lanes
+/// they came from ([`Passed`]), or `None`, having written nothing, where a span leaves the buffers, the spans hold
 /// more pixels, or a pixel twice (two triangles of the batch over one pixel).
 ///
 /// # Safety
@@ -1334,7 +1387,7 @@ unsafe fn scatter_depth_tested(
     rgb: *const [[[u32; LANES]; COLS]; ROWS],
     zs: *const [[[f32; LANES]; COLS]; ROWS],
     flat: Option<__m256i>,
-) -> Option<[i32; LANES]> {
+) -> Option<Passed> {
     let Spans {
         at,
         n,
@@ -1375,8 +1428,7 @@ unsafe fn scatter_depth_tested(
         if list.named_twice() {
             return None;
         }
-        let mut wrote = [0i32; LANES];
-        let pass = list.depth_test(depth, count, &mut wrote);
+        let (pass, passed) = list.depth_test(depth);
         let (where_, total) = (&list.where_, list.total);
         let cbase = color.as_mut_ptr();
         for (r, &pass) in pass.iter().enumerate().take(total.div_ceil(16)) {
@@ -1384,7 +1436,7 @@ unsafe fn scatter_depth_tested(
             let v = _mm512_loadu_si512(rgbs.as_ptr().add(16 * r).cast());
             _mm512_mask_i32scatter_epi32::<4>(cbase.cast(), pass, at, v);
         }
-        Some(wrote)
+        Some(passed)
     }
 }
 
@@ -1403,8 +1455,8 @@ struct Lines<'a> {
 /// attributes computed by the operations of [`points_body`]'s loop (the same bits),
 /// lane by lane for each row and column, the pixels compressed into a list, tested for
 /// a pixel named twice, depth-tested by gathers and scatters, and those that pass
-/// shaded [`LANES`] at a time and written. Returns each lane's count of pixels that
-/// passed, or `None`, having written nothing, as [`scatter_depth_tested`] does.
+/// shaded [`LANES`] at a time and written. Returns what passed ([`Passed`]), or
+/// `None`, having written nothing, as [`scatter_depth_tested`] does.
 ///
 /// # Safety
 ///
@@ -1418,7 +1470,7 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
     spans: &Spans<'_>,
     lines: &Lines<'_>,
     shader: &S,
-) -> Option<[i32; LANES]> {
+) -> Option<Passed> {
     let Spans {
         at,
         n,
@@ -1492,8 +1544,7 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
         }
         // The depth test; the pixels that pass compressed again (where and attributes),
         // to be shaded.
-        let mut wrote = [0i32; LANES];
-        let pass = list.depth_test(depth, count, &mut wrote);
+        let (pass, written) = list.depth_test(depth);
         let (where_, total) = (&list.where_, list.total);
         let mut shade_at = [0i32; SCATTERED + 16];
         let mut shade_a = [[0f32; SCATTERED + 16]; N];
@@ -1530,12 +1581,13 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
                 color[shade_at[g + j] as usize] = c[j];
             }
         }
-        Some(wrote)
+        Some(written)
     }
 }
 
 /// A batch's pixels as a list ([`scatter_depth_tested`], [`points_scattered`]): their
-/// places in the band (`where_`), depths and lanes, the first `total` in use. Room for
+/// places in the band (`where_`), depths and lanes (`who`, lane `l` as the bit `1 << l`),
+/// the first `total` in use. Room for
 /// [`SCATTERED`] pixels and the 8 lanes a compressed store may write past them.
 #[cfg(target_arch = "x86_64")]
 struct PixelList {
@@ -1575,7 +1627,7 @@ impl PixelList {
         // SAFETY: the caller's instruction sets; `off ≤ SCATTERED`, so eight lanes from
         // there fit the arrays.
         unsafe {
-            let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            let lane = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
             _mm256_storeu_si256(
                 self.where_.as_mut_ptr().add(off).cast(),
                 _mm256_maskz_compress_epi32(m, places),
@@ -1604,25 +1656,23 @@ impl PixelList {
     /// Depth-tests the list against `depth`, 16 pixels at a time: one gather, an
     /// ordered `z < depth` (NaN never passes), the depths that pass scattered (no two
     /// places the same: [`PixelList::named_twice`] is false). Returns each register's
-    /// mask of the pixels that passed, and adds each of the first `count` lanes' passes
-    /// to `wrote`.
+    /// mask of the pixels that passed, and how many passed and whose (the `who` bits of
+    /// the pixels that passed, or-ed: one masked `or` a register, where a count per
+    /// lane took a compare, a mask and a count per lane and register).
     ///
     /// # Safety
     ///
     /// AVX2 and AVX-512 F and VL enabled in the caller; every place inside `depth`.
     #[inline(always)]
-    unsafe fn depth_test(
-        &self,
-        depth: &mut [f32],
-        count: usize,
-        wrote: &mut [i32; LANES],
-    ) -> [u16; SCATTERED / 16] {
+    unsafe fn depth_test(&self, depth: &mut [f32]) -> ([u16; SCATTERED / 16], Passed) {
         let total = self.total;
         // SAFETY: the caller's instruction sets and places; `total ≤ SCATTERED`, so
         // each 16-lane load from `16·r < total` fits the arrays.
         unsafe {
             let zbase = depth.as_mut_ptr();
             let mut passes = [0u16; SCATTERED / 16];
+            let mut pixels = 0u32;
+            let mut who = _mm512_setzero_si512();
             for (r, passes) in passes.iter_mut().enumerate().take(total.div_ceil(16)) {
                 let valid = ((1u32 << total.saturating_sub(16 * r).min(16)) - 1) as u16;
                 let at = _mm512_loadu_si512(self.where_.as_ptr().add(16 * r).cast());
@@ -1631,13 +1681,12 @@ impl PixelList {
                 let pass = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(valid, zv, old);
                 _mm512_mask_i32scatter_ps::<4>(zbase, pass, at, zv);
                 let w = _mm512_loadu_si512(self.who.as_ptr().add(16 * r).cast());
-                for (l, wrote) in wrote.iter_mut().enumerate().take(count) {
-                    *wrote +=
-                        (pass & _mm512_cmpeq_epi32_mask(w, _mm512_set1_epi32(l as i32))).count_ones() as i32;
-                }
+                who = _mm512_mask_or_epi32(who, pass, who, w);
+                pixels += pass.count_ones();
                 *passes = pass;
             }
-            passes
+            let lanes = _mm512_reduce_or_epi32(who) as u32;
+            (passes, Passed { pixels, lanes })
         }
     }
 }
@@ -1922,10 +1971,8 @@ unsafe fn points_body<
                 dx: &dx,
                 dadx: &dadx,
             };
-            if let Some(wrote) = points_scattered::<N, PERSP, S>(color, depth, &spans, &lines, shader) {
-                for (l, &w) in wrote.iter().enumerate().take(count) {
-                    grow(&mut pixels, &mut rect, w as u32, &r, l);
-                }
+            if let Some(passed) = points_scattered::<N, PERSP, S>(color, depth, &spans, &lines, shader) {
+                grow_passed(&mut pixels, &mut rect, passed, &r);
                 return done(pixels, rect);
             }
         }
@@ -2170,7 +2217,13 @@ mod tests {
         let ok = [(0, 0, 5, 3), (0, 1, 20, 2), (1, 2, 30, 1), (0, 4, 40, 2)];
         for flat in [false, true] {
             let (wrote, color, depth) = run(&ok, 3, flat);
-            assert_eq!(wrote.map(|w| w[..3].to_vec()), Some(vec![3, 0, 1]));
+            assert_eq!(
+                wrote,
+                Some(Passed {
+                    pixels: 4,
+                    lanes: 0b101
+                })
+            );
             let c = |l: u32| if flat { 9 } else { l };
             for i in 0..PIXELS {
                 let (want_c, want_z) = match i {
@@ -2183,7 +2236,7 @@ mod tests {
         }
         // A NaN depth never passes.
         let (wrote, color, _) = run(&[(0, 3, 8, 2)], 4, false);
-        assert_eq!(wrote.map(|w| w[3]), Some(0));
+        assert_eq!(wrote, Some(Passed { pixels: 0, lanes: 0 }));
         assert!(color.iter().all(|&c| c == 0));
         // Every lane's span of `len` pixels on rows `0..rows`, each in a place of its own.
         let spread = |rows: usize, len: i32| -> Vec<(usize, usize, i32, i32)> {
@@ -2197,7 +2250,13 @@ mod tests {
         let full = spread(rows, len);
         let (wrote, color, _) = run(&full, LANES, false);
         let passed = 2 * len;
-        assert_eq!(wrote, Some([passed, 0, passed, 0, passed, 0, passed, 0]));
+        assert_eq!(
+            wrote,
+            Some(Passed {
+                pixels: 4 * passed as u32,
+                lanes: 0b0101_0101
+            })
+        );
         assert_eq!(color.iter().filter(|&&c| c != 0).count(), 4 * passed as usize);
         // Refused, nothing written: a pixel in two spans (lane 2's row over lane 0's),
         // a pixel of the last register also in the first, one pixel more than the
