@@ -159,6 +159,15 @@
 //!   on one thread, 9 alternating rounds, per-round ratios against the build before:
 //!   0.941 (1.251 → 1.184 ms; the first change alone 0.980); the same PNGs (27
 //!   scenes, `cmp`).
+//! - the pixel lists of the depth-tested scatters, and the Phong batches' attribute
+//!   and shading queues, left uninitialised (read only where written: the list's
+//!   loads masked by its length or the pass mask): their zeroing had 7 % of the
+//!   Gouraud kernel's samples, and the Phong batches zeroed about 6.6 KB a batch; the
+//!   rectangle of the lanes that wrote in lanes, not by a loop over their bits (3.8 %).
+//!   9 alternating rounds, per-round ratios against 8fdad5c, one thread, 640x480: the
+//!   bunny in Gouraud 0.844 (the fastest frames 0.927, where the two changes above
+//!   gave 0.955), in Phong 0.845 (1.281 → 1.100 ms); the bumpy million-face mesh at
+//!   1080p on two threads 0.827 (5 rounds, 23.8 → 17.8 ms). The same PNGs.
 //! - lost: the depth-tested batch resolved in a tile of 16 columns by up to 16 rows
 //!   held in 512-bit rows on the stack (each triangle's row span a 16-bit mask, its
 //!   depths and colours computed for the tile row's 16 columns at once, the rows
@@ -459,6 +468,8 @@ unsafe fn fill_flat_depth_scattered(
 
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
+#[cfg(target_arch = "x86_64")]
+use std::mem::MaybeUninit;
 
 /// `v < lo ? … : …` clamps by compares: `min(max(v, lo), hi)` (`vmaxps`, `vminps`), as
 /// [`super::span::clamp`] (NaN to `lo`).
@@ -1005,15 +1016,69 @@ struct Passed {
 }
 
 /// [`grow`] for every triangle of `passed`: its pixels to the batch's count, the walk
-/// bounds of each lane that wrote to the rectangle.
+/// bounds of each lane that wrote to the rectangle (in lanes: a loop over the lanes'
+/// bits had 3.8 % of the depth-tested Gouraud kernel's samples, the bunny at 640x480).
+///
+/// # Safety
+///
+/// AVX2.
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
-fn grow_passed(pixels: &mut u64, rect: &mut [i32; 4], passed: Passed, r: &[[i32; LANES]; 4]) {
+unsafe fn grow_passed(pixels: &mut u64, rect: &mut [i32; 4], passed: Passed, r: &[[i32; LANES]; 4]) {
     *pixels += u64::from(passed.pixels);
-    let mut lanes = passed.lanes;
-    while lanes != 0 {
-        let l = lanes.trailing_zeros() as usize;
-        lanes &= lanes - 1;
-        grow(&mut 0, rect, 1, r, l);
+    if passed.lanes == 0 {
+        return;
+    }
+    // SAFETY: AVX2 (the caller's).
+    unsafe {
+        let bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+        let on = _mm256_cmpeq_epi32(
+            _mm256_and_si256(_mm256_set1_epi32(passed.lanes as i32), bits),
+            bits,
+        );
+        let (low, high) = (_mm256_set1_epi32(i32::MAX), _mm256_set1_epi32(i32::MIN));
+        // Lanes `on` of `r[k]`, `none` in the others.
+        macro_rules! of {
+            ($k:literal, $none:expr) => {
+                _mm256_blendv_epi8($none, _mm256_loadu_si256(r[$k].as_ptr().cast()), on)
+            };
+        }
+        *rect = [
+            rect[0].min(lanes_min(of!(2, low))),
+            rect[1].max(lanes_max(of!(3, high))),
+            rect[2].min(lanes_min(of!(0, low))),
+            rect[3].max(lanes_max(of!(1, high))),
+        ];
+    }
+}
+
+/// The least of eight lanes.
+///
+/// # Safety
+///
+/// AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn lanes_min(v: __m256i) -> i32 {
+    unsafe {
+        let v4 = _mm_min_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256::<1>(v));
+        let v2 = _mm_min_epi32(v4, _mm_shuffle_epi32::<0b00_00_11_10>(v4));
+        _mm_cvtsi128_si32(_mm_min_epi32(v2, _mm_shuffle_epi32::<0b00_00_00_01>(v2)))
+    }
+}
+
+/// The greatest of eight lanes.
+///
+/// # Safety
+///
+/// AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn lanes_max(v: __m256i) -> i32 {
+    unsafe {
+        let v4 = _mm_max_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256::<1>(v));
+        let v2 = _mm_max_epi32(v4, _mm_shuffle_epi32::<0b00_00_11_10>(v4));
+        _mm_cvtsi128_si32(_mm_max_epi32(v2, _mm_shuffle_epi32::<0b00_00_00_01>(v2)))
     }
 }
 
@@ -1397,13 +1462,13 @@ unsafe fn scatter_depth_tested(
     unsafe {
         let lanes = ((1u32 << count) - 1) as __mmask8;
         let len = color.len().min(depth.len());
-        if !scatterable(spans, len) {
-            return None;
-        }
+        scatterable(spans, len)?;
         // The pixels in a row, each row and column's lanes compressed after the last,
         // and their colours at the same offsets.
         let mut list = PixelList::new();
-        let mut rgbs = [0u32; SCATTERED + LANES];
+        // Not initialised: read under the pass masks only, as the list (`PixelList`).
+        let mut rgbs = MaybeUninit::<[u32; SCATTERED + LANES]>::uninit();
+        let rgbs = rgbs.as_mut_ptr().cast::<u32>();
         for (k, &len) in longest.iter().enumerate() {
             let (atk, nk) = (
                 _mm256_loadu_si256(at[k].as_ptr().cast()),
@@ -1419,21 +1484,18 @@ unsafe fn scatter_depth_tested(
                     None => _mm256_loadu_si256((&raw const (*rgb)[k][p]).cast()),
                 };
                 // `off ≤ SCATTERED` (`push`): eight lanes from there fit the array.
-                _mm256_storeu_si256(
-                    rgbs.as_mut_ptr().add(off).cast(),
-                    _mm256_maskz_compress_epi32(m, v),
-                );
+                _mm256_storeu_si256(rgbs.add(off).cast(), _mm256_maskz_compress_epi32(m, v));
             }
         }
         if list.named_twice() {
             return None;
         }
         let (pass, passed) = list.depth_test(depth);
-        let (where_, total) = (&list.where_, list.total);
+        let (where_, total) = (list.places(), list.total);
         let cbase = color.as_mut_ptr();
         for (r, &pass) in pass.iter().enumerate().take(total.div_ceil(16)) {
-            let at = _mm512_loadu_si512(where_.as_ptr().add(16 * r).cast());
-            let v = _mm512_loadu_si512(rgbs.as_ptr().add(16 * r).cast());
+            let at = _mm512_maskz_loadu_epi32(pass, where_.add(16 * r));
+            let v = _mm512_maskz_loadu_epi32(pass, rgbs.add(16 * r).cast());
             _mm512_mask_i32scatter_epi32::<4>(cbase.cast(), pass, at, v);
         }
         Some(passed)
@@ -1479,13 +1541,13 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
     } = *spans;
     unsafe {
         let lanes = ((1u32 << count) - 1) as __mmask8;
-        if !scatterable(spans, color.len().min(depth.len())) {
-            return None;
-        }
+        scatterable(spans, color.len().min(depth.len()))?;
         // Every pixel, compressed row by row and column by column, and its attributes
         // at the same offsets.
         let mut list = PixelList::new();
-        let mut attrs = [[0f32; SCATTERED + LANES]; N];
+        // Not initialised: read under the pass masks only, as the list (`PixelList`).
+        let mut attrs = MaybeUninit::<[[f32; SCATTERED + LANES]; N]>::uninit();
+        let attrs = attrs.as_mut_ptr();
         let (x0, dz, dw) = (
             _mm256_loadu_ps(lines.dx[0].as_ptr()),
             _mm256_loadu_ps(lines.dx[1].as_ptr()),
@@ -1535,7 +1597,10 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
                     if PERSP {
                         v = _mm256_mul_ps(v, q);
                     }
-                    _mm256_storeu_ps(attrs[ch].as_mut_ptr().add(off), _mm256_maskz_compress_ps(m, v));
+                    _mm256_storeu_ps(
+                        (&raw mut (*attrs)[ch]).cast::<f32>().add(off),
+                        _mm256_maskz_compress_ps(m, v),
+                    );
                 }
             }
         }
@@ -1545,21 +1610,24 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
         // The depth test; the pixels that pass compressed again (where and attributes),
         // to be shaded.
         let (pass, written) = list.depth_test(depth);
-        let (where_, total) = (&list.where_, list.total);
-        let mut shade_at = [0i32; SCATTERED + 16];
-        let mut shade_a = [[0f32; SCATTERED + 16]; N];
+        let (where_, total) = (list.places(), list.total);
+        // Not initialised: the first `passed` are written (by the compressed stores)
+        // before they are read.
+        let mut shade_at = MaybeUninit::<[i32; SCATTERED + 16]>::uninit();
+        let mut shade_a = MaybeUninit::<[[f32; SCATTERED + 16]; N]>::uninit();
+        let (shade_at, shade_a) = (shade_at.as_mut_ptr(), shade_a.as_mut_ptr());
         let mut passed = 0usize;
         for (r, &pass) in pass.iter().enumerate().take(total.div_ceil(16)) {
-            let at = _mm512_loadu_si512(where_.as_ptr().add(16 * r).cast());
+            let at = _mm512_maskz_loadu_epi32(pass, where_.add(16 * r));
             // `passed ≤ 16·r`: sixteen lanes from there fit the arrays.
             _mm512_storeu_si512(
-                shade_at.as_mut_ptr().add(passed).cast(),
+                shade_at.cast::<i32>().add(passed).cast(),
                 _mm512_maskz_compress_epi32(pass, at),
             );
             for ch in 0..N {
-                let v = _mm512_loadu_ps(attrs[ch].as_ptr().add(16 * r));
+                let v = _mm512_maskz_loadu_ps(pass, (&raw const (*attrs)[ch]).cast::<f32>().add(16 * r));
                 _mm512_storeu_ps(
-                    shade_a[ch].as_mut_ptr().add(passed),
+                    (&raw mut (*shade_a)[ch]).cast::<f32>().add(passed),
                     _mm512_maskz_compress_ps(pass, v),
                 );
             }
@@ -1572,13 +1640,13 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
             let mut a = [[0f32; LANES]; N];
             for ch in 0..N {
                 for (j, v) in a[ch].iter_mut().enumerate() {
-                    *v = shade_a[ch][g + if j < k { j } else { 0 }];
+                    *v = (*shade_a)[ch][g + if j < k { j } else { 0 }];
                 }
             }
             let c = shader.point_colors(&a);
             for j in 0..k {
                 // A pixel of a span, inside `color` (`scatterable`).
-                color[shade_at[g + j] as usize] = c[j];
+                color[(*shade_at)[g + j] as usize] = c[j];
             }
         }
         Some(written)
@@ -1587,13 +1655,15 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
 
 /// A batch's pixels as a list ([`scatter_depth_tested`], [`points_scattered`]): their
 /// places in the band (`where_`), depths and lanes (`who`, lane `l` as the bit `1 << l`),
-/// the first `total` in use. Room for
-/// [`SCATTERED`] pixels and the 8 lanes a compressed store may write past them.
+/// the first `total` in use. Room for [`SCATTERED`] pixels and the 8 lanes a
+/// compressed store may write past them. Not initialised: only the first `total` lanes
+/// are read, by masked loads (zeroing the three arrays had 7 % of the depth-tested
+/// Gouraud kernel's samples, the bunny at 640x480).
 #[cfg(target_arch = "x86_64")]
 struct PixelList {
-    where_: [i32; SCATTERED + LANES],
-    z: [f32; SCATTERED + LANES],
-    who: [i32; SCATTERED + LANES],
+    where_: MaybeUninit<[i32; SCATTERED + LANES]>,
+    z: MaybeUninit<[f32; SCATTERED + LANES]>,
+    who: MaybeUninit<[i32; SCATTERED + LANES]>,
     total: usize,
 }
 
@@ -1603,11 +1673,23 @@ impl PixelList {
     #[inline(always)]
     fn new() -> Self {
         PixelList {
-            where_: [0; SCATTERED + LANES],
-            z: [0.0; SCATTERED + LANES],
-            who: [0; SCATTERED + LANES],
+            where_: MaybeUninit::uninit(),
+            z: MaybeUninit::uninit(),
+            who: MaybeUninit::uninit(),
             total: 0,
         }
+    }
+
+    /// The places of the list (`where_`), the first `total` written.
+    #[inline(always)]
+    fn places(&self) -> *const i32 {
+        self.where_.as_ptr().cast()
+    }
+
+    /// The mask of the lanes of register `r` (pixels `16·r..16·r + 16`) in the list.
+    #[inline(always)]
+    fn valid(&self, r: usize) -> u16 {
+        ((1u32 << self.total.saturating_sub(16 * r).min(16)) - 1) as u16
     }
 
     /// Appends the lanes of `m` (their places and depths compressed, in lane order)
@@ -1629,12 +1711,15 @@ impl PixelList {
         unsafe {
             let lane = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
             _mm256_storeu_si256(
-                self.where_.as_mut_ptr().add(off).cast(),
+                self.where_.as_mut_ptr().cast::<i32>().add(off).cast(),
                 _mm256_maskz_compress_epi32(m, places),
             );
-            _mm256_storeu_ps(self.z.as_mut_ptr().add(off), _mm256_maskz_compress_ps(m, z));
+            _mm256_storeu_ps(
+                self.z.as_mut_ptr().cast::<f32>().add(off),
+                _mm256_maskz_compress_ps(m, z),
+            );
             _mm256_storeu_si256(
-                self.who.as_mut_ptr().add(off).cast(),
+                self.who.as_mut_ptr().cast::<i32>().add(off).cast(),
                 _mm256_maskz_compress_epi32(m, lane),
             );
         }
@@ -1650,7 +1735,7 @@ impl PixelList {
     #[inline(always)]
     unsafe fn named_twice(&self) -> bool {
         // SAFETY: the caller's instruction sets.
-        unsafe { named_twice(&self.where_, self.total) }
+        unsafe { named_twice(self.places(), self.total) }
     }
 
     /// Depth-tests the list against `depth`, 16 pixels at a time: one gather, an
@@ -1674,13 +1759,13 @@ impl PixelList {
             let mut pixels = 0u32;
             let mut who = _mm512_setzero_si512();
             for (r, passes) in passes.iter_mut().enumerate().take(total.div_ceil(16)) {
-                let valid = ((1u32 << total.saturating_sub(16 * r).min(16)) - 1) as u16;
-                let at = _mm512_loadu_si512(self.where_.as_ptr().add(16 * r).cast());
+                let valid = self.valid(r);
+                let at = _mm512_maskz_loadu_epi32(valid, self.places().add(16 * r));
                 let old = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), valid, at, zbase.cast_const());
-                let zv = _mm512_loadu_ps(self.z.as_ptr().add(16 * r));
+                let zv = _mm512_maskz_loadu_ps(valid, self.z.as_ptr().cast::<f32>().add(16 * r));
                 let pass = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(valid, zv, old);
                 _mm512_mask_i32scatter_ps::<4>(zbase, pass, at, zv);
-                let w = _mm512_loadu_si512(self.who.as_ptr().add(16 * r).cast());
+                let w = _mm512_maskz_loadu_epi32(valid, self.who.as_ptr().cast::<i32>().add(16 * r));
                 who = _mm512_mask_or_epi32(who, pass, who, w);
                 pixels += pass.count_ones();
                 *passes = pass;
@@ -1693,14 +1778,14 @@ impl PixelList {
 
 /// Whether the batch's spans may go to [`scatter_depth_tested`] or [`points_scattered`]:
 /// every span with pixels within the first `len` pixels of the band (signed: the
-/// lengths fit), and at most [`SCATTERED`] pixels in all.
+/// lengths fit), and at most [`SCATTERED`] pixels in all; `Some` of the pixels if so.
 ///
 /// # Safety
 ///
 /// AVX2 and AVX-512 F and VL enabled in the caller.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn scatterable(spans: &Spans<'_>, len: usize) -> bool {
+unsafe fn scatterable(spans: &Spans<'_>, len: usize) -> Option<usize> {
     let Spans {
         at,
         n,
@@ -1710,7 +1795,7 @@ unsafe fn scatterable(spans: &Spans<'_>, len: usize) -> bool {
     unsafe {
         let lanes = ((1u32 << count) - 1) as __mmask8;
         let Ok(len) = i32::try_from(len) else {
-            return false;
+            return None;
         };
         let end = _mm256_set1_epi32(len);
         let zero = _mm256_setzero_si256();
@@ -1727,12 +1812,13 @@ unsafe fn scatterable(spans: &Spans<'_>, len: usize) -> bool {
             );
             let used = _mm256_and_si256(_mm256_cmpgt_epi32(n, zero), out);
             if _mm256_movemask_epi8(used) & lane_bytes(count) != 0 {
-                return false;
+                return None;
             }
         }
         let s4 = _mm_add_epi32(_mm256_castsi256_si128(sum), _mm256_extracti128_si256::<1>(sum));
         let s2 = _mm_add_epi32(s4, _mm_shuffle_epi32::<0b00_00_11_10>(s4));
-        _mm_cvtsi128_si32(_mm_add_epi32(s2, _mm_shuffle_epi32::<0b00_00_00_01>(s2))) <= SCATTERED as i32
+        let pixels = _mm_cvtsi128_si32(_mm_add_epi32(s2, _mm_shuffle_epi32::<0b00_00_00_01>(s2)));
+        (pixels <= SCATTERED as i32).then_some(pixels as usize)
     }
 }
 
@@ -1746,21 +1832,22 @@ unsafe fn scatterable(spans: &Spans<'_>, len: usize) -> bool {
 /// AVX2 and AVX-512 F, VL and CD enabled in the caller; `total ≤ SCATTERED`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn named_twice(where_: &[i32; SCATTERED + LANES], total: usize) -> bool {
+unsafe fn named_twice(where_: *const i32, total: usize) -> bool {
     unsafe {
         let lanes_of = |from: usize, width: usize| total.saturating_sub(from).min(width);
         let ones = _mm512_set1_epi32(-1);
         let mut conflict = 0u16;
         for r in 0..total.div_ceil(16) {
             let m = ((1u32 << lanes_of(16 * r, 16)) - 1) as u16;
-            let v = _mm512_loadu_si512(where_.as_ptr().add(16 * r).cast());
+            let v = _mm512_maskz_loadu_epi32(m, where_.add(16 * r));
             conflict |= _mm512_test_epi32_mask(_mm512_maskz_conflict_epi32(m, v), ones);
         }
         for h in 2..total.div_ceil(8) {
             let m = (((1u32 << lanes_of(8 * h, 8)) - 1) << 8) as u16;
-            let y = _mm256_loadu_si256(where_.as_ptr().add(8 * h).cast());
+            let y = _mm256_maskz_loadu_epi32((m >> 8) as u8, where_.add(8 * h));
+            // Whole halves: `8·g + 8 ≤ 8·h < total`.
             for g in 0..(h & !1) {
-                let x = _mm256_loadu_si256(where_.as_ptr().add(8 * g).cast());
+                let x = _mm256_loadu_si256(where_.add(8 * g).cast());
                 let pair = _mm512_inserti64x4::<1>(_mm512_castsi256_si512(x), y);
                 conflict |= _mm512_test_epi32_mask(_mm512_maskz_conflict_epi32(m, pair), ones);
             }
