@@ -168,6 +168,13 @@
 //!   bunny in Gouraud 0.844 (the fastest frames 0.927, where the two changes above
 //!   gave 0.955), in Phong 0.845 (1.281 → 1.100 ms); the bumpy million-face mesh at
 //!   1080p on two threads 0.827 (5 rounds, 23.8 → 17.8 ms). The same PNGs.
+//! - no gain: a batch of at most 16 pixels listed in one 512-bit register a field
+//!   (each row and column's lanes compressed and expanded after the last, so that
+//!   the conflict test, the gather and the scatters read registers, not the 16-lane
+//!   loads of a list written by 8-lane stores, which cannot take their data from
+//!   them). `perf` put the kernel at 45.3, 43.4 and 46.1 % of the bunny's frame at
+//!   640x480 against 47.2, 47.2 and 47.1 %, but 15 alternating rounds gave 0.991 the
+//!   time (fastest frames 0.993): not kept.
 //! - lost: the depth-tested batch resolved in a tile of 16 columns by up to 16 rows
 //!   held in 512-bit rows on the stack (each triangle's row span a 16-bit mask, its
 //!   depths and colours computed for the tile row's 16 columns at once, the rows
