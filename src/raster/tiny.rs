@@ -168,6 +168,12 @@
 //!   bunny in Gouraud 0.844 (the fastest frames 0.927, where the two changes above
 //!   gave 0.955), in Phong 0.845 (1.281 → 1.100 ms); the bumpy million-face mesh at
 //!   1080p on two threads 0.827 (5 rounds, 23.8 → 17.8 ms). The same PNGs.
+//! - the Phong batches' shading queue read a group at a time: each attribute by one
+//!   masked load and a blend (the lanes past the last pixel repeat the group's
+//!   first, as before), the colours written by one masked scatter, where eight
+//!   scalar loads an attribute and eight bounds-checked stores had been. 9 alternating
+//!   rounds against the build before, the same PNGs: the bunny in Phong at 640x480 on
+//!   one thread 0.939 (1.031 → 0.970 ms), at 1080p on two threads 0.890 (7 rounds).
 //! - no gain: a batch of at most 16 pixels listed in one 512-bit register a field
 //!   (each row and column's lanes compressed and expanded after the last, so that
 //!   the conflict test, the gather and the scatters read registers, not the 16-lane
@@ -1642,19 +1648,25 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
         }
         // Shaded `LANES` at a time; the lanes past the last pixel repeat the group's
         // first (shaded, not written), as the queue of `points_body` does.
+        // A group's attributes by one masked load and a blend each, its colours by one
+        // masked scatter (the pixels are distinct, and inside `color`: `scatterable`).
         for g in (0..passed).step_by(LANES) {
-            let k = (passed - g).min(LANES);
+            let group = ((1u32 << (passed - g).min(LANES)) - 1) as __mmask8;
             let mut a = [[0f32; LANES]; N];
             for ch in 0..N {
-                for (j, v) in a[ch].iter_mut().enumerate() {
-                    *v = (*shade_a)[ch][g + if j < k { j } else { 0 }];
-                }
+                let from = (&raw const (*shade_a)[ch]).cast::<f32>().add(g);
+                let v =
+                    _mm256_mask_blend_ps(group, _mm256_set1_ps(*from), _mm256_maskz_loadu_ps(group, from));
+                _mm256_storeu_ps(a[ch].as_mut_ptr(), v);
             }
             let c = shader.point_colors(&a);
-            for j in 0..k {
-                // A pixel of a span, inside `color` (`scatterable`).
-                color[(*shade_at)[g + j] as usize] = c[j];
-            }
+            let at = _mm256_maskz_loadu_epi32(group, shade_at.cast::<i32>().add(g));
+            _mm256_mask_i32scatter_epi32::<4>(
+                color.as_mut_ptr().cast(),
+                group,
+                at,
+                _mm256_loadu_si256(c.as_ptr().cast()),
+            );
         }
         Some(written)
     }
