@@ -174,6 +174,11 @@
 //!   scalar loads an attribute and eight bounds-checked stores had been. 9 alternating
 //!   rounds against the build before, the same PNGs: the bunny in Phong at 640x480 on
 //!   one thread 0.939 (1.031 → 0.970 ms), at 1080p on two threads 0.890 (7 rounds).
+//! - no gain either: the Phong queue of a batch of at most 16 pixels kept compressed
+//!   in registers and shaded from their halves (`perf` had 15 % of the kernel's
+//!   samples on the queue's masked loads): 9 alternating rounds, the bunny in Phong at
+//!   640x480 on one thread, 1.070 the time (fastest frames 1.045); the kernel's share
+//!   50.4, 48.3, 49.4 % against 50.0, 49.5, 46.0 %. Not kept.
 //! - no gain: a batch of at most 16 pixels listed in one 512-bit register a field
 //!   (each row and column's lanes compressed and expanded after the last, so that
 //!   the conflict test, the gather and the scatters read registers, not the 16-lane
