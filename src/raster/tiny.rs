@@ -926,9 +926,7 @@ unsafe fn row_spans(e: &Edges, k: usize, scissor: Scissor) -> RowSpans {
         let width = _mm256_set1_epi32(scissor.width as i32);
         let row_at = _mm256_mullo_epi32(_mm256_add_epi32(e.band_row, _mm256_set1_epi32(k as i32)), width);
         // The longest span of the row, over all lanes (the unused ones repeat lane 0).
-        let l4 = _mm_max_epi32(_mm256_castsi256_si128(len), _mm256_extracti128_si256::<1>(len));
-        let l2 = _mm_max_epi32(l4, _mm_shuffle_epi32::<0b00_00_11_10>(l4));
-        let longest = _mm_cvtsi128_si32(_mm_max_epi32(l2, _mm_shuffle_epi32::<0b00_00_00_01>(l2)));
+        let longest = lane_extreme::<true>(len);
         RowSpans {
             dy,
             first: b0,
@@ -1062,41 +1060,44 @@ unsafe fn grow_passed(pixels: &mut u64, rect: &mut [i32; 4], passed: Passed, r: 
             };
         }
         *rect = [
-            rect[0].min(lanes_min(of!(2, low))),
-            rect[1].max(lanes_max(of!(3, high))),
-            rect[2].min(lanes_min(of!(0, low))),
-            rect[3].max(lanes_max(of!(1, high))),
+            rect[0].min(lane_extreme::<false>(of!(2, low))),
+            rect[1].max(lane_extreme::<true>(of!(3, high))),
+            rect[2].min(lane_extreme::<false>(of!(0, low))),
+            rect[3].max(lane_extreme::<true>(of!(1, high))),
         ];
     }
 }
 
-/// The least of eight lanes.
+/// The least of eight lanes, or with `MAX` the greatest.
 ///
 /// # Safety
 ///
 /// AVX2.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn lanes_min(v: __m256i) -> i32 {
+unsafe fn lane_extreme<const MAX: bool>(v: __m256i) -> i32 {
     unsafe {
-        let v4 = _mm_min_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256::<1>(v));
-        let v2 = _mm_min_epi32(v4, _mm_shuffle_epi32::<0b00_00_11_10>(v4));
-        _mm_cvtsi128_si32(_mm_min_epi32(v2, _mm_shuffle_epi32::<0b00_00_00_01>(v2)))
+        let v4 = pick::<MAX>(_mm256_castsi256_si128(v), _mm256_extracti128_si256::<1>(v));
+        let v2 = pick::<MAX>(v4, _mm_shuffle_epi32::<0b00_00_11_10>(v4));
+        _mm_cvtsi128_si32(pick::<MAX>(v2, _mm_shuffle_epi32::<0b00_00_00_01>(v2)))
     }
 }
 
-/// The greatest of eight lanes.
+/// The lanes' minima of `a` and `b`, or with `MAX` their maxima (a function, not a
+/// closure, so that it takes its caller's instruction sets).
 ///
 /// # Safety
 ///
-/// AVX2.
+/// SSE4.1.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn lanes_max(v: __m256i) -> i32 {
+unsafe fn pick<const MAX: bool>(a: __m128i, b: __m128i) -> __m128i {
     unsafe {
-        let v4 = _mm_max_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256::<1>(v));
-        let v2 = _mm_max_epi32(v4, _mm_shuffle_epi32::<0b00_00_11_10>(v4));
-        _mm_cvtsi128_si32(_mm_max_epi32(v2, _mm_shuffle_epi32::<0b00_00_00_01>(v2)))
+        if MAX {
+            _mm_max_epi32(a, b)
+        } else {
+            _mm_min_epi32(a, b)
+        }
     }
 }
 
