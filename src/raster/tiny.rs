@@ -1455,8 +1455,9 @@ const SCATTERED: usize = 16 * 8;
 /// at most [`SCATTERED`] pixels and no pixel twice: then each pixel is tested against
 /// the depth the batch found, which is what the triangle-by-triangle writes in the
 /// batch's order give, in any order. Returns the pixels that passed and the lanes
-/// they came from ([`Passed`]), or `None`, having written nothing, where a span leaves the buffers, the spans hold
-/// more pixels, or a pixel twice (two triangles of the batch over one pixel).
+/// they came from ([`Passed`]), or `None`, having written nothing, where a span leaves
+/// the buffers, the spans hold more pixels, or a pixel twice (two triangles of the
+/// batch over one pixel).
 ///
 /// # Safety
 ///
