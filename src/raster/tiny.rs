@@ -1482,7 +1482,9 @@ unsafe fn scatter_depth_tested(
     unsafe {
         let lanes = ((1u32 << count) - 1) as __mmask8;
         let len = color.len().min(depth.len());
-        scatterable(spans, len)?;
+        if !scatterable(spans, len) {
+            return None;
+        }
         // The pixels in a row, each row and column's lanes compressed after the last,
         // and their colours at the same offsets.
         let mut list = PixelList::new();
@@ -1561,7 +1563,9 @@ unsafe fn points_scattered<const N: usize, const PERSP: bool, S: PointColors<N>>
     } = *spans;
     unsafe {
         let lanes = ((1u32 << count) - 1) as __mmask8;
-        scatterable(spans, color.len().min(depth.len()))?;
+        if !scatterable(spans, color.len().min(depth.len())) {
+            return None;
+        }
         // Every pixel, compressed row by row and column by column, and its attributes
         // at the same offsets.
         let mut list = PixelList::new();
@@ -1804,14 +1808,14 @@ impl PixelList {
 
 /// Whether the batch's spans may go to [`scatter_depth_tested`] or [`points_scattered`]:
 /// every span with pixels within the first `len` pixels of the band (signed: the
-/// lengths fit), and at most [`SCATTERED`] pixels in all; `Some` of the pixels if so.
+/// lengths fit), and at most [`SCATTERED`] pixels in all.
 ///
 /// # Safety
 ///
 /// AVX2 and AVX-512 F and VL enabled in the caller.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn scatterable(spans: &Spans<'_>, len: usize) -> Option<usize> {
+unsafe fn scatterable(spans: &Spans<'_>, len: usize) -> bool {
     let Spans {
         at,
         n,
@@ -1821,7 +1825,7 @@ unsafe fn scatterable(spans: &Spans<'_>, len: usize) -> Option<usize> {
     unsafe {
         let lanes = ((1u32 << count) - 1) as __mmask8;
         let Ok(len) = i32::try_from(len) else {
-            return None;
+            return false;
         };
         let end = _mm256_set1_epi32(len);
         let zero = _mm256_setzero_si256();
@@ -1838,13 +1842,12 @@ unsafe fn scatterable(spans: &Spans<'_>, len: usize) -> Option<usize> {
             );
             let used = _mm256_and_si256(_mm256_cmpgt_epi32(n, zero), out);
             if _mm256_movemask_epi8(used) & lane_bytes(count) != 0 {
-                return None;
+                return false;
             }
         }
         let s4 = _mm_add_epi32(_mm256_castsi256_si128(sum), _mm256_extracti128_si256::<1>(sum));
         let s2 = _mm_add_epi32(s4, _mm_shuffle_epi32::<0b00_00_11_10>(s4));
-        let pixels = _mm_cvtsi128_si32(_mm_add_epi32(s2, _mm_shuffle_epi32::<0b00_00_00_01>(s2)));
-        (pixels <= SCATTERED as i32).then_some(pixels as usize)
+        _mm_cvtsi128_si32(_mm_add_epi32(s2, _mm_shuffle_epi32::<0b00_00_00_01>(s2))) <= SCATTERED as i32
     }
 }
 
