@@ -71,6 +71,19 @@
 //!   21 % of the textured Gouraud fill's samples (nearest, one thread) just after its
 //!   one gather, 0.4 % after the change; the timings of that session were too noisy
 //!   to show it (an A/A run of one binary against its copy gave 0.88).
+//! - a triangle whose footprints' cells lie within 4×4 texels (the seed sphere's, two
+//!   texels a side at 256x128) takes `WindowZmm::Planes`: the 16 texels unpacked once
+//!   per triangle into one register per channel, so that each corner's channel is one
+//!   `vpermps`, where the 8×8 window took two permutations, a blend and the unpacking
+//!   (shift, mask, conversion, scale) per corner and chunk: perf had put 9.4 % of the
+//!   textured Gouraud frame's samples on that unpacking, 1.9 % on the permutations. The
+//!   same bits (the unpacking is the same operations on the same texels). Zen 5 VM,
+//!   `bench --size 1920x1080 --texture assets/textures/smooth.png`, with
+//!   `raster::packed_zmm`'s held chunks, against the build before both: one thread, 7
+//!   alternating rounds, per-round ratio 0.862 (fastest frames 0.884); two threads, 9
+//!   rounds, textured/untextured Gouraud 2.33 → 1.95x (per-round medians; 2.78 → 2.52 ms
+//!   against 1.19 ms), textured Phong 2.66 → 2.34 ms against 1.64 ms untextured Phong
+//!   (1.62 → 1.43x of the medians). Very noisy: the rounds ranged 1.65–2.60x.
 
 use glam::Vec3;
 use std::fmt;
@@ -662,7 +675,8 @@ impl TextureImage {
 
     /// The [`WindowZmm`] of the padded level 0 around the bilinear footprints (or with
     /// `bilinear` false the nearest texels) of a triangle with texture coordinates `uv`
-    /// at its corners: `None` when their cells are more than [`WindowZmm::SLACK`] apart
+    /// at its corners (a [`WindowZmm::Planes`] window where 4×4 texels hold them, else a
+    /// [`WindowZmm::Packed`] one): `None` when their cells are more than 6 apart
     /// (a minified texture) or the window would leave the level (a texture under 6
     /// texels a side).
     ///
@@ -687,12 +701,44 @@ impl TextureImage {
             fy[k] = window_cell(bilinear, clamp_v(v), h);
         }
         let stride = width as i32 + 2;
+        let src = self.padded.as_ptr();
+        let small = WindowZmm::SMALL as i32;
+        if let (Some(x0), Some(y0)) = (
+            window_origin(fx, stride, small),
+            window_origin(fy, height as i32 + 2, small),
+        ) {
+            // In range: x0 + 4 <= w + 2 and y0 + 4 <= h + 2, so every row's four texels
+            // lie in the padded level.
+            debug_assert!(((y0 + small - 1) * stride + x0 + small) as usize <= self.padded.len());
+            // SAFETY: the caller's AVX-512 F; the loads are in range (above).
+            unsafe {
+                // (Plain loads, not a closure: a closure does not take the caller's
+                // instruction set.)
+                let mut row = [_mm_setzero_si128(); 4];
+                for (q, row) in row.iter_mut().enumerate() {
+                    *row = _mm_loadu_si128(src.add(((y0 + q as i32) * stride + x0) as usize).cast());
+                }
+                let t = _mm512_inserti32x4::<3>(
+                    _mm512_inserti32x4::<2>(
+                        _mm512_inserti32x4::<1>(_mm512_castsi128_si512(row[0]), row[1]),
+                        row[2],
+                    ),
+                    row[3],
+                );
+                return Some(WindowZmm::Planes {
+                    origin: [x0, y0],
+                    planes: avx512::ch(t),
+                });
+            }
+        }
         let side = WindowZmm::SIDE as i32;
-        let (x0, y0) = (window_origin(fx, stride)?, window_origin(fy, height as i32 + 2)?);
+        let (x0, y0) = (
+            window_origin(fx, stride, side)?,
+            window_origin(fy, height as i32 + 2, side)?,
+        );
         // In range: x0 + 8 <= w + 2 and y0 + 8 <= h + 2, so every row's eight texels lie in
         // the padded level.
         debug_assert!(((y0 + side - 1) * stride + x0 + side) as usize <= self.padded.len());
-        let src = self.padded.as_ptr();
         // SAFETY: the caller's AVX-512 F; the loads are in range (above).
         unsafe {
             let mut rows = [_mm512_setzero_si512(); 4];
@@ -704,7 +750,7 @@ impl TextureImage {
                     _mm256_loadu_si256(src.add(at + stride as usize).cast()),
                 );
             }
-            Some(WindowZmm {
+            Some(WindowZmm::Packed {
                 origin: [x0, y0],
                 rows,
             })
@@ -755,16 +801,37 @@ impl TextureImage {
                     Some(win) if win.holds(fx, fy, live) => Some(win),
                     _ => None,
                 };
-                let (ta, tb, tc, td) = if let Some(win) = hit {
+                if let Some(&WindowZmm::Planes { origin, planes }) = hit {
+                    // The footprint's corners at dy·4 + dx, + 1, + 4 and + 5, each
+                    // channel one permutation of its plane.
+                    let k = WindowZmm::index::<2>(origin, fx, fy);
+                    let right = _mm512_add_epi32(k, _mm512_set1_epi32(1));
+                    let below = _mm512_add_epi32(k, _mm512_set1_epi32(WindowZmm::SMALL as i32));
+                    let diagonal = _mm512_add_epi32(right, _mm512_set1_epi32(WindowZmm::SMALL as i32));
+                    let mut out = [_mm512_setzero_ps(); 3];
+                    for ch in 0..3 {
+                        let p = planes[ch];
+                        let top =
+                            avx512::lerp(_mm512_permutexvar_ps(k, p), _mm512_permutexvar_ps(right, p), tx);
+                        let bottom = avx512::lerp(
+                            _mm512_permutexvar_ps(below, p),
+                            _mm512_permutexvar_ps(diagonal, p),
+                            tx,
+                        );
+                        out[ch] = avx512::lerp(top, bottom, ty);
+                    }
+                    return out;
+                }
+                let (ta, tb, tc, td) = if let Some(&WindowZmm::Packed { origin, rows }) = hit {
                     // The footprint's corners at dy·8 + dx, + 1, + 8 and + 9.
-                    let k = win.index(fx, fy);
+                    let k = WindowZmm::index::<3>(origin, fx, fy);
                     let side = _mm512_set1_epi32(WindowZmm::SIDE as i32);
                     let right = _mm512_add_epi32(k, _mm512_set1_epi32(1));
                     (
-                        win.texels(k),
-                        win.texels(right),
-                        win.texels(_mm512_add_epi32(k, side)),
-                        win.texels(_mm512_add_epi32(right, side)),
+                        WindowZmm::texels(&rows, k),
+                        WindowZmm::texels(&rows, right),
+                        WindowZmm::texels(&rows, _mm512_add_epi32(k, side)),
+                        WindowZmm::texels(&rows, _mm512_add_epi32(right, side)),
                     )
                 } else {
                     let src = self.padded.as_ptr();
@@ -790,10 +857,24 @@ impl TextureImage {
                 // Texel (i, j) is the padded level's (i + 1, j + 1).
                 let one = _mm512_set1_epi32(1);
                 let (pi, pj) = (_mm512_add_epi32(i, one), _mm512_add_epi32(j, one));
-                if let Some(win) = window {
-                    if win.holds(pi, pj, live) {
-                        return avx512::ch(win.texels(win.index(pi, pj)));
-                    }
+                match window {
+                    Some(win) if win.holds(pi, pj, live) => match *win {
+                        WindowZmm::Planes { origin, planes } => {
+                            let k = WindowZmm::index::<2>(origin, pi, pj);
+                            return [
+                                _mm512_permutexvar_ps(k, planes[0]),
+                                _mm512_permutexvar_ps(k, planes[1]),
+                                _mm512_permutexvar_ps(k, planes[2]),
+                            ];
+                        }
+                        WindowZmm::Packed { origin, rows } => {
+                            return avx512::ch(WindowZmm::texels(
+                                &rows,
+                                WindowZmm::index::<3>(origin, pi, pj),
+                            ));
+                        }
+                    },
+                    _ => {}
                 }
                 // In range: j·w + i < w·h, level 0's length; the minimum makes it so
                 // without a branch.
@@ -852,28 +933,36 @@ impl TextureImage {
     }
 }
 
-/// Eight rows of eight texels of the padded level 0 (rows `origin[1]..+ 8`, columns
-/// `origin[0]..+ 8`) in four AVX-512 registers, register `q` holding rows `2q` and
-/// `2q + 1`: the texels a magnified triangle's bilinear footprints (or nearest
-/// texels) read, looked up by permutations instead of gathers
-/// ([`TextureImage::window_zmm`]).
+/// The texels of the padded level 0 around a magnified triangle's bilinear footprints
+/// (or nearest texels), in AVX-512 registers, looked up by permutations instead of
+/// gathers ([`TextureImage::window_zmm`]).
 #[cfg(target_arch = "x86_64")]
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct WindowZmm {
-    origin: [i32; 2],
-    rows: [std::arch::x86_64::__m512i; 4],
+pub(crate) enum WindowZmm {
+    /// Four rows of four texels (rows `origin[1]..+ 4`, columns `origin[0]..+ 4`),
+    /// unpacked into one register per channel (texel `(dx, dy)` in lane `dy·4 + dx`):
+    /// each corner's channel is one permutation.
+    Planes {
+        origin: [i32; 2],
+        planes: [std::arch::x86_64::__m512; 3],
+    },
+    /// Eight rows of eight texels (rows `origin[1]..+ 8`, columns `origin[0]..+ 8`) in
+    /// four registers, register `q` holding rows `2q` and `2q + 1`.
+    Packed {
+        origin: [i32; 2],
+        rows: [std::arch::x86_64::__m512i; 4],
+    },
 }
 
 #[cfg(target_arch = "x86_64")]
 impl WindowZmm {
-    /// The window's side in texels.
+    /// The side in texels of a [`WindowZmm::Planes`] window.
+    const SMALL: usize = 4;
+    /// The side in texels of a [`WindowZmm::Packed`] window.
     const SIDE: usize = 8;
-    /// How far apart the footprints' first cells may lie along an axis (their 2×2
-    /// blocks then end inside the window).
-    const SLACK: i32 = Self::SIDE as i32 - 2;
 
     /// Whether every lane of `live` with footprint cell `(fx, fy)` has its 2×2 block in
-    /// the window: `0 <= fx − x0 <= SLACK`, the same for `y` (unsigned compares; a
+    /// the window: `0 <= fx − x0 <= side − 2`, the same for `y` (unsigned compares; a
     /// nearest texel, one cell, is held a fortiori).
     ///
     /// # Safety
@@ -887,49 +976,57 @@ impl WindowZmm {
         live: u16,
     ) -> bool {
         use std::arch::x86_64::*;
+        let (origin, side) = match *self {
+            WindowZmm::Planes { origin, .. } => (origin, Self::SMALL),
+            WindowZmm::Packed { origin, .. } => (origin, Self::SIDE),
+        };
         // SAFETY: the caller's AVX-512 F.
         unsafe {
-            let slack = _mm512_set1_epi32(Self::SLACK);
-            let dx = _mm512_sub_epi32(fx, _mm512_set1_epi32(self.origin[0]));
-            let dy = _mm512_sub_epi32(fy, _mm512_set1_epi32(self.origin[1]));
+            let slack = _mm512_set1_epi32(side as i32 - 2);
+            let dx = _mm512_sub_epi32(fx, _mm512_set1_epi32(origin[0]));
+            let dy = _mm512_sub_epi32(fy, _mm512_set1_epi32(origin[1]));
             (_mm512_mask_cmpgt_epu32_mask(live, dx, slack) | _mm512_mask_cmpgt_epu32_mask(live, dy, slack))
                 == 0
         }
     }
 
-    /// Each lane's top-left footprint texel in the window, `(fy − y0)·8 + (fx − x0)`.
+    /// Each lane's top-left footprint texel in a window at `origin` whose rows are
+    /// `2^SHIFT` texels long: `(fy − y0)·2^SHIFT + (fx − x0)`.
     ///
     /// # Safety
     ///
     /// AVX-512 F enabled in the caller.
     #[inline(always)]
-    unsafe fn index(
-        &self,
+    unsafe fn index<const SHIFT: u32>(
+        origin: [i32; 2],
         fx: std::arch::x86_64::__m512i,
         fy: std::arch::x86_64::__m512i,
     ) -> std::arch::x86_64::__m512i {
         use std::arch::x86_64::*;
         // SAFETY: the caller's AVX-512 F.
         unsafe {
-            let dx = _mm512_sub_epi32(fx, _mm512_set1_epi32(self.origin[0]));
-            let dy = _mm512_sub_epi32(fy, _mm512_set1_epi32(self.origin[1]));
-            _mm512_add_epi32(_mm512_slli_epi32::<3>(dy), dx)
+            let dx = _mm512_sub_epi32(fx, _mm512_set1_epi32(origin[0]));
+            let dy = _mm512_sub_epi32(fy, _mm512_set1_epi32(origin[1]));
+            _mm512_add_epi32(_mm512_slli_epi32::<SHIFT>(dy), dx)
         }
     }
 
-    /// The texels at window indices `k` (only their low 6 bits are read): two
-    /// permutations of register pairs and a blend by bit 5.
+    /// The texels at indices `k` of a [`WindowZmm::Packed`] window's `rows` (only their
+    /// low 6 bits are read): two permutations of register pairs and a blend by bit 5.
     ///
     /// # Safety
     ///
     /// AVX-512 F enabled in the caller.
     #[inline(always)]
-    unsafe fn texels(&self, k: std::arch::x86_64::__m512i) -> std::arch::x86_64::__m512i {
+    unsafe fn texels(
+        rows: &[std::arch::x86_64::__m512i; 4],
+        k: std::arch::x86_64::__m512i,
+    ) -> std::arch::x86_64::__m512i {
         use std::arch::x86_64::*;
         // SAFETY: the caller's AVX-512 F.
         unsafe {
-            let lo = _mm512_permutex2var_epi32(self.rows[0], k, self.rows[1]);
-            let hi = _mm512_permutex2var_epi32(self.rows[2], k, self.rows[3]);
+            let lo = _mm512_permutex2var_epi32(rows[0], k, rows[1]);
+            let hi = _mm512_permutex2var_epi32(rows[2], k, rows[3]);
             _mm512_mask_blend_epi32(_mm512_test_epi32_mask(k, _mm512_set1_epi32(32)), lo, hi)
         }
     }
@@ -948,17 +1045,18 @@ fn window_cell(bilinear: bool, t: f32, s: f32) -> i32 {
     }
 }
 
-/// The first cell along an axis of a [`WindowZmm`] holding cells `f` (its side
-/// [`WindowZmm::SIDE`], inside an axis of `size` cells): the cells centred in its
-/// slack, then moved inside the axis, where it must still hold them; `None` when it
-/// cannot.
+/// The first cell along an axis of a [`WindowZmm`] of side `side` holding cells `f`
+/// (inside an axis of `size` cells; its slack, how far apart the footprints' first
+/// cells may lie, is `side − 2`, so that their 2×2 blocks end inside it): the cells
+/// centred in the slack, then moved inside the axis, where it must still hold them;
+/// `None` when it cannot.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-fn window_origin(f: [i32; 3], size: i32) -> Option<i32> {
-    let side = WindowZmm::SIDE as i32;
+fn window_origin(f: [i32; 3], size: i32, side: i32) -> Option<i32> {
+    let slack = side - 2;
     let (lo, hi) = (f[0].min(f[1]).min(f[2]), f[0].max(f[1]).max(f[2]));
-    let o = (lo - (WindowZmm::SLACK - (hi - lo)) / 2).min(size - side).max(0);
-    (hi - lo <= WindowZmm::SLACK && size >= side && lo >= o && hi <= o + WindowZmm::SLACK).then_some(o)
+    let o = (lo - (slack - (hi - lo)) / 2).min(size - side).max(0);
+    (hi - lo <= slack && size >= side && lo >= o && hi <= o + slack).then_some(o)
 }
 
 /// Level 0 of a `w × h` image padded for bilinear lookups: `(w + 2) × (h + 2)` texels,
@@ -1459,7 +1557,7 @@ mod tests {
 
     /// The 16-lane lookup (bilinear or nearest) of `(u, v)` for the lanes of `live`,
     /// through the window of the triangle `tri` (where it has one) or by gathers, as
-    /// bits; and whether a window was made.
+    /// bits; and which window was made (`"planes"`, `"packed"` or `"none"`).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,avx512f,avx512vl")]
     fn zmm_lookup(
@@ -1469,7 +1567,7 @@ mod tests {
         u: [f32; 16],
         v: [f32; 16],
         live: u16,
-    ) -> ([[u32; 16]; 3], bool) {
+    ) -> ([[u32; 16]; 3], &'static str) {
         use std::arch::x86_64::*;
         // SAFETY: the callers check AVX2, AVX-512 F and VL; the window is this image's.
         unsafe {
@@ -1485,7 +1583,12 @@ mod tests {
             for (o, c) in out.iter_mut().zip(c) {
                 _mm512_storeu_ps(o.as_mut_ptr().cast(), c);
             }
-            (out, window.is_some())
+            let kind = match window {
+                Some(WindowZmm::Planes { .. }) => "planes",
+                Some(WindowZmm::Packed { .. }) => "packed",
+                None => "none",
+            };
+            (out, kind)
         }
     }
 
@@ -1549,9 +1652,9 @@ mod tests {
         }
     }
 
-    /// A magnified triangle (its corners two texels apart) gets a window; one spread
-    /// over a tenth of the texture, one across the seam, or one on a texture too small
-    /// for a window, does not.
+    /// A magnified triangle gets a window: its corners two texels apart the 4×4 planes,
+    /// five apart the 8×8 packed texels; one spread over a tenth of the texture, one
+    /// across the seam, or one on a texture too small for a window, gets none.
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn magnified_triangles_get_a_window_and_minified_ones_do_not() {
@@ -1561,18 +1664,35 @@ mod tests {
         let t =
             TextureImage::from_fn(256, 128, "t", |i, j| [i as f32 / 255.0, j as f32 / 127.0, 0.5]).unwrap();
         let small = TextureImage::from_fn(4, 4, "s", |i, j| [i as f32 / 3.0, j as f32 / 3.0, 0.5]).unwrap();
+        let one = TextureImage::from_fn(1, 1, "one", |_, _| [0.5; 3]).unwrap();
         let tri = |s: f32| [[0.3, 0.6], [0.3 + s / 256.0, 0.6], [0.3, 0.6 + s / 128.0]];
         let (u, v) = ([0.3 + 0.5 / 256.0; 16], [0.6 + 0.5 / 128.0; 16]);
         // SAFETY: checked above.
         for bilinear in [true, false] {
             // SAFETY: checked above.
             unsafe {
-                assert!(zmm_lookup(&t, bilinear, Some(tri(2.0)), u, v, 0xFFFF).1);
+                assert_eq!(zmm_lookup(&t, bilinear, Some(tri(2.0)), u, v, 0xFFFF).1, "planes");
+                assert_eq!(zmm_lookup(&t, bilinear, Some(tri(5.0)), u, v, 0xFFFF).1, "packed");
                 // Across the seam, u = 1 wraps to 0: the cells are a texture apart.
                 let seam = [[0.999, 0.0], [1.0, 0.0], [0.999, 0.01]];
-                assert!(!zmm_lookup(&t, bilinear, Some(seam), u, v, 0xFFFF).1);
-                assert!(!zmm_lookup(&t, bilinear, Some(tri(25.6)), u, v, 0xFFFF).1);
-                assert!(!zmm_lookup(&small, bilinear, Some([[0.5, 0.5]; 3]), u, v, 0xFFFF).1);
+                assert_eq!(zmm_lookup(&t, bilinear, Some(seam), u, v, 0xFFFF).1, "none");
+                assert_eq!(zmm_lookup(&t, bilinear, Some(tri(25.6)), u, v, 0xFFFF).1, "none");
+                // A 4×4 texture, padded to 6×6, holds the 4×4 planes, not the 8×8 texels.
+                let mid = Some([[0.5, 0.5]; 3]);
+                assert_eq!(zmm_lookup(&small, bilinear, mid, u, v, 0xFFFF).1, "planes");
+                assert_eq!(
+                    zmm_lookup(
+                        &small,
+                        bilinear,
+                        Some([[0.0, 0.0], [0.9, 0.0], [0.0, 0.9]]),
+                        u,
+                        v,
+                        0xFFFF
+                    )
+                    .1,
+                    "none"
+                );
+                assert_eq!(zmm_lookup(&one, bilinear, mid, u, v, 0xFFFF).1, "none");
             }
         }
     }
