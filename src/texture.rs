@@ -84,6 +84,14 @@
 //!   rounds, textured/untextured Gouraud 2.33 → 1.95x (per-round medians; 2.78 → 2.52 ms
 //!   against 1.19 ms), textured Phong 2.66 → 2.34 ms against 1.64 ms untextured Phong
 //!   (1.62 → 1.43x of the medians). Very noisy: the rounds ranged 1.65–2.60x.
+//!   Then the planes' lookup first in `level0_zmm`, with the level's size kept in the
+//!   window (a chunk had loaded it, bounds-checked, from the image after every
+//!   scatter, which may alias it) and the cells without the clamps that change nothing
+//!   after the wrap (`WindowZmm::planes`): one thread, 7 rounds, 0.989 (fastest frames
+//!   0.978); two threads, 9 rounds against the build before both steps: textured
+//!   Gouraud 2.29 → 2.03 ms against 0.88 ms untextured (per-round 2.46 → 2.43x, the
+//!   rounds 1.3–3.1x), textured Phong 2.36 → 1.96 ms against 1.36 ms untextured Phong
+//!   (per-round 1.71 → 1.50x; fastest frames 1.67 → 1.46x).
 
 use glam::Vec3;
 use std::fmt;
@@ -727,6 +735,7 @@ impl TextureImage {
                 );
                 return Some(WindowZmm::Planes {
                     origin: [x0, y0],
+                    size: [w, h],
                     planes: avx512::ch(t),
                 });
             }
@@ -785,6 +794,11 @@ impl TextureImage {
         // (below).
         unsafe {
             let (u, v) = avx512::wrap_clamp(u, v);
+            if let Some(&WindowZmm::Planes { origin, size, planes }) = window {
+                if let Some(out) = WindowZmm::planes(bilinear, origin, size, &planes, live, u, v) {
+                    return out;
+                }
+            }
             if bilinear {
                 let Level { width, height, .. } = self.levels[0];
                 let stride = width as usize + 2;
@@ -801,27 +815,6 @@ impl TextureImage {
                     Some(win) if win.holds(fx, fy, live) => Some(win),
                     _ => None,
                 };
-                if let Some(&WindowZmm::Planes { origin, planes }) = hit {
-                    // The footprint's corners at dy·4 + dx, + 1, + 4 and + 5, each
-                    // channel one permutation of its plane.
-                    let k = WindowZmm::index::<2>(origin, fx, fy);
-                    let right = _mm512_add_epi32(k, _mm512_set1_epi32(1));
-                    let below = _mm512_add_epi32(k, _mm512_set1_epi32(WindowZmm::SMALL as i32));
-                    let diagonal = _mm512_add_epi32(right, _mm512_set1_epi32(WindowZmm::SMALL as i32));
-                    let mut out = [_mm512_setzero_ps(); 3];
-                    for ch in 0..3 {
-                        let p = planes[ch];
-                        let top =
-                            avx512::lerp(_mm512_permutexvar_ps(k, p), _mm512_permutexvar_ps(right, p), tx);
-                        let bottom = avx512::lerp(
-                            _mm512_permutexvar_ps(below, p),
-                            _mm512_permutexvar_ps(diagonal, p),
-                            tx,
-                        );
-                        out[ch] = avx512::lerp(top, bottom, ty);
-                    }
-                    return out;
-                }
                 let (ta, tb, tc, td) = if let Some(&WindowZmm::Packed { origin, rows }) = hit {
                     // The footprint's corners at dy·8 + dx, + 1, + 8 and + 9.
                     let k = WindowZmm::index::<3>(origin, fx, fy);
@@ -857,24 +850,10 @@ impl TextureImage {
                 // Texel (i, j) is the padded level's (i + 1, j + 1).
                 let one = _mm512_set1_epi32(1);
                 let (pi, pj) = (_mm512_add_epi32(i, one), _mm512_add_epi32(j, one));
-                match window {
-                    Some(win) if win.holds(pi, pj, live) => match *win {
-                        WindowZmm::Planes { origin, planes } => {
-                            let k = WindowZmm::index::<2>(origin, pi, pj);
-                            return [
-                                _mm512_permutexvar_ps(k, planes[0]),
-                                _mm512_permutexvar_ps(k, planes[1]),
-                                _mm512_permutexvar_ps(k, planes[2]),
-                            ];
-                        }
-                        WindowZmm::Packed { origin, rows } => {
-                            return avx512::ch(WindowZmm::texels(
-                                &rows,
-                                WindowZmm::index::<3>(origin, pi, pj),
-                            ));
-                        }
-                    },
-                    _ => {}
+                if let Some(win @ &WindowZmm::Packed { origin, rows }) = window {
+                    if win.holds(pi, pj, live) {
+                        return avx512::ch(WindowZmm::texels(&rows, WindowZmm::index::<3>(origin, pi, pj)));
+                    }
                 }
                 // In range: j·w + i < w·h, level 0's length; the minimum makes it so
                 // without a branch.
@@ -944,6 +923,9 @@ pub(crate) enum WindowZmm {
     /// each corner's channel is one permutation.
     Planes {
         origin: [i32; 2],
+        /// The level's width and height, `[w, h]` (kept here, in the caller's
+        /// registers, so that a chunk does not load them again after each scatter).
+        size: [f32; 2],
         planes: [std::arch::x86_64::__m512; 3],
     },
     /// Eight rows of eight texels (rows `origin[1]..+ 8`, columns `origin[0]..+ 8`) in
@@ -975,11 +957,28 @@ impl WindowZmm {
         fy: std::arch::x86_64::__m512i,
         live: u16,
     ) -> bool {
-        use std::arch::x86_64::*;
         let (origin, side) = match *self {
             WindowZmm::Planes { origin, .. } => (origin, Self::SMALL),
             WindowZmm::Packed { origin, .. } => (origin, Self::SIDE),
         };
+        // SAFETY: the caller's AVX-512 F.
+        unsafe { Self::held(origin, side, fx, fy, live) }
+    }
+
+    /// [`WindowZmm::holds`] for a window at `origin` of side `side`.
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller.
+    #[inline(always)]
+    unsafe fn held(
+        origin: [i32; 2],
+        side: usize,
+        fx: std::arch::x86_64::__m512i,
+        fy: std::arch::x86_64::__m512i,
+        live: u16,
+    ) -> bool {
+        use std::arch::x86_64::*;
         // SAFETY: the caller's AVX-512 F.
         unsafe {
             let slack = _mm512_set1_epi32(side as i32 - 2);
@@ -1008,6 +1007,82 @@ impl WindowZmm {
             let dx = _mm512_sub_epi32(fx, _mm512_set1_epi32(origin[0]));
             let dy = _mm512_sub_epi32(fy, _mm512_set1_epi32(origin[1]));
             _mm512_add_epi32(_mm512_slli_epi32::<SHIFT>(dy), dx)
+        }
+    }
+
+    /// The lookup of [`TextureImage::level0_zmm`] (bilinear, or nearest with `bilinear`
+    /// false) through a [`WindowZmm::Planes`] window at `origin` of a `size[0] ×
+    /// size[1]` level, for `u, v` already wrapped and clamped; `None` when a lane of
+    /// `live` has its footprint outside the window.
+    ///
+    /// The cells are those of `avx512::cell` and `avx512::nearest_cell` less the
+    /// clamps that change nothing here: after the wrap `0 <= u < 1` and `0 <= v <= 1`,
+    /// so `x = u·w + ½` lies in `[½, w + ½]`, where `⌊x⌋ = ⌊min(x, w)⌋` (the weight is
+    /// `x − ⌊x⌋` either way), and `u·w >= 0` (its clamp to `w − 1` is kept).
+    ///
+    /// # Safety
+    ///
+    /// AVX-512 F enabled in the caller.
+    #[inline(always)]
+    unsafe fn planes(
+        bilinear: bool,
+        origin: [i32; 2],
+        size: [f32; 2],
+        planes: &[std::arch::x86_64::__m512; 3],
+        live: u16,
+        u: std::arch::x86_64::__m512,
+        v: std::arch::x86_64::__m512,
+    ) -> Option<[std::arch::x86_64::__m512; 3]> {
+        use std::arch::x86_64::*;
+        // SAFETY: the caller's AVX-512 F.
+        unsafe {
+            let small = _mm512_set1_epi32(Self::SMALL as i32);
+            let (w, h) = (_mm512_set1_ps(size[0]), _mm512_set1_ps(size[1]));
+            if bilinear {
+                let half = _mm512_set1_ps(0.5);
+                let x = _mm512_add_ps(_mm512_mul_ps(u, w), half);
+                let y = _mm512_add_ps(_mm512_mul_ps(v, h), half);
+                let (fx, fy) = (_mm512_cvttps_epi32(x), _mm512_cvttps_epi32(y));
+                if !Self::held(origin, Self::SMALL, fx, fy, live) {
+                    return None;
+                }
+                let tx = _mm512_sub_ps(x, _mm512_cvtepi32_ps(fx));
+                let ty = _mm512_sub_ps(y, _mm512_cvtepi32_ps(fy));
+                // The footprint's corners at dy·4 + dx, + 1, + 4 and + 5, each channel
+                // one permutation of its plane.
+                let k = Self::index::<2>(origin, fx, fy);
+                let right = _mm512_add_epi32(k, _mm512_set1_epi32(1));
+                let below = _mm512_add_epi32(k, small);
+                let diagonal = _mm512_add_epi32(right, small);
+                let mut out = [_mm512_setzero_ps(); 3];
+                for ch in 0..3 {
+                    let p = planes[ch];
+                    let top = avx512::lerp(_mm512_permutexvar_ps(k, p), _mm512_permutexvar_ps(right, p), tx);
+                    let bottom = avx512::lerp(
+                        _mm512_permutexvar_ps(below, p),
+                        _mm512_permutexvar_ps(diagonal, p),
+                        tx,
+                    );
+                    out[ch] = avx512::lerp(top, bottom, ty);
+                }
+                Some(out)
+            } else {
+                // Texel (i, j) is the padded level's (i + 1, j + 1).
+                let one = _mm512_set1_epi32(1);
+                let last = (_mm512_set1_ps(size[0] - 1.0), _mm512_set1_ps(size[1] - 1.0));
+                let i = _mm512_cvttps_epi32(_mm512_min_ps(_mm512_mul_ps(u, w), last.0));
+                let j = _mm512_cvttps_epi32(_mm512_min_ps(_mm512_mul_ps(v, h), last.1));
+                let (pi, pj) = (_mm512_add_epi32(i, one), _mm512_add_epi32(j, one));
+                if !Self::held(origin, Self::SMALL, pi, pj, live) {
+                    return None;
+                }
+                let k = Self::index::<2>(origin, pi, pj);
+                Some([
+                    _mm512_permutexvar_ps(k, planes[0]),
+                    _mm512_permutexvar_ps(k, planes[1]),
+                    _mm512_permutexvar_ps(k, planes[2]),
+                ])
+            }
         }
     }
 
