@@ -92,6 +92,10 @@
 //!   Gouraud 2.29 → 2.03 ms against 0.88 ms untextured (per-round 2.46 → 2.43x, the
 //!   rounds 1.3–3.1x), textured Phong 2.36 → 1.96 ms against 1.36 ms untextured Phong
 //!   (per-round 1.71 → 1.50x; fastest frames 1.67 → 1.46x).
+//!   Each texel's difference to its right neighbour is made once per triangle too
+//!   (`b − a` of every footprint whose top-left texel it is; the same bits), which
+//!   leaves a corner's horizontal blend a multiply and an add. Measured together with
+//!   the grey Gouraud faces (`systems::fill_textured` notes).
 
 use glam::Vec3;
 use std::fmt;
@@ -733,10 +737,20 @@ impl TextureImage {
                     ),
                     row[3],
                 );
+                let planes = avx512::ch(t);
+                // Each texel's right neighbour less it, `b − a` of the footprints whose
+                // top-left texel it is (lanes 3, 7, 11 and 15, at a row's end, are
+                // never one).
+                let next = _mm512_setr_epi32(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 15);
+                let mut right = [_mm512_setzero_ps(); 3];
+                for (r, p) in right.iter_mut().zip(planes) {
+                    *r = _mm512_sub_ps(_mm512_permutexvar_ps(next, p), p);
+                }
                 return Some(WindowZmm::Planes {
                     origin: [x0, y0],
                     size: [w, h],
-                    planes: avx512::ch(t),
+                    planes,
+                    right,
                 });
             }
         }
@@ -794,8 +808,14 @@ impl TextureImage {
         // (below).
         unsafe {
             let (u, v) = avx512::wrap_clamp(u, v);
-            if let Some(&WindowZmm::Planes { origin, size, planes }) = window {
-                if let Some(out) = WindowZmm::planes(bilinear, origin, size, &planes, live, u, v) {
+            if let Some(&WindowZmm::Planes {
+                origin,
+                size,
+                ref planes,
+                ref right,
+            }) = window
+            {
+                if let Some(out) = WindowZmm::planes(bilinear, origin, size, [planes, right], live, u, v) {
                     return out;
                 }
             }
@@ -927,6 +947,8 @@ pub(crate) enum WindowZmm {
         /// registers, so that a chunk does not load them again after each scatter).
         size: [f32; 2],
         planes: [std::arch::x86_64::__m512; 3],
+        /// Per channel, each texel's right neighbour less it.
+        right: [std::arch::x86_64::__m512; 3],
     },
     /// Eight rows of eight texels (rows `origin[1]..+ 8`, columns `origin[0]..+ 8`) in
     /// four registers, register `q` holding rows `2q` and `2q + 1`.
@@ -1012,7 +1034,8 @@ impl WindowZmm {
 
     /// The lookup of [`TextureImage::level0_zmm`] (bilinear, or nearest with `bilinear`
     /// false) through a [`WindowZmm::Planes`] window at `origin` of a `size[0] ×
-    /// size[1]` level, for `u, v` already wrapped and clamped; `None` when a lane of
+    /// size[1]` level (`planes`: its texels' channels and their differences to the
+    /// right), for `u, v` already wrapped and clamped; `None` when a lane of
     /// `live` has its footprint outside the window.
     ///
     /// The cells are those of `avx512::cell` and `avx512::nearest_cell` less the
@@ -1028,7 +1051,7 @@ impl WindowZmm {
         bilinear: bool,
         origin: [i32; 2],
         size: [f32; 2],
-        planes: &[std::arch::x86_64::__m512; 3],
+        planes: [&[std::arch::x86_64::__m512; 3]; 2],
         live: u16,
         u: std::arch::x86_64::__m512,
         v: std::arch::x86_64::__m512,
@@ -1048,20 +1071,23 @@ impl WindowZmm {
                 }
                 let tx = _mm512_sub_ps(x, _mm512_cvtepi32_ps(fx));
                 let ty = _mm512_sub_ps(y, _mm512_cvtepi32_ps(fy));
-                // The footprint's corners at dy·4 + dx, + 1, + 4 and + 5, each channel
-                // one permutation of its plane.
+                // The footprint's top corners at dy·4 + dx, the bottom ones at + 4, each
+                // channel's left texel and its difference to the right one a
+                // permutation (`avx512::lerp`'s operations, its difference made once
+                // per triangle).
+                let [planes, right] = planes;
                 let k = Self::index::<2>(origin, fx, fy);
-                let right = _mm512_add_epi32(k, _mm512_set1_epi32(1));
                 let below = _mm512_add_epi32(k, small);
-                let diagonal = _mm512_add_epi32(right, small);
                 let mut out = [_mm512_setzero_ps(); 3];
                 for ch in 0..3 {
-                    let p = planes[ch];
-                    let top = avx512::lerp(_mm512_permutexvar_ps(k, p), _mm512_permutexvar_ps(right, p), tx);
-                    let bottom = avx512::lerp(
+                    let (p, d) = (planes[ch], right[ch]);
+                    let top = _mm512_add_ps(
+                        _mm512_permutexvar_ps(k, p),
+                        _mm512_mul_ps(_mm512_permutexvar_ps(k, d), tx),
+                    );
+                    let bottom = _mm512_add_ps(
                         _mm512_permutexvar_ps(below, p),
-                        _mm512_permutexvar_ps(diagonal, p),
-                        tx,
+                        _mm512_mul_ps(_mm512_permutexvar_ps(below, d), tx),
                     );
                     out[ch] = avx512::lerp(top, bottom, ty);
                 }
@@ -1077,6 +1103,7 @@ impl WindowZmm {
                     return None;
                 }
                 let k = Self::index::<2>(origin, pi, pj);
+                let [planes, _] = planes;
                 Some([
                     _mm512_permutexvar_ps(k, planes[0]),
                     _mm512_permutexvar_ps(k, planes[1]),

@@ -142,6 +142,18 @@
 //!   1920x1080 on one 0.941 (9 rounds, a noisy spell; on two, medians of 7 rounds
 //!   2.90 → 2.69 ms), Phong on two threads 0.955; the same pixels (23 textured PNGs,
 //!   `cmp`).
+//! - Gouraud faces whose corners' specular parts are grey (the three channels the
+//!   same bits: a white specular colour under white lights) interpolate one channel
+//!   for the three, `[u, v, M, s]`, and those whose modulation is grey too (a white
+//!   `Kd`, a texture's usual material) `[u, v, m, s]` (`zmm::fill_gouraud`: each
+//!   attribute is clipped, set up and interpolated alone, so equal corners give equal
+//!   planes and equal pixels). Zen 5 VM, `bench --size 1920x1080 --threads 2 --frames
+//!   200`, 7 alternating rounds, with the texel differences of the `texture` notes:
+//!   Spot (`--obj spot.obj --texture assets/textures/spot.png --color 1,1,1`, four
+//!   attributes) 0.943 of the time (the rounds 0.88–0.97); the seed (cyan: its `M`
+//!   is not grey, six attributes) 2.49 → 2.42 ms in 11 rounds, within the noise.
+//!   The same pixels (23 textured configurations and 7 more of white, grey and
+//!   coloured materials, a coloured highlight, perspective and 3 threads, `cmp`).
 
 use super::fill::{by_spans, chunk_span, draw_triangle, faces_in_band, masked_rows, Band};
 use super::{FrameContext, FrameStats, RenderCache};
@@ -517,7 +529,7 @@ fn by_mode<const PERSP: bool, const DEPTH: bool>(
             };
             #[cfg(target_arch = "x86_64")]
             if zmm::applies(ctx, band, texture.filter) {
-                zmm::fill::<8, PERSP, DEPTH, _>(&e, band, stats, attrs, |_| GouraudTexel);
+                zmm::fill_gouraud::<PERSP, DEPTH>(&e, band, stats, attrs);
                 return;
             }
             fill::<8, WIDE, PERSP, DEPTH, _>(&e, band, stats, attrs, |_| GouraudTexel);
@@ -706,6 +718,23 @@ mod zmm {
         }
     }
 
+    /// Gouraud whose specular part is grey at every corner of the face: `[u, v, M, s]`.
+    impl ZmmLight<6> for GouraudTexel {
+        #[inline(always)]
+        unsafe fn parts(&self, a: &[__m512; 6]) -> ([__m512; 3], [__m512; 3]) {
+            ([a[2], a[3], a[4]], [a[5]; 3])
+        }
+    }
+
+    /// Gouraud whose modulation and specular part are grey at every corner of the
+    /// face: `[u, v, m, s]`.
+    impl ZmmLight<4> for GouraudTexel {
+        #[inline(always)]
+        unsafe fn parts(&self, a: &[__m512; 4]) -> ([__m512; 3], [__m512; 3]) {
+            ([a[2]; 3], [a[3]; 3])
+        }
+    }
+
     /// One triangle's pixels: its lighting, the texture and whether it is bilinear.
     #[derive(Clone, Copy)]
     struct TexZmm<'a, const PERSP: bool, L> {
@@ -773,29 +802,75 @@ mod zmm {
         attrs: impl Fn(u32) -> [f32; N],
         light: impl Fn(usize) -> L,
     ) {
-        let Entity {
-            mesh,
-            prep,
-            ctx,
-            image,
-            filter,
-        } = *e;
-        let bilinear = filter == Filter::Bilinear;
-        for (k, tri, flags, end) in faces_in_band(mesh, prep, band.scissor) {
-            let cut = flags.cut();
+        for (k, tri, flags, end) in faces_in_band(e.mesh, e.prep, band.scissor) {
             band.clear_to(end);
-            let rows = TexZmm::<PERSP, L> {
-                light: light(k),
-                image,
-                bilinear,
-            };
             // Three calls, not `map`, which the compiler had left out of line.
             let a = [attrs(tri[0]), attrs(tri[1]), attrs(tri[2])];
-            // `applies` checked that the CPU has AVX2, AVX-512 F and VL.
-            draw_triangle::<N, PERSP, _>(prep, tri, a, cut, ctx, band, stats, |s, band, stats| {
-                raster_zmm::<N, DEPTH, false, _>(s, band, stats, &rows)
-            });
+            draw::<N, PERSP, DEPTH, L>(e, tri, a, flags.cut(), band, stats, light(k));
         }
+    }
+
+    /// Gouraud faces as [`fill`] takes them, with the attributes `[u, v, M, S]` of
+    /// `attrs(vertex)`, each face with as few as its lighting needs: where the three
+    /// channels of `S` (or of `M` and of `S`) are the same bits at its three corners,
+    /// their planes are the same bits too (the clipping, the set-up and the pixels'
+    /// attributes treat each attribute alone, by the same operations), so one is
+    /// interpolated for all three: `[u, v, M, s]` or `[u, v, m, s]`. A white specular
+    /// colour and white lights make `S` grey, a grey `Kd` (a texture's usual white)
+    /// `M` too. The same pixels as the eight attributes give.
+    #[inline(always)]
+    pub(super) fn fill_gouraud<const PERSP: bool, const DEPTH: bool>(
+        e: &Entity<'_>,
+        band: &mut Band<'_>,
+        stats: &mut FrameStats,
+        attrs: impl Fn(u32) -> [f32; 8],
+    ) {
+        let same = |a: &[[f32; 8]; 3], c: usize| {
+            a.iter()
+                .all(|a| a[c].to_bits() == a[c + 1].to_bits() && a[c].to_bits() == a[c + 2].to_bits())
+        };
+        for (_, tri, flags, end) in faces_in_band(e.mesh, e.prep, band.scissor) {
+            band.clear_to(end);
+            // Three calls, not `map`, which the compiler had left out of line.
+            let a = [attrs(tri[0]), attrs(tri[1]), attrs(tri[2])];
+            let cut = flags.cut();
+            match (same(&a, 2), same(&a, 5)) {
+                (true, true) => {
+                    let grey = |a: &[f32; 8]| [a[0], a[1], a[2], a[5]];
+                    let a = [grey(&a[0]), grey(&a[1]), grey(&a[2])];
+                    draw::<4, PERSP, DEPTH, _>(e, tri, a, cut, band, stats, GouraudTexel);
+                }
+                (false, true) => {
+                    let grey = |a: &[f32; 8]| [a[0], a[1], a[2], a[3], a[4], a[5]];
+                    let a = [grey(&a[0]), grey(&a[1]), grey(&a[2])];
+                    draw::<6, PERSP, DEPTH, _>(e, tri, a, cut, band, stats, GouraudTexel);
+                }
+                _ => draw::<8, PERSP, DEPTH, _>(e, tri, a, cut, band, stats, GouraudTexel),
+            }
+        }
+    }
+
+    /// Face `tri` of the entity, with the attributes `a` at its corners, lit by `light`,
+    /// into the band.
+    #[inline(always)]
+    fn draw<const N: usize, const PERSP: bool, const DEPTH: bool, L: ZmmLight<N>>(
+        e: &Entity<'_>,
+        tri: [u32; 3],
+        a: [[f32; N]; 3],
+        cut: bool,
+        band: &mut Band<'_>,
+        stats: &mut FrameStats,
+        light: L,
+    ) {
+        let rows = TexZmm::<PERSP, L> {
+            light,
+            image: e.image,
+            bilinear: e.filter == Filter::Bilinear,
+        };
+        // `applies` checked that the CPU has AVX2, AVX-512 F and VL.
+        draw_triangle::<N, PERSP, _>(e.prep, tri, a, cut, e.ctx, band, stats, |s, band, stats| {
+            raster_zmm::<N, DEPTH, false, _>(s, band, stats, &rows)
+        });
     }
 }
 
