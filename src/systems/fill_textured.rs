@@ -154,6 +154,20 @@
 //!   is not grey, six attributes) 2.49 → 2.42 ms in 11 rounds, within the noise.
 //!   The same pixels (23 textured configurations and 7 more of white, grey and
 //!   coloured materials, a coloured highlight, perspective and 3 threads, `cmp`).
+//!   Lost: the seed's cyan `M` as four attributes too (each channel of `M` and `S`
+//!   either the interpolated one or a plane of `+0` corners, zero at every pixel, by
+//!   a masked move): the same pixels (36 configurations), one thread 1.004 of the
+//!   time (9 rounds of a quiet spell, 0.96–1.05), so two fewer attributes do not
+//!   show; not kept.
+//! - where the textured Gouraud seed's time goes now (experiments, one thread at
+//!   1920x1080, 7 alternating rounds, per-round ratios to the untextured frame): 2.16x
+//!   as it is; 1.63x with no lookup and no window (the coordinates as the texel);
+//!   2.05x in `packed_zmm::fill_paired`'s chunks of two rows instead of packed ones,
+//!   and 1.34x there with no lookup. So without the packing the chunks themselves
+//!   come near the 1.6x, and the lookup (about 0.5–0.7x of the untextured
+//!   frame, its window per triangle included) is what is left; a direct A/B of the
+//!   two chunk shapes with the lookup (9 rounds) was too noisy to choose (0.93 for the
+//!   paired chunks, fastest frames 0.975; Phong 0.96 and 1.07).
 
 use super::fill::{by_spans, chunk_span, draw_triangle, faces_in_band, masked_rows, Band};
 use super::{FrameContext, FrameStats, RenderCache};
