@@ -79,7 +79,8 @@
 //!   textured Gouraud frame's samples on that unpacking, 1.9 % on the permutations. The
 //!   same bits (the unpacking is the same operations on the same texels). Zen 5 VM,
 //!   `bench --size 1920x1080 --texture assets/textures/smooth.png`, with
-//!   `raster::packed_zmm`'s held chunks, against the build before both: one thread, 7
+//!   `raster::packed_zmm`'s held chunks (since dropped: they measured as noise), against
+//!   the build before both: one thread, 7
 //!   alternating rounds, per-round ratio 0.862 (fastest frames 0.884); two threads, 9
 //!   rounds, textured/untextured Gouraud 2.33 → 1.95x (per-round medians; 2.78 → 2.52 ms
 //!   against 1.19 ms), textured Phong 2.66 → 2.34 ms against 1.64 ms untextured Phong

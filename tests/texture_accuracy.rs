@@ -14,11 +14,25 @@ use phong_raster::texture::{self, Filter, Texture, TextureImage};
 
 /// The seed world (frame `frame`, mode `mode`) with the sphere textured.
 fn textured_seed(slices: u32, stacks: u32, mode: ShadingMode, frame: f64, tex: Texture) -> World {
+    textured_seed_in(slices, stacks, mode, frame, tex, Vec3::ONE, Vec3::ONE)
+}
+
+/// [`textured_seed`] with the material's colour and specular colour.
+fn textured_seed_in(
+    slices: u32,
+    stacks: u32,
+    mode: ShadingMode,
+    frame: f64,
+    tex: Texture,
+    color: Vec3,
+    specular: Vec3,
+) -> World {
     let opts = SceneOptions {
         mode,
         frame,
         material: Material {
-            color: Vec3::ONE,
+            color,
+            specular,
             ..Default::default()
         },
     };
@@ -238,16 +252,27 @@ fn a_checkerboard_shows_no_seam_at_u_0() {
 
 /// The textured fill writes the same pixels with the masked AVX2 rows as with the
 /// portable span writers, and at any thread count, in every mode, filter and
-/// projection.
+/// projection, and for a white material (Gouraud's lighting grey: its 16-lane chunks
+/// interpolate four attributes), the seed's cyan under a white highlight (six) and an
+/// orange one under a blue highlight (eight).
 #[test]
 fn textured_frames_are_the_same_through_both_row_writers_and_any_thread_count() {
     let image = texture::smooth(64, 32).unwrap();
+    let materials = [
+        (Vec3::ONE, Vec3::ONE),
+        (Vec3::new(0.0, 1.0, 1.0), Vec3::ONE),
+        (Vec3::new(1.0, 0.6, 0.2), Vec3::new(0.3, 0.5, 1.0)),
+    ];
     for filter in Filter::ALL {
-        for mode in [ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong] {
+        for (mode, (color, specular)) in [ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong]
+            .into_iter()
+            .flat_map(|m| materials.map(|c| (m, c)))
+        {
             for persp in [false, true] {
                 let mut frames = Vec::new();
                 for (masked, threads) in [(true, 1), (false, 1), (true, 2)] {
-                    let mut world = textured_seed(24, 12, mode, 7.0, Texture::new(image.clone(), filter));
+                    let tex = Texture::new(image.clone(), filter);
+                    let mut world = textured_seed_in(24, 12, mode, 7.0, tex, color, specular);
                     if persp {
                         common::perspective(&mut world);
                     }
@@ -263,11 +288,11 @@ fn textured_frames_are_the_same_through_both_row_writers_and_any_thread_count() 
                 assert!(frames[0].iter().any(|&p| p != 0));
                 assert!(
                     frames[0] == frames[1],
-                    "{filter} {mode:?} perspective {persp}: masked against spans"
+                    "{filter} {mode:?} {color} perspective {persp}: masked against spans"
                 );
                 assert!(
                     frames[0] == frames[2],
-                    "{filter} {mode:?} perspective {persp}: 1 against 2 threads"
+                    "{filter} {mode:?} {color} perspective {persp}: 1 against 2 threads"
                 );
             }
         }

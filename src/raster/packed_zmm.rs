@@ -47,12 +47,12 @@
 //! Gouraud at 1920x1080 on two threads 0.965 of the time, flat 0.90 (5 alternating
 //! rounds, Zen 5 VM, noisy; the same pixels).
 //!
-//! A triangle's full chunks are held (up to 16) and shaded after its walk in one loop
-//! (`shade_held`), not inside the walk as each fills: the shader's constants stay in
-//! registers over that loop, and the chunks' work is not interleaved with the walk's
-//! branches. Textured Gouraud at 1920x1080 on one thread: 0.979 of the time (9
-//! alternating rounds; fastest frames 0.969) and 1.036 (7 rounds): within the noise, so
-//! kept for the 4×4 texel planes (`texture` notes) that were measured with it.
+//! Lost: a triangle's full chunks held (up to 16) and shaded after its walk in one loop,
+//! not inside the walk as each fills (so that the shader's constants stay in registers
+//! and the chunks' work is not interleaved with the walk's branches): the same pixels;
+//! textured Gouraud at 1920x1080 on one thread 0.979 of the time (9 alternating
+//! rounds; fastest frames 0.969) and 1.036 (7 rounds), within the noise; kept for a
+//! while with the 4×4 texel planes (`texture` notes, measured with it), then dropped.
 //!
 //! Lost: each untextured Gouraud face's walk start and set-up made one face ahead, before
 //! the face before it was filled (the set-up's dependent chain, a division in it, and
@@ -290,12 +290,6 @@ pub unsafe fn fill_triangle<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
         row0: scissor.row0 as i32,
         width: width as i32,
     };
-    // The full chunks the walk has packed and not yet shaded (lanes' columns and rows).
-    let mut held = Held {
-        i: [std::mem::MaybeUninit::uninit(); HELD],
-        j: [std::mem::MaybeUninit::uninit(); HELD],
-        n: 0,
-    };
     while let Some((j0, b0, count)) = groups.next() {
         for k in 0..ROWS.min(end - j0) {
             if count[k] == 0 {
@@ -344,14 +338,9 @@ pub unsafe fn fill_triangle<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
                     n += c;
                     pixels += u64::from(c);
                     if n >= 16 {
-                        held.i[held.n].write(ci);
-                        held.j[held.n].write(cj);
-                        held.n += 1;
-                        if held.n == HELD {
-                            // SAFETY: AVX-512 F here; every lane's place is a pixel of
-                            // the triangle inside the checked rows.
-                            unsafe { shade_held(rows, tri, setup, &mut held, places, base) };
-                        }
+                        // SAFETY: AVX-512 F here; every lane's place is a pixel of the
+                        // triangle inside the checked rows.
+                        unsafe { flush(rows, tri, setup, ci, cj, 0xFFFF, places, base) };
                         ci = _mm512_permutexvar_epi32(turn, packed);
                         cj = _mm512_set1_epi32(j as i32);
                         n -= 16;
@@ -365,56 +354,12 @@ pub unsafe fn fill_triangle<const N: usize, const DEPTH: bool, R: ZmmPixels<N>>(
             }
         }
     }
-    // SAFETY: as above.
-    unsafe { shade_held(rows, tri, setup, &mut held, places, base) };
     if n > 0 {
         // SAFETY: as above; lanes from n on are not written.
         unsafe { flush(rows, tri, setup, ci, cj, ((1u32 << n) - 1) as u16, places, base) };
     }
     let rect = if pixels > 0 { groups.bounds() } else { [0; 4] };
     Some(Written { pixels, rect })
-}
-
-/// How many full chunks [`fill_triangle`]'s walk packs before they are shaded.
-#[cfg(target_arch = "x86_64")]
-const HELD: usize = 16;
-
-/// Full chunks packed by [`fill_triangle`]'s walk and not yet shaded: lanes' columns
-/// `i[..n]` and rows `j[..n]` (the rest uninitialised).
-#[cfg(target_arch = "x86_64")]
-struct Held {
-    i: [std::mem::MaybeUninit<__m512i>; HELD],
-    j: [std::mem::MaybeUninit<__m512i>; HELD],
-    n: usize,
-}
-
-/// Shades and scatters the chunks `held` holds, then empties it: one loop over the
-/// chunks after the walk, so that the shader's constants stay in registers and the
-/// chunks' work overlaps (inside the walk, each chunk's work had been interleaved with
-/// the walk's branches).
-///
-/// # Safety
-///
-/// As for [`flush`], for every lane of every held chunk.
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn shade_held<const N: usize, R: ZmmPixels<N>>(
-    rows: &R,
-    tri: &R::Triangle,
-    setup: &Setup<N>,
-    held: &mut Held,
-    places: Places,
-    base: *mut u32,
-) {
-    for q in 0..held.n {
-        // SAFETY: chunks below `n` were written; the caller's instruction sets and
-        // places.
-        unsafe {
-            let (i, j) = (held.i[q].assume_init(), held.j[q].assume_init());
-            flush(rows, tri, setup, i, j, 0xFFFF, places, base);
-        }
-    }
-    held.n = 0;
 }
 
 /// [`fill_triangle`]'s pixels in chunks of two rows: lanes 0–7 hold up to eight

@@ -816,12 +816,9 @@ mod zmm {
         attrs: impl Fn(u32) -> [f32; N],
         light: impl Fn(usize) -> L,
     ) {
-        for (k, tri, flags, end) in faces_in_band(e.mesh, e.prep, band.scissor) {
-            band.clear_to(end);
-            // Three calls, not `map`, which the compiler had left out of line.
-            let a = [attrs(tri[0]), attrs(tri[1]), attrs(tri[2])];
-            draw::<N, PERSP, DEPTH, L>(e, tri, a, flags.cut(), band, stats, light(k));
-        }
+        faces(e, band, stats, attrs, |k, tri, a, cut, band, stats| {
+            draw::<N, PERSP, DEPTH, L>(e, tri, a, cut, band, stats, light(k));
+        });
     }
 
     /// Gouraud faces as [`fill`] takes them, with the attributes `[u, v, M, S]` of
@@ -843,11 +840,7 @@ mod zmm {
             a.iter()
                 .all(|a| a[c].to_bits() == a[c + 1].to_bits() && a[c].to_bits() == a[c + 2].to_bits())
         };
-        for (_, tri, flags, end) in faces_in_band(e.mesh, e.prep, band.scissor) {
-            band.clear_to(end);
-            // Three calls, not `map`, which the compiler had left out of line.
-            let a = [attrs(tri[0]), attrs(tri[1]), attrs(tri[2])];
-            let cut = flags.cut();
+        faces(e, band, stats, attrs, |_, tri, a, cut, band, stats| {
             match (same(&a, 2), same(&a, 5)) {
                 (true, true) => {
                     let grey = |a: &[f32; 8]| [a[0], a[1], a[2], a[5]];
@@ -861,6 +854,25 @@ mod zmm {
                 }
                 _ => draw::<8, PERSP, DEPTH, _>(e, tri, a, cut, band, stats, GouraudTexel),
             }
+        });
+    }
+
+    /// Each face of the entity in the band (as [`super::fill`] takes them), its band
+    /// cleared up to it first: `each(entry, face, its corners' attrs(vertex), whether
+    /// the view volume cuts it, band, stats)`.
+    #[inline(always)]
+    fn faces<const N: usize>(
+        e: &Entity<'_>,
+        band: &mut Band<'_>,
+        stats: &mut FrameStats,
+        attrs: impl Fn(u32) -> [f32; N],
+        mut each: impl FnMut(usize, [u32; 3], [[f32; N]; 3], bool, &mut Band<'_>, &mut FrameStats),
+    ) {
+        for (k, tri, flags, end) in faces_in_band(e.mesh, e.prep, band.scissor) {
+            band.clear_to(end);
+            // Three calls, not `map`, which the compiler had left out of line.
+            let a = [attrs(tri[0]), attrs(tri[1]), attrs(tri[2])];
+            each(k, tri, a, flags.cut(), band, stats);
         }
     }
 
