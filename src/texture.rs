@@ -690,8 +690,8 @@ impl TextureImage {
     /// `bilinear` false the nearest texels) of a triangle with texture coordinates `uv`
     /// at its corners (a [`WindowZmm::Planes`] window where 4×4 texels hold them, else a
     /// [`WindowZmm::Packed`] one): `None` when their cells are more than 6 apart
-    /// (a minified texture) or the window would leave the level (a texture under 6
-    /// texels a side).
+    /// (a minified texture) or the window would leave the level (a texture under 2
+    /// texels a side, or under 6 for cells more than 2 apart).
     ///
     /// # Safety
     ///
@@ -832,11 +832,14 @@ impl TextureImage {
                     _mm512_add_epi32(_mm512_mullo_epi32(fy, _mm512_set1_epi32(stride as i32)), fx),
                     _mm512_set1_epi32(last),
                 );
+                // (A `Planes` window was tried above.)
                 let hit = match window {
-                    Some(win) if win.holds(fx, fy, live) => Some(win),
+                    Some(&WindowZmm::Packed { origin, rows }) if WindowZmm::holds(origin, fx, fy, live) => {
+                        Some((origin, rows))
+                    }
                     _ => None,
                 };
-                let (ta, tb, tc, td) = if let Some(&WindowZmm::Packed { origin, rows }) = hit {
+                let (ta, tb, tc, td) = if let Some((origin, rows)) = hit {
                     // The footprint's corners at dy·8 + dx, + 1, + 8 and + 9.
                     let k = WindowZmm::index::<3>(origin, fx, fy);
                     let side = _mm512_set1_epi32(WindowZmm::SIDE as i32);
@@ -871,8 +874,8 @@ impl TextureImage {
                 // Texel (i, j) is the padded level's (i + 1, j + 1).
                 let one = _mm512_set1_epi32(1);
                 let (pi, pj) = (_mm512_add_epi32(i, one), _mm512_add_epi32(j, one));
-                if let Some(win @ &WindowZmm::Packed { origin, rows }) = window {
-                    if win.holds(pi, pj, live) {
+                if let Some(&WindowZmm::Packed { origin, rows }) = window {
+                    if WindowZmm::holds(origin, pi, pj, live) {
                         return avx512::ch(WindowZmm::texels(&rows, WindowZmm::index::<3>(origin, pi, pj)));
                     }
                 }
@@ -967,28 +970,25 @@ impl WindowZmm {
     const SIDE: usize = 8;
 
     /// Whether every lane of `live` with footprint cell `(fx, fy)` has its 2×2 block in
-    /// the window: `0 <= fx − x0 <= side − 2`, the same for `y` (unsigned compares; a
-    /// nearest texel, one cell, is held a fortiori).
+    /// the [`WindowZmm::Packed`] window at `origin`: `0 <= fx − x0 <= SIDE − 2`, the
+    /// same for `y` (unsigned compares; a nearest texel, one cell, is held a fortiori).
     ///
     /// # Safety
     ///
     /// AVX-512 F enabled in the caller.
     #[inline(always)]
     unsafe fn holds(
-        &self,
+        origin: [i32; 2],
         fx: std::arch::x86_64::__m512i,
         fy: std::arch::x86_64::__m512i,
         live: u16,
     ) -> bool {
-        let (origin, side) = match *self {
-            WindowZmm::Planes { origin, .. } => (origin, Self::SMALL),
-            WindowZmm::Packed { origin, .. } => (origin, Self::SIDE),
-        };
         // SAFETY: the caller's AVX-512 F.
-        unsafe { Self::held(origin, side, fx, fy, live) }
+        unsafe { Self::held(origin, Self::SIDE, fx, fy, live) }
     }
 
-    /// [`WindowZmm::holds`] for a window at `origin` of side `side`.
+    /// [`WindowZmm::holds`] for a window at `origin` of side `side` (`Planes` and
+    /// `Packed`).
     ///
     /// # Safety
     ///
