@@ -870,7 +870,10 @@ impl TextureImage {
                     height,
                     offset,
                 } = self.levels[0];
-                let (i, j) = (avx512::nearest_cell(u, width), avx512::nearest_cell(v, height));
+                let (i, j) = (
+                    avx512::nearest_cell(u, width as f32),
+                    avx512::nearest_cell(v, height as f32),
+                );
                 // Texel (i, j) is the padded level's (i + 1, j + 1).
                 let one = _mm512_set1_epi32(1);
                 let (pi, pj) = (_mm512_add_epi32(i, one), _mm512_add_epi32(j, one));
@@ -1039,11 +1042,6 @@ impl WindowZmm {
     /// right), for `u, v` already wrapped and clamped; `None` when a lane of
     /// `live` has its footprint outside the window.
     ///
-    /// The cells are those of `avx512::cell` and `avx512::nearest_cell` less the
-    /// clamps that change nothing here: after the wrap `0 <= u < 1` and `0 <= v <= 1`,
-    /// so `x = u·w + ½` lies in `[½, w + ½]`, where `⌊x⌋ = ⌊min(x, w)⌋` (the weight is
-    /// `x − ⌊x⌋` either way), and `u·w >= 0` (its clamp to `w − 1` is kept).
-    ///
     /// # Safety
     ///
     /// AVX-512 F enabled in the caller.
@@ -1061,17 +1059,12 @@ impl WindowZmm {
         // SAFETY: the caller's AVX-512 F.
         unsafe {
             let small = _mm512_set1_epi32(Self::SMALL as i32);
-            let (w, h) = (_mm512_set1_ps(size[0]), _mm512_set1_ps(size[1]));
             if bilinear {
-                let half = _mm512_set1_ps(0.5);
-                let x = _mm512_add_ps(_mm512_mul_ps(u, w), half);
-                let y = _mm512_add_ps(_mm512_mul_ps(v, h), half);
-                let (fx, fy) = (_mm512_cvttps_epi32(x), _mm512_cvttps_epi32(y));
+                let (fx, tx) = avx512::cell(u, size[0]);
+                let (fy, ty) = avx512::cell(v, size[1]);
                 if !Self::held(origin, Self::SMALL, fx, fy, live) {
                     return None;
                 }
-                let tx = _mm512_sub_ps(x, _mm512_cvtepi32_ps(fx));
-                let ty = _mm512_sub_ps(y, _mm512_cvtepi32_ps(fy));
                 // The footprint's top corners at dy·4 + dx, the bottom ones at + 4, each
                 // channel's left texel and its difference to the right one a
                 // permutation (`avx512::lerp`'s operations, its difference made once
@@ -1096,9 +1089,7 @@ impl WindowZmm {
             } else {
                 // Texel (i, j) is the padded level's (i + 1, j + 1).
                 let one = _mm512_set1_epi32(1);
-                let last = (_mm512_set1_ps(size[0] - 1.0), _mm512_set1_ps(size[1] - 1.0));
-                let i = _mm512_cvttps_epi32(_mm512_min_ps(_mm512_mul_ps(u, w), last.0));
-                let j = _mm512_cvttps_epi32(_mm512_min_ps(_mm512_mul_ps(v, h), last.1));
+                let (i, j) = (avx512::nearest_cell(u, size[0]), avx512::nearest_cell(v, size[1]));
                 let (pi, pj) = (_mm512_add_epi32(i, one), _mm512_add_epi32(j, one));
                 if !Self::held(origin, Self::SMALL, pi, pj, live) {
                     return None;
@@ -1511,25 +1502,27 @@ mod avx512 {
         }
     }
 
-    /// [`super::avx2::nearest_cell`] at 16 lanes.
+    /// [`super::avx2::nearest_cell`] at 16 lanes (`side` texels, as `f32`), for `t`
+    /// already wrapped or clamped ([`wrap_clamp`]), so at least 0: its clamp below 0
+    /// changes nothing and is left out (the one to `side − 1` is kept: `u·w` rounds to
+    /// `w` for the largest `u` below 1, and `v` may be 1).
     ///
     /// # Safety
     ///
     /// AVX-512 F enabled in the caller.
     #[inline(always)]
-    pub(super) unsafe fn nearest_cell(t: __m512, side: u32) -> __m512i {
+    pub(super) unsafe fn nearest_cell(t: __m512, side: f32) -> __m512i {
         // SAFETY: the caller's AVX-512 F.
         unsafe {
-            let x = _mm512_mul_ps(t, _mm512_set1_ps(side as f32));
-            let c = _mm512_min_ps(
-                _mm512_max_ps(x, _mm512_setzero_ps()),
-                _mm512_set1_ps((side - 1) as f32),
-            );
-            _mm512_cvttps_epi32(c)
+            let x = _mm512_mul_ps(t, _mm512_set1_ps(side));
+            _mm512_cvttps_epi32(_mm512_min_ps(x, _mm512_set1_ps(side - 1.0)))
         }
     }
 
-    /// [`super::avx2::cell`] at 16 lanes.
+    /// [`super::avx2::cell`] at 16 lanes, for `t` already wrapped or clamped
+    /// ([`wrap_clamp`]: `0 <= u < 1`, `0 <= v <= 1`), where its clamp of `x = t·s + ½`
+    /// to `[0, s]` changes nothing and is left out: `x` lies in `[½, s + ½]`, where
+    /// `⌊x⌋ = ⌊min(x, s)⌋`, and the weight is `x − ⌊x⌋` either way.
     ///
     /// # Safety
     ///
@@ -1539,8 +1532,7 @@ mod avx512 {
         // SAFETY: the caller's AVX-512 F.
         unsafe {
             let x = _mm512_add_ps(_mm512_mul_ps(t, _mm512_set1_ps(s)), _mm512_set1_ps(0.5));
-            let c = _mm512_min_ps(_mm512_max_ps(x, _mm512_setzero_ps()), _mm512_set1_ps(s));
-            let i = _mm512_cvttps_epi32(c);
+            let i = _mm512_cvttps_epi32(x);
             (i, _mm512_sub_ps(x, _mm512_cvtepi32_ps(i)))
         }
     }
